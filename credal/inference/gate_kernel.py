@@ -1,4 +1,6 @@
-"""Closed-form interval messages of deterministic AND / OR / NOT gates, O(k) per gate.
+"""Closed-form interval messages of deterministic AND / OR gates, O(k) per gate.
+
+(A NOT is compiled as a one-parent CPT with exact rows, see ``plan``.)
 
 A gate reading m iid copies of parent i (lifting) is a gate over all copies. In log space
 the OR is 1 - exp(Σ m_i log(1-π_i)) and the AND exp(Σ m_i log π_i); both are monotone
@@ -8,7 +10,7 @@ i needs the product over every other copy: a sum of the log terms with weights
 division, so π = 0 or 1 (log = -inf) is safe.
 
 λ to one copy of parent i, with q (r) the probability that the other copies make the
-OR true (the AND true):  OR: Λ / (1 + (Λ-1) q);  AND: 1 + (Λ-1) r;  NOT: 1/Λ.
+OR true (the AND true):  OR: Λ / (1 + (Λ-1) q);  AND: 1 + (Λ-1) r.
 Each is increasing in Λ and monotone in q (r), so the two endpoints of each suffice.
 
 As in ``likelihood``, log 0 = -inf is an ordinary value: the engine runs these under
@@ -91,13 +93,3 @@ def gate_lambda_bounds(
     corners.min(axis=2, out=bounds[..., 0])
     corners.max(axis=2, out=bounds[..., 1])
     return bounds
-
-
-def not_pi_bounds(pi: np.ndarray) -> np.ndarray:
-    """P(NOT=1) = 1 - π of the single parent: (G, 2) from (G, 1, 2)."""
-    return 1.0 - pi[:, 0, ::-1]
-
-
-def not_lambda_bounds(log_lambda: np.ndarray) -> np.ndarray:
-    """Λ to the parent of a NOT is 1/Λ: log bounds negate and swap, (G, 1, 2) from (G, 2)."""
-    return -log_lambda[:, None, ::-1]

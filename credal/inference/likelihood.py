@@ -40,16 +40,21 @@ def parts(log_values: np.ndarray, weights: np.ndarray | float = 1.0) -> np.ndarr
 
     The input is (..., 2) (log Λ⁻, log Λ⁺). A NaN term (a message that came out 0/0)
     stays in the finite part, so it poisons the product instead of vanishing, and the
-    engine reports the evidence as impossible.
+    engine reports the evidence as impossible. Written into one preallocated array: the
+    engine calls this a few times per level on small arrays, where each numpy call's
+    overhead, not the arithmetic, is the cost.
     """
-    return np.stack(
-        (
-            np.where(np.isinf(log_values), 0.0, log_values) * weights,
-            (log_values == np.inf) * weights,
-            (log_values == -np.inf) * weights,
-        ),
-        axis=-2,
-    )
+    terms = np.empty(log_values.shape[:-1] + (3, 2))
+    finite = terms[..., 0, :]
+    np.copyto(finite, log_values)
+    np.copyto(finite, 0.0, where=np.isinf(log_values))
+    np.equal(log_values, np.inf, out=terms[..., 1, :])
+    np.equal(log_values, -np.inf, out=terms[..., 2, :])
+    if isinstance(weights, np.ndarray):
+        terms *= weights[..., None]
+    elif weights != 1.0:
+        terms *= weights
+    return terms
 
 
 def assemble(terms: np.ndarray) -> np.ndarray:

@@ -1,16 +1,11 @@
-"""The two messages of a node group, dispatched on its kind (CPT kernel or gate closed form)."""
+"""The two messages of a node group, dispatched on its kernel (CPT or gate closed form)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from credal.inference.cpt_kernel import lambda_bounds, pi_bounds
-from credal.inference.gate_kernel import (
-    gate_lambda_bounds,
-    gate_pi_bounds,
-    not_lambda_bounds,
-    not_pi_bounds,
-)
+from credal.inference.gate_kernel import gate_lambda_bounds, gate_pi_bounds
 from credal.inference.plan import Group
 from credal.network import Kind
 
@@ -19,8 +14,6 @@ def group_pi(group: Group, incoming: np.ndarray) -> np.ndarray:
     """(G, 2) bounds of π for the group, from the (G, k, 2) bounds of its incoming π."""
     if group.kind is Kind.CPT:
         return pi_bounds(group.rows, incoming)
-    if group.kind is Kind.NOT:
-        return not_pi_bounds(incoming)
     return gate_pi_bounds(group.kind is Kind.OR, group.multiplicity, incoming)
 
 
@@ -32,8 +25,6 @@ def group_lambda(
     ``log_lambda`` is (G, 2): log Λ⁻, log Λ⁺ of each node, and ``pairs`` (2, G, 2) the
     same as ``likelihood.pairs``; ``incoming`` the (G, k, 2) bounds of its incoming π.
     """
-    if group.kind is Kind.NOT:
-        return not_lambda_bounds(log_lambda)
     lam1, lam0 = pairs
     if group.kind is Kind.CPT:
         return lambda_bounds(group.slot_rows, lam1, lam0, incoming)

@@ -1,11 +1,17 @@
 """A credal network compiled for message passing: edge arrays, node groups, two schedules.
 
-Nodes are grouped by kind and (padded) parent count; a group's messages are a few numpy
-calls on (group size, parent count) arrays. Gates can have any number of parents, so to
-keep their groups few their parent counts are rounded up to a power of two with neutral
-dummy parents: a dummy reads a constant edge whose π is exactly 0 (for OR: a factor
-1-0 = 1) or exactly 1 (for AND: a factor 1). Messages the engine writes to those constant
-edges are never read. (CPT nodes are not padded: their work doubles with each parent.)
+Nodes are grouped by kernel and (padded) parent count; a group's messages are a few numpy
+calls on (group size, parent count) arrays, and on groundings of a few hundred nodes those
+calls, not the arithmetic, are the cost, so groups are kept few:
+- a NOT is compiled as the one-parent CPT with both rows exact, P(X=1 | u) = 1 - u, whose
+  kernel gives the same messages (1 - π and 1/Λ) and shares the group of other such CPTs;
+- gates can have any number of parents, so their parent counts are padded with neutral
+  dummy parents: a dummy reads a constant edge whose π is exactly 0 (for OR: a factor
+  1-0 = 1) or exactly 1 (for AND: a factor 1). Counts are rounded up to a power of two,
+  and neighbouring small buckets of one kind are padded further into one group while it
+  stays under ``MERGE_CELLS`` (a 2-parent and a 4-parent AND of a grounding become one
+  4-parent group). Messages the engine writes to the constant edges are never read.
+  (CPT nodes are not padded: their work doubles with each parent.)
 
 The groups come in two cuts, one per schedule of the engine:
 - ``levels``: index order is topological, so a node's level (longest path from a root) is
@@ -34,9 +40,9 @@ from credal.network import CredalNetwork, Kind, Node
 
 @dataclass(frozen=True)
 class Group:
-    """Nodes of one kind and one (padded) parent count."""
+    """Nodes of one kernel and one (padded) parent count."""
 
-    kind: Kind
+    kind: Kind  # the kernel: CPT (NOT nodes too), AND or OR
     nodes: np.ndarray  # (G,) node indices
     in_edges: np.ndarray  # (G, k) incoming edge indices in parent order, then dummies
     parents: np.ndarray  # (G, k) parent node indices (dummies: the constant nodes)
@@ -92,6 +98,9 @@ class Plan:
         padded = np.concatenate((multiplicity.astype(float), [1.0, 1.0]))  # dummies read 1
 
         def recount(group: Group) -> Group:
+            """Gates read their counts; CPT kernels never do (a CPT reads one copy)."""
+            if group.kind is Kind.CPT:
+                return group
             return replace(group, multiplicity=padded[group.in_edges])
 
         levels = tuple(
@@ -197,11 +206,43 @@ class _Constants:
         return self.nodes + one, self.edges + one
 
 
+MERGE_CELLS = 1024
+"""Gate buckets of one kind merge while the merged group has at most this many parent
+slots (nodes x padded parent count): below it a numpy call costs the same whatever the
+size, above it the padding starts to cost arithmetic."""
+
+NOT_ROWS = np.array([1.0, 0.0])
+"""The CPT rows of a NOT: P(X=1 | U=0) = 1, P(X=1 | U=1) = 0."""
+NOT_ROWS.setflags(write=False)
+
+
+def _kernel(node: Node) -> Kind:
+    """The kernel that computes a node's messages: a NOT is a CPT (see the module text)."""
+    return Kind.CPT if node.kind is Kind.NOT else node.kind
+
+
 def _bucket(kind: Kind, k: int) -> int:
     """Padded parent count of a node: CPT nodes keep theirs, gates round up to 2^j."""
     if kind is Kind.CPT:
         return k
     return 1 << max(k - 1, 0).bit_length()
+
+
+def _merged(by_shape: dict[tuple[Kind, int], list[int]]) -> dict[tuple[Kind, int], list[int]]:
+    """Gate buckets of one kind folded into the next wider one while under MERGE_CELLS."""
+    merged: dict[tuple[Kind, int], list[int]] = {}
+    narrower: tuple[Kind, int] | None = None  # the last gate bucket kept, of the same kind
+    for kind, k in sorted(by_shape, key=lambda shape: (shape[0].value, shape[1])):
+        members = by_shape[(kind, k)]
+        if (
+            narrower is not None
+            and narrower[0] is kind
+            and (len(merged[narrower]) + len(members)) * k <= MERGE_CELLS
+        ):
+            members = merged.pop(narrower) + members
+        merged[(kind, k)] = members
+        narrower = None if kind is Kind.CPT else (kind, k)
+    return merged
 
 
 def _groups(
@@ -211,16 +252,17 @@ def _groups(
     multiplicity: np.ndarray,
     constants: _Constants,
 ) -> tuple[Group, ...]:
-    """The groups of ``nodes``, by kind and padded parent count."""
+    """The groups of ``nodes``, by kernel and padded parent count."""
     by_shape: dict[tuple[Kind, int], list[int]] = defaultdict(list)
     for index in nodes:
         node = network.nodes[index]
-        by_shape[(node.kind, _bucket(node.kind, len(node.parents)))].append(int(index))
-    shapes = sorted(by_shape, key=lambda shape: (shape[0].value, shape[1]))
+        kernel = _kernel(node)
+        by_shape[(kernel, _bucket(kernel, len(node.parents)))].append(int(index))
+    shapes = _merged(by_shape)
     padded_counts = np.concatenate((multiplicity, [1.0, 1.0]))
     return tuple(
-        _group(network, *shape, by_shape[shape], in_edges, padded_counts, constants)
-        for shape in shapes
+        _group(network, *shape, members, in_edges, padded_counts, constants)
+        for shape, members in shapes.items()
     )
 
 
@@ -245,7 +287,9 @@ def _group(
     parents = [padded(list(n.parent_indices), dummy_node) for n in nodes]
     rows = slot_rows = None
     if kind is Kind.CPT:
-        rows = np.stack(([n.lower for n in nodes], [n.upper for n in nodes]), axis=1)
+        lower = [NOT_ROWS if n.kind is Kind.NOT else n.lower for n in nodes]
+        upper = [NOT_ROWS if n.kind is Kind.NOT else n.upper for n in nodes]
+        rows = np.stack((lower, upper), axis=1)
         slot_rows = slot_tables(rows) if k else None
     return Group(
         kind,

@@ -84,10 +84,11 @@ def gate_lambda_bounds(
     rest = _others(_log_terms(pi, kind_or), multiplicity, matrix)[:, :, None]
     l1 = lam1[:, None, :, None]  # (G, 1, Λ endpoint, 1)
     l0 = lam0[:, None, :, None]
+    # expm1 keeps q = -expm1(rest) accurate when it is tiny; the sign goes on the small λ
     if kind_or:  # message λ1 / (λ1 q + λ0 (1-q)), with 1-q = exp(rest)
-        ratio = log_ratio(l1, l1 * -np.expm1(rest) + l0 * np.exp(rest))
+        ratio = log_ratio(l1, -l1 * np.expm1(rest) + l0 * np.exp(rest))
     else:  # message (λ1 r + λ0 (1-r)) / λ0, with r = exp(rest)
-        ratio = log_ratio(l1 * np.exp(rest) + l0 * -np.expm1(rest), l0)
+        ratio = log_ratio(l1 * np.exp(rest) - l0 * np.expm1(rest), l0)
     corners = ratio.reshape(ratio.shape[0], ratio.shape[1], 4)  # (G, k, Λ x π endpoints)
     bounds = np.empty(corners.shape[:2] + (2,))
     corners.min(axis=2, out=bounds[..., 0])

@@ -234,7 +234,7 @@ class _Propagation:
                 self.pi[group.nodes] = group_pi(group, self.pi_msg[group.in_edges])
         if not level.out_edges.size:
             return
-        source = level.nodes[level.out_source]
+        source = level.out_parents
         without_child = assemble(self.terms[source] - parts(self.lambda_msg[level.out_edges]))
         message = belief(self.pi[source], without_child)
         edges = level.out_edges

@@ -20,13 +20,9 @@ def share(log_ratio: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(-log_ratio))
 
 
-def split(log_ratio: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(λ1, λ0), the likelihood pair normalised to sum one, of log-ratios (±inf allowed)."""
-    return share(log_ratio), share(-log_ratio)
-
-
 def pairs(log_ratio: np.ndarray) -> np.ndarray:
-    """``split`` as one (2, ...) array, λ1 then λ0, in one exp call."""
+    """(λ1, λ0), the likelihood pair normalised to sum one, of log-ratios (±inf allowed),
+    as one (2, ...) array in one exp call."""
     return 1.0 / (1.0 + np.exp(np.multiply.outer((-1.0, 1.0), log_ratio)))
 
 
@@ -64,6 +60,7 @@ def assemble(terms: np.ndarray) -> np.ndarray:
 
 
 def belief(pi: np.ndarray, log_lambda: np.ndarray) -> np.ndarray:
-    """P(X=1 | e) = π λ1 / (π λ1 + (1-π) λ0): increasing in both π and Λ."""
-    lam1, lam0 = split(log_lambda)
-    return pi * lam1 / (pi * lam1 + (1.0 - pi) * lam0)
+    """P(X=1 | e) = π Λ / (π Λ + 1 - π), written π / (π + (1-π)/Λ): increasing in both π
+    and Λ, and one exp; Λ = ∞ gives 1 and Λ = 0 gives 0 (0/0, NaN, where π rules the
+    value out as well: impossible evidence)."""
+    return pi / (pi + (1.0 - pi) * np.exp(-log_lambda))

@@ -63,7 +63,7 @@ class Level:
     nodes: np.ndarray  # node indices
     groups: tuple[Group, ...]
     out_edges: np.ndarray  # edges whose parent lies in this level, sorted by parent
-    out_source: np.ndarray  # position in ``nodes`` of each out-edge's parent
+    out_parents: np.ndarray  # the parent node of each out-edge
     senders: np.ndarray  # positions in ``nodes`` that have out-edges
     starts: np.ndarray  # where each sender's run of out-edges starts, for np.add.reduceat
 
@@ -170,9 +170,9 @@ def compile_plan(network: CredalNetwork) -> Plan:
     for d in range(depth):
         nodes = node_order[node_bounds[d] : node_bounds[d + 1]]
         out_edges = edge_order[edge_bounds[d] : edge_bounds[d + 1]]
-        out_source = position[parents[out_edges]]
-        senders, starts = np.unique(out_source, return_index=True)
-        levels.append(Level(nodes, groups(nodes), out_edges, out_source, senders, starts))
+        out_parents = parents[out_edges]
+        senders, starts = np.unique(position[out_parents], return_index=True)
+        levels.append(Level(nodes, groups(nodes), out_edges, out_parents, senders, starts))
     by_parent = np.argsort(parents, kind="stable")
     senders, starts = np.unique(parents[by_parent], return_index=True)
     return Plan(

@@ -215,10 +215,18 @@ class MapRegistry:
 
         self._said(map_id, apply)
 
-    def question(self, map_id: str) -> Question | None:
-        """The question worth asking now: the one already asked while nothing changed,
-        else a new one (logged with the time it was chosen at, so a replay asks it
-        again), or None."""
+    def suggested_question(self, map_id: str) -> tuple[Question | None, bool]:
+        """(the question worth asking now, whether it was asked): the one asked while
+        nothing changed, else the one ``ask`` would ask now; changes nothing."""
+        live = self.get(map_id)
+        with live.lock:
+            said = live.said()
+            return said.suggest(live.ready(), time.time()), said.asked is not None
+
+    def ask(self, map_id: str) -> Question | None:
+        """Ask the question worth asking now: the one already asked while nothing
+        changed, else a new one (logged with the time it was chosen at, so a replay asks
+        it again), or None."""
         live = self.get(map_id)
         with live.lock:
             if live.said().asked is not None:

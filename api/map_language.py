@@ -7,8 +7,9 @@ replaces the map's language pseudo-counts with the model's complete evidence
 (``TopologicalMap.set_language_evidence``), so the counts never describe a stale map.
 
 Asking a question changes the model too (the cost of bothering the person depends on
-when and how often it asked), so the service logs each question asked, with the time it
-used, and a replay asks it again at the same point: answers then find the same ids.
+when and how often it asked), so asking is a write: the service logs each question asked,
+with the time it used, and a replay asks it again at the same point: answers then find the
+same ids. Reading the question worth asking (``suggest``) changes nothing.
 Errors are the service's 4xx: nothing changes when one is raised.
 
 The model's state (referents, the robot's pose in its region when each thing was said,
@@ -106,6 +107,12 @@ class MapLanguage:
         if topological_map.node_count == 0:
             return None
         return self._ask(_view(topological_map), now)
+
+    def suggest(self, topological_map: TopologicalMap, now: float) -> Question | None:
+        """The open question, else the one ``ask`` would ask now; changes nothing."""
+        if self.asked is not None or topological_map.node_count == 0:
+            return self.asked
+        return self.model.suggested_question(_view(topological_map), now)
 
     def map_changed(self, topological_map: TopologicalMap) -> None:
         """After an observation: reground what was said on the new regions."""

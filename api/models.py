@@ -223,6 +223,8 @@ class QuestionOut(BaseModel):
     referent: str = Field(description="what the question is about (a name or '#n')")
     gain: float = Field(description="expected entropy reduction of its grounding, bits")
     cost: float = Field(description="the cost of bothering the person, bits")
+    asked: bool = Field(description="whether the map asked it (POST /maps/{id}/question); "
+                        "only an asked question can be answered")
 
 
 class AnswerIn(Strict):

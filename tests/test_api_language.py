@@ -115,10 +115,20 @@ def test_a_question_and_its_answer_lower_the_grounding_entropy(server: Server) -
     spread = [p for p in grounding["regions"].values() if p > 0]
     entropy = -sum(p * math.log2(p) for p in spread)
     assert grounding["entropy"] == pytest.approx(entropy) and entropy > 1.5
-    question = client.get("/maps/asked/question").json()
-    assert question is not None and question["referent"] == "kitchen"
-    assert 0 < question["gain"] <= entropy
-    assert client.get("/maps/asked/question").json() == question  # asked once
+    suggested = client.get("/maps/asked/question").json()
+    assert suggested is not None and suggested["referent"] == "kitchen"
+    assert 0 < suggested["gain"] <= entropy and not suggested["asked"]
+    # reading the question is not asking it: nothing to answer yet, nothing logged
+    unasked = client.post("/maps/asked/answers", json={"question_id": suggested["id"],
+                                                       "yes": True}, headers=server.auth())
+    assert unasked.status_code == 400
+    assert client.post("/maps/asked/question").status_code == 401  # asking is a write
+    question = client.post("/maps/asked/question", headers=server.auth()).json()
+    assert question["asked"]
+    assert {k: question[k] for k in ("id", "text", "referent")} == \
+        {k: suggested[k] for k in ("id", "text", "referent")}
+    assert client.get("/maps/asked/question").json() == question  # the open one, asked once
+    assert client.post("/maps/asked/question", headers=server.auth()).json() == question
     answered = client.post("/maps/asked/answers", json={"question_id": question["id"],
                                                         "yes": True}, headers=server.auth())
     assert answered.status_code == 201, answered.text
@@ -142,14 +152,14 @@ def test_a_restart_after_kill_replays_descriptions_questions_and_answers(
         client = server.client
         client.post("/maps/kept/descriptions", json={"text": "the kitchen is down the hall"},
                     headers=server.auth())
-        question = client.get("/maps/kept/question").json()
+        question = client.post("/maps/kept/question", headers=server.auth()).json()
         client.post("/maps/kept/answers", json={"question_id": question["id"], "yes": False},
                     headers=server.auth())
         # an observation after the answer: replay must put the answer before it
         more = {"odometry": {"x": 24.0, "y": 1.0, "theta": math.pi}, "objects": HALL}
         assert client.post("/maps/kept/observations", json=more,
                            headers=server.auth()).status_code == 201
-        second = client.get("/maps/kept/question").json()
+        second = client.post("/maps/kept/question", headers=server.auth()).json()
         assert second is not None and second["id"] != question["id"]
         before = everything(server, "kept")
         sources = [d["source"] for d in before[2]["descriptions"]]

@@ -119,8 +119,9 @@ def test_page_shows_the_question_and_answers_it_with_the_write_token(server: Ser
     entropy = said.json()["groundings"][0]["entropy"]
     browser.get(server.url + "/?map=talk")
     wait(browser, lambda d: d.find_element(By.ID, "question-text").text)
-    question = server.client.get("/maps/talk/question").json()  # the one the page asked
+    question = server.client.get("/maps/talk/question").json()  # the one the page shows
     assert browser.find_element(By.ID, "question-text").text == question["text"]
+    assert not question["asked"]  # reading the page asked nothing
     items = browser.find_elements(By.CSS_SELECTOR, "#descriptions li")
     assert [i.text.split("”")[0].lstrip("“") for i in items] == ["the kitchen is down the hall"]
     yes = browser.find_element(By.ID, "answer-yes")
@@ -134,4 +135,4 @@ def test_page_shows_the_question_and_answers_it_with_the_write_token(server: Ser
     assert grounding["entropy"] < entropy
     answered = server.client.post("/maps/talk/answers", headers=server.auth(),
                                   json={"question_id": question["id"], "yes": True})
-    assert answered.status_code == 409  # the page's click was the answer
+    assert answered.status_code == 409  # the page's click asked it, then answered it

@@ -77,6 +77,25 @@ def test_the_most_informative_question_is_chosen_and_folded_back() -> None:
     assert posterior(model, "kitchen", view) == pytest.approx([0.0, 1 - EPS, EPS])
 
 
+def test_a_suggested_question_is_the_one_asked_next_and_changes_nothing() -> None:
+    model = LanguageModel(LABELS)
+    view = corridor()
+    model.describe("the kitchen is near you", view)
+    suggested = model.suggested_question(view, now=100.0)
+    assert suggested is not None
+    with pytest.raises(QuestionError):  # suggesting is not asking: nothing to answer
+        model.answer(suggested.id, True, view)
+    assert model.suggested_question(view, now=100.0) == suggested
+    asked = model.best_question(view, now=100.0)
+    assert asked == suggested
+    # asking did change the model: the same question from here is not asked again, and
+    # the next one costs the recency and repeat penalties
+    following = model.suggested_question(view, now=400.0)
+    assert following is not None and following.text != asked.text
+    assert following.id != asked.id
+    assert following.cost > 0.0
+
+
 def test_is_this_the_kitchen_when_the_robot_may_be_there() -> None:
     # "the kitchen is near the lounge", the lounge named in region 1 (between 0 and 2):
     # the kitchen is 50/50 the robot's own region or region 2, and "Is this the kitchen?"

@@ -1,8 +1,9 @@
 """``/maps/{id}/descriptions``, ``/question``, ``/answers``: language over the API.
 
-People describe places ("the office is down the hall") and answer the map's yes/no
-questions; each is grounded on the map's regions, changes their label distributions and
-is logged, so a restart replays it at the same point of the observation sequence.
+People describe places ("the office is down the hall") and answer the yes/no questions
+the map asks (asking is a write, like answering); each is grounded on the map's regions,
+changes their label distributions and is logged, so a restart replays it at the same point
+of the observation sequence.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from api.models import (
 from api.routers.common import WRITE_ERRORS, errors
 from api.routers.maps import READ_ERRORS, MapId, ReadableMap, ServicesDep
 from api.services import Services
-from mapping.language import Grounding
+from mapping.language import Grounding, Question
 
 router = APIRouter(prefix="/maps", tags=["language"])
 LANGUAGE_WRITE_ERRORS = {**errors(400, 404, 409), **WRITE_ERRORS}
@@ -68,16 +69,28 @@ def descriptions(live: ReadableMap, services: ServicesDep) -> LanguageOut:
     return _language_out(live, services)
 
 
+def _question_out(question: Question | None, asked: bool) -> QuestionOut | None:
+    if question is None:
+        return None
+    return QuestionOut(id=question.id, text=question.text, referent=question.referent,
+                       gain=question.gain, cost=question.cost, asked=asked)
+
+
 @router.get("/{map_id}/question", response_model=QuestionOut | None, responses=READ_ERRORS)
 def question(live: ReadableMap, services: ServicesDep) -> QuestionOut | None:
-    """The yes/no question worth asking now, or null. Asking is remembered (it is logged,
-    like an answer): the same question comes back until it is answered or the map
-    changes."""
-    asked = services.maps.question(live.record.id)
-    if asked is None:
-        return None
-    return QuestionOut(id=asked.id, text=asked.text, referent=asked.referent, gain=asked.gain,
-                       cost=asked.cost)
+    """The yes/no question worth asking now, or null; reading it changes nothing. It is
+    the open question if the map asked one and nothing changed since (``asked`` true),
+    else the one that asking now would ask."""
+    return _question_out(*services.maps.suggested_question(live.record.id))
+
+
+@router.post("/{map_id}/question", response_model=QuestionOut | None,
+             dependencies=[Depends(require_writer)], responses=LANGUAGE_WRITE_ERRORS)
+def ask(map_id: MapId, services: ServicesDep) -> QuestionOut | None:
+    """Ask the question worth asking now (logged, as an answer is: the cost of bothering
+    the person depends on when and how often the map asked), or null when none is worth
+    it. The same question comes back until it is answered or the map changes."""
+    return _question_out(services.maps.ask(map_id), asked=True)
 
 
 @router.post("/{map_id}/answers", status_code=201, response_model=LanguageOut,

@@ -162,7 +162,7 @@ async function postJSON(url, body) {
   const response = await fetch(url, {
     method: "POST",
     headers: { "Content-Type": "application/json", Authorization: `Bearer ${writeToken()}` },
-    body: JSON.stringify(body),
+    body: body === undefined ? undefined : JSON.stringify(body),
   });
   const answer = await response.json();
   if (!response.ok) {
@@ -182,8 +182,27 @@ async function say(path, body) {
   }
 }
 
-function answer(yes) {
-  if (question !== null) say("answers", { question_id: question.id, yes });
+async function answer(yes) {
+  if (question === null) return;
+  const shown = question;
+  if (!shown.asked) {
+    // Only an asked question can be answered, and asking is a write: the person's
+    // answer asks it first. If the map would now ask something else, show that instead.
+    const mapId = $("map-select").value;
+    let asked;
+    try {
+      asked = await postJSON(`/maps/${encodeURIComponent(mapId)}/question`);
+    } catch (error) {
+      $("language-status").textContent = `error: ${error.message}`;
+      return;
+    }
+    if (asked === null || asked.id !== shown.id || asked.text !== shown.text) {
+      $("language-status").textContent = "the map changed; this is its question now";
+      await refresh(mapId);
+      return;
+    }
+  }
+  say("answers", { question_id: shown.id, yes });
 }
 
 function describe(event) {

@@ -132,30 +132,25 @@ class LanguageModel:
         }
 
     # -- questions ---------------------------------------------------------------------
+    def suggested_question(self, view: MapView, now: float) -> Question | None:
+        """The question ``best_question`` would ask at ``now``, without asking it: nothing
+        changes, so a reader can show it; asking it next gives it the same id."""
+        chosen = self._choose(view, now)
+        return None if chosen is None else chosen[0]
+
     def best_question(self, view: MapView, now: float) -> Question | None:
         """The question with the largest gain minus cost, if it scores above the minimum.
 
         Returning a question means the robot asks it: the time and the per-referent count
         that the cost uses are updated.
         """
-        view.check_labels(self.labels)
-        if not math.isfinite(now):
-            raise LanguageError(f"now must be a finite time in seconds, got {now!r}")
-        anchor = Anchor.of(view)
-        scored = list(self._candidates(view, anchor, now))
-        if not scored:
+        chosen = self._choose(view, now)
+        if chosen is None:
             return None
-        score, key, probe, gain, cost = max(scored, key=lambda candidate: candidate[0])
-        if score < self.costs.minimum_score:
-            return None
+        question, probe, anchor = chosen
         self._question_count += 1
-        predicate = probe.predicate
-        landmark = predicate.landmark.phrase.text if predicate.landmark is not None else None
-        question = Question(f"q{self._question_count}", probe.text(self._referents[key].phrase),
-                            key, predicate.relation, landmark, predicate.target, gain, cost,
-                            now)
         self._open_questions[question.id] = (question, probe, anchor)
-        self._asked.add((key, question.text, anchor.region_id))
+        self._asked.add((question.referent, question.text, anchor.region_id))
         self._asked_about[question.referent] = self._asked_about.get(question.referent, 0) + 1
         self._last_asked = now
         return question
@@ -174,6 +169,25 @@ class LanguageModel:
         return self.reground(view)
 
     # -- internals ---------------------------------------------------------------------
+    def _choose(self, view: MapView, now: float) -> tuple[Question, Probe, Anchor] | None:
+        """The best question at ``now`` (numbered as the next one asked), or None."""
+        view.check_labels(self.labels)
+        if not math.isfinite(now):
+            raise LanguageError(f"now must be a finite time in seconds, got {now!r}")
+        anchor = Anchor.of(view)
+        scored = list(self._candidates(view, anchor, now))
+        if not scored:
+            return None
+        score, key, probe, gain, cost = max(scored, key=lambda candidate: candidate[0])
+        if score < self.costs.minimum_score:
+            return None
+        predicate = probe.predicate
+        landmark = predicate.landmark.phrase.text if predicate.landmark is not None else None
+        question = Question(f"q{self._question_count + 1}",
+                            probe.text(self._referents[key].phrase), key, predicate.relation,
+                            landmark, predicate.target, gain, cost, now)
+        return question, probe, anchor
+
     def _candidates(
         self, view: MapView, anchor: Anchor, now: float
     ) -> Iterator[tuple[float, str, Probe, float, float]]:

@@ -298,7 +298,7 @@ def test_flooding_reaches_the_level_schedules_fixed_point(monkeypatch) -> None:
             cases.append((network, evidence, L2U(network).query(evidence)))
         except ImpossibleEvidenceError:
             continue
-    monkeypatch.setattr(l2u, "LEVEL_SWEEPS", 10**6)  # level sweeps only
+    monkeypatch.setattr(l2u, "_flooding_pays", lambda changes: False)  # level sweeps only
     for network, evidence, hybrid in cases:
         levels = L2U(network).query(evidence)
         assert hybrid.converged and levels.converged

@@ -9,16 +9,18 @@ With evidence, sweeps repeat until the largest change of any edge message in one
 is reached (and at least two sweeps ran); the result says whether it converged. The first
 sweep goes level by level (π forward, then λ backward: each update sees the newest
 messages), which puts every λ of a polytree in place and starts loopy networks close to
-their fixed point. Later sweeps flood: every node group updates at once from the
-previous sweep's messages, a few numpy calls per sweep however deep the network (a
-level sweep makes a few calls per level). Flooding iterates the same equations, so it
-has the same fixed points, but it can oscillate, or crawl around a loop, where the level
-schedule settles quickly; when ten flooding sweeps fail to cut the change tenfold
-(``_flooding_pays``), the engine goes back to level sweeps for the rest of the budget.
-``Result.sweeps`` counts sweeps of both kinds. Where a loopy network has several fixed
-points (deterministic rows), which one is reached can depend on the schedule: on the 18
-UAI benchmarks and the bundled ontology's groundings this one reaches the level
-schedule's to within 3e-10.
+their fixed point. Later sweeps flood: each node group (one kernel and parent count,
+whatever the level) updates at once, groups in order of their mean level and λ in the
+reverse order, each reading the newest messages; that is a few numpy calls per group
+however deep the network (a level sweep makes a few calls per level). Flooding iterates
+the same equations, so it has the same fixed points, but it can oscillate, or crawl
+around a loop, where the level schedule settles quickly; when ten flooding sweeps fail to
+cut the change tenfold (``_flooding_pays``), the engine goes back to level sweeps for the
+rest of the budget.
+``Result.sweeps`` counts sweeps of both kinds.
+Where a loopy network has several fixed points (deterministic rows), which one is reached
+can depend on the schedule: on the 18 UAI benchmarks with evidence and the bundled
+ontology's groundings this one reaches the level schedule's to within 3e-10.
 """
 
 from __future__ import annotations
@@ -41,9 +43,9 @@ from credal.network import CredalNetwork, Evidence, Result
 LEVEL_SWEEPS = 1
 """Level sweeps before flooding. At least one is needed: flooding from the initial
 messages (every π message 0) passes through 0/0 states on groundings with observed
-gates, and on mastermind3 it settles in a different fixed point (0.79 away) than the
-level schedule; after one level sweep it reaches the level schedule's fixed point on all
-18 UAI benchmarks. More level sweeps did not pay."""
+gates, and on mastermind1-3 and xandes it settles in other fixed points (up to 0.93
+away) than the level schedule; after one level sweep it reaches the level schedule's
+fixed point on all 18 UAI benchmarks. More level sweeps did not pay."""
 
 MIN_SWEEPS = 2
 """Sweeps before a small change may stop the loop: the first one is measured against the
@@ -198,27 +200,36 @@ class _Propagation:
         return np.where(self.free, belief(self.pi, self.log_lambda), self.observed[:, None])
 
     def _flood(self) -> None:
-        """One flooding sweep: π of every node, Λ of every node, then all edge messages.
+        """One flooding sweep: Λ of every node, then π group by group, then λ backwards.
 
-        π and Λ of the nodes come from the previous sweep's messages (one kernel call per
-        group; Λ sums each parent's weighted out-edge terms with one ``np.add.reduceat``
-        over the edges sorted by parent); every π message is then one vectorised belief,
-        and the λ messages read those new π messages, half a sweep sooner than Jacobi.
+        Λ of every node comes from the previous sweep's λ messages (one
+        ``np.add.reduceat`` over the edges sorted by parent). Then, in the plan's group
+        order (by mean level), each group's π is computed from the newest π messages and
+        its own π messages are sent at once, so later groups read them in the same sweep;
+        the λ messages follow in the reverse order, reading the new π messages. On the
+        bundled ontology's groundings this takes about half the sweeps of a Jacobi flood
+        for a few numpy calls more per sweep.
         """
         plan = self.plan
-        for group in plan.groups:
-            self.pi[group.nodes] = group_pi(group, self.pi_msg[group.in_edges])
         own = parts(self.lambda_msg[: plan.edges])  # (E, 3, 2)
         weighted = (own * plan.edge_fanout[:, None, None])[plan.by_parent]
         self.terms = self.base.copy()
         self.terms[plan.senders] += np.add.reduceat(weighted, plan.starts, axis=0)
         self.log_lambda = np.where(self.free, assemble(self.terms), self.clamped)
         self.pairs = pairs(self.log_lambda)
-        source = plan.edge_parent
-        message = belief(self.pi[source], assemble(self.terms[source] - own))
-        self.pi_msg[: plan.edges] = np.where(self.edge_free, message, self.edge_observed)
-        for group in plan.groups:
+        self._send_pi(plan.root_out, own[plan.root_out])
+        for group, out_edges in zip(plan.groups, plan.group_out, strict=True):
+            self.pi[group.nodes] = group_pi(group, self.pi_msg[group.in_edges])
+            self._send_pi(out_edges, own[out_edges])
+        for group in reversed(plan.groups):
             self._lambda_messages(group)
+
+    def _send_pi(self, edges: np.ndarray, own: np.ndarray) -> None:
+        """π messages along ``edges``: the parent's belief without that child's λ (``own``,
+        its ``parts``); an observed parent sends its value."""
+        source = self.plan.edge_parent[edges]
+        message = belief(self.pi[source], assemble(self.terms[source] - own))
+        self.pi_msg[edges] = np.where(self.edge_free[edges], message, self.edge_observed[edges])
 
     def _level_sweep(self) -> None:
         """π level by level in topological order, then λ level by level backwards."""
@@ -234,11 +245,7 @@ class _Propagation:
                 self.pi[group.nodes] = group_pi(group, self.pi_msg[group.in_edges])
         if not level.out_edges.size:
             return
-        source = level.out_parents
-        without_child = assemble(self.terms[source] - parts(self.lambda_msg[level.out_edges]))
-        message = belief(self.pi[source], without_child)
-        edges = level.out_edges
-        self.pi_msg[edges] = np.where(self.edge_free[edges], message, self.edge_observed[edges])
+        self._send_pi(level.out_edges, parts(self.lambda_msg[level.out_edges]))
 
     def _backward(self, level: Level) -> None:
         """Λ of the level's nodes from their children's messages, then their λ messages."""

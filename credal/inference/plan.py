@@ -18,7 +18,9 @@ The groups come in two cuts, one per schedule of the engine:
   known in one pass, and nodes of one level never feed each other. Level by level, every
   update sees the newest messages (a Gauss-Seidel sweep): one forward pass is the prior.
 - ``groups``: all non-root nodes of one shape at once, whatever their level (a flooding
-  sweep): a handful of numpy calls per sweep, however deep the network.
+  sweep): a handful of numpy calls per sweep, however deep the network. They are ordered
+  by the mean level of their nodes, so that a flooding sweep that updates them in turn
+  carries most news down (and, in reverse, up) by more than one edge.
 
 Everything here depends on the network only, never on evidence: it is built once per
 engine. Edge counts (lifting) only live in ``edge_fanout`` and the groups'
@@ -63,7 +65,6 @@ class Level:
     nodes: np.ndarray  # node indices
     groups: tuple[Group, ...]
     out_edges: np.ndarray  # edges whose parent lies in this level, sorted by parent
-    out_parents: np.ndarray  # the parent node of each out-edge
     senders: np.ndarray  # positions in ``nodes`` that have out-edges
     starts: np.ndarray  # where each sender's run of out-edges starts, for np.add.reduceat
 
@@ -83,6 +84,8 @@ class Plan:
     levels: tuple[Level, ...]
     roots: tuple[Group, ...]  # nodes without parents: π is their single CPT row
     groups: tuple[Group, ...]  # every other node, by shape, for flooding sweeps
+    root_out: np.ndarray  # edges leaving root nodes
+    group_out: tuple[np.ndarray, ...]  # per flooding group: the edges leaving its nodes
     by_parent: np.ndarray
     starts: np.ndarray
     senders: np.ndarray
@@ -170,18 +173,21 @@ def compile_plan(network: CredalNetwork) -> Plan:
     for d in range(depth):
         nodes = node_order[node_bounds[d] : node_bounds[d + 1]]
         out_edges = edge_order[edge_bounds[d] : edge_bounds[d + 1]]
-        out_parents = parents[out_edges]
-        senders, starts = np.unique(position[out_parents], return_index=True)
-        levels.append(Level(nodes, groups(nodes), out_edges, out_parents, senders, starts))
+        senders, starts = np.unique(position[parents[out_edges]], return_index=True)
+        levels.append(Level(nodes, groups(nodes), out_edges, senders, starts))
     by_parent = np.argsort(parents, kind="stable")
     senders, starts = np.unique(parents[by_parent], return_index=True)
+    roots = np.flatnonzero(level == 0)
+    flooded = sorted(groups(np.flatnonzero(level > 0)), key=lambda g: level[g.nodes].mean())
     return Plan(
         size=len(network),
         edge_parent=parents,
         edge_fanout=fanout,
         levels=tuple(levels),
-        roots=groups(np.flatnonzero(level == 0)),
-        groups=groups(np.flatnonzero(level > 0)),
+        roots=groups(roots),
+        groups=tuple(flooded),
+        root_out=np.flatnonzero(np.isin(parents, roots)),
+        group_out=tuple(np.flatnonzero(np.isin(parents, g.nodes)) for g in flooded),
         by_parent=by_parent,
         starts=starts,
         senders=senders,

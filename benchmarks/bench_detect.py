@@ -6,14 +6,17 @@ Prints four tables:
 
 1. speed of the default detector, 10 templates, 640x480 frames: CPU time per frame
    (``time.process_time``: the machine is shared, wall-clock time would measure the
-   other processes too) and frames per second, SIFT included, scene generation not;
+   other processes too; it is printed as well) and frames per second, SIFT included,
+   scene generation not;
 2. how that time grows with the number of templates (1, 5, 10, 20), on the same
    frames (the detectors take turns on each frame), and the accuracy of each
    template set on scenes of its own;
 3. precision and recall (instances, outline IoU >= 0.5) by warp strength: bins of
    instance scale, perspective and occlusion;
-4. the speed/recall trade-off of a few settings: SIFT's working resolution, a cap on
-   frame keypoints, the minimum inlier count.
+4. the speed/recall trade-off of a few settings: the default (keypoints found on the
+   half-size frame), its neighbours, ``perception.detector.ACCURATE`` (keypoints found
+   on the doubled frame) and the detector as it was before (plain SIFT on frames and
+   templates, 12 inliers).
 
 The process is pinned to one core and OpenCV to one thread, so "frames per second"
 is the rate of one core. The scenes are the generator's default ones drawn at
@@ -36,9 +39,10 @@ from dataclasses import dataclass, replace
 import cv2
 import numpy as np
 
-from perception.detector import Detection, Detector, DetectorParams
+from perception.detector import ACCURATE, FAST_FRAME_SIFT, Detection, Detector, DetectorParams
+from perception.features import SiftParams
 from perception.geometry import image_corners, signed_area
-from perception.library import TemplateLibrary
+from perception.library import DEFAULT_TEMPLATE_PARAMS, TemplateLibrary
 from perception.synthetic.photos import EXTRA_TEMPLATE_GROUPS, TEMPLATE_GROUPS
 from perception.synthetic.scenes import (
     Instance,
@@ -82,10 +86,14 @@ def template_set(count: int, seed: int) -> TemplateSet:
     return TemplateSet(full.templates[:count], full.distractors)
 
 
-def detector_for(templates: TemplateSet, params: DetectorParams | None = None) -> Detector:
+def detector_for(
+    templates: TemplateSet,
+    params: DetectorParams | None = None,
+    template_params: SiftParams = DEFAULT_TEMPLATE_PARAMS,
+) -> Detector:
     concepts = sorted({t.concept for t in templates.templates})
     with tempfile.TemporaryDirectory() as folder:
-        library = TemplateLibrary.load(templates.write(folder), concepts)
+        library = TemplateLibrary.load(templates.write(folder), concepts, params=template_params)
     return Detector(library, params)
 
 
@@ -96,6 +104,7 @@ class Run:
     scenes: tuple[Scene, ...]
     detections: tuple[tuple[Detection, ...], ...]
     seconds: tuple[float, ...]
+    wall_seconds: tuple[float, ...]
 
     @property
     def scores(self) -> list[SceneScore]:
@@ -109,12 +118,7 @@ class Run:
 
 
 def run(detector: Detector, scenes: Sequence[Scene]) -> Run:
-    detections, seconds = [], []
-    for scene in scenes:
-        start = time.process_time()
-        detections.append(tuple(detector.detect(scene.image)))
-        seconds.append(time.process_time() - start)
-    return Run(tuple(scenes), tuple(detections), tuple(seconds))
+    return run_interleaved([detector], scenes)[0]
 
 
 def run_interleaved(detectors: Sequence[Detector], scenes: Sequence[Scene]) -> list[Run]:
@@ -122,13 +126,16 @@ def run_interleaved(detectors: Sequence[Detector], scenes: Sequence[Scene]) -> l
     load of the shared machine slows all of them alike."""
     detections: list[list[tuple[Detection, ...]]] = [[] for _ in detectors]
     seconds: list[list[float]] = [[] for _ in detectors]
+    wall: list[list[float]] = [[] for _ in detectors]
     for scene in scenes:
         for number, detector in enumerate(detectors):
-            start = time.process_time()
+            start, wall_start = time.process_time(), time.perf_counter()
             detections[number].append(tuple(detector.detect(scene.image)))
             seconds[number].append(time.process_time() - start)
+            wall[number].append(time.perf_counter() - wall_start)
     return [
-        Run(tuple(scenes), tuple(d), tuple(t)) for d, t in zip(detections, seconds, strict=True)
+        Run(tuple(scenes), tuple(d), tuple(t), tuple(w))
+        for d, t, w in zip(detections, seconds, wall, strict=True)
     ]
 
 
@@ -242,7 +249,7 @@ def accuracy_cells(scenes: Run, empty: Run) -> list[str]:
 
 
 SPEED_AND_ACCURACY = [
-    "ms mean", "ms median", "ms p95", "frames/s",
+    "ms mean", "ms median", "ms p95", "frames/s", "wall ms mean", "wall frames/s",
     "precision", "recall", "exact counts", "empty scenes quiet",
 ]
 """The columns ``speed_cells`` + ``accuracy_cells`` fill, shared by the tables."""
@@ -255,33 +262,40 @@ def speed_cells(result: Run) -> list[str]:
         f"{statistics.median(ms):.0f}",
         f"{np.percentile(ms, 95):.0f}",
         f"{result.fps:.1f}",
+        f"{statistics.fmean(result.wall_seconds) * 1000:.0f}",
+        f"{1.0 / statistics.fmean(result.wall_seconds):.1f}",
     ]
 
 
-def _setting(
-    max_side: int | None = None, max_features: int = 0, min_inliers: int = 0
-) -> DetectorParams:
-    """The default detector with SIFT's working size, keypoint cap or minimum inlier
-    count changed (None/0: the default)."""
-    default = DetectorParams()
-    sift = replace(
-        default.sift, max_side=max_side or default.sift.max_side, max_features=max_features
-    )
-    return replace(default, sift=sift, min_inliers=min_inliers or default.min_inliers)
+def _fast(**changes: object) -> DetectorParams:
+    """The default detector with its frame SIFT parameters changed."""
+    return replace(DetectorParams(), sift=replace(FAST_FRAME_SIFT, **changes))
 
 
-TRADE_OFFS: tuple[tuple[str, DetectorParams], ...] = (
-    ("default (SIFT on the full frame)", _setting()),
-    ("full frame, at most 3000 keypoints", _setting(max_features=3000)),
-    ("full frame, min inliers 10", _setting(min_inliers=10)),
-    ("SIFT at 480x360", _setting(max_side=480)),
-    ("SIFT at 480x360, min inliers 10", _setting(max_side=480, min_inliers=10)),
-    ("SIFT at 400x300, min inliers 10", _setting(max_side=400, min_inliers=10)),
-    ("SIFT at 320x240", _setting(max_side=320)),
-    ("SIFT at 320x240, min inliers 10", _setting(max_side=320, min_inliers=10)),
+PLAIN_TEMPLATES = SiftParams(max_side=640, pyramid=(1.0, 0.6, 0.35))
+"""The template features before keypoints and descriptors were split: plain SIFT."""
+
+BEFORE = DetectorParams(sift=SiftParams(max_side=1600, contrast_threshold=0.015), min_inliers=12)
+"""The detector before keypoints and descriptors were split: plain SIFT on frames."""
+
+TRADE_OFFS: tuple[tuple[str, DetectorParams, SiftParams], ...] = (
+    ("default: keypoints at 1/2 size, sigma 1.2", DetectorParams(), DEFAULT_TEMPLATE_PARAMS),
+    (
+        "default, min inliers 7",
+        replace(DetectorParams(), min_inliers=7),
+        DEFAULT_TEMPLATE_PARAMS,
+    ),
+    ("keypoints at 1/2 size, sigma 1.6", _fast(sigma=1.6), DEFAULT_TEMPLATE_PARAMS),
+    ("keypoints at 1/2 size, sigma 1.0", _fast(sigma=1.0), DEFAULT_TEMPLATE_PARAMS),
+    (
+        "keypoints at 0.6 size, sigma 1.45",
+        _fast(detection_scale=0.6, sigma=1.45),
+        DEFAULT_TEMPLATE_PARAMS,
+    ),
+    ("ACCURATE: keypoints on the doubled frame", ACCURATE, DEFAULT_TEMPLATE_PARAMS),
+    ("before: plain SIFT, 3 template scales, min 12", BEFORE, PLAIN_TEMPLATES),
 )
-"""Settings of table 4. SIFT doubles its input before the first octave, so at 320x240
-it works on a 640x480 pyramid: the frame's own resolution without the upsampled octave."""
+"""Settings of table 4: (label, detector, template features)."""
 
 
 def main(argv: Sequence[str] = ()) -> int:
@@ -303,6 +317,7 @@ def main(argv: Sequence[str] = ()) -> int:
         main_run.scenes + empty_run.scenes,
         main_run.detections + empty_run.detections,
         main_run.seconds + empty_run.seconds,
+        main_run.wall_seconds + empty_run.wall_seconds,
     )
     print_table(
         f"1. Default detector, {TEMPLATE_COUNT} templates, {len(both.seconds)} frames "
@@ -338,10 +353,15 @@ def main(argv: Sequence[str] = ()) -> int:
     )
 
     trade_offs = []
-    for label, params in TRADE_OFFS:
-        other = detector_for(templates, params)
+    for label, params, template_params in TRADE_OFFS:
+        other = detector_for(templates, params, template_params)
         with_templates, without = run(other, scenes), run(other, empty)
-        every = Run((), (), with_templates.seconds + without.seconds)
+        every = Run(
+            (),
+            (),
+            with_templates.seconds + without.seconds,
+            with_templates.wall_seconds + without.wall_seconds,
+        )
         trade_offs.append([label, *speed_cells(every), *accuracy_cells(with_templates, without)])
     print_table(
         f"4. Speed against recall, {TEMPLATE_COUNT} templates, the frames of table 1",

@@ -79,7 +79,8 @@ def relative_transform_matcher(
 
         found = relative_transform(_image(old_image), _image(new_image), params)
         similarity = found.similarity
-        if similarity is None or abs(math.log(similarity.scale)) > math.log1p(max_scale_change):
+        if (similarity is None or not similarity.scale > 0.0  # a degenerate fit
+                or abs(math.log(similarity.scale)) > math.log1p(max_scale_change)):
             return None
         c, s = math.cos(similarity.rotation), math.sin(similarity.rotation)
         # S^{-1}: rotation -θ, translation -R(θ)^T t / scale

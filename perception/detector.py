@@ -13,12 +13,23 @@
    accepted outline are retired, so further clusters find the other instances.
 3. Two templates of one concept finding the same object (IoU >= 0.5) count once.
 
-Why a minimum of 12 inliers: four matches always fit a homography exactly, so chance
-alone produces "objects" with a few inliers. Measured on 26 frames holding no template
-(20 generated scenes of distractors and 6 bare photos) with the minimum lowered to 5,
-this very pipeline accepted 97 chance detections of 5-7 inliers and none of 8 or more
-(``tests/test_perception_detector.py`` repeats the check). 12 keeps a wide margin over
-chance while a 0.3x scaled instance of a textured template still reaches it.
+Why a minimum of 8 inliers: four matches always fit a homography exactly, so chance
+alone produces "objects" with a few inliers. Measured with the minimum lowered to 5 on
+130 generated 640x480 frames (100 scenes of 10 templates, 30 of distractors only) and 6
+bare photos, the default pipeline accepted 10 chance detections (wrong concept or
+outline), of 5 and 6 inliers (``tests/test_perception_detector.py`` repeats the check);
+8 stays above them all. Finding keypoints on the doubled frame (``ACCURATE``) gives
+four times the keypoints and chance detections of up to 8 inliers on the same frames,
+so that setting needs 10.
+
+Speed (``benchmarks/bench_detect.py``, one core, 640x480, 10 templates): SIFT is most of
+the time of a frame, and most of SIFT's is its doubled first octave. The default
+``FAST_FRAME_SIFT`` finds keypoints on the frame shrunk by half (its doubled octave is
+the frame's own grid) and describes them on the frame without doubling it; the templates
+are described the same way (``perception.library.DEFAULT_TEMPLATE_PARAMS``) so that
+both sides of a match are sampled alike. ``ACCURATE`` finds keypoints on the doubled
+frame as plain SIFT does: finer keypoints, which small instances need, at three times
+the time.
 
 Confidence, in [0, 1]::
 
@@ -58,14 +69,23 @@ from perception.matching import (
     iterations_to_find,
 )
 
+FAST_FRAME_SIFT = SiftParams(
+    max_side=1600, contrast_threshold=0.015, sigma=1.2, detection_scale=0.5
+)
+"""Frame features of the default detector. Keypoints come from the half-size frame with
+SIFT's base blur lowered from 1.6 to 1.2: the finest keypoints then have a scale of 1.5
+frame pixels instead of 2.0, which brings back part of what the doubled octave found
+(``benchmarks/bench_detect.py``, 10 templates, 640x480, one core: recall 0.80 at sigma
+1.6, 0.87 at 1.2 and 0.90 at 1.0, at 27, 20 and 16 frames per second)."""
 
 @dataclass(frozen=True)
 class DetectorParams:
     """Everything that tunes detection. The defaults were tuned on generated scenes and
     meet the targets of ``tests/test_perception_accuracy.py``.
 
-    * ``sift``: frame features; contrast threshold 0.015 keeps the faint keypoints of
-      small, blurred, low-contrast instances.
+    * ``sift``: frame features (``FAST_FRAME_SIFT``; ``ACCURATE`` has the other choice);
+      contrast threshold 0.015 keeps the faint keypoints of small, blurred,
+      low-contrast instances.
     * ``matching``: ratio 0.95, looser than Lowe's 0.8, because pose clustering and
       RANSAC do the filtering here; small instances have generic descriptors whose
       correct matches mostly fail a strict test (tuning, 20 scenes: recall 0.93 at
@@ -85,9 +105,7 @@ class DetectorParams:
     * ``max_pixels``: largest frame accepted by ``detect_file``.
     """
 
-    sift: SiftParams = field(
-        default_factory=lambda: SiftParams(max_side=1600, contrast_threshold=0.015)
-    )
+    sift: SiftParams = FAST_FRAME_SIFT
     matching: MatchParams = field(default_factory=lambda: MatchParams(ratio=0.95, checks=16))
     ransac: RansacParams = field(default_factory=RansacParams)
     shape: ShapeBounds = field(default_factory=ShapeBounds)
@@ -101,6 +119,15 @@ class DetectorParams:
     similarity_iterations: int = 300
     duplicate_iou: float = 0.5
     max_pixels: int = DEFAULT_MAX_PIXELS
+
+
+ACCURATE = DetectorParams(
+    sift=SiftParams(max_side=1600, contrast_threshold=0.015, detection_scale=1.0),
+    min_inliers=10,
+)
+"""Accuracy over speed: keypoints found on the doubled frame, as plain SIFT does, then
+described on the frame's own grid like the templates; more keypoints also raise the
+inlier counts of chance, hence the higher minimum (see the module docstring)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -232,7 +259,7 @@ class Detector:
         # all-inlier pair), loose enough for the cluster's perspective; clutter clusters
         # end here, before the costlier 4-point homography RANSAC.
         size = max(template.features.width, template.features.height)
-        scale = float(np.median(matches.frame_sizes[members] / matches.template_sizes[members]))
+        scale = _median(matches.frame_sizes[members] / matches.template_sizes[members])
         loose = max(params.ransac.threshold, params.similarity_tolerance * scale * size)
         iterations = iterations_to_find(
             len(members), params.min_inliers, 2, params.ransac.confidence
@@ -289,3 +316,11 @@ class Detector:
             ):
                 kept.append(candidate)
         return kept
+
+
+def _median(values: np.ndarray) -> float:
+    """``np.median`` of a non-empty 1-D array, the same value at a fraction of the
+    overhead (it is taken for every pose cluster, dozens per frame)."""
+    ordered = np.sort(values)
+    middle = len(ordered) // 2
+    return float((ordered[(len(ordered) - 1) // 2] + ordered[middle]) / 2)

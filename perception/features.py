@@ -7,6 +7,7 @@ of the image they passed in.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 
 import cv2
@@ -29,6 +30,16 @@ class SiftParams:
     ``max_features`` (0: no limit) keeps only the strongest keypoints. It is off by
     default: the weak keypoints it drops are those of small, blurred instances
     (``benchmarks/bench_detect.py`` measures the recall it costs).
+
+    ``detection_scale`` (None: off) splits detection from description to save time.
+    OpenCV's SIFT always doubles its input before the first octave, and that doubled
+    octave is three quarters of its work. With a factor ``a``, keypoints are found on
+    the working image shrunk by ``a``, whose doubled octave is a grid of ``2a`` pixels
+    per working pixel (0.5: the working grid itself, where SIFT's base blur ``sigma``
+    of 1.6 finds nothing finer than its octave 0 would; a lower ``sigma`` or a larger
+    ``a`` finds finer keypoints at a higher price), and the descriptors are computed on
+    the working image itself, without doubling it (``describe_on_own_grid``, whose
+    finest level is blurred by ``descriptor_blur``).
     """
 
     n_octave_layers: int = 3
@@ -38,6 +49,12 @@ class SiftParams:
     max_side: int | None = None
     pyramid: tuple[float, ...] = (1.0,)
     max_features: int = 0
+    detection_scale: float | None = None
+    descriptor_blur: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.detection_scale is not None and not 0.0 < self.detection_scale <= 1.0:
+            raise ValueError(f"detection_scale must be in (0, 1], got {self.detection_scale}")
 
     def as_key(self) -> str:
         """A stable text form, part of the template cache key."""
@@ -83,20 +100,23 @@ def compute_features(gray: np.ndarray, params: SiftParams) -> Features:
     descriptors: list[np.ndarray] = [np.empty((0, 128), np.float32)]
     for level in params.pyramid:
         scale = base * level
-        size = (max(1, round(width * scale)), max(1, round(height * scale)))
-        work = (
-            gray
-            if size == (width, height)
-            else cv2.resize(gray, size, interpolation=cv2.INTER_AREA)
-        )
-        keypoints, found = sift.detectAndCompute(work, None)
+        work = _resized(gray, scale)
+        if params.detection_scale is None:
+            keypoints, found = sift.detectAndCompute(work, None)
+        else:
+            small = _resized(work, params.detection_scale)
+            found_small = sift.detect(small, None)
+            keypoints, found = describe_on_own_grid(
+                work,
+                params.descriptor_blur,
+                _positions(found_small, small.shape, work.shape, DOUBLING_OFFSET),
+                _sizes(found_small) / params.detection_scale,
+                np.array([kp.angle for kp in found_small], np.float64),
+            )
         if not keypoints:
             continue
-        # Pixel centres: x_original + 0.5 = (x_work + 0.5) / (work width / width).
-        factor = np.array([size[0] / width, size[1] / height])
-        xy = (np.array([kp.pt for kp in keypoints], dtype=np.float64) + 0.5) / factor - 0.5
-        points.append(xy.astype(np.float32))
-        sizes.append(np.array([kp.size for kp in keypoints], np.float32) / np.float32(scale))
+        points.append(_positions(keypoints, work.shape, gray.shape).astype(np.float32))
+        sizes.append(_sizes(keypoints).astype(np.float32) / np.float32(scale))
         angles.append(np.array([kp.angle for kp in keypoints], np.float32))
         descriptors.append(found.astype(np.float32))
     return Features(
@@ -107,3 +127,75 @@ def compute_features(gray: np.ndarray, params: SiftParams) -> Features:
         width,
         height,
     )
+
+
+def describe_on_own_grid(
+    image: np.ndarray, blur: float, points: np.ndarray, sizes: np.ndarray, angles: np.ndarray
+) -> tuple[Sequence[cv2.KeyPoint], np.ndarray]:
+    """SIFT keypoints and descriptors at (N, 2) ``points`` of ``image`` with their sizes
+    and angles, without SIFT's doubled octave.
+
+    OpenCV describes a keypoint on the pyramid level its ``octave`` field names (low
+    byte: octave, signed; next byte: layer) and doubles the image first only when
+    some keypoint claims octave -1 (``SIFT::detectAndCompute`` with provided
+    keypoints). Here every keypoint is assigned the octave o >= 0 and layer l of a
+    pyramid of blur ``blur * 2 ** (o + l / 3)`` nearest its scale
+    (size / 2), so the doubled image is never built. The descriptor window follows
+    the keypoint's size as in SIFT but is sampled on a grid one octave coarser (scale
+    1-2 octave pixels at ``blur`` 1, SIFT's 2-3.2): a descriptor costs in proportion
+    to its window's area in octave pixels, so about a third of SIFT's.
+    """
+    if len(points) == 0:
+        return (), np.empty((0, 128), np.float32)
+    levels = 3.0 * np.log2(np.maximum(sizes / 2 / blur, 1e-6))
+    coarsest = max(0, int(np.log2(min(image.shape))) - 4)  # octave images >= 16 pixels
+    octave = np.clip(np.floor(levels / 3.0), 0, coarsest).astype(int)
+    layer = np.clip(np.round(levels - 3.0 * octave), 0, 3).astype(int)
+    placed = [
+        cv2.KeyPoint(x, y, size, angle, 0.0, code)
+        for x, y, size, angle, code in zip(
+            points[:, 0].tolist(),
+            points[:, 1].tolist(),
+            sizes.tolist(),
+            angles.tolist(),
+            (octave | (layer << 8)).tolist(),
+            strict=True,
+        )
+    ]
+    described, found = cv2.SIFT_create(sigma=blur).compute(image, placed)
+    return described, found
+
+
+def _resized(gray: np.ndarray, scale: float) -> np.ndarray:
+    height, width = gray.shape
+    size = (max(1, round(width * scale)), max(1, round(height * scale)))
+    if size == (width, height):
+        return gray
+    return cv2.resize(gray, size, interpolation=cv2.INTER_AREA)
+
+
+DOUBLING_OFFSET = 0.25
+"""How far (pixels, in x and y) OpenCV's SIFT places keypoints from where they are. It
+doubles the image with bilinear resizing, which puts the centre of doubled pixel k at
+k / 2 - 0.25 in input pixels, but reports it at k / 2. Plain SIFT leaves that as it
+is (frames and templates share it); keypoints passed to ``describe_on_own_grid`` are
+corrected, since that pyramid has no such shift."""
+
+
+def _positions(
+    keypoints: Sequence[cv2.KeyPoint],
+    shape: tuple[int, ...],
+    target: tuple[int, ...],
+    offset: float = 0.0,
+) -> np.ndarray:
+    """Positions (N, 2) of the keypoints of an image of ``shape``, less ``offset``, in
+    the pixels of its resized copy of ``target`` shape (both (height, width)): pixel
+    centres map as x_target + 0.5 = (x + 0.5) / factor, with the factor of the rounded
+    sizes."""
+    factor = np.array([shape[1] / target[1], shape[0] / target[0]])
+    xy = np.array([kp.pt for kp in keypoints], np.float64).reshape(-1, 2) - offset
+    return (xy + 0.5) / factor - 0.5
+
+
+def _sizes(keypoints: Sequence[cv2.KeyPoint]) -> np.ndarray:
+    return np.array([kp.size for kp in keypoints], np.float64)

@@ -71,22 +71,34 @@ def pose_clusters(
     scale_coord = np.log2(scale) / params.scale_bin
     angle_coord = np.mod(np.rad2deg(turn), 360.0) / params.angle_bin
     angle_bins = round(360.0 / params.angle_bin)
-    keys = []
-    for ds, da, dx, dy in product((0, 1), repeat=4):
-        scale_index = np.floor(scale_coord - 0.5).astype(np.int64) + ds
-        bin_scale = 2.0 ** ((scale_index + 0.5) * params.scale_bin)
-        cell = params.location_bin * max(width, height) * bin_scale
-        x_index = np.floor(predicted[:, 0] / cell - 0.5).astype(np.int64) + dx
-        y_index = np.floor(predicted[:, 1] / cell - 0.5).astype(np.int64) + dy
-        angle_index = np.mod(np.floor(angle_coord - 0.5).astype(np.int64) + da, angle_bins)
-        keys.append(np.column_stack([scale_index, angle_index, x_index, y_index]))
-    votes = np.concatenate(keys)
+    # The two nearest bins per dimension: offsets (ds, da, dx, dy) in {0, 1}^4, one row
+    # of ``votes`` per offset, all computed at once. The location grid depends on the
+    # scale bin, hence the (2, n) arrays indexed by ds.
+    ds, da, dx, dy = np.array(list(product((0, 1), repeat=4))).T[:, :, None]
+    scale_index = np.floor(scale_coord - 0.5).astype(np.int64) + np.array([[0], [1]])
+    bin_scale = 2.0 ** ((scale_index + 0.5) * params.scale_bin)
+    cell = params.location_bin * max(width, height) * bin_scale
+    x_index = np.floor(predicted[:, 0] / cell - 0.5).astype(np.int64)
+    y_index = np.floor(predicted[:, 1] / cell - 0.5).astype(np.int64)
+    angle_index = np.floor(angle_coord - 0.5).astype(np.int64)
+    votes = np.stack(
+        [
+            scale_index[ds[:, 0]],
+            np.mod(angle_index + da, angle_bins),
+            x_index[ds[:, 0]] + dx,
+            y_index[ds[:, 0]] + dy,
+        ],
+        axis=-1,
+    ).reshape(-1, 4)
     votes -= votes.min(axis=0)
     flat = np.ravel_multi_index(votes.T, tuple(votes.max(axis=0) + 1))  # one int per bin
-    voter = np.tile(np.arange(len(matches)), len(keys))
-    _, which, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    # Group the votes by bin: a stable sort of the bin numbers keeps each bin's voters
+    # in match order.
+    order = np.argsort(flat, kind="stable")
+    ranked = flat[order]
+    starts = np.flatnonzero(np.concatenate([[True], ranked[1:] != ranked[:-1]]))
+    counts = np.diff(np.append(starts, len(flat)))
     full = np.flatnonzero(counts >= min_votes)
-    order = full[np.argsort(-counts[full], kind="stable")]
-    members = np.argsort(which, kind="stable")
-    starts = np.concatenate([[0], np.cumsum(counts)])
-    return [np.sort(voter[members[starts[b] : starts[b + 1]]]) for b in order]
+    largest = full[np.argsort(-counts[full], kind="stable")]
+    voter = order % len(matches)
+    return [np.sort(voter[starts[b] : starts[b] + counts[b]]) for b in largest]

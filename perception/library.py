@@ -37,14 +37,21 @@ IMAGE_SUFFIXES = frozenset(
     {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".gif"}
 )
 CACHE_DIR_NAME = ".sift-cache"
-DEFAULT_MIN_INLIERS = 12
+DEFAULT_MIN_INLIERS = 8
 """The detector's default minimum inlier count, repeated here because a template with
 fewer keypoints than that can never be detected (see ``perception.detector``)."""
 
-DEFAULT_TEMPLATE_PARAMS = SiftParams(max_side=640, pyramid=(1.0, 0.6, 0.35))
-"""Three template scales, not five: on generated scenes 0.6 and 0.35 found as many
-instances as (0.7, 0.5, 0.35, 0.25) (the 960x720 test set: the same; 640x480: within
-one instance in a hundred) with a quarter fewer descriptors to search per keypoint."""
+DEFAULT_TEMPLATE_PARAMS = SiftParams(
+    max_side=640, pyramid=(1.0, 0.7, 0.5, 0.35, 0.25), detection_scale=0.6
+)
+"""Templates are described like the frames of the default detector, on their own grid
+without SIFT's doubled octave (``SiftParams.detection_scale``), at five scales: a
+template shrunk and then described looks more like a small, far-away instance than the
+coarse octaves of the full-size template do. Measured on 100 generated 640x480 scenes of
+10 templates, default frames: recall 0.80 with three scales (1, 0.6, 0.35) described by
+plain SIFT (8136 descriptors), 0.82 with those three on their own grid, 0.84 with these
+five (4211 descriptors: a faster search too). Keypoints come from the template shrunk
+to 0.6, whose doubled octave is a little finer than its own grid."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -19,8 +19,13 @@ import numpy as np
 
 from perception.features import SiftParams, compute_features
 from perception.images import DEFAULT_MAX_PIXELS, read_gray
-from perception.library import DEFAULT_MIN_INLIERS
 from perception.matching import DescriptorIndex, MatchParams, RansacParams, fit_homography
+
+FRAME_MATCH_MIN_INLIERS = 12
+"""Inliers that make two whole frames one scene. Higher than the detector's minimum
+(``perception.detector``): a frame has several times a template's keypoints, so chance
+agreements between unrelated frames reach more inliers (two unrelated photographs of
+the tests, camera and astronaut, reach 10)."""
 
 
 @dataclass(frozen=True)
@@ -28,7 +33,7 @@ class RelativeParams:
     sift: SiftParams = field(default_factory=lambda: SiftParams(max_side=1024))
     matching: MatchParams = field(default_factory=MatchParams)
     ransac: RansacParams = field(default_factory=RansacParams)
-    min_inliers: int = DEFAULT_MIN_INLIERS
+    min_inliers: int = FRAME_MATCH_MIN_INLIERS
     max_pixels: int = DEFAULT_MAX_PIXELS
 
 

@@ -1,36 +1,59 @@
-"""Detection accuracy on generated scenes (perception.synthetic), with fixed seeds.
+"""Detection accuracy of the default detector on generated scenes (perception.synthetic),
+with fixed seeds, at the benchmark's frame size (640x480, instances 0.3-1.0 of the
+256-pixel templates) and at 960x720 (instances 0.3-1.5).
 
 Targets: precision >= 0.95 and recall >= 0.90 over instances (a hit needs the right
 concept and outline IoU >= 0.5), exact per-concept counts on >= 90% of scenes, and no
 detection at all on >= 95% of scenes holding no template (with 15 such scenes: on
-all of them). Seeds are fixed; ``benchmarks/bench_detect.py`` runs a larger set.
+all of them). Seeds are fixed; ``benchmarks/bench_detect.py`` runs a larger set of
+harder templates.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import pytest
 
 from perception.detector import Detector
 from perception.library import TemplateLibrary
-from perception.synthetic.scenes import make_empty_scene, make_scene, make_template_set
+from perception.synthetic.scenes import (
+    EMPTY_SCENE_PARAMS,
+    SceneParams,
+    TemplateSet,
+    make_empty_scene,
+    make_scene,
+    make_template_set,
+)
 from perception.synthetic.scoring import Accuracy, score_scene
 
 CONCEPTS = ["Chair", "Monitor", "Table", "Cabinet", "Printer"]
 SCENES = 30
 EMPTY_SCENES = 15
+FRAMES = {
+    "640x480": SceneParams(size=(640, 480), scale=(0.3, 1.0)),
+    "960x720": SceneParams(),
+}
 
 
 @pytest.fixture(scope="module")
-def results(tmp_path_factory) -> tuple[Accuracy, list[int]]:
+def detector(tmp_path_factory) -> tuple[Detector, TemplateSet]:
     templates = make_template_set(CONCEPTS, seed=2026)
     library = TemplateLibrary.load(templates.write(tmp_path_factory.mktemp("lib")), CONCEPTS)
-    detector = Detector(library)
+    return Detector(library), templates
+
+
+@pytest.fixture(scope="module", params=sorted(FRAMES))
+def results(request, detector) -> tuple[Accuracy, list[int]]:
+    found, templates = detector
+    frames = FRAMES[request.param]
+    empty_frames = replace(frames, instances=(0, 0), distractors=EMPTY_SCENE_PARAMS.distractors)
     scores = []
     for seed in range(SCENES):
-        scene = make_scene(templates, seed)
-        scores.append(score_scene(scene.instances, detector.detect(scene.image)))
+        scene = make_scene(templates, seed, frames)
+        scores.append(score_scene(scene.instances, found.detect(scene.image)))
     empty = [
-        len(detector.detect(make_empty_scene(templates, 100_000 + seed).image))
+        len(found.detect(make_empty_scene(templates, 100_000 + seed, empty_frames).image))
         for seed in range(EMPTY_SCENES)
     ]
     return Accuracy.of(scores), empty

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from api.cli import main
+from perception.detector import ACCURATE, DetectorParams
 from perception.geometry import image_corners
 from perception.synthetic.photos import photo
 from perception.synthetic.scenes import make_template_set
@@ -39,9 +40,15 @@ def workspace(tmp_path_factory) -> tuple[Path, Path, Path]:
     return folder, two_chairs, plain
 
 
-def test_json_report_lists_detections_per_image(workspace, capsys) -> None:
+@pytest.mark.parametrize(
+    ("option", "params"), [([], DetectorParams()), (["--accurate"], ACCURATE)]
+)
+def test_json_report_lists_detections_per_image(
+    workspace, capsys, option: list[str], params: DetectorParams
+) -> None:
     folder, two_chairs, plain = workspace
-    status = main(["detect", "--templates", str(folder), str(two_chairs), str(plain), "--json"])
+    arguments = ["detect", "--templates", str(folder), str(two_chairs), str(plain), "--json"]
+    status = main(arguments + option)
     assert status == 0
     report = json.loads(capsys.readouterr().out)
     assert [entry["image"] for entry in report] == [str(two_chairs), str(plain)]
@@ -50,7 +57,7 @@ def test_json_report_lists_detections_per_image(workspace, capsys) -> None:
     for d in chairs:
         assert set(d) == {"concept", "box", "inliers", "confidence"}
         assert len(d["box"]) == 4 and all(len(p) == 2 for p in d["box"])
-        assert d["inliers"] >= 12 and 0 < d["confidence"] <= 1
+        assert d["inliers"] >= params.min_inliers and 0 < d["confidence"] <= 1
     assert report[1]["detections"] == []
 
 

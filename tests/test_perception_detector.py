@@ -118,9 +118,9 @@ def test_an_unrelated_photo_gives_no_detection(detector) -> None:
 
 
 def test_chance_alone_stays_below_the_minimum_inlier_count(library) -> None:
-    # The justification of min_inliers = 12: with the minimum lowered to 5, the
+    # The justification of min_inliers = 8: with the minimum lowered to 5, the
     # detector's own pipeline does accept chance configurations in frames holding no
-    # template, but they stay far below 12 inliers.
+    # template, but they stay below 8 inliers.
     permissive = Detector(library, DetectorParams(min_inliers=5))
     chance = [
         d.inliers

@@ -5,7 +5,8 @@ outline projected into the image), or with ``--json`` one list of
 ``{"image": path, "detections": [{"concept", "box": [[x, y] x 4], "inliers",
 "confidence"}]}`` entries, where a bad image has ``"error": message`` instead of
 detections. Template folder names must be concepts of the ontology (``--ontology FILE``,
-default: the bundled indoor ontology).
+default: the bundled indoor ontology). ``--accurate`` trades speed for recall on small
+objects (``perception.detector.ACCURATE``).
 
 Exit status: 0 when every image was read, 1 when some image could not be (the others
 are still reported), 2 when the ontology or the template library is unusable.
@@ -16,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -58,6 +60,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="N",
         help=f"refuse images with more pixels than this (default {DEFAULT_MAX_PIXELS})",
     )
+    parser.add_argument(
+        "--accurate",
+        action="store_true",
+        help="find keypoints on the doubled image as plain SIFT does: more small objects "
+        "found, about three times slower (default: the fast setting)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON document")
     parser.set_defaults(run=run)
 
@@ -65,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ontology.errors import OntologyError
     from ontology.formats import UnknownFormatError
-    from perception.detector import Detector, DetectorParams
+    from perception.detector import ACCURATE, Detector, DetectorParams
     from perception.errors import ImageError, PerceptionError
     from perception.library import TemplateLibrary
 
@@ -77,7 +85,8 @@ def run(args: argparse.Namespace) -> int:
     except (OntologyError, UnknownFormatError, PerceptionError) as error:
         print(f"credalmap detect: {error}", file=sys.stderr)
         return 2
-    detector = Detector(library, DetectorParams(max_pixels=args.max_pixels))
+    params = ACCURATE if args.accurate else DetectorParams()
+    detector = Detector(library, replace(params, max_pixels=args.max_pixels))
     report: list[dict] = []
     failed = False
     for path in args.images:

@@ -3,9 +3,10 @@
 Table 1, per number of objects (an office mix: chairs, tables, monitors, cabinets, doors
 in equal shares): nodes of the lifted network; compile time of the grounding template
 alone; cold time (a fresh ``Classifier``: compiling the template, then one query;
-median of a few); median and p90 of
-warm calls with new counts each time (template reused, counts rewritten, engine run; no
-result is remembered between them); the median of a repeated identical call (answered
+median of a few); median and p90 of warm calls with new counts each time (template
+reused, counts rewritten, engine run; no result is remembered between them), in wall
+time, and their median in CPU time of this process (on a machine shared with other jobs
+the CPU time is the single-core cost); the median of a repeated identical call (answered
 from the remembered results); the engine, its sweeps and whether it converged.
 Table 2: exact against L2U on a small loopy grounding (a two-place ontology that fits
 the exact engine): both intervals and the largest gap. They differ because L2U treats
@@ -25,7 +26,7 @@ from credal.grounding import Grounder
 from ontology import default_ontology, parse
 
 SIZES = (5, 10, 100, 1000)
-WARM_CALLS = 30
+WARM_CALLS = 100
 COLD_CALLS = 3
 KINDS = ("Chair", "Table", "Monitor", "Cabinet", "Door")
 
@@ -72,9 +73,11 @@ def speed_row(n: int) -> dict[str, Any]:
             for _ in range(COLD_CALLS)]
     classifier = Classifier(ontology)
     classifier.classify(office(n))
-    warm, result = [], None
+    warm, warm_cpu, result = [], [], None
     for call in range(1, WARM_CALLS + 1):  # new chair counts: never a remembered result
+        cpu_start = time.process_time()
         seconds, result = timed(lambda call=call: classifier.classify(office(n, call)))
+        warm_cpu.append(time.process_time() - cpu_start)
         warm.append(seconds)
     repeated = [timed(lambda: classifier.classify(office(n, 1)))[0] for _ in range(WARM_CALLS)]
     compile_seconds = [
@@ -88,6 +91,7 @@ def speed_row(n: int) -> dict[str, Any]:
         "cold ms": 1e3 * statistics.median(cold),
         "warm median ms": 1e3 * statistics.median(warm),
         "warm p90 ms": 1e3 * percentile(warm, 0.9),
+        "warm CPU median ms": 1e3 * statistics.median(warm_cpu),
         "repeat ms": 1e3 * statistics.median(repeated),
         "engine": result.engine,
         "sweeps": result.sweeps,

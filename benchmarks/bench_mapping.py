@@ -13,20 +13,31 @@ Replay (``replay``): what the service pays to rebuild a map of 100 observations 
 particles, table prior, ``regions()`` after each observation as the service answers),
 against restoring a snapshot of it (``TopologicalMap.snapshot``/``restore``).
 
-Scale (``scale``): milliseconds per step at 10 and 100 particles around node 100 and
-node 1000 of a long simulated tour (target from the issue: 100 particles x 1000 nodes
-<= 50 ms mean on one core), and memory per particle. Building a 1000-node map with the
-full filter takes far longer than a benchmark may, so the tour up to the timed window is
-built as fast as possible: one particle, no loop-closure proposals (odometry and regions
-only); that map is then snapshotted, its particle copied N times in the snapshot JSON
-(identical particles, as right after a resampling) and restored with the full settings,
-and the next steps are timed with proposals on. The graph before the window therefore
-has no loop closures, which makes the figures lower bounds for a map that closed its
-loops all along. A cell stops early when its window exceeds a time budget, and says so.
-Up to 100 nodes the cells are also timed on a map the full filter built, which shows
-how far below the truth the fast build lies. Memory per particle is the heap growth
-(Python and gtsam's native memory, glibc ``mallinfo2``) per extra ``Particle.copy()``,
-what resampling makes, measured after the window; the process RSS is printed too.
+Scale (``scale``): milliseconds per step (wall and CPU time of the process, as the
+machine may be shared) at 10 and 100 particles around node 100 and node 1000 of a long
+simulated tour (target from the issue: 100 particles x 1000 nodes <= 50 ms mean on one
+core), and memory per particle. Building a 1000-node map with the
+full filter takes far longer than a benchmark may, so the map up to the timed window is
+built by one particle and then copied: snapshotted, its particle copied N times in the
+snapshot JSON (identical particles, as right after a resampling) and restored with the
+full settings; the next steps are timed with proposals on. Builds:
+
+* ``closed``: that one particle ran the full filter (proposals on), so the graph has
+  closed its loops all along, as a real map has: the honest figure for a long tour;
+* ``fast``: that one particle ran without proposals (odometry and regions only), so the
+  graph has no loop closures before the window: small cliques and cheap solver work,
+  but drift so large that most steps relinearise; the figure of earlier versions;
+* ``full`` (up to ``SCALE_FULL_BUILD_NODES`` nodes): the N-particle filter itself up to
+  the window, with as many distinct states as it really keeps, which the copies of one
+  particle understate.
+
+A cell stops early when its window exceeds a time budget, and says so. Memory per
+particle: "KB/copy" is the heap growth (Python and gtsam's native memory, glibc
+``mallinfo2``) per independent ``Particle.copy()`` (its own iSAM2 and regions), what
+resampling used to make; it no longer does
+(copies share their state, ``mapping.particle``), so "KB/particle" is what the filter's
+particles really hold: the heap a deep copy of all its distinct states takes, over the
+particle count, after the window. The process RSS is printed too.
 
 Prior sources: the hand-written interval table (``mapping.table_prior``, labels Office,
 Classroom, Hallway, Room) and the real credal classifier on the bundled ontology (labels
@@ -50,6 +61,7 @@ from mapping.dirichlet import Interval
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
 from mapping.metrics import TourScore, score_tour
+from mapping.particle import distinct_states
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
@@ -65,10 +77,10 @@ SCENARIOS: dict[str, tuple[SimulationSettings, FilterSettings]] = {
 SCALE_PARTICLES = (10, 100)
 SCALE_NODES = (100, 1000)
 SCALE_WINDOW = 20
+"""Steps timed per cell, half before the node count and half after it."""
 SCALE_FULL_BUILD_NODES = 100
 """Up to this many nodes the map is also built by the filter itself, to show the bias of
-the fast build."""
-"""Steps timed per cell, half before the node count and half after it."""
+the one-particle builds."""
 SCALE_BUDGET_SECONDS = 60.0
 """A cell's window stops early (with fewer steps timed) once it has taken this long."""
 SCALE_LAPS = 40
@@ -152,56 +164,80 @@ def scale() -> None:
     settings = FilterSettings()
     print(f"-- scale: ms per step for the {SCALE_WINDOW} steps around node n of a "
           f"{len(tour.frames)}-stop tour ({settings.proposals} proposals/step); build "
-          "'full': the filter itself up to the window; 'fast': 1 particle without "
-          "proposals, copied N times (a lower bound: no loop closures before the window)")
-    header = ("particles", "nodes", "build", "steps", "mean ms", "max ms", "KB/particle",
-              "RSS MB")
+          "'full': the filter itself up to the window; 'closed': 1 particle with proposals, "
+          "copied N times; 'fast': 1 particle without proposals (no loop closures before "
+          "the window), copied N times")
+    header = ("particles", "nodes", "build", "steps", "mean ms", "max ms", "cpu ms",
+              "states", "KB/copy", "KB/particle", "RSS MB")
     print("  ".join(f"{h:>11}" for h in header))
+    singles: dict[tuple[int, str], bytes] = {}  # one-particle snapshots, built once
     for particles in SCALE_PARTICLES:
         for nodes in SCALE_NODES:
-            builds = ("full", "fast") if nodes <= SCALE_FULL_BUILD_NODES else ("fast",)
-            for build in builds:
-                print(_scale_row(tour.frames, tour.labels,
-                                 replace(settings, particles=particles), nodes, build),
-                      flush=True)
+            builds = ("full",) if nodes <= SCALE_FULL_BUILD_NODES else ()
+            for build in (*builds, "closed", "fast"):
+                cell = replace(settings, particles=particles)
+                start = nodes - SCALE_WINDOW // 2
+                if build == "full":
+                    topological_map = TopologicalMap(tour.labels, table_prior, seed=0,
+                                                     settings=cell)
+                    for frame in tour.frames[:start]:
+                        topological_map.observe_frame(frame)
+                else:
+                    if (nodes, build) not in singles:
+                        singles[nodes, build] = _single(tour.frames[:start], tour.labels,
+                                                        cell, build == "closed")
+                    topological_map = _copied(singles[nodes, build], tour.labels, cell)
+                print(_scale_row(topological_map, tour.frames[start:start + SCALE_WINDOW],
+                                 nodes, build), flush=True)
     print(f"   target: 100 particles x 1000 nodes <= 50 ms mean per step on one core; a "
           f"cell with fewer than {SCALE_WINDOW} steps hit its {SCALE_BUDGET_SECONDS:.0f} s "
-          "budget; KB/particle: heap growth (Python and gtsam, glibc mallinfo2) per "
-          "Particle.copy(), as resampling makes, after the window")
+          "budget; cpu ms: process CPU time per step; states: distinct map states the "
+          "particles share, per step; KB/copy: heap (Python and gtsam, glibc mallinfo2) "
+          "per independent Particle.copy(); KB/particle: heap of the filter's shared "
+          "states per particle, after the window")
 
 
-def _scale_row(frames: tuple[Frame, ...], labels: tuple[str, ...], settings: FilterSettings,
-               nodes: int, build: str) -> str:
-    start = nodes - SCALE_WINDOW // 2
-    if build == "full":
-        topological_map = TopologicalMap(labels, table_prior, seed=0, settings=settings)
-        for frame in frames[:start]:
-            topological_map.observe_frame(frame)
-    else:
-        topological_map = _built_fast(frames[:start], labels, settings)
+def _scale_row(topological_map: TopologicalMap, window: tuple[Frame, ...], nodes: int,
+               build: str) -> str:
+    """Time the steps of ``window`` on the map (until the budget runs out); one row."""
+    particles = len(topological_map.particles)
     durations: list[float] = []
+    cpu: list[float] = []
+    states: list[int] = []
     window_start = time.perf_counter()
-    for frame in frames[start:start + SCALE_WINDOW]:
-        began = time.perf_counter()
+    for frame in window:
+        began, began_cpu = time.perf_counter(), time.process_time()
         topological_map.observe_frame(frame)
         durations.append(time.perf_counter() - began)
+        cpu.append(time.process_time() - began_cpu)
+        states.append(len(distinct_states(topological_map.particles)))
         if time.perf_counter() - window_start > SCALE_BUDGET_SECONDS:
             break
-    cells = [str(settings.particles), str(nodes), build, str(len(durations)),
+    per_copy = _heap_per_copy(topological_map)
+    cells = [str(particles), str(nodes), build, str(len(durations)),
              f"{1000 * statistics.fmean(durations):.1f}", f"{1000 * max(durations):.1f}",
-             f"{_heap_per_copy(topological_map) / 1e3:.1f}", f"{_rss() / 1e6:.0f}"]
+             f"{1000 * statistics.fmean(cpu):.1f}", f"{statistics.fmean(states):.1f}",
+             f"{per_copy / 1e3:.1f}", f"{_rss() / 1e6:.0f}"]
+    cells.insert(9, f"{_heap_held(topological_map) / particles / 1e3:.1f}")
     return "  ".join(f"{c:>11}" for c in cells)
 
 
-def _built_fast(frames: tuple[Frame, ...], labels: tuple[str, ...],
-                settings: FilterSettings) -> TopologicalMap:
-    """The map after ``frames`` as fast as it can be had: one particle without proposals,
-    then, through its snapshot, ``settings.particles`` copies of it under ``settings``."""
-    single = TopologicalMap(labels, table_prior, seed=0,
-                            settings=replace(settings, particles=1, proposals=0))
+def _single(frames: tuple[Frame, ...], labels: tuple[str, ...], settings: FilterSettings,
+            proposals: bool) -> bytes:
+    """The snapshot of a one-particle map after ``frames``, with the settings' proposals
+    or without any."""
+    single = TopologicalMap(labels, table_prior, seed=0, settings=replace(
+        settings, particles=1, proposals=settings.proposals if proposals else 0))
     for frame in frames:
         single.observe_frame(frame)
-    document = json.loads(single.snapshot())
+    return single.snapshot()
+
+
+def _copied(snapshot: bytes, labels: tuple[str, ...],
+            settings: FilterSettings) -> TopologicalMap:
+    """The one-particle map of ``snapshot`` with its particle copied
+    ``settings.particles`` times (through the snapshot JSON), restored under ``settings``."""
+    document = json.loads(snapshot)
     document["settings"] = asdict(settings)
     document["particles"] = document["particles"] * settings.particles
     return TopologicalMap.restore(json.dumps(document).encode(), labels, table_prior)
@@ -224,15 +260,35 @@ def _heap_bytes() -> int:
 
 
 def _heap_per_copy(topological_map: TopologicalMap, copies: int = 50) -> float:
-    """Heap bytes one more ``Particle.copy()`` costs (what resampling makes: lists,
-    Dirichlets and its own iSAM2), copying the map's particles in turn."""
-    gc.collect()
+    """Heap bytes one more independent ``Particle.copy()`` costs (lists, Dirichlets and
+    its own iSAM2: what resampling made before particles shared states), copying the
+    map's particles in turn."""
+    _settle(topological_map)
     before = _heap_bytes()
     extra = [topological_map.particles[i % len(topological_map.particles)].copy()
              for i in range(copies)]
     grown = _heap_bytes() - before
     del extra
     return grown / copies
+
+
+def _heap_held(topological_map: TopologicalMap) -> int:
+    """Heap bytes the map's particles hold (their distinct states with everything in
+    them): what a deep copy of that set of states costs, one copy per state."""
+    _settle(topological_map)
+    before = _heap_bytes()
+    copies = [state.deep_copy() for state in distinct_states(topological_map.particles)]
+    grown = _heap_bytes() - before
+    del copies
+    return grown
+
+
+def _settle(topological_map: TopologicalMap) -> None:
+    """Build the lazy states (``mapping.particle``) and collect garbage, so that no memory
+    is freed while a measurement runs (building a lazy state lets its base go)."""
+    for state in distinct_states(topological_map.particles):
+        state.materialise()
+    gc.collect()
 
 
 def _rss() -> int:

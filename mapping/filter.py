@@ -3,7 +3,10 @@
 Each particle samples the topology (which loop closures are true); given it, the poses
 are Gaussian (its iSAM2) and region labels Dirichlet, so those are exact per particle.
 
-One step, per particle, for the new frame (node n):
+One step for the new frame (node n). Particles share their map states copy-on-write
+(``mapping.particle``), so step 1 runs once per distinct state, and what steps 2-3
+compute from a state alone (the proposal distribution, the gated density of a
+measurement) is computed once per state; only the random choices are per particle:
 
 1. add node n with an odometry factor; put it in a region (``mapping.regions``),
    whose Dirichlet gains the pseudo-counts of the node's credal prior;
@@ -11,7 +14,7 @@ One step, per particle, for the new frame (node n):
    about each; a returned measurement z with covariance R is gated by the squared
    Mahalanobis distance of z against the prediction ẑ = x_j^{-1} x_n with
    S = Σ_rel + R (Σ_rel from the joint marginal of x_j, x_n: the poses are
-   marginalised, not fixed at their means);
+   marginalised, not fixed at their means; ``mapping.covariance``);
 3. decide "same place" against "different place". With prior π, detection rate p_d,
    false-match rate p_f, outlier density ρ over relative poses and the semantic
    predictive of the node's labels a under the region of j (Dirichlet mean m_j) against
@@ -29,7 +32,7 @@ One step, per particle, for the new frame (node n):
    weight, so a particle is not favoured for happening to test three stops of one
    place rather than one. Accepted closures go into iSAM2 at once, so the next
    candidate is judged on updated poses; a closure joining two regions merges them;
-4. normalise; resample systematically when N_eff < N / 2.
+4. normalise; resample systematically when N_eff < N / 2 (copies share the state).
 """
 
 from __future__ import annotations
@@ -46,7 +49,7 @@ from mapping import regions
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
 from mapping.labels import LabelPrior, Objects, counts_of, sightings_of
-from mapping.particle import Particle, PoseHistory, PoseUpdate
+from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
 from mapping.proposals import label_frequencies, proposal_distribution
 from mapping.resampling import (
     effective_sample_size,
@@ -114,8 +117,8 @@ class ParticleFilter:
         self.validator = validator
         self.rng = np.random.default_rng(seed)
         self.standard_normals = self.rng.standard_normal((self.settings.monte_carlo_samples, 2))
-        start = PoseHistory()  # all particles begin in one solver state
-        self.particles = [Particle(history=start) for _ in range(self.settings.particles)]
+        start = MapState()  # all particles begin in one state
+        self.particles = [Particle(start) for _ in range(self.settings.particles)]
         self.frames: list[Frame] = []
 
     @property
@@ -139,8 +142,9 @@ class ParticleFilter:
         node_labels = self.label_prior.point(objects)
         self.label_prior.evidence(objects)
         self.frames.append(frame)
-        closures = [self._step_particle(p, frame, objects, node_labels)
-                    for p in self.particles]
+        for state in self._live_states():
+            self._advance(state, frame, objects)
+        closures = [self._close_loops(p, frame, node_labels) for p in self.particles]
         weights = self.weights
         resample = needs_resampling(weights)
         info = StepInfo(node, _closure_probability(closures, weights),
@@ -149,25 +153,39 @@ class ParticleFilter:
             self._resample(weights)
         return info
 
-    # -- one particle ------------------------------------------------------------------
-    def _step_particle(
-        self, particle: Particle, frame: Frame, objects: Objects, node_labels: np.ndarray
-    ) -> list[int]:
-        step_length = self._add_pose(particle, frame)
-        region = regions.choose_region(particle, objects, self.label_prior, step_length,
-                                       self.settings.region_gap)
-        regions.add_node(particle, region, objects, self.label_prior)
-        return self._close_loops(particle, frame, node_labels)
+    # -- one state: the part of a step that does not depend on chance ------------------
+    def _live_states(self) -> list[MapState]:
+        """The particles' distinct states, each with its iSAM2 built.
 
-    def _add_pose(self, particle: Particle, frame: Frame) -> float:
+        A lazy state (the child a loop closure made last step, kept by resampling) is
+        built now, before its base changes; of the lazy states whose base no particle
+        holds any more, the last takes the base's iSAM2 over instead of copying it.
+        """
+        states = distinct_states(self.particles)
+        live = {id(state) for state in states}
+        takers = {id(state.base): state for state in states
+                  if state.is_lazy and id(state.base) not in live}
+        for state in states:
+            state.materialise(take_over=state.is_lazy and takers.get(id(state.base)) is state)
+        return states
+
+    def _advance(self, state: MapState, frame: Frame, objects: Objects) -> None:
+        """Add the frame's node to the state, for all its particles at once: odometry,
+        then its region."""
+        step_length = self._add_pose(state, frame)
+        region = regions.choose_region(state, objects, self.label_prior, step_length,
+                                       self.settings.region_gap)
+        regions.add_node(state, region, objects, self.label_prior)
+
+    def _add_pose(self, state: MapState, frame: Frame) -> float:
         node = frame.index
         if node == 0:
-            particle.apply(PoseUpdate(0, None, frame.odometry, ANCHOR_SIGMAS, frame.odometry))
+            state.extend(PoseUpdate(0, None, frame.odometry, ANCHOR_SIGMAS, frame.odometry))
             return 0.0
         motion = pose2(self.frames[node - 1].odometry).between(pose2(frame.odometry))
-        initial = particle.pose(node - 1).compose(motion)
-        particle.apply(PoseUpdate(node - 1, node, _xyt(motion), self._odometry_sigmas(motion),
-                                  _xyt(initial)))
+        initial = state.pose(node - 1).compose(motion)
+        state.extend(PoseUpdate(node - 1, node, _xyt(motion), self._odometry_sigmas(motion),
+                                _xyt(initial)))
         return float(np.hypot(motion.x(), motion.y()))
 
     def _odometry_sigmas(self, motion: gtsam.Pose2) -> Pose:
@@ -176,6 +194,7 @@ class ParticleFilter:
         x, y, theta = (f + r * length for f, r in zip(floor, rate, strict=True))
         return (x, y, theta)
 
+    # -- one particle: its proposals and their chances --------------------------------
     def _close_loops(
         self, particle: Particle, frame: Frame, node_labels: np.ndarray
     ) -> list[int]:
@@ -183,21 +202,21 @@ class ParticleFilter:
         candidates = np.arange(0, node - self.settings.min_gap + 1)
         if len(candidates) == 0 or self.settings.proposals == 0:
             return []
-        proposal = proposal_distribution(
-            particle, node, node_labels, candidates, self.standard_normals,
-            self.settings.semantic_weight,
-        )
+        state = particle.state
+        proposal = state.derived(("proposal", node, node_labels.tobytes()), lambda: (
+            proposal_distribution(state, node, node_labels, candidates,
+                                  self.standard_normals, self.settings.semantic_weight)))
         count = min(self.settings.proposals, int(np.count_nonzero(proposal)))
         chosen = np.sort(self.rng.choice(candidates, size=count, replace=False, p=proposal))
         accepted: list[int] = []
         decided: dict[int, bool] = {}
-        places = particle.topology()
+        places = state.derived(("places",), state.topology)
         for old in (int(j) for j in chosen):
             measurement = self.validator(frame, self.frames[old])
             place = places[old]
             if measurement is None or not decided.get(place, True):
                 continue
-            log_density = self._gated_log_density(particle, old, node, measurement)
+            log_density = self._gated_log_density(particle.state, old, node, measurement)
             if log_density is None:
                 continue
             if place not in decided:
@@ -208,19 +227,23 @@ class ParticleFilter:
         return accepted
 
     def _gated_log_density(
-        self, particle: Particle, old: int, node: int, measurement: RelativeMeasurement
+        self, state: MapState, old: int, node: int, measurement: RelativeMeasurement
     ) -> float | None:
-        """log N(z; ẑ, S) of the measurement, or None when the gate rejects it."""
-        predicted = particle.pose(old).between(particle.pose(node))
-        joint = particle.history.derived(("joint", old, node), lambda: (
-            particle.isam.jointMarginalCovariance(gtsam.KeyVector([old, node])).fullMatrix()))
-        innovation = relative_covariance(predicted, joint) + np.diag(
-            np.square(measurement.sigmas)
-        )
-        log_density, mahalanobis2 = gaussian_log_density(
-            error_vector(predicted, pose2(measurement.pose)), innovation
-        )
-        return None if mahalanobis2 > self.settings.gate else log_density
+        """log N(z; ẑ, S) of the measurement, or None when the gate rejects it (once per
+        state and measurement)."""
+
+        def compute() -> float | None:
+            predicted = state.pose(old).between(state.pose(node))
+            joint = state.covariance_columns().joint(old, node)
+            innovation = relative_covariance(predicted, joint) + np.diag(
+                np.square(measurement.sigmas)
+            )
+            log_density, mahalanobis2 = gaussian_log_density(
+                error_vector(predicted, pose2(measurement.pose)), innovation
+            )
+            return None if mahalanobis2 > self.settings.gate else log_density
+
+        return state.derived(("gate", old, node, measurement), compute)
 
     def _decide(
         self, particle: Particle, old: int, log_density: float, node_labels: np.ndarray
@@ -229,7 +252,7 @@ class ParticleFilter:
         s = self.settings
         log_same = (math.log(s.prior_same_place * s.detection_rate) + log_density
                     + math.log(semantic_ratio(node_labels, particle.region_of(old).dirichlet,
-                                               label_frequencies(particle))))
+                                               label_frequencies(particle.state))))
         log_different = math.log(
             max((1.0 - s.prior_same_place) * s.false_match_rate, 1e-300)
             / (s.outlier_area * 2.0 * math.pi)
@@ -241,21 +264,16 @@ class ParticleFilter:
     def _add_closure(
         self, particle: Particle, old: int, node: int, measurement: RelativeMeasurement
     ) -> None:
-        particle.apply(PoseUpdate(old, node, measurement.pose, measurement.sigmas))
-        particle.loop_closures.append((old, node))
-        regions.join(particle, old, node, self.label_prior)
+        """Move the particle to the state with the closure (regions merged there once,
+        for every particle of its state that takes the same closure)."""
+        particle.state = particle.state.after(
+            PoseUpdate(old, node, measurement.pose, measurement.sigmas),
+            lambda child: regions.join(child, old, node, self.label_prior))
 
     def _resample(self, weights: np.ndarray) -> None:
+        """Copies share their state (copy-on-write, ``mapping.particle``)."""
         indices = systematic_indices(weights, float(self.rng.random()))
-        survivors: list[Particle] = []
-        taken: set[int] = set()
-        for i in indices:
-            # the first copy of a particle can reuse it; later copies need their own iSAM2
-            survivors.append(self.particles[i] if i not in taken else self.particles[i].copy())
-            taken.add(int(i))
-        for particle in survivors:
-            particle.log_weight = 0.0
-        self.particles = survivors
+        self.particles = [Particle(self.particles[i].state) for i in indices]
 
 
 def semantic_ratio(

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mapping.particle import Particle
+from mapping.particle import MapState
 
 if TYPE_CHECKING:  # the language package is only needed by whoever makes the evidence
     from mapping.language.evidence import LabelEvidence
@@ -61,7 +61,7 @@ def anchor(
 
 
 def language_counts(
-    particle: Particle, evidence: Sequence[AnchoredEvidence], label_count: int
+    particle: MapState, evidence: Sequence[AnchoredEvidence], label_count: int
 ) -> dict[int, np.ndarray]:
     """Language pseudo-counts per region id of ``particle`` (regions without any: absent)."""
     counts: dict[int, np.ndarray] = {}
@@ -74,9 +74,9 @@ def language_counts(
 
 
 def apply_language(
-    particle: Particle, evidence: Sequence[AnchoredEvidence], label_count: int
+    particle: MapState, evidence: Sequence[AnchoredEvidence], label_count: int
 ) -> None:
     """Replace the language part of every region of ``particle``."""
     counts = language_counts(particle, evidence, label_count)
-    for region_id, region in particle.regions.items():
-        region.language = counts.get(region_id)
+    for region_id in list(particle.regions):
+        particle.writable_region(region_id).language = counts.get(region_id)

@@ -1,44 +1,66 @@
 """One hypothesis of the map: a topology, the Gaussian over its poses, its region labels.
 
-A particle holds the graph (nodes = places along the trajectory, each in a region;
-edges = odometry between consecutive nodes and accepted loop closures), its own
+A hypothesis is a ``MapState``: the graph (nodes = places along the trajectory, each in
+a region; edges = odometry between consecutive nodes and accepted loop closures), its
 ``gtsam.ISAM2`` over ``Pose2`` keyed by node index (the Rao-Blackwellized part: given
-the topology, poses are Gaussian), a Dirichlet over labels per region and a log weight.
+the topology, poses are Gaussian) and a Dirichlet over labels per region. A
+``Particle`` is a state with a log weight.
 
-``copy`` is what resampling uses: ``gtsam.ISAM2(other)`` copies the solver state, so a
-copy and its original evolve independently afterwards.
+Particles share states. Everything in a state follows from the ordered list of updates
+it received (iSAM2 is deterministic; regions follow from the frames and the closures),
+so particles that made the same updates (copies made by resampling, until their loop
+closures differ) are in one state, computed once, copy-on-write:
 
-The filter changes the iSAM2 only through ``apply`` (one ``PoseUpdate`` per
-``ISAM2.update``), which keeps the ordered list of updates: re-running it into a fresh
-iSAM2 rebuilds exactly the same solver state (``rebuild_isam``; what snapshots use; see
-``run_update`` for why the estimate is refreshed after every update).
+* the filter advances each distinct state once per step (``extend``: the odometry
+  factor, in place, for all its particles at once);
+* a particle that takes a loop closure moves to the child state ``after(update)``;
+  particles of one state taking the same closure reach the same child;
+* a child is lazy: its iSAM2 is the parent's with the pending updates, built
+  (``ISAM2(other)`` plus ``update``) only when something reads it, so the many children
+  that resampling drops cost no solver work; one whose parent no particle holds any
+  more takes the parent's iSAM2 over instead of copying it (``materialise``);
+* regions are copy-on-write too: a child starts with the parent's ``Region`` objects
+  and copies one only to change it (``writable_region``).
 
-Marginal covariances and what is computed from them are cached, exact up to rounding
-(an iSAM2 changed behind ``apply``'s back would leave the cache stale):
+``rebuild_isam`` re-runs the update list into a fresh iSAM2 and gets exactly the same
+solver state (what snapshots use; see ``run_update`` for why the estimate is refreshed
+after every update).
 
-* in the linearised system a new node joined by one odometry factor leaves the
-  marginals of the older nodes unchanged (marginalising the new node out gives back the
-  old factor graph), so they are only recomputed after an update that adds a factor
-  between existing nodes (a loop closure) or relinearises any variable; otherwise a
-  step computes one marginal, the new node's, instead of one per node;
-* iSAM2 is deterministic, so particles that received the same updates (copies made by
-  resampling, until their loop closures differ) are in the same solver state: they share
-  one ``PoseHistory`` node, which holds the cache, and the first of them to ask computes
-  it for all (on the benchmark tours 20 particles are in about 6 distinct states).
+Marginal covariances and what is computed from them are cached per state, exact up to
+rounding (an iSAM2 changed behind the state's back would leave the cache stale): in the
+linearised system a new node joined by one odometry factor leaves the marginals of the
+older nodes unchanged (marginalising the new node out gives back the old factor graph),
+so they are only recomputed after an update that adds a factor between existing nodes
+(a loop closure) or relinearises any variable; otherwise a step computes one marginal,
+the new node's, instead of one per node.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Sequence
+import weakref
+from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import gtsam
 import numpy as np
 
+from mapping.covariance import CovarianceColumns, all_marginals
 from mapping.frame import Pose
 from mapping.geometry import noise_from_sigmas, pose2
 from mapping.labels import Sightings
+
+COVARIANCE_COLUMNS = ("covariance columns",)
+"""``MapState.derived`` key of the state's ``CovarianceColumns``."""
+LOOP_CLOSURES_PER_NODE_FOR_TREE = 10
+"""A state with at least one loop closure per this many nodes has its marginals computed
+in one pass over a Bayes tree (``MapState.marginal_covariances``). Measured on simulated
+tours: a 990-node chain with a few closures, iSAM2 node by node 16 ms, the pass 31 ms;
+300 nodes with 381 closures, iSAM2 73 ms, the pass 31 ms. The threshold lies between;
+either way the marginals are exact."""
+MAX_COLUMN_UPDATES = 32
+"""Columns carried through this many updates are factorised afresh: a column of updated
+columns is computed through every update since the factorisation."""
 
 
 @dataclass
@@ -132,82 +154,197 @@ class PoseUpdate:
         return graph, values
 
 
-class PoseHistory:
-    """The solver state reached by one sequence of updates, shared by the particles that
-    applied it, with the values derived from that state (see the module docstring).
+class MapState:
+    """A topology hypothesis: graph, solver state, regions, and values derived from them,
+    shared by the particles that made the same updates (see the module docstring).
 
-    A history holds its children, never its parent: the particles still at a state
-    find the state the others reached from it (within a step they are stepped one after
-    another), and a state no particle is at any more is freed with the children no
-    particle reached.
+    A state holds its children only weakly, and a child its parent strongly until the
+    child is extended (the next step): within a step every particle finds the states
+    the others reached, and afterwards no reference cycle keeps a dead state and its
+    iSAM2 alive until the garbage collector happens to run. A lazy state also holds the
+    state its iSAM2 is built from, until it is built.
     """
 
-    def __init__(self, covariances: list[np.ndarray] | None = None) -> None:
-        self.covariances: list[np.ndarray] = covariances or []
-        """Marginal covariances of nodes 0, 1, ... valid in this state."""
+    def __init__(
+        self,
+        isam: gtsam.ISAM2 | None = None,
+        node_region: list[int] | None = None,
+        regions: dict[int, Region] | None = None,
+        loop_closures: list[tuple[int, int]] | None = None,
+        next_region_id: int = 0,
+        pose_updates: list[PoseUpdate] | None = None,
+        covariances: list[np.ndarray] | None = None,
+    ) -> None:
+        self._isam: gtsam.ISAM2 | None = gtsam.ISAM2() if isam is None else isam
+        self.node_region: list[int] = [] if node_region is None else node_region
+        self.regions: dict[int, Region] = {} if regions is None else regions
+        self.loop_closures: list[tuple[int, int]] = loop_closures or []
+        self.next_region_id = next_region_id
+        self.pose_updates: list[PoseUpdate] = pose_updates or []
+        self._covariances: list[np.ndarray] = covariances or []
+        self._owned: set[int] = set(self.regions)
+        """Ids of the regions no other state shares (``writable_region``)."""
         self._derived: dict[Hashable, Any] = {}
-        self._children: dict[PoseUpdate, PoseHistory] = {}
+        self._children: weakref.WeakValueDictionary[PoseUpdate, MapState] = (
+            weakref.WeakValueDictionary())
+        self._base: MapState | None = None
+        """For a lazy state: the built state its iSAM2 derives from."""
+        self._parent: MapState | None = None
+        """The state ``after`` made this one from, until this one is extended."""
+        self._pending: list[PoseUpdate] = []
+        """For a lazy state: the updates still to run on the base's iSAM2."""
 
-    def after(self, update: PoseUpdate, keeps_covariances: bool) -> PoseHistory:
-        """The history one more update leads to (the same object for every particle)."""
+    # -- the solver --------------------------------------------------------------------
+    @property
+    def isam(self) -> gtsam.ISAM2:
+        """The state's iSAM2, built now if the state is lazy."""
+        if self._isam is None:
+            self.materialise()
+        assert self._isam is not None
+        return self._isam
+
+    @property
+    def covariances(self) -> list[np.ndarray]:
+        """Marginal covariances of nodes 0, 1, ... valid in this state (built first)."""
+        if self._isam is None:
+            self.materialise()
+        return self._covariances
+
+    @property
+    def is_lazy(self) -> bool:
+        return self._isam is None
+
+    @property
+    def base(self) -> MapState | None:
+        """The built state a lazy state's iSAM2 will derive from (None when built)."""
+        return self._base
+
+    def materialise(self, take_over: bool = False) -> None:
+        """Build a lazy state's iSAM2: the base's, copied (or, with ``take_over``, taken:
+        only when no particle will read the base again), plus the pending updates."""
+        if self._isam is not None:
+            return
+        base = self._base
+        assert base is not None and base._isam is not None, "a lazy state keeps its base"
+        after_closure = self._after_closure(base)
+        if take_over:
+            isam, base._isam = base._isam, None
+            base._base, base._pending = None, []  # unusable from now on
+        else:
+            isam = gtsam.ISAM2(base._isam)
+        keeps, relinearised = True, False
+        for update in self._pending:
+            result = run_update(isam, update)
+            keeps = keeps and update.new_node is not None
+            relinearised = relinearised or result.getVariablesRelinearized() > 0
+        self._isam, self._base, self._pending = isam, None, []
+        if after_closure is not None and not relinearised:
+            marginals, columns = after_closure
+            self._covariances = list(marginals)
+            self._derived[COVARIANCE_COLUMNS] = columns
+        elif relinearised or not keeps:
+            self._covariances = []
+
+    def _after_closure(
+        self, base: MapState
+    ) -> tuple[np.ndarray, CovarianceColumns] | None:
+        """Marginals and covariance columns after this lazy state's one pending loop
+        closure, by a rank-3 update of the base's (``CovarianceColumns.after_factor``),
+        when the base has all its marginals and its columns (which gating the closure
+        computed); else None."""
+        columns = base._derived.get(COVARIANCE_COLUMNS)
+        if (columns is None or len(self._pending) != 1 or self._pending[0].new_node is not None
+                or len(base._covariances) != base.node_count
+                or columns.depth >= MAX_COLUMN_UPDATES):
+            return None
+        graph, _ = self._pending[0].factor_graph()
+        return columns.after_factor(np.array(base._covariances), graph.at(0),
+                                    base.isam.getLinearizationPoint())
+
+    def extend(self, update: PoseUpdate) -> None:
+        """Give the update to this state's iSAM2 in place: for every particle in the
+        state at once (the filter's odometry step)."""
+        columns = self._derived.get(COVARIANCE_COLUMNS)
+        result = run_update(self.isam, update)
+        self.pose_updates.append(update)
+        exact = update.new_node is not None and result.getVariablesRelinearized() == 0
+        if not exact:
+            self._covariances = []
+        self._children.clear()
+        self._parent = None
+        self._derived.clear()
+        if exact and update.second is not None and columns is not None \
+                and columns.depth < MAX_COLUMN_UPDATES:
+            graph, _ = update.factor_graph()
+            self._derived[COVARIANCE_COLUMNS] = columns.after_new_node(
+                graph.at(0), self.isam.getLinearizationPoint())
+
+    def after(self, update: PoseUpdate,
+              prepare: Callable[[MapState], None] | None = None) -> MapState:
+        """The state one more update leads to, the same object for every particle of
+        this state; new ones are lazy and get ``prepare(child)`` once (the filter merges
+        regions there). A loop closure is recorded in ``loop_closures``."""
         child = self._children.get(update)
         if child is None:
-            child = PoseHistory(list(self.covariances) if keeps_covariances else None)
+            child = MapState(None, list(self.node_region), dict(self.regions),
+                             list(self.loop_closures), self.next_region_id,
+                             self.pose_updates + [update], list(self._covariances))
+            child._owned = set()
+            self._owned = set()  # the regions are shared with the child now
+            child._isam = None
+            child._parent = self
+            child._base = self._base if self.is_lazy else self
+            child._pending = self._pending + [update]
+            if update.new_node is None:
+                assert update.second is not None
+                child.loop_closures.append((update.first, update.second))
+            if prepare is not None:
+                prepare(child)
             self._children[update] = child
         return child
 
+    def deep_copy(self) -> MapState:
+        """An independent state with its own iSAM2 (``ISAM2(other)``) and regions."""
+        return MapState(gtsam.ISAM2(self.isam), list(self.node_region),
+                        {rid: region.copy() for rid, region in self.regions.items()},
+                        list(self.loop_closures), self.next_region_id,
+                        list(self.pose_updates), list(self.covariances))
+
+    # -- derived values ----------------------------------------------------------------
+    def covariance_columns(self) -> CovarianceColumns:
+        """Covariance columns of this state's poses (``mapping.covariance``), cached."""
+        return self.derived(COVARIANCE_COLUMNS,
+                            lambda: CovarianceColumns.factorised(self.isam, self.node_count))
+
     def derived(self, key: Hashable, compute: Callable[[], Any]) -> Any:
-        """``compute()`` once per state and ``key``: for values that depend on nothing but
-        the solver state and ``key``."""
+        """``compute()`` once per state and ``key`` until the state changes in place
+        (``extend``, a region changed): for values that depend on nothing but the state
+        and ``key``."""
         if key not in self._derived:
             self._derived[key] = compute()
         return self._derived[key]
 
+    def marginal_covariances(self, count: int) -> np.ndarray:
+        """(count, 3, 3) marginal covariances of nodes 0..count-1 (cached).
 
-@dataclass
-class Particle:
-    """A topology hypothesis with its pose posterior and region Dirichlets."""
+        All of them at once (``mapping.covariance.all_marginals``) on a map with many
+        loop closures, where iSAM2's one-node-at-a-time marginals are slow; node by node
+        otherwise (a chain, or the one new node of a step). Both are exact up to
+        rounding, and the choice depends on the state alone, so replays agree.
+        """
+        cache, isam = self.covariances, self.isam
+        missing = count - len(cache)
+        if missing > count // 2 and LOOP_CLOSURES_PER_NODE_FOR_TREE * len(self.loop_closures) \
+                >= self.node_count:
+            cache[:] = list(all_marginals(isam, self.node_count))
+        for node in range(len(cache), count):
+            cache.append(isam.marginalCovariance(node))
+        return np.array(cache[:count]).reshape(count, 3, 3)
 
-    isam: gtsam.ISAM2 = field(default_factory=gtsam.ISAM2)
-    node_region: list[int] = field(default_factory=list)
-    regions: dict[int, Region] = field(default_factory=dict)
-    loop_closures: list[tuple[int, int]] = field(default_factory=list)
-    log_weight: float = 0.0
-    next_region_id: int = 0
-    pose_updates: list[PoseUpdate] = field(default_factory=list)
-    history: PoseHistory = field(default_factory=PoseHistory)
-    """The state the updates led to, shared with the particles that made the same ones
-    (the filter starts all its particles from one)."""
-
+    # -- graph and regions -------------------------------------------------------------
     @property
     def node_count(self) -> int:
         return len(self.node_region)
-
-    def copy(self) -> Particle:
-        return Particle(
-            isam=gtsam.ISAM2(self.isam),
-            node_region=list(self.node_region),
-            regions={rid: region.copy() for rid, region in self.regions.items()},
-            loop_closures=list(self.loop_closures),
-            log_weight=self.log_weight,
-            next_region_id=self.next_region_id,
-            pose_updates=list(self.pose_updates),
-            history=self.history,
-        )
-
-    def apply(self, update: PoseUpdate) -> None:
-        """Give the update to iSAM2, log it, move on to the history it leads to."""
-        result = run_update(self.isam, update)
-        self.pose_updates.append(update)
-        keeps = update.new_node is not None and result.getVariablesRelinearized() == 0
-        self.history = self.history.after(update, keeps)
-
-    def marginal_covariances(self, count: int) -> np.ndarray:
-        """(count, 3, 3) marginal covariances of nodes 0..count-1 (cached)."""
-        cache = self.history.covariances
-        for node in range(len(cache), count):
-            cache.append(self.isam.marginalCovariance(node))
-        return np.array(cache[:count]).reshape(count, 3, 3)
 
     def pose(self, node: int) -> gtsam.Pose2:
         return self.isam.calculateEstimatePose2(node)
@@ -224,8 +361,19 @@ class Particle:
     def new_region(self, alpha: np.ndarray) -> Region:
         region = Region(self.next_region_id, [], {}, alpha)
         self.regions[region.id] = region
+        self._owned.add(region.id)
         self.next_region_id += 1
+        self._derived.clear()
         return region
+
+    def writable_region(self, region_id: int) -> Region:
+        """The region, copied first if another state shares it: change regions only
+        through this (or ``new_region``)."""
+        if region_id not in self._owned:
+            self.regions[region_id] = self.regions[region_id].copy()
+            self._owned.add(region_id)
+        self._derived.clear()
+        return self.regions[region_id]
 
     def topology(self) -> tuple[int, ...]:
         """The partition of nodes into distinct places that the loop closures induce.
@@ -246,6 +394,84 @@ class Particle:
             if ra != rb:
                 parent[max(ra, rb)] = min(ra, rb)
         return tuple(root(i) for i in range(self.node_count))
+
+
+@dataclass
+class Particle:
+    """A map state with a log weight. The state may be shared with other particles:
+    read it freely; change it only through ``apply`` (which moves the particle to the
+    child state) or, for a state of its own (a fresh ``Particle()`` or a ``copy``),
+    directly."""
+
+    state: MapState = field(default_factory=MapState)
+    log_weight: float = 0.0
+
+    def copy(self) -> Particle:
+        """An independent particle: its own iSAM2 and regions."""
+        return Particle(self.state.deep_copy(), self.log_weight)
+
+    def apply(self, update: PoseUpdate) -> None:
+        """Make the update: move on to the state it leads to (shared, see MapState)."""
+        self.state = self.state.after(update)
+
+    # -- the state's contents, for reading (and changing a state of its own) ------------
+    @property
+    def isam(self) -> gtsam.ISAM2:
+        return self.state.isam
+
+    @property
+    def node_region(self) -> list[int]:
+        return self.state.node_region
+
+    @node_region.setter
+    def node_region(self, value: list[int]) -> None:
+        self.state.node_region = value
+
+    @property
+    def regions(self) -> dict[int, Region]:
+        return self.state.regions
+
+    @property
+    def loop_closures(self) -> list[tuple[int, int]]:
+        return self.state.loop_closures
+
+    @property
+    def next_region_id(self) -> int:
+        return self.state.next_region_id
+
+    @property
+    def pose_updates(self) -> list[PoseUpdate]:
+        return self.state.pose_updates
+
+    @property
+    def node_count(self) -> int:
+        return self.state.node_count
+
+    def marginal_covariances(self, count: int) -> np.ndarray:
+        return self.state.marginal_covariances(count)
+
+    def pose(self, node: int) -> gtsam.Pose2:
+        return self.state.pose(node)
+
+    def poses(self) -> np.ndarray:
+        return self.state.poses()
+
+    def region_of(self, node: int) -> Region:
+        return self.state.region_of(node)
+
+    def new_region(self, alpha: np.ndarray) -> Region:
+        return self.state.new_region(alpha)
+
+    def writable_region(self, region_id: int) -> Region:
+        return self.state.writable_region(region_id)
+
+    def topology(self) -> tuple[int, ...]:
+        return self.state.topology()
+
+
+def distinct_states(particles: Iterable[Particle]) -> list[MapState]:
+    """The particles' states, each once, in order of first appearance."""
+    return list({id(p.state): p.state for p in particles}.values())
 
 
 def rebuild_isam(updates: Sequence[PoseUpdate]) -> gtsam.ISAM2:

@@ -13,10 +13,13 @@ The proposal is the mixture ``(1 - β) spatial + β semantic``; β = 0 is the ba
 without semantic proposals.
 
 Cost: the spatial kernel needs every candidate's marginal covariance; those are cached
-per solver state (``mapping.particle``), so a step computes them anew only after a loop
-closure. Candidates are not pruned by distance: a far node has a small spatial kernel
-but its region may be the semantically best match, which is what the semantic part is
-for, so dropping it would change the proposal by more than the kernel suggests.
+per map state (``mapping.particle``), kept when a step only adds odometry and updated by
+a rank-3 Woodbury step after a loop closure (``mapping.covariance``), so a step calls
+``marginalCovariance`` for every node only after iSAM2 relinearised. The kernel and the
+proposal are computed once per state, not per particle. Candidates are not pruned by
+distance: a far node has a small spatial kernel but its region may be the semantically
+best match, which is what the semantic part is for, so dropping it would change the
+proposal by more than the kernel suggests.
 """
 
 from __future__ import annotations
@@ -25,22 +28,22 @@ import gtsam
 import numpy as np
 
 from mapping.geometry import GAMMA, expected_spatial_kernel, relative_positions
-from mapping.particle import Particle
+from mapping.particle import MapState
 
 
 def spatial_kernel(
-    particle: Particle, new_node: int, candidates: np.ndarray, standard_normals: np.ndarray,
+    state: MapState, new_node: int, candidates: np.ndarray, standard_normals: np.ndarray,
     gamma: float = GAMMA,
 ) -> np.ndarray:
     """E[1/(1 + γ d²)] of each candidate, from the particle's pose marginals.
 
     It depends on the solver state only (the filter's ``standard_normals`` are fixed), so
-    it is computed once per state and candidate set (``Particle.history``).
+    it is computed once per state and candidate set (``MapState.derived``).
     """
 
     def compute() -> np.ndarray:
-        poses = gtsam.utilities.extractPose2(particle.isam.calculateEstimate())
-        covariances = particle.marginal_covariances(new_node + 1)
+        poses = gtsam.utilities.extractPose2(state.isam.calculateEstimate())
+        covariances = state.marginal_covariances(new_node + 1)
         offsets, relative = relative_positions(
             poses[candidates], covariances[candidates], poses[new_node], covariances[new_node],
         )
@@ -49,18 +52,26 @@ def spatial_kernel(
         return kernel
 
     key = ("spatial", new_node, candidates.tobytes(), standard_normals.tobytes(), gamma)
-    return particle.history.derived(key, compute)
+    return state.derived(key, compute)
 
 
-def label_frequencies(particle: Particle) -> np.ndarray:
+def label_frequencies(state: MapState) -> np.ndarray:
     """Share of nodes per label, each node counted by its region's label distribution,
-    with one pseudo-node per label (Laplace) so that no label is ever impossible."""
-    total = sum(len(r.nodes) * r.label_distribution for r in particle.regions.values())
-    return (total + 1.0) / (particle.node_count + len(total))
+    with one pseudo-node per label (Laplace) so that no label is ever impossible
+    (cached per state)."""
+
+    def compute() -> np.ndarray:
+        regions = list(state.regions.values())
+        dirichlets = np.array([r.dirichlet for r in regions])
+        sizes = np.array([len(r.nodes) for r in regions], dtype=float)
+        total = sizes @ (dirichlets / dirichlets.sum(axis=1, keepdims=True))
+        return (total + 1.0) / (state.node_count + len(total))
+
+    return state.derived(("label_frequencies",), compute)
 
 
 def proposal_distribution(
-    particle: Particle,
+    state: MapState,
     new_node: int,
     node_labels: np.ndarray,
     candidates: np.ndarray,
@@ -68,23 +79,23 @@ def proposal_distribution(
     semantic_weight: float,
 ) -> np.ndarray:
     """Probability of proposing each candidate (sums to one)."""
-    spatial = spatial_kernel(particle, new_node, candidates, standard_normals)
+    spatial = spatial_kernel(state, new_node, candidates, standard_normals)
     mixture = spatial / spatial.sum()
     if semantic_weight > 0.0:
-        semantic = _semantic(particle, node_labels, candidates, spatial)
+        semantic = _semantic(state, node_labels, candidates, spatial)
         if semantic.sum() > 0.0:
             mixture = (1.0 - semantic_weight) * mixture + semantic_weight * semantic
     return mixture / mixture.sum()
 
 
 def _semantic(
-    particle: Particle, node_labels: np.ndarray, candidates: np.ndarray, spatial: np.ndarray
+    state: MapState, node_labels: np.ndarray, candidates: np.ndarray, spatial: np.ndarray
 ) -> np.ndarray:
     """Each region's similarity, shared among its candidates by their spatial kernel."""
-    frequencies = label_frequencies(particle)
-    region_ids = np.array([particle.node_region[int(j)] for j in candidates])
+    frequencies = label_frequencies(state)
+    region_ids = np.asarray(state.node_region)[candidates]
     regions, region_of_candidate = np.unique(region_ids, return_inverse=True)
-    distributions = np.array([particle.regions[int(rid)].label_distribution
+    distributions = np.array([state.regions[int(rid)].label_distribution
                               for rid in regions])
     norms = np.linalg.norm(node_labels) * np.linalg.norm(distributions, axis=1)
     weighted = distributions @ (node_labels * (1.0 - frequencies))

@@ -59,14 +59,14 @@ from collections.abc import Iterable
 import numpy as np
 
 from mapping.labels import LabelPrior, Objects, Sightings, counts_of, query_of, sightings_of
-from mapping.particle import Particle, Region
+from mapping.particle import MapState, Region
 
 CHANGE_PROBABILITY = 1.0 / 3.0
 DECISIVE_ODDS = (1.0 - CHANGE_PROBABILITY) / CHANGE_PROBABILITY
 
 
 def choose_region(
-    particle: Particle, objects: Objects, label_prior: LabelPrior,
+    particle: MapState, objects: Objects, label_prior: LabelPrior,
     step_length: float, region_gap: float,
 ) -> Region:
     """The region the particle's next node goes to (created if new; see module docs).
@@ -89,7 +89,7 @@ def choose_region(
     return particle.new_region(label_prior.base)
 
 
-def _is_blip(particle: Particle, region: Region) -> bool:
+def _is_blip(particle: MapState, region: Region) -> bool:
     """The region is the last node alone, undecided, after an earlier node."""
     last = particle.node_count - 1
     return last >= 1 and region.nodes == [last] and region_label(region) is None
@@ -127,16 +127,17 @@ def region_label(region: Region) -> int | None:
 
 
 def add_node(
-    particle: Particle, region: Region, objects: Objects, label_prior: LabelPrior
+    particle: MapState, region: Region, objects: Objects, label_prior: LabelPrior
 ) -> None:
     """Put the particle's next node in ``region``; its Dirichlet becomes that of the
     region's objects, the node's included (module docstring)."""
+    region = particle.writable_region(region.id)
     particle.node_region.append(region.id)
     region.nodes.append(particle.node_count - 1)
     _set_sightings(region, _largest([region.sightings, sightings_of(objects)]), label_prior)
 
 
-def join(particle: Particle, old: int, node: int, label_prior: LabelPrior) -> Region:
+def join(particle: MapState, old: int, node: int, label_prior: LabelPrior) -> Region:
     """A loop closure says ``node`` is at the place of ``old``: merge their regions if
     they can be one area (``can_be_one_area``).
 
@@ -160,12 +161,12 @@ def can_be_one_area(a: Region, b: Region) -> bool:
     return not (argues_against(first, second) or argues_against(second, first))
 
 
-def _merge(particle: Particle, a: int, b: int, label_prior: LabelPrior) -> Region:
+def _merge(particle: MapState, a: int, b: int, label_prior: LabelPrior) -> Region:
     """Merge regions ``a`` and ``b`` into the older one (smaller id): one place, whose
     objects are both regions' and whose credal part is the prior of those objects; the
     language parts add up, as the shares of anchor nodes do
     (``mapping.language_evidence``)."""
-    keep, gone = particle.regions[min(a, b)], particle.regions.pop(max(a, b))
+    keep, gone = particle.writable_region(min(a, b)), particle.regions.pop(max(a, b))
     for node in gone.nodes:
         particle.node_region[node] = keep.id
     keep.nodes = sorted(keep.nodes + gone.nodes)

@@ -38,14 +38,13 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-import gtsam
 import numpy as np
 
 from mapping.filter import FilterSettings
 from mapping.frame import Frame, FrameTruth, RelativeMeasurement
 from mapping.labels import ObjectKey
 from mapping.language_evidence import AnchoredEvidence
-from mapping.particle import Particle, PoseHistory, PoseUpdate, Region, rebuild_isam
+from mapping.particle import MapState, Particle, PoseUpdate, Region, rebuild_isam
 
 FORMAT = "credalmap.topological-map"
 VERSION = 1
@@ -128,7 +127,7 @@ def _particle_json(particle: Particle) -> dict[str, Any]:
         "loop_closures": [list(edge) for edge in particle.loop_closures],
         "regions": [_region_json(r) for r in particle.regions.values()],
         "pose_updates": [asdict(update) for update in particle.pose_updates],
-        "covariances": [c.ravel().tolist() for c in particle.history.covariances],
+        "covariances": [c.ravel().tolist() for c in particle.state.covariances],
     }
 
 
@@ -169,10 +168,10 @@ def loads(data: bytes) -> FilterState:
             prior[key] = (_floats(item["bounds"], (len(labels), 2)),
                           _floats(item["alpha"], (len(labels),)))
         particles: list[Particle] = []
-        histories: dict[tuple[PoseUpdate, ...], tuple[PoseHistory, gtsam.ISAM2]] = {}
+        states: dict[tuple[PoseUpdate, ...], tuple[dict[str, Any], MapState]] = {}
         for i, item in enumerate(document["particles"]):
             field = f"particles[{i}]"
-            particles.append(_particle(item, len(frames), len(labels), histories))
+            particles.append(_particle(item, len(frames), len(labels), states))
     except (KeyError, TypeError, ValueError, IndexError, AttributeError, RuntimeError) as error:
         # RuntimeError: gtsam refusing the updates (a factor on a node never initialised)
         raise SnapshotError(f"snapshot field {field}: {type(error).__name__}: {error}") from error
@@ -242,10 +241,24 @@ def _anchored(item: dict[str, Any], node_count: int, label_count: int) -> Anchor
 
 def _particle(
     item: dict[str, Any], node_count: int, label_count: int,
-    histories: dict[tuple[PoseUpdate, ...], tuple[PoseHistory, gtsam.ISAM2]],
+    states: dict[tuple[PoseUpdate, ...], tuple[dict[str, Any], MapState]],
 ) -> Particle:
-    """One particle. Particles with the same updates share a history, as they did, and
-    only the first rebuilds its iSAM2: the others copy it (``ISAM2(other)``)."""
+    """One particle. Particles stored with the same state (all but the weight equal)
+    share one ``MapState``, as they did, built once."""
+    log_weight = float(item["log_weight"])
+    if not math.isfinite(log_weight):
+        raise ValueError(f"log_weight must be finite, got {log_weight}")
+    updates = tuple(_update(u, node_count) for u in item["pose_updates"])
+    stored = {key: value for key, value in item.items() if key != "log_weight"}
+    if updates in states and states[updates][0] == stored:
+        return Particle(states[updates][1], log_weight)
+    state = _state(item, updates, node_count, label_count)
+    states.setdefault(updates, (stored, state))
+    return Particle(state, log_weight)
+
+
+def _state(item: dict[str, Any], updates: tuple[PoseUpdate, ...], node_count: int,
+           label_count: int) -> MapState:
     node_region = [int(r) for r in item["node_region"]]
     regions = {}
     for r in item["regions"]:
@@ -261,26 +274,13 @@ def _particle(
         regions[region.id] = region
     if len(node_region) != node_count or any(r not in regions for r in node_region):
         raise ValueError("node_region must give a stored region for every frame")
-    updates = [_update(u, node_count) for u in item["pose_updates"]]
     covariances = [_floats(c, (9,)).reshape(3, 3) for c in item["covariances"]]
     if len(covariances) > node_count:
         raise ValueError(f"{len(covariances)} cached covariances for {node_count} nodes")
-    log_weight = float(item["log_weight"])
-    if not math.isfinite(log_weight):
-        raise ValueError(f"log_weight must be finite, got {log_weight}")
-    key = tuple(updates)
-    if key in histories:
-        history, isam = histories[key][0], gtsam.ISAM2(histories[key][1])
-    else:
-        history, isam = PoseHistory(covariances), rebuild_isam(updates)
-        histories[key] = (history, isam)
-    return Particle(
-        isam=isam, node_region=node_region, regions=regions,
-        loop_closures=[(_node(a, node_count), _node(b, node_count))
-                       for a, b in item["loop_closures"]],
-        log_weight=log_weight, next_region_id=int(item["next_region_id"]),
-        pose_updates=updates, history=history,
-    )
+    loop_closures = [(_node(a, node_count), _node(b, node_count))
+                     for a, b in item["loop_closures"]]
+    return MapState(rebuild_isam(updates), node_region, regions, loop_closures,
+                    int(item["next_region_id"]), list(updates), covariances)
 
 
 def _update(item: dict[str, Any], node_count: int) -> PoseUpdate:

@@ -22,7 +22,7 @@ from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.labels import LabelPrior, Objects, PriorSource, counts_of, sightings_of
 from mapping.language_evidence import AnchoredEvidence, anchor, apply_language
-from mapping.particle import Particle
+from mapping.particle import Particle, distinct_states
 from mapping.validation import LoopClosureValidator, measurement_in_data
 
 if TYPE_CHECKING:
@@ -109,8 +109,8 @@ class TopologicalMap:
         """
         region_nodes = {summary.id: summary.nodes for summary in self.regions()}
         anchored = anchor(evidence, region_nodes, self.labels)
-        for particle in self.particles:
-            apply_language(particle, anchored, len(self.labels))
+        for state in distinct_states(self.particles):
+            apply_language(state, anchored, len(self.labels))
         self._language = anchored
 
     @property

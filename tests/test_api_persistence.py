@@ -182,7 +182,7 @@ def observe_stops(server: Server, map_id: str, first: int, count: int) -> None:
 
 
 def map_state(server: Server, map_id: str) -> tuple[object, ...]:
-    """Everything a client can read of a map, the open question included."""
+    """Everything a client can read of a map, the open (asked) question included."""
     client = server.client
     return (client.get(f"/maps/{map_id}").json(), client.get(f"/maps/{map_id}/regions").json(),
             client.get(f"/maps/{map_id}/descriptions").json(),
@@ -211,13 +211,14 @@ def test_a_restart_restores_the_snapshot_and_replays_only_what_followed(
     said = client.post("/maps/long/descriptions", headers=server.auth(),
                        json={"text": "the kitchen is down the hall"})
     assert said.status_code == 201, said.text
-    first = client.get("/maps/long/question").json()  # left open across the snapshot
+    first = client.post("/maps/long/question",  # asked, left open across the snapshot
+                        headers=server.auth()).json()
     assert first is not None
     observe_stops(server, "long", 20, SNAPSHOT_EVERY + 5 - 20)
     # said after it: replayed from the log, at its place
     assert client.post("/maps/long/descriptions", headers=server.auth(),
                        json={"text": "the lab is down the hall"}).status_code == 201
-    second = client.get("/maps/long/question").json()
+    second = client.post("/maps/long/question", headers=server.auth()).json()
     assert second is not None and second["id"] != first["id"]
     before = map_state(server, "long")
     assert [d["after"] for d in before[2]["descriptions"]] == [20, SNAPSHOT_EVERY + 5]

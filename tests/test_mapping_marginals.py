@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from mapping.filter import FilterSettings
-from mapping.particle import Particle, PoseHistory, PoseUpdate, rebuild_isam
+from mapping.particle import MapState, Particle, PoseUpdate, rebuild_isam
 from mapping.proposals import spatial_kernel
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
@@ -41,26 +41,29 @@ def test_the_shared_spatial_kernel_is_each_particles_own(mapped) -> None:
     node = mapped.node_count - 1
     candidates = np.arange(node - 1)
     for particle in mapped.particles:
-        loner = Particle(isam=gtsam.ISAM2(particle.isam), node_region=particle.node_region,
-                         pose_updates=particle.pose_updates)  # a history of its own
-        np.testing.assert_allclose(spatial_kernel(particle, node, candidates, normals),
+        loner = MapState(gtsam.ISAM2(particle.isam), node_region=particle.node_region,
+                         pose_updates=particle.pose_updates)  # a state of its own
+        np.testing.assert_allclose(spatial_kernel(particle.state, node, candidates, normals),
                                    spatial_kernel(loner, node, candidates, normals),
                                    rtol=1e-9)
 
 
-def test_equal_updates_lead_to_one_history_and_different_ones_part() -> None:
-    start = PoseHistory()
-    a, b = Particle(history=start), Particle(history=start)
+def test_equal_updates_lead_to_one_state_and_different_ones_part() -> None:
+    start = MapState()
+    a, b = Particle(start), Particle(start)
     for particle in (a, b):
         particle.apply(PoseUpdate(0, None, (0.0, 0.0, 0.0), SIGMAS, (0.0, 0.0, 0.0)))
         particle.apply(PoseUpdate(0, 1, (1.0, 0.0, 0.0), SIGMAS, (1.0, 0.0, 0.0)))
         particle.apply(PoseUpdate(1, 2, (1.0, 0.0, 0.0), SIGMAS, (2.0, 0.0, 0.0)))
-    assert a.history is b.history
+    assert a.state is b.state
     first = a.marginal_covariances(3)
-    assert b.history.covariances  # computed once, for both
+    assert b.state.covariances  # computed once, for both
     a.apply(PoseUpdate(0, 2, (1.9, 0.0, 0.0), SIGMAS))  # a loop closure, only in a
-    assert a.history is not b.history
-    assert a.history.covariances == []  # a closure changes every marginal
+    assert a.state is not b.state
+    assert a.loop_closures == [(0, 2)] and b.loop_closures == []
+    assert a.state.is_lazy  # no solver work until something reads it
+    a.marginal_covariances(3)
+    assert not a.state.is_lazy
     np.testing.assert_array_equal(b.marginal_covariances(3), first)
     assert a.marginal_covariances(3)[2, 0, 0] < first[2, 0, 0]
 
@@ -71,3 +74,22 @@ def test_rebuilding_from_the_updates_reproduces_the_solver_state(mapped) -> None
         original = gtsam.utilities.extractPose2(particle.isam.calculateEstimate())
         again = gtsam.utilities.extractPose2(rebuilt.calculateEstimate())
         np.testing.assert_array_equal(again, original)  # bit for bit
+
+
+def test_a_lazy_state_taking_its_base_over_ends_where_a_copy_ends() -> None:
+    start = MapState()
+    for update in (PoseUpdate(0, None, (0.0, 0.0, 0.0), SIGMAS, (0.0, 0.0, 0.0)),
+                   PoseUpdate(0, 1, (1.0, 0.0, 0.0), SIGMAS, (1.0, 0.0, 0.0)),
+                   PoseUpdate(1, 2, (1.0, 0.0, 0.0), SIGMAS, (2.0, 0.0, 0.0))):
+        start.extend(update)
+    closure = PoseUpdate(0, 2, (1.9, 0.0, 0.0), SIGMAS)
+    copied, taken = start.after(closure), start.deep_copy().after(closure)
+    assert copied.is_lazy and taken.is_lazy
+    copied.materialise()
+    taken.materialise(take_over=True)
+    estimate = gtsam.utilities.extractPose2(copied.isam.calculateEstimate())
+    np.testing.assert_array_equal(
+        gtsam.utilities.extractPose2(taken.isam.calculateEstimate()), estimate)
+    assert estimate[2, 0] < 1.99  # the closure pulled node 2 towards 1.9
+    assert copied.loop_closures == taken.loop_closures == [(0, 2)]
+    assert start.pose(2).x() == pytest.approx(2.0)  # the copied-from base is intact

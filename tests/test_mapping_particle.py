@@ -54,13 +54,13 @@ def test_copy_of_a_copy_does_not_share_regions() -> None:
 
 def test_topology_is_the_partition_the_closures_induce() -> None:
     particle = chain(7)
-    particle.loop_closures = [(1, 3), (3, 6), (0, 5)]
+    particle.state.loop_closures = [(1, 3), (3, 6), (0, 5)]
     # places: {0, 5}, {1, 3, 6}, {2}, {4}; each node names its smallest member
     assert particle.topology() == (0, 1, 2, 1, 4, 0, 1)
 
 
 def test_topology_ignores_closure_order() -> None:
     a, b = chain(6), chain(6)
-    a.loop_closures = [(4, 5), (0, 4), (2, 3)]
-    b.loop_closures = [(2, 3), (0, 5), (0, 4)]
+    a.state.loop_closures = [(4, 5), (0, 4), (2, 3)]
+    b.state.loop_closures = [(2, 3), (0, 5), (0, 4)]
     assert a.topology() == b.topology() == (0, 1, 2, 2, 0, 0)

@@ -72,8 +72,10 @@ def test_filter_resamples_exactly_when_the_rule_says(log_weights: list[float],
     particle_filter.step(still_frame(0))
     for tag, (particle, log_weight) in enumerate(zip(particle_filter.particles, log_weights,
                                                      strict=True)):
-        particle.log_weight = log_weight
-        particle.next_region_id = 100 + tag  # a mark that copies carry along
+        marked = particle.copy()  # a state of its own, with a mark that copies carry along
+        marked.state.next_region_id = 100 + tag
+        marked.log_weight = log_weight
+        particle_filter.particles[tag] = marked
     info = particle_filter.step(still_frame(1))
     assert info.resampled is resampled
     if resampled:
@@ -82,4 +84,5 @@ def test_filter_resamples_exactly_when_the_rule_says(log_weights: list[float],
         # systematic: the 0.7 particle gets floor or ceil of 4 * 0.7 = 2.8 copies
         tags = [p.next_region_id for p in particle_filter.particles]
         assert tags.count(100) in (2, 3)
-        assert len({id(p.isam) for p in particle_filter.particles}) == 4
+        # copies share their parent's state (copy-on-write): one state per parent
+        assert len({id(p.state) for p in particle_filter.particles}) == len(set(tags))

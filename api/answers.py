@@ -16,10 +16,9 @@ from fastapi import Request
 
 from api.auth import require_map_reader
 from api.cache import Computed, stamp_of
-from api.classifier import counts_of
+from api.classifier import Evidence, counts_of
 from api.errors import BadRequest, NotFound
 from api.live_maps import LiveMap
-from api.map_views import present
 from api.models import QueryOut
 from api.query import ObjectsCondition, Query, RegionCondition
 from api.services import Services
@@ -76,7 +75,7 @@ def answer(query: Query, services: Services) -> Computed[QueryOut]:
                 summary = live.region_of_pose(pose)
                 distribution = live.ready().pose_label_distribution(pose)
         region = summary.id
-        objects = present(summary.objects)
+        objects = summary.evidence
         if isinstance(query.concept, ConceptName):
             posterior = distribution.get(query.concept.name)
     (lower, upper), result = interval_of(services, query, objects, version)
@@ -97,7 +96,7 @@ def answer(query: Query, services: Services) -> Computed[QueryOut]:
     return Computed(live, stamp, out)
 
 
-def interval_of(services: Services, query: Query, objects: dict[str, int], version: int
+def interval_of(services: Services, query: Query, objects: Evidence, version: int
                 ) -> tuple[tuple[float, float], Classification]:
     """A place concept name is read off the classification; any other expression is
     grounded as a concept of its own. A bare object concept name is refused: P(Chair(x))

@@ -18,15 +18,11 @@ from mapping.topological_map import RegionSummary
 _REGIONS = TypeAdapter(list[RegionOut])
 
 
-def present(objects: dict[str, int]) -> dict[str, int]:
-    """Objects actually seen (the map's prior ignores zero counts, so queries do too)."""
-    return {k: v for k, v in objects.items() if v > 0}
-
-
 def region_view(live: LiveMap, summary: RegionSummary, classifier: Classifier) -> RegionOut:
     """A region with its posterior label distribution and, per label, the interval the
-    credal classifier gives the region's objects under the current ontology."""
-    result = classifier.label_intervals(present(summary.objects))
+    credal classifier gives the region's objects (with their detections' likelihoods)
+    under the current ontology."""
+    result = classifier.label_intervals(summary.evidence)
     return RegionOut(
         id=summary.id,
         poses=list(summary.nodes),

@@ -20,7 +20,14 @@ from credal.objects import ObjectEvidence
 from mapping import posterior, snapshot
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
-from mapping.labels import LabelPrior, Objects, PriorSource, counts_of, sightings_of
+from mapping.labels import (
+    LabelPrior,
+    Objects,
+    PriorSource,
+    counts_of,
+    query_of,
+    sightings_of,
+)
 from mapping.language_evidence import AnchoredEvidence, anchor, apply_language
 from mapping.particle import Particle, distinct_states
 from mapping.validation import LoopClosureValidator, measurement_in_data
@@ -37,6 +44,9 @@ class RegionSummary:
     nodes: tuple[int, ...]
     objects: dict[str, int]
     label_distribution: dict[str, float]
+    evidence: Objects
+    """The region's objects as its credal prior was asked about them: counts when every
+    detection was sure, else one ``ObjectEvidence`` per instance with its likelihood."""
 
     @property
     def label(self) -> str:
@@ -182,7 +192,9 @@ class TopologicalMap:
     def _regions(self, summary: _Posterior) -> list[RegionSummary]:
         return [
             RegionSummary(region.id, tuple(region.nodes), dict(region.objects),
-                          self._named(np.mean(summary.node_labels[region.nodes], axis=0)))
+                          self._named(np.mean(summary.node_labels[region.nodes], axis=0)),
+                          query_of({name: instances for name, instances
+                                    in region.sightings.items() if instances}))
             for region in sorted(summary.best.regions.values(), key=lambda r: r.id)
         ]
 

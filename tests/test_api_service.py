@@ -271,11 +271,19 @@ def test_doubtful_detections_move_a_region_less_than_sure_ones(server: Server) -
         assert response.status_code == 201, response.text
         (region,) = server.client.get(f"/maps/{map_id}/regions").json()
         evidence = [ObjectEvidence(d["label"], likelihood) for d in detections]
-        alpha = pseudo_counts(label_intervals(ontology.default_ontology(), evidence).intervals,
-                              labels)
-        alpha = np.maximum(alpha, DEFAULT_STRENGTH / len(labels))
+        intervals = label_intervals(ontology.default_ontology(), evidence).intervals
+        alpha = np.maximum(pseudo_counts(intervals, labels), DEFAULT_STRENGTH / len(labels))
         expected = dict(zip(labels, alpha / alpha.sum(), strict=True))
         assert region["labels"] == pytest.approx(expected, rel=1e-9)
+        # the intervals shown, and a query of the region, read the same likelihoods
+        assert set(region["intervals"]) == set(labels)
+        for label in labels:
+            shown = region["intervals"][label]
+            assert (shown["lower"], shown["upper"]) == pytest.approx(intervals[label], rel=1e-9)
+        answer = server.client.get("/query", params={
+            "q": f"P(Hallway | region {region['id']}) map {map_id}"}).json()
+        assert (answer["lower"], answer["upper"]) == pytest.approx(intervals["Hallway"],
+                                                                   rel=1e-9)
         distributions[map_id] = region["labels"]
     sure, doubtful = distributions["hall-sure"], distributions["hall-doubtful"]
     assert max(sure, key=sure.get) == max(doubtful, key=doubtful.get) == "Hallway"

@@ -14,8 +14,10 @@ from mapping.dataset import (
     DatasetError,
     Topics,
     iter_bag_frames,
+    iter_bag_records,
     iter_frames,
     read_info,
+    rosbag,
     write_bag,
     write_folder,
 )
@@ -108,3 +110,43 @@ def test_bag_without_the_detections_topic_is_refused(tour, tmp_path: Path) -> No
 def test_missing_bag_is_a_dataset_error(tmp_path: Path) -> None:
     with pytest.raises(DatasetError, match="not a readable ROS bag"):
         list(iter_bag_frames(tmp_path / "nothing.bag"))
+
+
+def bag_with_a_bad_record(frames, path: Path, monkeypatch, bad: int) -> Path:
+    """A ROS1 bag of ``frames`` whose frame ``bad`` has a timestamp that is not a number."""
+    encode = rosbag.frame_to_record
+
+    def record(frame, with_odometry: bool = True) -> dict:
+        written = encode(frame, with_odometry)
+        return {**written, "timestamp": "soon"} if frame.index == bad else written
+
+    with monkeypatch.context() as patched:
+        patched.setattr(rosbag, "frame_to_record", record)
+        write_bag(path, frames, "ros1")
+    return path
+
+
+def test_a_bad_bag_record_is_reported_and_the_rest_is_read(tour, tmp_path: Path,
+                                                          monkeypatch) -> None:
+    path = bag_with_a_bad_record(tour.frames[:6], tmp_path / "t.bag", monkeypatch, bad=2)
+    records = list(iter_bag_records(path))
+    assert [r.index for r in records] == [0, 1, 2, 3, 4, 5]
+    assert [r.frame is None for r in records] == [False, False, True, False, False, False]
+    assert "timestamp" in records[2].problem and "@" in records[2].where
+    for record in records:
+        if record.frame is not None:  # as written, but for the odometry's quaternion trip
+            original = tour.frames[record.index]
+            assert replace(record.frame, odometry=original.odometry) == original
+    with pytest.raises(DatasetError, match=r"t\.bag@\d+ns.*timestamp"):
+        list(iter_bag_frames(path))  # the strict reader stops at it
+
+
+def test_labeling_skips_a_bad_bag_record_and_goes_on(tour, tmp_path: Path,
+                                                    monkeypatch) -> None:
+    from mapping.labeling.source import Skipped, open_dataset
+
+    path = bag_with_a_bad_record(tour.frames[:6], tmp_path / "t.bag", monkeypatch, bad=2)
+    items = list(open_dataset(path).items())
+    assert [item.frame if isinstance(item, Skipped) else item.index for item in items] == \
+        [0, 1, 2, 3, 4, 5]
+    assert isinstance(items[2], Skipped) and "timestamp" in items[2].reason

@@ -6,19 +6,25 @@
 * ``mapping.dataset.codec``: the JSON frame record both use.
 
 Readers are generators of ``mapping.frame.Frame`` and raise ``DatasetError`` naming the
-file and line (or bag time) of the first bad record.
+file and line (or bag time) of the first bad record; ``iter_records`` and
+``iter_bag_records`` give every record instead (a ``codec.Record``: the frame, or why
+there is none), for readers that skip bad records.
 """
 
+from mapping.dataset.codec import Record
 from mapping.dataset.errors import DatasetError
-from mapping.dataset.folder import DatasetInfo, iter_frames, read_info, write_folder
-from mapping.dataset.rosbag import Topics, iter_bag_frames, write_bag
+from mapping.dataset.folder import DatasetInfo, iter_frames, iter_records, read_info, write_folder
+from mapping.dataset.rosbag import Topics, iter_bag_frames, iter_bag_records, write_bag
 
 __all__ = [
     "DatasetError",
     "DatasetInfo",
+    "Record",
     "Topics",
     "iter_bag_frames",
+    "iter_bag_records",
     "iter_frames",
+    "iter_records",
     "read_info",
     "write_bag",
     "write_folder",

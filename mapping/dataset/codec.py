@@ -17,13 +17,44 @@ those keys are absent there.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
 from typing import Any
 
+from mapping.dataset.errors import DatasetError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
 
 
 class RecordError(ValueError):
     """A record that is not a valid frame; the message names the field."""
+
+
+@dataclass(frozen=True)
+class Record:
+    """One frame record as a reader found it: the frame it holds, or why it holds none.
+
+    ``where`` is the file and line (or bag and time stamp); ``index`` is the index the
+    record claims even when the rest of it is invalid, so a reader that skips bad frames
+    can still say which frame it skipped.
+    """
+
+    where: str
+    frame: Frame | None
+    problem: str = ""
+    index: int | None = None
+
+
+def strict_frames(records: Iterable[Record]) -> Iterator[Frame]:
+    """The frames of ``records``, which must be numbered 0, 1, 2, ... in order; the first
+    bad record raises ``DatasetError`` (readers that skip bad records read ``records``)."""
+    for expected, record in enumerate(records):
+        if record.frame is None:
+            raise DatasetError(record.where, record.problem)
+        if record.frame.index != expected:
+            raise DatasetError(record.where, f"frame index {record.frame.index}, expected "
+                                             f"{expected} (frames must be numbered 0, 1, 2, "
+                                             "... in order)")
+        yield record.frame
 
 
 def frame_to_record(frame: Frame, with_odometry: bool = True) -> dict[str, Any]:

@@ -20,7 +20,13 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from mapping.dataset.codec import RecordError, frame_from_record, frame_to_record
+from mapping.dataset.codec import (
+    Record,
+    RecordError,
+    frame_from_record,
+    frame_to_record,
+    strict_frames,
+)
 from mapping.dataset.errors import DatasetError
 from mapping.frame import Frame
 
@@ -53,20 +59,6 @@ def read_info(folder: str | os.PathLike[str]) -> DatasetInfo:
                                or not all(isinstance(x, str) for x in labels)):
         raise DatasetError(str(path), '"labels" must be a list of strings')
     return DatasetInfo(tuple(labels) if labels is not None else None)
-
-
-@dataclass(frozen=True)
-class Record:
-    """One non-blank line of frames.jsonl: the frame it holds, or why it holds none.
-
-    ``index`` is the index the line claims even when the rest of it is invalid, so a
-    reader that skips bad frames can still say which frame it skipped.
-    """
-
-    where: str
-    frame: Frame | None
-    problem: str = ""
-    index: int | None = None
 
 
 def iter_records(folder: str | os.PathLike[str]) -> Iterator[Record]:
@@ -104,14 +96,7 @@ def _parsed(where: str, line: str) -> Record:
 def iter_frames(folder: str | os.PathLike[str]) -> Iterator[Frame]:
     """The frames in order, one at a time; the first bad record raises ``DatasetError``.
     Image paths stay relative to the folder."""
-    for expected, record in enumerate(iter_records(folder)):
-        if record.frame is None:
-            raise DatasetError(record.where, record.problem)
-        if record.frame.index != expected:
-            raise DatasetError(record.where, f"frame index {record.frame.index}, expected "
-                                             f"{expected} (frames must be numbered 0, 1, 2, "
-                                             "... in order)")
-        yield record.frame
+    return strict_frames(iter_records(folder))
 
 
 def write_folder(

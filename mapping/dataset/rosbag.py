@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import struct
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +27,13 @@ from typing import Literal
 
 import numpy as np
 
-from mapping.dataset.codec import RecordError, frame_from_record, frame_to_record
+from mapping.dataset.codec import (
+    Record,
+    RecordError,
+    frame_from_record,
+    frame_to_record,
+    strict_frames,
+)
 from mapping.dataset.errors import DatasetError
 from mapping.frame import Frame, Pose
 
@@ -87,7 +94,16 @@ def write_bag(
 
 
 def iter_bag_frames(path: str | os.PathLike[str], topics: Topics = Topics()) -> Iterator[Frame]:
-    """The bag's frames in time order, one at a time."""
+    """The bag's frames in time order, one at a time; the first bad record raises
+    ``DatasetError`` naming the bag and its time stamp."""
+    return strict_frames(iter_bag_records(path, topics))
+
+
+def iter_bag_records(path: str | os.PathLike[str], topics: Topics = Topics()) -> Iterator[Record]:
+    """Every detections message of the bag as a ``Record``, bad ones included (in time
+    order, no order checks), for readers that skip bad records. A bag that cannot be
+    opened, has no detections topic or holds a message that cannot be deserialised
+    raises ``DatasetError``: what follows such a message cannot be trusted."""
     from rosbags.highlevel import AnyReader, AnyReaderError
     from rosbags.typesys import Stores, get_typestore
 
@@ -108,51 +124,65 @@ def iter_bag_frames(path: str | os.PathLike[str], topics: Topics = Topics()) -> 
         group_stamp: int | None = None
         for connection, stamp, raw in reader.messages(connections=connections):
             if group_stamp is not None and stamp != group_stamp:
-                yield from state.frames(group, group_stamp)
+                yield from state.records(group, group_stamp)
                 group = []
             group_stamp = stamp
-            group.append((connection.topic, reader.deserialize(raw, connection.msgtype)))
+            try:
+                message = reader.deserialize(raw, connection.msgtype)
+            except (ValueError, IndexError, struct.error) as error:
+                raise DatasetError(f"{source}@{stamp}ns", f"a {connection.topic!r} message "
+                                   f"cannot be deserialised ({error})") from error
+            group.append((connection.topic, message))
         if group_stamp is not None:
-            yield from state.frames(group, group_stamp)
+            yield from state.records(group, group_stamp)
     finally:
         reader.close()
 
 
 class _Assembler:
-    """Turns the messages of one time stamp into frames, remembering the odometry."""
+    """Turns the messages of one time stamp into records, remembering the odometry."""
 
     def __init__(self, source: Path, topics: Topics) -> None:
         self.source = source
         self.topics = topics
         self.odometry: Pose | None = None
-        self.expected = 0
 
-    def frames(self, group: list[tuple[str, object]], stamp: int) -> Iterator[Frame]:
+    def records(self, group: list[tuple[str, object]], stamp: int) -> Iterator[Record]:
+        where = f"{self.source}@{stamp}ns"
         image: bytes | None = None
+        image_problem = ""
         texts = []
         for topic, message in group:
             if topic == self.topics.odometry:
                 self.odometry = _pose_of(message)
             elif topic == self.topics.image:
-                image = _decoded_image(message, self.topics.raw_images)
+                try:
+                    image = _decoded_image(message, self.topics.raw_images)
+                except ValueError as error:
+                    image_problem = f"its image: {error}"
             else:
                 texts.append(message.data)
         for text in texts:
-            where = f"{self.source}@{stamp}ns"
-            if self.odometry is None:
-                raise DatasetError(where, f"detections before any {self.topics.odometry!r} "
-                                          "message: no odometry for this frame")
-            try:
-                frame = frame_from_record(json.loads(text), self.odometry, image)
-            except json.JSONDecodeError as error:
-                raise DatasetError(where, f"detections are not valid JSON ({error})") from error
-            except RecordError as error:
-                raise DatasetError(where, str(error)) from error
-            if frame.index != self.expected:
-                raise DatasetError(where, f"frame index {frame.index}, expected "
-                                          f"{self.expected}")
-            self.expected += 1
-            yield frame
+            yield self._record(where, text, image, image_problem)
+
+    def _record(self, where: str, text: str, image: bytes | None, image_problem: str
+                ) -> Record:
+        try:
+            record = json.loads(text)
+        except json.JSONDecodeError as error:
+            return Record(where, None, f"detections are not valid JSON ({error})")
+        index = record.get("index") if isinstance(record, dict) else None
+        claimed = index if isinstance(index, int) and not isinstance(index, bool) else None
+        if self.odometry is None:
+            return Record(where, None, f"detections before any {self.topics.odometry!r} "
+                                       "message: no odometry for this frame", claimed)
+        if image_problem:
+            return Record(where, None, image_problem, claimed)
+        try:
+            frame = frame_from_record(record, self.odometry, image)
+        except RecordError as error:
+            return Record(where, None, str(error), claimed)
+        return Record(where, frame, index=frame.index)
 
 
 def _odometry_message(typestore, pose: Pose, stamp: int, kind: BagKind):

@@ -6,10 +6,10 @@ folder; a ``.bag`` file, a ``.db3``/``.mcap`` file of a ROS2 bag or a ROS2 bag f
 ``Skipped`` for a record that cannot be read. Skipping instead of failing is the point of
 this module: one bad line in hours of recording must not cost the rest.
 
-The folder is read with ``mapping.dataset.folder.iter_records``, which reports bad lines
-instead of stopping at the first one as ``iter_frames`` does. The bag reader has no such
-mode yet, so a bad bag record ends the bag: it is reported as skipped and the frames
-before it are labelled.
+Both are read record by record (``mapping.dataset.iter_records``,
+``iter_bag_records``), which report bad records instead of stopping at the first one as
+``iter_frames`` does. Only a bag message that cannot even be deserialised ends the bag:
+it is reported as skipped and the frames before it are labelled.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from mapping.dataset import DatasetError, iter_bag_frames, read_info
-from mapping.dataset.folder import FRAMES, META, iter_records
+from mapping.dataset import DatasetError, Record, iter_bag_records, iter_records, read_info
+from mapping.dataset.folder import FRAMES, META
 from mapping.frame import Frame
 from mapping.labeling.errors import LabelingError
 from mapping.simulator import LABELS
@@ -133,9 +133,10 @@ def _count_bag_records(path: Path) -> int:
         raise LabelingError(f"{path}: not a readable ROS bag ({error})") from error
 
 
-def _folder_items(folder: Path) -> Iterator[Item]:
+def _skipping(records: Iterator[Record]) -> Iterator[Item]:
+    """Frames, and a ``Skipped`` for each bad record or frame out of order."""
     last_index = -1
-    for record in iter_records(folder):
+    for record in records:
         if record.frame is None:
             yield Skipped(record.index, record.where, record.problem)
         elif record.frame.index <= last_index:
@@ -146,14 +147,18 @@ def _folder_items(folder: Path) -> Iterator[Item]:
             yield record.frame
 
 
+def _folder_items(folder: Path) -> Iterator[Item]:
+    return _skipping(iter_records(folder))
+
+
 def _bag_items(path: Path) -> Iterator[Item]:
-    frames = iter_bag_frames(path)
+    records = _skipping(iter_bag_records(path))
     while True:
         try:
-            frame = next(frames)
+            item = next(records)
         except StopIteration:
             return
         except DatasetError as error:
             yield Skipped(None, error.where, f"{error.reason} (the rest of the bag is not read)")
             return
-        yield frame
+        yield item

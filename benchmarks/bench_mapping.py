@@ -7,8 +7,10 @@ MAP particle and of raw odometry (metres), and milliseconds per step. "full" is 
 filter with spatial and semantic proposals, "baseline" the same filter without semantic
 proposals (semantic_weight = 0). Both see the same tours with the same filter seed.
 
-Scenarios: ``default`` (15 m x 9 m hallway ring, six rooms, two laps) and ``hard``
-(more heading drift, three times the false matches, one proposal per step less).
+Scenarios: ``default`` (15 m x 9 m hallway ring, six rooms, two laps), ``hard`` (more
+heading drift, three times the false matches, one proposal per step less) and ``drift``
+(three times the heading drift and the false matches, two proposals per step: lap
+closures sit near the gate and a step's few proposals decide whether they are found).
 Replay (``replay``): what the service pays to rebuild a map of 100 observations (20
 particles, table prior, ``regions()`` after each observation as the service answers),
 against restoring a snapshot of it (``TopologicalMap.snapshot``/``restore``).
@@ -73,6 +75,8 @@ SCENARIOS: dict[str, tuple[SimulationSettings, FilterSettings]] = {
     "default": (SimulationSettings(), FilterSettings(particles=PARTICLES)),
     "hard": (SimulationSettings(heading_drift_per_metre=0.02, false_match_rate=0.3),
              FilterSettings(particles=PARTICLES, proposals=4)),
+    "drift": (SimulationSettings(heading_drift_per_metre=0.03, false_match_rate=0.3),
+              FilterSettings(particles=PARTICLES, proposals=2)),
 }
 SCALE_PARTICLES = (10, 100)
 SCALE_NODES = (100, 1000)

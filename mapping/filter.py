@@ -50,7 +50,7 @@ from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
 from mapping.labels import LabelPrior, Objects, counts_of, sightings_of
 from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
-from mapping.proposals import label_frequencies, proposal_distribution
+from mapping.proposals import label_frequencies, proposal_distribution, semantic_ratio
 from mapping.resampling import (
     effective_sample_size,
     needs_resampling,
@@ -274,21 +274,6 @@ class ParticleFilter:
         """Copies share their state (copy-on-write, ``mapping.particle``)."""
         indices = systematic_indices(weights, float(self.rng.random()))
         self.particles = [Particle(self.particles[i].state) for i in indices]
-
-
-def semantic_ratio(
-    node_labels: np.ndarray, region_alpha: np.ndarray, frequencies: np.ndarray
-) -> float:
-    """P(node's labels | same region as j) / P(node's labels | some other place).
-
-    ``node_labels`` (the node's own credal point) acts as a soft label observation;
-    its predictive under the region's Dirichlet is Σ_k a_k α_k / Σα, against
-    Σ_k a_k f_k for another place, drawn with the map's label frequencies f. So two
-    hallway stops agreeing says little (most places are hallway), two offices more.
-    """
-    same = float(node_labels @ (region_alpha / region_alpha.sum()))
-    other = float(node_labels @ frequencies)
-    return max(same, 1e-12) / max(other, 1e-12)
 
 
 def _xyt(pose: gtsam.Pose2) -> Pose:

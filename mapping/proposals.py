@@ -1,25 +1,48 @@
 """Which older nodes a particle tries to close a loop with (DESIGN.md section 6, step 1).
 
-Spatial: p(j) ∝ E[1 / (1 + γ d²)], d the distance between node j and the new node, the
-expectation over the Gaussian of their relative position (``expected_spatial_kernel``).
+Spatial: ``S_j ∝ E[1 / (1 + γ d²)]``, d the distance between node j and the new node,
+the expectation over the Gaussian of their relative position (``expected_spatial_kernel``).
 
-Semantic: a region is proposed with p ∝ its frequency-discounted cosine similarity to
-the new node's labels, and a node inside it by the spatial kernel. The similarity is
-``Σ_k a_k b_k (1 - f_k) / (|a| |b|)``, f_k the share of the map's nodes whose region is
-label k: two hallways are alike but say little, because most of a building is hallway,
-while two offices with printers are worth trying.
+Semantic: the same kernel reweighted by how well the new node's labels fit j's region,
+``T_j ∝ E[1 / (1 + γ d²)] · ρ_j`` with ρ_j = ``semantic_ratio``: the predictive of the
+node's labels a under the region's Dirichlet mean against their predictive under the
+map's label frequencies f, ``Σ_k a_k m_jk / Σ_k a_k f_k``. It is the likelihood ratio the
+filter weighs a closure with (``mapping.filter``), so T is proportional to the filter's own
+posterior of "node n is the place of j" given the poses and the labels: agreeing on a frequent label
+(two hallway stops) says little, agreeing on a rare one (two offices) much; a region of
+another kind is tried less. The similarity is the one the closure is judged by, not a
+second, unrelated score.
 
-The proposal is the mixture ``(1 - β) spatial + β semantic``; β = 0 is the baseline
-without semantic proposals.
+The proposal is the defensive mixture ``(1 - β) S + β T`` (β = ``semantic_weight``; β = 0
+is the baseline without semantic proposals). Each candidate keeps at least (1 - β) of its
+spatial probability whatever the labels say, so misleading labels (a missed cabinet, a
+look-alike room) cannot take the budget from the spatially likely closure, and the
+semantic part moves the rest only among candidates the poses allow.
+
+Why not a semantic part of its own: proposing a region by label similarity alone, anywhere
+on the map, and a node inside it by the kernel (the earlier design) spends β of the
+budget far from the robot, mostly on small regions (a lone room stop takes a whole
+region's share), where all a validator can return is perceptual aliasing. On the states
+of the ``hard`` benchmark tours (0-5) the chance that a step's proposals include a revisit
+the data confirms was 0.54 with spatial proposals alone, 0.47 with that semantic part and
+is 0.57 with this mixture.
+
+The filter's weights do not use these probabilities: a pair that is not proposed is the
+hypothesis "no loop here", whose likelihood ratio is 1, and a proposed pair's closure is
+sampled from its exact posterior (``mapping.filter``). The proposal only decides which
+pairs are worth a (costly) validation, so it may use any information the particle has.
+The price of not correcting for it: a true loop proposed with probability q and
+likelihood ratio r gets mass q (r - 1) / (1 + q (r - 1)) that step instead of its
+posterior (r - 1) / r, until later measurements confirm it, so how often the proposals
+hit true revisits is what decides how fast the filter finds loops.
 
 Cost: the spatial kernel needs every candidate's marginal covariance; those are cached
 per map state (``mapping.particle``), kept when a step only adds odometry and updated by
 a rank-3 Woodbury step after a loop closure (``mapping.covariance``), so a step calls
 ``marginalCovariance`` for every node only after iSAM2 relinearised. The kernel and the
 proposal are computed once per state, not per particle. Candidates are not pruned by
-distance: a far node has a small spatial kernel but its region may be the semantically
-best match, which is what the semantic part is for, so dropping it would change the
-proposal by more than the kernel suggests.
+distance: when drift has made the poses uncertain the kernel is flat and a far node of a
+matching region is what the semantic part should find.
 """
 
 from __future__ import annotations
@@ -70,6 +93,32 @@ def label_frequencies(state: MapState) -> np.ndarray:
     return state.derived(("label_frequencies",), compute)
 
 
+def semantic_ratio(
+    node_labels: np.ndarray, region_alpha: np.ndarray, frequencies: np.ndarray
+) -> float:
+    """P(node's labels | same region as j) / P(node's labels | some other place).
+
+    ``node_labels`` (the node's own credal point) acts as a soft label observation;
+    its predictive under the region's Dirichlet is Σ_k a_k α_k / Σα, against
+    Σ_k a_k f_k for another place, drawn with the map's label frequencies f. So two
+    hallway stops agreeing says little (most places are hallway), two offices more.
+    """
+    same = float(node_labels @ (region_alpha / region_alpha.sum()))
+    other = float(node_labels @ frequencies)
+    return max(same, 1e-12) / max(other, 1e-12)
+
+
+def semantic_ratios(state: MapState, node_labels: np.ndarray, candidates: np.ndarray
+                    ) -> np.ndarray:
+    """``semantic_ratio`` of each candidate's region (computed once per region)."""
+    frequencies = label_frequencies(state)
+    regions, region_of_candidate = np.unique(np.asarray(state.node_region)[candidates],
+                                             return_inverse=True)
+    ratios = np.array([semantic_ratio(node_labels, state.regions[int(rid)].dirichlet,
+                                      frequencies) for rid in regions])
+    return ratios[region_of_candidate]
+
+
 def proposal_distribution(
     state: MapState,
     new_node: int,
@@ -78,30 +127,12 @@ def proposal_distribution(
     standard_normals: np.ndarray,
     semantic_weight: float,
 ) -> np.ndarray:
-    """Probability of proposing each candidate (sums to one)."""
-    spatial = spatial_kernel(state, new_node, candidates, standard_normals)
-    mixture = spatial / spatial.sum()
-    if semantic_weight > 0.0:
-        semantic = _semantic(state, node_labels, candidates, spatial)
-        if semantic.sum() > 0.0:
-            mixture = (1.0 - semantic_weight) * mixture + semantic_weight * semantic
-    return mixture / mixture.sum()
-
-
-def _semantic(
-    state: MapState, node_labels: np.ndarray, candidates: np.ndarray, spatial: np.ndarray
-) -> np.ndarray:
-    """Each region's similarity, shared among its candidates by their spatial kernel."""
-    frequencies = label_frequencies(state)
-    region_ids = np.asarray(state.node_region)[candidates]
-    regions, region_of_candidate = np.unique(region_ids, return_inverse=True)
-    distributions = np.array([state.regions[int(rid)].label_distribution
-                              for rid in regions])
-    norms = np.linalg.norm(node_labels) * np.linalg.norm(distributions, axis=1)
-    weighted = distributions @ (node_labels * (1.0 - frequencies))
-    similarity = np.divide(weighted, norms, out=np.zeros(len(regions)), where=norms > 0.0)
-    spatial_per_region = np.bincount(region_of_candidate, weights=spatial,
-                                     minlength=len(regions))
-    scores = similarity[region_of_candidate] * spatial / spatial_per_region[region_of_candidate]
-    total = scores.sum()
-    return scores / total if total > 0.0 else scores
+    """Probability of proposing each candidate, ``(1 - β) S + β T`` (module docstring);
+    it sums to one."""
+    kernel = spatial_kernel(state, new_node, candidates, standard_normals)
+    spatial = kernel / kernel.sum()
+    if semantic_weight == 0.0:
+        return spatial
+    reweighted = kernel * semantic_ratios(state, node_labels, candidates)
+    semantic = reweighted / reweighted.sum()
+    return (1.0 - semantic_weight) * spatial + semantic_weight * semantic

@@ -1,0 +1,108 @@
+"""Loop-closure proposals: the defensive mixture of spatial and label-reweighted spatial
+proposals, by hand and on hard simulated tours against the spatial-only baseline."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from statistics import fmean
+
+import numpy as np
+import pytest
+
+import mapping.filter as filter_module
+from mapping.filter import FilterSettings
+from mapping.labels import LabelPrior
+from mapping.metrics import score_tour, true_topology
+from mapping.particle import MapState
+from mapping.proposals import label_frequencies, proposal_distribution, spatial_kernel
+from mapping.simulator import SimulationSettings, simulate_tour
+from mapping.table_prior import table_prior
+from mapping.topological_map import TopologicalMap
+
+DRIFT = SimulationSettings(heading_drift_per_metre=0.03, false_match_rate=0.3)
+"""Three times the default heading drift and false matches: lap closures sit near the
+gate, so a step's few proposals decide whether the loop is found."""
+TWO_PROPOSALS = FilterSettings(particles=20, proposals=2)
+
+
+@pytest.fixture(scope="module")
+def office_map() -> tuple[TopologicalMap, np.ndarray]:
+    """Hallway stops, an office, hallway again: a map with regions of both kinds, and
+    the credal point of one more office stop."""
+    labels = ("Office", "Classroom", "Hallway", "Room")
+    topological_map = TopologicalMap(labels, table_prior, settings=FilterSettings(particles=1))
+    hallway, office = {"Sign": 1, "Extinguisher": 1}, {"Chair": 2, "Monitor": 2, "Cabinet": 1}
+    for x, objects in enumerate([hallway, hallway, office, office, hallway, hallway]):
+        topological_map.observe((3.0 * x, 0.0, 0.0), objects)
+    return topological_map, LabelPrior(labels, table_prior).point(office)
+
+
+def test_the_proposal_by_hand(office_map) -> None:
+    topological_map, labels = office_map
+    state: MapState = topological_map.particles[0].state
+    new_node = state.node_count - 1
+    candidates = np.arange(new_node - 1)
+    normals = np.random.default_rng(0).standard_normal((64, 2))
+    kernel = spatial_kernel(state, new_node, candidates, normals)
+    # the map's label frequencies, node by node, one pseudo-node per label
+    means = [state.region_of(j).dirichlet / state.region_of(j).dirichlet.sum()
+             for j in range(state.node_count)]
+    frequencies = (np.sum(means, axis=0) + 1.0) / (state.node_count + len(labels))
+    assert label_frequencies(state) == pytest.approx(frequencies)
+    ratio = np.array([labels @ means[j] / (labels @ frequencies) for j in candidates])
+    spatial = kernel / kernel.sum()
+    semantic = kernel * ratio / (kernel * ratio).sum()
+
+    beta = 0.3
+    proposal = proposal_distribution(state, new_node, labels, candidates, normals, beta)
+    assert proposal == pytest.approx((1 - beta) * spatial + beta * semantic)
+    assert proposal.sum() == pytest.approx(1.0)
+    # the office stops (2, 3) gain against the hallway stops at the same distances
+    office_stops = np.isin(candidates, [2, 3])
+    assert np.all(ratio[office_stops] > 1.0) and np.all(ratio[~office_stops] < 1.0)
+    assert proposal[office_stops].sum() > spatial[office_stops].sum()
+    # no candidate loses more than β of its spatial chance; β = 0 is the baseline
+    assert np.all(proposal >= (1 - beta) * spatial - 1e-12)
+    assert proposal_distribution(state, new_node, labels, candidates, normals, 0.0) == \
+        pytest.approx(spatial)
+
+
+def test_proposals_hit_true_revisits_more_often_than_spatial_ones(monkeypatch) -> None:
+    """On the states a drifting tour passes through, the chance that one draw of the
+    full proposal is a revisit the data can confirm is at least the spatial one's."""
+    hits: dict[str, list[float]] = {"full": [], "spatial": []}
+    real = filter_module.proposal_distribution
+    tour = simulate_tour(0, DRIFT)
+    truth = true_topology(tour.frames)
+
+    def recording(state, new_node, node_labels, candidates, normals, semantic_weight):
+        confirmable = [m.target for m in tour.frames[new_node].relative
+                       if truth[m.target] == truth[new_node]]
+        if confirmable:
+            for name, beta in (("full", semantic_weight), ("spatial", 0.0)):
+                p = real(state, new_node, node_labels, candidates, normals, beta)
+                hits[name].append(float(p[confirmable].sum()))
+        return real(state, new_node, node_labels, candidates, normals, semantic_weight)
+
+    monkeypatch.setattr(filter_module, "proposal_distribution", recording)
+    topological_map = TopologicalMap(tour.labels, table_prior, seed=0, settings=TWO_PROPOSALS)
+    for frame in tour.frames:
+        topological_map.observe_frame(frame)
+    assert len(hits["full"]) > 50
+    assert fmean(hits["full"]) > 1.05 * fmean(hits["spatial"])
+
+
+def test_the_full_filter_is_not_worse_than_the_baseline_on_a_drifting_tour() -> None:
+    """Tour 3 under strong drift with two proposals a step: the earlier proposal (a
+    semantic part choosing regions anywhere on the map) lost the true topology with
+    every filter seed here while the spatial baseline kept it with two of three."""
+    tour = simulate_tour(3, DRIFT)
+
+    def mean_mass(settings: FilterSettings) -> float:
+        return fmean(score_tour(tour.frames, tour.labels, table_prior, settings,
+                                seed=seed).mass_on_true_topology for seed in (0, 1, 2))
+
+    full = mean_mass(TWO_PROPOSALS)
+    baseline = mean_mass(replace(TWO_PROPOSALS, semantic_weight=0.0))
+    assert baseline > 0.5  # the loops can be found from the poses alone
+    assert full >= baseline - 1e-9

@@ -43,11 +43,11 @@ from credal.network import CredalNetwork, Evidence, Result
 LEVEL_SWEEPS = 1
 """Level sweeps before flooding. At least one is needed: flooding from the initial
 messages (every π message 0) passes through 0/0 states on groundings with observed gates
-(of 1500 random networks it wrongly called the evidence impossible on two, this
-schedule on one), and
-flooding from π = 0.5 instead settles on mastermind1-3 and xandes in other fixed points
-(up to 0.93 away) than the level schedule; after one level sweep it reaches the level
-schedule's fixed point on all 18 UAI benchmarks. More level sweeps did not pay."""
+(of 1500 random networks it wrongly called the evidence impossible on two, this schedule
+on one), and flooding from π = 0.5 instead settles on mastermind1-3 and xandes in other
+fixed points (up to 0.93 away) than the level schedule; after one level sweep it reaches
+the level schedule's fixed point on all 18 UAI benchmarks. More level sweeps did not
+pay."""
 
 MIN_SWEEPS = 2
 """Sweeps before a small change may stop the loop: the first one is measured against the

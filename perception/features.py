@@ -162,8 +162,7 @@ def describe_on_own_grid(
             strict=True,
         )
     ]
-    described, found = cv2.SIFT_create(sigma=blur).compute(image, placed)
-    return described, found
+    return cv2.SIFT_create(sigma=blur).compute(image, placed)
 
 
 def _resized(gray: np.ndarray, scale: float) -> np.ndarray:

@@ -44,6 +44,12 @@ class Record:
     index: int | None = None
 
 
+def claimed_index(record: object) -> int | None:
+    """The frame index a (possibly invalid) record claims, if it claims a usable one."""
+    index = record.get("index") if isinstance(record, dict) else None
+    return index if isinstance(index, int) and not isinstance(index, bool) else None
+
+
 def strict_frames(records: Iterable[Record]) -> Iterator[Frame]:
     """The frames of ``records``, which must be numbered 0, 1, 2, ... in order; the first
     bad record raises ``DatasetError`` (readers that skip bad records read ``records``)."""

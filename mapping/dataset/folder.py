@@ -23,6 +23,7 @@ from pathlib import Path
 from mapping.dataset.codec import (
     Record,
     RecordError,
+    claimed_index,
     frame_from_record,
     frame_to_record,
     strict_frames,
@@ -87,9 +88,7 @@ def _parsed(where: str, line: str) -> Record:
     try:
         frame = frame_from_record(record)
     except RecordError as error:
-        index = record.get("index") if isinstance(record, dict) else None
-        usable = isinstance(index, int) and not isinstance(index, bool)
-        return Record(where, None, str(error), index if usable else None)
+        return Record(where, None, str(error), claimed_index(record))
     return Record(where, frame, index=frame.index)
 
 

@@ -30,6 +30,7 @@ import numpy as np
 from mapping.dataset.codec import (
     Record,
     RecordError,
+    claimed_index,
     frame_from_record,
     frame_to_record,
     strict_frames,
@@ -171,8 +172,7 @@ class _Assembler:
             record = json.loads(text)
         except json.JSONDecodeError as error:
             return Record(where, None, f"detections are not valid JSON ({error})")
-        index = record.get("index") if isinstance(record, dict) else None
-        claimed = index if isinstance(index, int) and not isinstance(index, bool) else None
+        claimed = claimed_index(record)
         if self.odometry is None:
             return Record(where, None, f"detections before any {self.topics.odometry!r} "
                                        "message: no odometry for this frame", claimed)

@@ -36,6 +36,15 @@ def corridor(current: int = 0) -> MapView:
                    (0.0, 0.0, 0.0), current)
 
 
+def kitchen_near_you() -> tuple[LanguageModel, MapView]:
+    """A model told "the kitchen is near you" in the corridor: the kitchen is 50/50 the
+    region ahead or the one behind."""
+    model = LanguageModel(LABELS)
+    view = corridor()
+    model.describe("the kitchen is near you", view)
+    return model, view
+
+
 def posterior(model: LanguageModel, key: str, view: MapView) -> list[float]:
     grounding = model.groundings(view)[key].posterior
     assert grounding is not None
@@ -62,9 +71,7 @@ def test_the_most_informative_question_is_chosen_and_folded_back() -> None:
     # "near you" leaves the kitchen 50/50 between the regions ahead and behind. The
     # best any yes/no question can do with noise ε is 1 - H(ε) bits; pointing at one of
     # them reaches it ("in front of me?" does not: its answer model is softer).
-    model = LanguageModel(LABELS)
-    view = corridor()
-    model.describe("the kitchen is near you", view)
+    model, view = kitchen_near_you()
     assert posterior(model, "kitchen", view) == pytest.approx([0.0, 0.5, 0.5])
     question = model.best_question(view, now=0.0)
     assert question is not None
@@ -78,9 +85,7 @@ def test_the_most_informative_question_is_chosen_and_folded_back() -> None:
 
 
 def test_a_suggested_question_is_the_one_asked_next_and_changes_nothing() -> None:
-    model = LanguageModel(LABELS)
-    view = corridor()
-    model.describe("the kitchen is near you", view)
+    model, view = kitchen_near_you()
     suggested = model.suggested_question(view, now=100.0)
     assert suggested is not None
     with pytest.raises(QuestionError):  # suggesting is not asking: nothing to answer
@@ -116,9 +121,7 @@ def test_is_this_the_kitchen_when_the_robot_may_be_there() -> None:
 
 
 def test_costs_of_asking_soon_and_asking_again() -> None:
-    model = LanguageModel(LABELS)
-    view = corridor()
-    model.describe("the kitchen is near you", view)
+    model, view = kitchen_near_you()
     first = model.best_question(view, now=100.0)
     assert first is not None
     model.answer(first.id, True, view)
@@ -165,9 +168,7 @@ def test_nothing_to_ask() -> None:
 
 
 def test_answer_errors_change_nothing() -> None:
-    model = LanguageModel(LABELS)
-    view = corridor()
-    model.describe("the kitchen is near you", view)
+    model, view = kitchen_near_you()
     question = model.best_question(view, now=0.0)
     assert question is not None
     with pytest.raises(QuestionError, match="q99"):

@@ -27,7 +27,7 @@ POSE_DIM = 3
 class CovarianceColumns:
     """Columns of the covariance of a state's poses, cached per node: from a sparse
     factorisation (``factorised``), or from another state's columns and one more factor
-    (``after_factor``)."""
+    (``ClosureUpdate``, ``after_new_node``)."""
 
     def __init__(self, solve: Callable[[int], np.ndarray], depth: int = 0) -> None:
         self._solve = solve
@@ -64,7 +64,7 @@ class CovarianceColumns:
             self._columns[node] = self._solve(node)
         return self._columns[node]
 
-    def _column_for_update(self, node: int) -> np.ndarray:
+    def column_for_update(self, node: int) -> np.ndarray:
         """The column for columns derived from these: cached here only if asked here,
         so that a chain of updated columns does not keep one copy per link."""
         cached = self._columns.get(node)
@@ -75,34 +75,6 @@ class CovarianceColumns:
         rows = np.r_[_rows(a), _rows(b)]
         joint = np.hstack([self.column(a)[rows], self.column(b)[rows]])
         return 0.5 * (joint + joint.T)
-
-    def after_factor(self, marginals: np.ndarray, factor: gtsam.NonlinearFactor,
-                     linearisation_point: gtsam.Values
-                     ) -> tuple[np.ndarray, CovarianceColumns]:
-        """(n, 3, 3) marginals and the columns once ``factor`` between two of the nodes
-        is added.
-
-        Adding a factor with whitened Jacobian H (on the poses of its nodes a, b) is a
-        rank-3 update of the information matrix, so (Woodbury) the covariance becomes
-        Σ' = Σ - K (H Σ_ab Hᵀ + I)^{-1} Kᵀ with K = Σ[:, ab] Hᵀ: from the two columns
-        of a and b, every node's new marginal in one vectorised pass instead of one
-        ``marginalCovariance`` per node, and any new column from the old one without a
-        new factorisation. Exact in the linear system, so valid when iSAM2 relinearised
-        nothing in that update (the caller checks).
-        """
-        a, b = factor.keys()
-        jacobian = factor.linearize(linearisation_point).jacobian()[0]
-        gain = np.hstack([self._column_for_update(a),
-                          self._column_for_update(b)]) @ jacobian.T  # K, (3n, 3)
-        innovation = jacobian @ gain[np.r_[_rows(a), _rows(b)]] + np.eye(POSE_DIM)
-        inverse = np.linalg.inv(innovation)
-        blocks = gain.reshape(-1, POSE_DIM, POSE_DIM)
-        reduction = np.einsum("kab,bc,kdc->kad", blocks, inverse, blocks)
-
-        def solve(node: int) -> np.ndarray:
-            return self._column_for_update(node) - gain @ (inverse @ gain[_rows(node)].T)
-
-        return marginals - reduction, CovarianceColumns(solve, self.depth + 1)
 
     def after_new_node(self, factor: gtsam.NonlinearFactor,
                        linearisation_point: gtsam.Values) -> CovarianceColumns:
@@ -122,13 +94,61 @@ class CovarianceColumns:
 
         def solve(node: int) -> np.ndarray:
             if node == y:
-                with_x = self._column_for_update(x) @ transition.T
+                with_x = self.column_for_update(x) @ transition.T
                 return np.vstack([with_x, transition @ with_x[_rows(x)] + noise])
-            column = self._column_for_update(node)
+            column = self.column_for_update(node)
             return np.vstack([column, transition @ column[_rows(x)]])
 
         return CovarianceColumns(solve, self.depth + 1)
 
+
+
+class ClosureUpdate:
+    """A factor between two existing nodes a and b (a loop closure), added to a state's
+    linear system: the new marginals, columns and solution, from the old columns.
+
+    With the factor's whitened Jacobian H and right-hand side r (linearised at iSAM2's
+    linearisation point), the information matrix gains the rank-3 term HᵀH, so
+    (Woodbury, the Kalman update) with K = Σ[:, ab] Hᵀ and W = (H Σ_ab Hᵀ + I)^{-1}:
+
+        Σ' = Σ - K W Kᵀ,        δ' = δ + K W (r - H δ_ab),
+
+    δ being the solution (iSAM2's delta: its estimate is the linearisation point
+    retracted by δ). From the two columns of a and b, every node's new marginal comes
+    in one vectorised pass instead of one ``marginalCovariance`` per node, and any new
+    column, or a node's new δ, in a few small products, without building the new iSAM2
+    or factorising. Exact in the linear system, so it is iSAM2's result when iSAM2
+    relinearises nothing in that update (up to its wildfire threshold on δ).
+    """
+
+    def __init__(self, columns: CovarianceColumns, factor: gtsam.NonlinearFactor,
+                 linearisation_point: gtsam.Values, delta: Callable[[int], np.ndarray]
+                 ) -> None:
+        """``columns`` and ``delta`` (node -> its δ) describe the state before."""
+        a, b = factor.keys()
+        jacobian, rhs = factor.linearize(linearisation_point).jacobian()
+        self._before_columns, self._before_delta = columns, delta
+        self._gain = np.hstack([columns.column_for_update(a),
+                                columns.column_for_update(b)]) @ jacobian.T  # K, (3n, 3)
+        rows = np.r_[_rows(a), _rows(b)]
+        self._inverse = np.linalg.inv(jacobian @ self._gain[rows] + np.eye(POSE_DIM))  # W
+        self._correction = self._inverse @ (rhs - jacobian @ np.r_[delta(a), delta(b)])
+        self.columns = CovarianceColumns(self._column, columns.depth + 1)
+
+    def marginals(self, before: np.ndarray) -> np.ndarray:
+        """(n, 3, 3) marginals after the factor, from ``before``, those of the same state
+        as the columns."""
+        blocks = self._gain.reshape(-1, POSE_DIM, POSE_DIM)
+        return before - np.einsum("kab,bc,kdc->kad", blocks, self._inverse, blocks)
+
+    def delta(self, node: int) -> np.ndarray:
+        """``node``'s δ after the factor."""
+        return self._before_delta(node) + self._gain[_rows(node)] @ self._correction
+
+    def _column(self, node: int) -> np.ndarray:
+        gain = self._gain
+        return (self._before_columns.column_for_update(node)
+                - gain @ (self._inverse @ gain[_rows(node)].T))
 
 def all_marginals(isam: gtsam.ISAM2, node_count: int) -> np.ndarray:
     """(n, 3, 3) marginal covariances of every node, in one top-down pass over a Bayes

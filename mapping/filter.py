@@ -205,7 +205,8 @@ class ParticleFilter:
         state = particle.state
         proposal = state.derived(("proposal", node, node_labels.tobytes()), lambda: (
             proposal_distribution(state, node, node_labels, candidates,
-                                  self.standard_normals, self.settings.semantic_weight)))
+                                  self.standard_normals, self.settings.semantic_weight)),
+            reads_regions=True)
         count = min(self.settings.proposals, int(np.count_nonzero(proposal)))
         chosen = np.sort(self.rng.choice(candidates, size=count, replace=False, p=proposal))
         accepted: list[int] = []
@@ -233,7 +234,7 @@ class ParticleFilter:
         state and measurement)."""
 
         def compute() -> float | None:
-            predicted = state.pose(old).between(state.pose(node))
+            predicted = state.linear_pose(old).between(state.linear_pose(node))
             joint = state.covariance_columns().joint(old, node)
             innovation = relative_covariance(predicted, joint) + np.diag(
                 np.square(measurement.sigmas)

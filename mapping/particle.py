@@ -19,6 +19,10 @@ closures differ) are in one state, computed once, copy-on-write:
   (``ISAM2(other)`` plus ``update``) only when something reads it, so the many children
   that resampling drops cost no solver work; one whose parent no particle holds any
   more takes the parent's iSAM2 over instead of copying it (``materialise``);
+* gating a particle's further proposals on the child of a loop closure it just
+  accepted does not build the child either: ``linear_pose`` and
+  ``covariance_columns`` solve the child's linear system from the parent's columns
+  (``mapping.covariance.ClosureUpdate``), what iSAM2 computes unless it relinearises;
 * regions are copy-on-write too: a child starts with the parent's ``Region`` objects
   and copies one only to change it (``writable_region``).
 
@@ -45,7 +49,7 @@ from typing import Any
 import gtsam
 import numpy as np
 
-from mapping.covariance import CovarianceColumns, all_marginals
+from mapping.covariance import ClosureUpdate, CovarianceColumns, all_marginals
 from mapping.frame import Pose
 from mapping.geometry import noise_from_sigmas, pose2
 from mapping.labels import Sightings
@@ -185,6 +189,9 @@ class MapState:
         self._owned: set[int] = set(self.regions)
         """Ids of the regions no other state shares (``writable_region``)."""
         self._derived: dict[Hashable, Any] = {}
+        """Values computed from the solver and the graph (``derived``)."""
+        self._derived_from_regions: dict[Hashable, Any] = {}
+        """Values computed from the regions too (``derived(..., reads_regions=True)``)."""
         self._children: weakref.WeakValueDictionary[PoseUpdate, MapState] = (
             weakref.WeakValueDictionary())
         self._base: MapState | None = None
@@ -193,6 +200,9 @@ class MapState:
         """The state ``after`` made this one from, until this one is extended."""
         self._pending: list[PoseUpdate] = []
         """For a lazy state: the updates still to run on the base's iSAM2."""
+        self._closure: ClosureUpdate | None = None
+        """For a lazy state made by a loop closure: that closure in the linear system,
+        once asked for (``_closure_update``)."""
 
     # -- the solver --------------------------------------------------------------------
     @property
@@ -226,7 +236,7 @@ class MapState:
             return
         base = self._base
         assert base is not None and base._isam is not None, "a lazy state keeps its base"
-        after_closure = self._after_closure(base)
+        marginals = self._linear_marginals()
         if take_over:
             isam, base._isam = base._isam, None
             base._base, base._pending = None, []  # unusable from now on
@@ -237,29 +247,47 @@ class MapState:
             result = run_update(isam, update)
             keeps = keeps and update.new_node is not None
             relinearised = relinearised or result.getVariablesRelinearized() > 0
-        self._isam, self._base, self._pending = isam, None, []
-        if after_closure is not None and not relinearised:
-            marginals, columns = after_closure
+        closure = self._closure
+        self._isam, self._base, self._pending, self._closure = isam, None, [], None
+        if marginals is not None and closure is not None and not relinearised:
             self._covariances = list(marginals)
-            self._derived[COVARIANCE_COLUMNS] = columns
+            self._derived[COVARIANCE_COLUMNS] = closure.columns
         elif relinearised or not keeps:
             self._covariances = []
 
-    def _after_closure(
-        self, base: MapState
-    ) -> tuple[np.ndarray, CovarianceColumns] | None:
-        """Marginals and covariance columns after this lazy state's one pending loop
-        closure, by a rank-3 update of the base's (``CovarianceColumns.after_factor``),
-        when the base has all its marginals and its columns (which gating the closure
-        computed); else None."""
-        columns = base._derived.get(COVARIANCE_COLUMNS)
-        if (columns is None or len(self._pending) != 1 or self._pending[0].new_node is not None
-                or len(base._covariances) != base.node_count
-                or columns.depth >= MAX_COLUMN_UPDATES):
-            return None
-        graph, _ = self._pending[0].factor_graph()
-        return columns.after_factor(np.array(base._covariances), graph.at(0),
-                                    base.isam.getLinearizationPoint())
+    def _closure_update(self) -> ClosureUpdate | None:
+        """For a lazy state whose last pending update is a loop closure, made from a
+        state whose covariance columns are at hand (a built one, or a lazy one with its
+        own closure update): that closure in the linear system, made once. Else None."""
+        parent = self._parent
+        if self._closure is None and self.is_lazy and parent is not None \
+                and self._pending[-1].new_node is None:
+            columns = parent._linear_columns()
+            if columns is not None and columns.depth < MAX_COLUMN_UPDATES:
+                assert self._base is not None
+                graph, _ = self._pending[-1].factor_graph()
+                self._closure = ClosureUpdate(columns, graph.at(0),
+                                              self._base.linearisation_point(), parent.delta)
+        return self._closure
+
+    def _linear_columns(self) -> CovarianceColumns | None:
+        """The covariance columns if at hand: cached, or a lazy state's from its closure
+        update (None when they would need a factorisation or building)."""
+        if not self.is_lazy:
+            return self._derived.get(COVARIANCE_COLUMNS)
+        closure = self._closure_update()
+        return None if closure is None else closure.columns
+
+    def _linear_marginals(self) -> np.ndarray | None:
+        """Every node's marginal in the state's linear system, without building or
+        solving: a built state's cache if complete, a lazy state's from its parent's
+        through its closure update; else None."""
+        if not self.is_lazy:
+            complete = len(self._covariances) == self.node_count
+            return np.array(self._covariances) if complete else None
+        closure, parent = self._closure_update(), self._parent
+        before = None if closure is None or parent is None else parent._linear_marginals()
+        return None if before is None or closure is None else closure.marginals(before)
 
     def extend(self, update: PoseUpdate) -> None:
         """Give the update to this state's iSAM2 in place: for every particle in the
@@ -273,6 +301,7 @@ class MapState:
         self._children.clear()
         self._parent = None
         self._derived.clear()
+        self._derived_from_regions.clear()
         if exact and update.second is not None and columns is not None \
                 and columns.depth < MAX_COLUMN_UPDATES:
             graph, _ = update.factor_graph()
@@ -312,17 +341,40 @@ class MapState:
 
     # -- derived values ----------------------------------------------------------------
     def covariance_columns(self) -> CovarianceColumns:
-        """Covariance columns of this state's poses (``mapping.covariance``), cached."""
+        """Covariance columns of this state's poses (``mapping.covariance``), cached; a
+        lazy state's from its closure update when it has one, without building it."""
+        closure = self._closure_update() if self.is_lazy else None
+        if closure is not None:
+            return closure.columns
         return self.derived(COVARIANCE_COLUMNS,
                             lambda: CovarianceColumns.factorised(self.isam, self.node_count))
 
-    def derived(self, key: Hashable, compute: Callable[[], Any]) -> Any:
+    def delta(self, node: int) -> np.ndarray:
+        """iSAM2's δ of ``node`` (its estimate is the linearisation point retracted by
+        δ; cached as a copy, as gtsam hands out a reference that later updates change); a
+        lazy state's from its closure update when it has one, without building."""
+        closure = self._closure_update() if self.is_lazy else None
+        if closure is not None:
+            return closure.delta(node)
+        return self.derived(("delta",), lambda: gtsam.VectorValues(self.isam.getDelta())
+                            ).at(node)
+
+    def linearisation_point(self) -> gtsam.Values:
+        """A copy of iSAM2's linearisation point (cached; gtsam hands out a reference
+        that later updates change)."""
+        return self.derived(("linearisation point",),
+                            lambda: gtsam.Values(self.isam.getLinearizationPoint()))
+
+    def derived(self, key: Hashable, compute: Callable[[], Any],
+                reads_regions: bool = False) -> Any:
         """``compute()`` once per state and ``key`` until the state changes in place
-        (``extend``, a region changed): for values that depend on nothing but the state
-        and ``key``."""
-        if key not in self._derived:
-            self._derived[key] = compute()
-        return self._derived[key]
+        (``extend``; or, with ``reads_regions``, a region changed): for values that depend
+        on nothing but the state and ``key``. Solver values outlive region changes, so the
+        columns ``extend`` derives survive the new node joining its region."""
+        cache = self._derived_from_regions if reads_regions else self._derived
+        if key not in cache:
+            cache[key] = compute()
+        return cache[key]
 
     def marginal_covariances(self, count: int) -> np.ndarray:
         """(count, 3, 3) marginal covariances of nodes 0..count-1 (cached).
@@ -349,6 +401,16 @@ class MapState:
     def pose(self, node: int) -> gtsam.Pose2:
         return self.isam.calculateEstimatePose2(node)
 
+    def linear_pose(self, node: int) -> gtsam.Pose2:
+        """``pose(node)``, but for a lazy state with a closure update the solution of its
+        linear system (``ClosureUpdate``): what iSAM2 will estimate unless it
+        relinearises, up to its wildfire threshold, without building the iSAM2."""
+        closure = self._closure_update() if self.is_lazy else None
+        if closure is None:
+            return self.pose(node)
+        assert self._base is not None
+        return self._base.linearisation_point().atPose2(node).retract(closure.delta(node))
+
     def poses(self) -> np.ndarray:
         """Estimated (x, y, theta) of every node, one row per node."""
         if self.node_count == 0:
@@ -363,7 +425,7 @@ class MapState:
         self.regions[region.id] = region
         self._owned.add(region.id)
         self.next_region_id += 1
-        self._derived.clear()
+        self._derived_from_regions.clear()
         return region
 
     def writable_region(self, region_id: int) -> Region:
@@ -372,7 +434,7 @@ class MapState:
         if region_id not in self._owned:
             self.regions[region_id] = self.regions[region_id].copy()
             self._owned.add(region_id)
-        self._derived.clear()
+        self._derived_from_regions.clear()
         return self.regions[region_id]
 
     def topology(self) -> tuple[int, ...]:

@@ -90,7 +90,7 @@ def label_frequencies(state: MapState) -> np.ndarray:
         total = sizes @ (dirichlets / dirichlets.sum(axis=1, keepdims=True))
         return (total + 1.0) / (state.node_count + len(total))
 
-    return state.derived(("label_frequencies",), compute)
+    return state.derived(("label_frequencies",), compute, reads_regions=True)
 
 
 def semantic_ratio(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import gtsam
 import numpy as np
 
-from mapping.covariance import CovarianceColumns, all_marginals
+from mapping.covariance import ClosureUpdate, CovarianceColumns, all_marginals
 from mapping.particle import PoseUpdate, rebuild_isam, run_update
 
 SIGMAS = (0.1, 0.1, 0.05)
@@ -32,20 +32,30 @@ def test_joints_are_isam2_joints() -> None:
         np.testing.assert_allclose(columns.joint(a, b), expected, rtol=1e-8, atol=1e-12)
 
 
-def test_a_closure_updates_marginals_and_columns_as_isam2_does() -> None:
+def test_a_closure_updates_marginals_columns_and_estimate_as_isam2_does() -> None:
     isam = rebuild_isam(loop(30))
     before = np.array([isam.marginalCovariance(j) for j in range(30)])
     columns = CovarianceColumns.factorised(isam, 30)
+    # copies: gtsam hands out references that the update below would change
+    delta = gtsam.VectorValues(isam.getDelta())
+    point = gtsam.Values(isam.getLinearizationPoint())
     closure = PoseUpdate(4, 25, (-1.0, 2.0, 0.5), SIGMAS)
     graph, _ = closure.factor_graph()
-    marginals, after = columns.after_factor(before, graph.at(0), isam.getLinearizationPoint())
+    update = ClosureUpdate(columns, graph.at(0), point, delta.at)
+    estimate_before = gtsam.utilities.extractPose2(isam.calculateEstimate())
     result = run_update(isam, closure)
     assert result.getVariablesRelinearized() == 0  # the case the update is exact for
     fresh = np.array([isam.marginalCovariance(j) for j in range(30)])
     assert np.max(before - fresh) > 1e-4  # the closure really changed the marginals
-    np.testing.assert_allclose(marginals, fresh, rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(update.marginals(before), fresh, rtol=1e-7, atol=1e-12)
     expected = isam.jointMarginalCovariance(gtsam.KeyVector([9, 20])).fullMatrix()
-    np.testing.assert_allclose(after.joint(9, 20), expected, rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(update.columns.joint(9, 20), expected, rtol=1e-7, atol=1e-12)
+    estimate = gtsam.utilities.extractPose2(isam.calculateEstimate())
+    linear = np.array([point.atPose2(j).retract(update.delta(j)).matrix()[[0, 1], 2]
+                       for j in range(30)])
+    assert np.max(np.abs(estimate[:, :2] - estimate_before[:, :2])) > 0.1  # it moved
+    # iSAM2 skips back-substitution for changes below its wildfire threshold (1e-3)
+    np.testing.assert_allclose(linear, estimate[:, :2], atol=2e-3)
 
 
 def test_all_marginals_in_one_tree_pass_are_isam2_marginals() -> None:

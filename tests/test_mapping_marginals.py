@@ -6,6 +6,7 @@ import gtsam
 import numpy as np
 import pytest
 
+from mapping.covariance import CovarianceColumns
 from mapping.filter import FilterSettings
 from mapping.particle import MapState, Particle, PoseUpdate, rebuild_isam
 from mapping.proposals import spatial_kernel
@@ -93,3 +94,31 @@ def test_a_lazy_state_taking_its_base_over_ends_where_a_copy_ends() -> None:
     assert estimate[2, 0] < 1.99  # the closure pulled node 2 towards 1.9
     assert copied.loop_closures == taken.loop_closures == [(0, 2)]
     assert start.pose(2).x() == pytest.approx(2.0)  # the copied-from base is intact
+
+
+def test_a_lazy_closure_is_gated_on_its_linear_system_without_building() -> None:
+    state = MapState()
+    updates = [PoseUpdate(0, None, (0.0, 0.0, 0.0), SIGMAS, (0.0, 0.0, 0.0))]
+    for node in range(1, 6):  # a loop; 8 updates in all, so iSAM2 does not relinearise
+        updates.append(PoseUpdate(node - 1, node, (1.0, 0.0, 0.8), SIGMAS,
+                                  (float(node), 0.0, 0.0)))
+    for update in updates:
+        state.extend(update)
+        state.node_region.append(0)
+    state.covariance_columns()  # what gating the closure computes on the parent
+    child = state.after(PoseUpdate(0, 5, (0.3, -0.2, 0.1), SIGMAS))
+    grandchild = child.after(PoseUpdate(2, 4, (1.1, 0.4, 0.2), SIGMAS))
+    linear = [(grandchild.linear_pose(j), grandchild.covariance_columns().joint(1, j))
+              for j in range(6)]
+    assert grandchild.is_lazy and child.is_lazy  # read without solver work
+    grandchild.materialise()
+    exact = CovarianceColumns.factorised(grandchild.isam, 6)
+    moved = 0.0
+    for j, (pose, joint) in enumerate(linear):
+        built = grandchild.pose(j)
+        moved = max(moved, abs(built.x() - state.pose(j).x()))
+        # iSAM2 skips back-substitution for changes below its wildfire threshold (1e-3)
+        np.testing.assert_allclose([pose.x(), pose.y(), pose.theta()],
+                                   [built.x(), built.y(), built.theta()], atol=3e-3)
+        np.testing.assert_allclose(joint, exact.joint(1, j), rtol=1e-7, atol=1e-12)
+    assert moved > 0.05  # the closures really moved the poses

@@ -172,7 +172,7 @@ def scale() -> None:
           "copied N times; 'fast': 1 particle without proposals (no loop closures before "
           "the window), copied N times")
     header = ("particles", "nodes", "build", "steps", "mean ms", "max ms", "cpu ms",
-              "states", "KB/copy", "KB/particle", "RSS MB")
+              "states", "max states", "cpu ms/state", "KB/copy", "KB/particle", "RSS MB")
     print("  ".join(f"{h:>11}" for h in header))
     singles: dict[tuple[int, str], bytes] = {}  # one-particle snapshots, built once
     for particles in SCALE_PARTICLES:
@@ -195,8 +195,10 @@ def scale() -> None:
                                  nodes, build), flush=True)
     print(f"   target: 100 particles x 1000 nodes <= 50 ms mean per step on one core; a "
           f"cell with fewer than {SCALE_WINDOW} steps hit its {SCALE_BUDGET_SECONDS:.0f} s "
-          "budget; cpu ms: process CPU time per step; states: distinct map states the "
-          "particles share, per step; KB/copy: heap (Python and gtsam, glibc mallinfo2) "
+          "budget; cpu ms: process CPU time per step (gtsam may use a second thread); "
+          "states: distinct map states the particles hold when a step begins (each has its "
+          "own iSAM2 to update and its own covariances), mean and largest; cpu ms/state: "
+          "CPU time per state a step advanced; KB/copy: heap (Python and gtsam, glibc mallinfo2) "
           "per independent Particle.copy(); KB/particle: heap of the filter's shared "
           "states per particle, after the window")
 
@@ -210,19 +212,20 @@ def _scale_row(topological_map: TopologicalMap, window: tuple[Frame, ...], nodes
     states: list[int] = []
     window_start = time.perf_counter()
     for frame in window:
+        states.append(len(distinct_states(topological_map.particles)))
         began, began_cpu = time.perf_counter(), time.process_time()
         topological_map.observe_frame(frame)
         durations.append(time.perf_counter() - began)
         cpu.append(time.process_time() - began_cpu)
-        states.append(len(distinct_states(topological_map.particles)))
         if time.perf_counter() - window_start > SCALE_BUDGET_SECONDS:
             break
     per_copy = _heap_per_copy(topological_map)
     cells = [str(particles), str(nodes), build, str(len(durations)),
              f"{1000 * statistics.fmean(durations):.1f}", f"{1000 * max(durations):.1f}",
              f"{1000 * statistics.fmean(cpu):.1f}", f"{statistics.fmean(states):.1f}",
-             f"{per_copy / 1e3:.1f}", f"{_rss() / 1e6:.0f}"]
-    cells.insert(9, f"{_heap_held(topological_map) / particles / 1e3:.1f}")
+             str(max(states)), f"{1000 * sum(cpu) / sum(states):.1f}",
+             f"{per_copy / 1e3:.1f}",
+             f"{_heap_held(topological_map) / particles / 1e3:.1f}", f"{_rss() / 1e6:.0f}"]
     return "  ".join(f"{c:>11}" for c in cells)
 
 

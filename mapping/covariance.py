@@ -7,8 +7,12 @@ the (a, b) rows of covariance columns Σ e_a and Σ e_b, Σ = Λ^{-1}, and a col
 solve with a factorisation of the information matrix Λ = AᵀA. A is the Jacobian of the
 state's factors, whitened and linearised at iSAM2's linearisation point, which is the
 linear system iSAM2's Bayes tree holds: the result is iSAM2's own joint up to rounding
-(the tests compare them). Factorising costs a few milliseconds at 1000 nodes, once per
-state and step; every further column is a triangular solve.
+(the tests compare them). Factorising costs 5-45 ms at 1000 nodes (the more loop
+closures, the more fill-in), and a column is then two triangular solves (up to about
+1 ms). A state factorises only when it has no columns to update: a new node
+(``after_new_node``) or a loop closure (``ClosureUpdate``) updates the columns exactly,
+so factorisations come after iSAM2 relinearises or after ``MAX_COLUMN_UPDATES``
+(``mapping.particle``) updates.
 """
 
 from __future__ import annotations

@@ -106,7 +106,6 @@ class CovarianceColumns:
         return CovarianceColumns(solve, self.depth + 1)
 
 
-
 class ClosureUpdate:
     """A factor between two existing nodes a and b (a loop closure), added to a state's
     linear system: the new marginals, columns and solution, from the old columns.
@@ -153,6 +152,7 @@ class ClosureUpdate:
         gain = self._gain
         return (self._before_columns.column_for_update(node)
                 - gain @ (self._inverse @ gain[_rows(node)].T))
+
 
 def all_marginals(isam: gtsam.ISAM2, node_count: int) -> np.ndarray:
     """(n, 3, 3) marginal covariances of every node, in one top-down pass over a Bayes

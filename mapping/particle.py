@@ -285,9 +285,12 @@ class MapState:
         if not self.is_lazy:
             complete = len(self._covariances) == self.node_count
             return np.array(self._covariances) if complete else None
-        closure, parent = self._closure_update(), self._parent
-        before = None if closure is None or parent is None else parent._linear_marginals()
-        return None if before is None or closure is None else closure.marginals(before)
+        closure = self._closure_update()
+        if closure is None:
+            return None
+        assert self._parent is not None  # a closure update is made from the parent
+        before = self._parent._linear_marginals()
+        return None if before is None else closure.marginals(before)
 
     def extend(self, update: PoseUpdate) -> None:
         """Give the update to this state's iSAM2 in place: for every particle in the
@@ -343,9 +346,9 @@ class MapState:
     def covariance_columns(self) -> CovarianceColumns:
         """Covariance columns of this state's poses (``mapping.covariance``), cached; a
         lazy state's from its closure update when it has one, without building it."""
-        closure = self._closure_update() if self.is_lazy else None
-        if closure is not None:
-            return closure.columns
+        columns = self._linear_columns()
+        if columns is not None:
+            return columns
         return self.derived(COVARIANCE_COLUMNS,
                             lambda: CovarianceColumns.factorised(self.isam, self.node_count))
 
@@ -353,7 +356,7 @@ class MapState:
         """iSAM2's δ of ``node`` (its estimate is the linearisation point retracted by
         δ; cached as a copy, as gtsam hands out a reference that later updates change); a
         lazy state's from its closure update when it has one, without building."""
-        closure = self._closure_update() if self.is_lazy else None
+        closure = self._closure_update()
         if closure is not None:
             return closure.delta(node)
         return self.derived(("delta",), lambda: gtsam.VectorValues(self.isam.getDelta())
@@ -405,7 +408,7 @@ class MapState:
         """``pose(node)``, but for a lazy state with a closure update the solution of its
         linear system (``ClosureUpdate``): what iSAM2 will estimate unless it
         relinearises, up to its wildfire threshold, without building the iSAM2."""
-        closure = self._closure_update() if self.is_lazy else None
+        closure = self._closure_update()
         if closure is None:
             return self.pose(node)
         assert self._base is not None

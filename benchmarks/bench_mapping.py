@@ -197,7 +197,7 @@ def scale() -> None:
           f"cell with fewer than {SCALE_WINDOW} steps hit its {SCALE_BUDGET_SECONDS:.0f} s "
           "budget; cpu ms: process CPU time per step (gtsam may use a second thread); "
           "states: distinct map states the particles hold when a step begins (each has its "
-          "own iSAM2 to update and its own covariances), mean and largest; cpu ms/state: "
+          "own pose solver), mean and largest; cpu ms/state: "
           "CPU time per state a step advanced; KB/copy: heap (Python and gtsam, glibc mallinfo2) "
           "per independent Particle.copy(); KB/particle: heap of the filter's shared "
           "states per particle, after the window")
@@ -291,10 +291,11 @@ def _heap_held(topological_map: TopologicalMap) -> int:
 
 
 def _settle(topological_map: TopologicalMap) -> None:
-    """Build the lazy states (``mapping.particle``) and collect garbage, so that no memory
-    is freed while a measurement runs (building a lazy state lets its base go)."""
-    for state in distinct_states(topological_map.particles):
-        state.materialise()
+    """Make the lazy states' solvers (``mapping.particle``) and collect garbage, so that
+    no memory is allocated or freed for them while a measurement runs."""
+    made = [(state.gaussian.poses(), state.gaussian.marginals)
+            for state in distinct_states(topological_map.particles)]
+    del made
     gc.collect()
 
 

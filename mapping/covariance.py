@@ -1,31 +1,28 @@
-"""Joint marginal covariances of a state's poses from one sparse factorisation.
+"""Covariance columns of a state's poses: one sparse factorisation, then exact updates.
 
-``ISAM2.jointMarginalCovariance`` of two nodes far apart in the Bayes tree costs
-milliseconds per pair (at 1000 nodes about 10 ms: it eliminates the path between them),
-and the filter asks for one per validated proposal. The joint of nodes a and b is also
-the (a, b) rows of covariance columns Σ e_a and Σ e_b, Σ = Λ^{-1}, and a column is one
-solve with a factorisation of the information matrix Λ = AᵀA. A is the Jacobian of the
-state's factors, whitened and linearised at iSAM2's linearisation point, which is the
-linear system iSAM2's Bayes tree holds: the result is iSAM2's own joint up to rounding
-(the tests compare them). Factorising costs 5-45 ms at 1000 nodes (the more loop
-closures, the more fill-in), and a column is then two triangular solves (up to about
-1 ms). A state factorises only when it has no columns to update: a new node
-(``after_new_node``) or a loop closure (``ClosureUpdate``) updates the columns exactly,
-so factorisations come after iSAM2 relinearises or after ``MAX_COLUMN_UPDATES``
-(``mapping.particle``) updates.
+The filter needs, per proposal it validates, the joint covariance of two poses a and b:
+the (a, b) rows of the covariance columns Σ e_a and Σ e_b, Σ = Λ^{-1}. A column is one
+solve with a factorisation of the information matrix Λ = AᵀA of the state's linear
+system (``mapping.gaussian``: each factor's whitened Jacobian A_i, so Λ = Σ A_iᵀ A_i).
+Factorising costs up to about 40 ms at 1000 nodes with many loop closures (fill-in),
+a column solve then up to about 1 ms. One more factor does not need a new
+factorisation: a new node (``after_new_node``) or a loop closure (``ClosureUpdate``)
+updates the columns exactly, so a state factorises only every ``MAX_COLUMN_UPDATES``
+updates, to keep the chain of updates a column goes through short.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
-import gtsam
 import numpy as np
-import scipy.linalg.lapack
 import scipy.sparse
 import scipy.sparse.linalg
 
 POSE_DIM = 3
+MAX_COLUMN_UPDATES = 64
+"""Columns carried through this many updates are factorised afresh. Measured at 1000
+nodes: a factorisation 20-40 ms, one link of the chain 10-30 µs per column."""
 
 
 class CovarianceColumns:
@@ -36,29 +33,48 @@ class CovarianceColumns:
     def __init__(self, solve: Callable[[int], np.ndarray], depth: int = 0) -> None:
         self._solve = solve
         self._columns: dict[int, np.ndarray] = {}
+        self._keeps_all = depth == 0
+        """A factorisation keeps every column it solved for: the columns derived from it
+        ask it for the same nodes again and again."""
         self.depth = depth
         """How many updates lie between these columns and their factorisation."""
 
     @classmethod
-    def factorised(cls, isam: gtsam.ISAM2, node_count: int) -> CovarianceColumns:
-        """Columns of ``isam``'s covariance by solves with its information matrix."""
-        linear = isam.getFactorsUnsafe().linearize(isam.getLinearizationPoint())
-        # columns in the order of the sorted keys, i.e. of the nodes 0, 1, ...
-        rows, columns, values = linear.sparseJacobian_()
+    def factorised(cls, factors: Sequence[tuple[tuple[int, ...], np.ndarray]],
+                   node_count: int) -> CovarianceColumns:
+        """Columns by solves with the information matrix of ``factors``: (keys, whitened
+        Jacobian with one 3-column block per key) each. Factorised when first asked."""
         size = POSE_DIM * node_count
-        inside = columns <= size  # the last column (size + 1) is the right-hand side
-        jacobian = scipy.sparse.csc_matrix(
-            (values[inside], (rows[inside].astype(int) - 1, columns[inside].astype(int) - 1)),
-            shape=(int(rows.max()), size))
-        information = (jacobian.T @ jacobian).tocsc()
-        factor = scipy.sparse.linalg.splu(
-            information, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-            options={"SymmetricMode": True})
+        by_arity: dict[int, tuple[list[tuple[int, ...]], list[np.ndarray], list[int]]] = {}
+        for row, (keys, jacobian) in enumerate(factors):
+            group = by_arity.setdefault(len(keys), ([], [], []))
+            group[0].append(keys)
+            group[1].append(jacobian)
+            group[2].append(row)
+        rows, columns, values = [], [], []
+        for keys, jacobians, first_rows in by_arity.values():
+            block_columns = (POSE_DIM * np.array(keys)[:, :, None]
+                             + np.arange(POSE_DIM)).reshape(len(keys), 1, -1)
+            block_rows = (POSE_DIM * np.array(first_rows)[:, None]
+                          + np.arange(POSE_DIM))[:, :, None]
+            stacked = np.array(jacobians)
+            rows.append(np.broadcast_to(block_rows, stacked.shape).ravel())
+            columns.append(np.broadcast_to(block_columns, stacked.shape).ravel())
+            values.append(stacked.ravel())
+        jacobian_matrix = scipy.sparse.csc_matrix(
+            (np.concatenate(values), (np.concatenate(rows), np.concatenate(columns))),
+            shape=(POSE_DIM * len(factors), size))
+        factor: list[scipy.sparse.linalg.SuperLU] = []
 
         def solve(node: int) -> np.ndarray:
+            if not factor:
+                information = (jacobian_matrix.T @ jacobian_matrix).tocsc()
+                factor.append(scipy.sparse.linalg.splu(
+                    information, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                    options={"SymmetricMode": True}))
             unit = np.zeros((size, POSE_DIM))
-            unit[_rows(node)] = np.eye(POSE_DIM)
-            return factor.solve(unit)
+            unit[rows_of(node)] = np.eye(POSE_DIM)
+            return factor[0].solve(unit)
 
         return cls(solve)
 
@@ -71,37 +87,24 @@ class CovarianceColumns:
     def column_for_update(self, node: int) -> np.ndarray:
         """The column for columns derived from these: cached here only if asked here,
         so that a chain of updated columns does not keep one copy per link."""
+        if self._keeps_all:
+            return self.column(node)
         cached = self._columns.get(node)
         return self._solve(node) if cached is None else cached
 
-    def joint(self, a: int, b: int) -> np.ndarray:
-        """(6, 6) joint covariance of the poses of nodes a and b, in that order."""
-        rows = np.r_[_rows(a), _rows(b)]
-        joint = np.hstack([self.column(a)[rows], self.column(b)[rows]])
-        return 0.5 * (joint + joint.T)
-
-    def after_new_node(self, factor: gtsam.NonlinearFactor,
-                       linearisation_point: gtsam.Values) -> CovarianceColumns:
-        """The columns once a new node y joins by ``factor`` on (x, y) alone (odometry).
-
-        With the factor's whitened Jacobian [H_x, H_y], y = F x + noise in the linear
-        system, F = -H_y^{-1} H_x and noise covariance Q = (H_yᵀ H_y)^{-1}; marginalising
-        y out gives back the old system, so old entries stay and the new ones are
-        Σ[y, k] = F Σ[x, k] and Σ[y, y] = F Σ[x, x] Fᵀ + Q. Exact in the linear system,
-        so valid when iSAM2 relinearised nothing in that update (the caller checks).
-        """
-        x, y = factor.keys()
-        jacobian = factor.linearize(linearisation_point).jacobian()[0]
-        on_x, on_y = jacobian[:, :POSE_DIM], jacobian[:, POSE_DIM:]
-        transition = -np.linalg.solve(on_y, on_x)
-        noise = np.linalg.inv(on_y.T @ on_y)
+    def after_new_node(self, x: int, y: int, transition: np.ndarray,
+                       noise: np.ndarray) -> CovarianceColumns:
+        """The columns once a new node y joins by a factor on (x, y) alone (odometry):
+        y = F x + noise in the linear system, F = ``transition``, noise covariance Q =
+        ``noise``. Marginalising y out gives back the old system, so old entries stay
+        and the new ones are Σ[y, k] = F Σ[x, k] and Σ[y, y] = F Σ[x, x] Fᵀ + Q."""
 
         def solve(node: int) -> np.ndarray:
             if node == y:
                 with_x = self.column_for_update(x) @ transition.T
-                return np.vstack([with_x, transition @ with_x[_rows(x)] + noise])
+                return np.vstack([with_x, transition @ with_x[rows_of(x)] + noise])
             column = self.column_for_update(node)
-            return np.vstack([column, transition @ column[_rows(x)]])
+            return np.vstack([column, transition @ column[rows_of(x)]])
 
         return CovarianceColumns(solve, self.depth + 1)
 
@@ -110,32 +113,27 @@ class ClosureUpdate:
     """A factor between two existing nodes a and b (a loop closure), added to a state's
     linear system: the new marginals, columns and solution, from the old columns.
 
-    With the factor's whitened Jacobian H and right-hand side r (linearised at iSAM2's
-    linearisation point), the information matrix gains the rank-3 term HᵀH, so
-    (Woodbury, the Kalman update) with K = Σ[:, ab] Hᵀ and W = (H Σ_ab Hᵀ + I)^{-1}:
+    With the factor's whitened Jacobian H and right-hand side r, the information matrix
+    gains the rank-3 term HᵀH, so (Woodbury, the Kalman update) with K = Σ[:, ab] Hᵀ and
+    W = (H Σ_ab Hᵀ + I)^{-1}:
 
         Σ' = Σ - K W Kᵀ,        δ' = δ + K W (r - H δ_ab),
 
-    δ being the solution (iSAM2's delta: its estimate is the linearisation point
-    retracted by δ). From the two columns of a and b, every node's new marginal comes
-    in one vectorised pass instead of one ``marginalCovariance`` per node, and any new
-    column, or a node's new δ, in a few small products, without building the new iSAM2
-    or factorising. Exact in the linear system, so it is iSAM2's result when iSAM2
-    relinearises nothing in that update (up to its wildfire threshold on δ).
+    δ being the solution (the estimate is the linearisation point retracted by δ).
+    From the two columns of a and b, every node's new marginal and δ come in one
+    vectorised pass, and any new column in a few small products, without factorising.
     """
 
-    def __init__(self, columns: CovarianceColumns, factor: gtsam.NonlinearFactor,
-                 linearisation_point: gtsam.Values, delta: Callable[[int], np.ndarray]
-                 ) -> None:
-        """``columns`` and ``delta`` (node -> its δ) describe the state before."""
-        a, b = factor.keys()
-        jacobian, rhs = factor.linearize(linearisation_point).jacobian()
-        self._before_columns, self._before_delta = columns, delta
+    def __init__(self, columns: CovarianceColumns, a: int, b: int, jacobian: np.ndarray,
+                 rhs: np.ndarray, delta_ab: np.ndarray) -> None:
+        """``columns`` and ``delta_ab`` (δ of a and b, stacked) describe the state before;
+        ``jacobian`` is (3, 6), the blocks of a and b."""
+        self._before_columns = columns
         self._gain = np.hstack([columns.column_for_update(a),
                                 columns.column_for_update(b)]) @ jacobian.T  # K, (3n, 3)
-        rows = np.r_[_rows(a), _rows(b)]
+        rows = np.r_[rows_of(a), rows_of(b)]
         self._inverse = np.linalg.inv(jacobian @ self._gain[rows] + np.eye(POSE_DIM))  # W
-        self._correction = self._inverse @ (rhs - jacobian @ np.r_[delta(a), delta(b)])
+        self._correction = self._inverse @ (rhs - jacobian @ delta_ab)
         self.columns = CovarianceColumns(self._column, columns.depth + 1)
 
     def marginals(self, before: np.ndarray) -> np.ndarray:
@@ -144,81 +142,25 @@ class ClosureUpdate:
         blocks = self._gain.reshape(-1, POSE_DIM, POSE_DIM)
         return before - np.einsum("kab,bc,kdc->kad", blocks, self._inverse, blocks)
 
-    def delta(self, node: int) -> np.ndarray:
-        """``node``'s δ after the factor."""
-        return self._before_delta(node) + self._gain[_rows(node)] @ self._correction
+    def marginal(self, node: int, before: np.ndarray) -> np.ndarray:
+        """``node``'s marginal after the factor, from the one before."""
+        block = self._gain[rows_of(node)]
+        return before - block @ self._inverse @ block.T
+
+    def delta(self, before: np.ndarray) -> np.ndarray:
+        """(n, 3) solution after the factor, from ``before``, the one of the same state."""
+        return before + (self._gain @ self._correction).reshape(-1, POSE_DIM)
+
+    def node_delta(self, node: int, before: np.ndarray) -> np.ndarray:
+        """``node``'s δ after the factor, from the one before."""
+        return before + self._gain[rows_of(node)] @ self._correction
 
     def _column(self, node: int) -> np.ndarray:
         gain = self._gain
         return (self._before_columns.column_for_update(node)
-                - gain @ (self._inverse @ gain[_rows(node)].T))
+                - gain @ (self._inverse @ gain[rows_of(node)].T))
 
 
-def all_marginals(isam: gtsam.ISAM2, node_count: int) -> np.ndarray:
-    """(n, 3, 3) marginal covariances of every node, in one top-down pass over a Bayes
-    tree of the state's linear system.
-
-    ``ISAM2.marginalCovariance`` computes each node's marginal on its own, through the
-    cliques between the node and the root; on a map with many loop closures (large
-    cliques) that costs up to a millisecond per node. A clique's conditional
-    R x_F + S x_S = d (whitened) gives the joint of its frontal and separator variables
-    from the separator's, which lies inside the parent clique's joint:
-
-        Σ_FS = -G Σ_SS,   Σ_FF = R^{-1} R^{-T} - Σ_FS Gᵀ,   G = R^{-1} S,
-
-    so the joints of all cliques, root first, cost one small dense product each. The
-    tree is a fresh multifrontal elimination of the factors linearised at iSAM2's
-    linearisation point, the system iSAM2's own tree holds: the marginals are iSAM2's up
-    to rounding (the tests compare them).
-    """
-    linear = isam.getFactorsUnsafe().linearize(isam.getLinearizationPoint())
-    tree = linear.eliminateMultifrontal()
-    joints: dict[int, tuple[list[int], np.ndarray]] = {}
-    marginals = np.empty((node_count, POSE_DIM, POSE_DIM))
-    for node in range(node_count):
-        path = []  # cliques from this node's up to the first one already done
-        clique = tree[node]
-        while clique is not None and clique.conditional().firstFrontalKey() not in joints:
-            path.append(clique)
-            clique = None if clique.isRoot() else clique.parent()
-        for clique in reversed(path):  # root first
-            conditional = clique.conditional()
-            keys, joint = _clique_joint(conditional, clique, joints)
-            joints[conditional.firstFrontalKey()] = (keys, joint)
-            frontals = conditional.R().shape[0] // POSE_DIM
-            for i, key in enumerate(keys[:frontals]):
-                marginals[key] = joint[_rows(i), _rows(i)]
-    return marginals
-
-
-def _clique_joint(
-    conditional: gtsam.GaussianConditional, clique: gtsam.GaussianBayesTreeClique,
-    joints: dict[int, tuple[list[int], np.ndarray]],
-) -> tuple[list[int], np.ndarray]:
-    """The joint covariance of a clique's frontal and separator variables, from its
-    parent's joint (already in ``joints``)."""
-    keys = list(conditional.keys())
-    r_inverse, info = scipy.linalg.lapack.dtrtri(conditional.R(), lower=0)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"singular conditional of node {keys[0]}")
-    size = r_inverse.shape[0]
-    if len(keys) == size // POSE_DIM:  # a root
-        return keys, r_inverse @ r_inverse.T
-    parent_keys, parent_joint = joints[clique.parent().conditional().firstFrontalKey()]
-    position = {key: i for i, key in enumerate(parent_keys)}
-    rows = (POSE_DIM * np.array([position[key] for key in keys[size // POSE_DIM:]])[:, None]
-            + np.arange(POSE_DIM)).ravel()
-    separator = parent_joint[np.ix_(rows, rows)]
-    gain = r_inverse @ conditional.S()
-    cross = -gain @ separator
-    joint = np.empty((size + len(rows), size + len(rows)))
-    joint[:size, :size] = r_inverse @ r_inverse.T - cross @ gain.T
-    joint[:size, size:] = cross
-    joint[size:, :size] = cross.T
-    joint[size:, size:] = separator
-    return keys, joint
-
-
-def _rows(node: int) -> slice:
+def rows_of(node: int) -> slice:
     """The rows (or columns) of ``node``'s pose in the stacked covariance."""
     return slice(POSE_DIM * node, POSE_DIM * (node + 1))

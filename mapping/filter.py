@@ -1,7 +1,7 @@
 """The Rao-Blackwellized particle filter over topologies (DESIGN.md section 6).
 
 Each particle samples the topology (which loop closures are true); given it, the poses
-are Gaussian (its iSAM2) and region labels Dirichlet, so those are exact per particle.
+are Gaussian (``mapping.gaussian``) and region labels Dirichlet, so those are exact per particle.
 
 One step for the new frame (node n). Particles share their map states copy-on-write
 (``mapping.particle``), so step 1 runs once per distinct state, and what steps 2-3
@@ -30,7 +30,7 @@ measurement) is computed once per state; only the random choices are per particl
    is made once per place (class of nodes already joined) per step: further
    measurements to the same place add their factors if the place was accepted but no
    weight, so a particle is not favoured for happening to test three stops of one
-   place rather than one. Accepted closures go into iSAM2 at once, so the next
+   place rather than one. Accepted closures go into the Gaussian at once, so the next
    candidate is judged on updated poses; a closure joining two regions merges them;
 4. normalise; resample systematically when N_eff < N / 2 (copies share the state).
 """
@@ -142,7 +142,7 @@ class ParticleFilter:
         node_labels = self.label_prior.point(objects)
         self.label_prior.evidence(objects)
         self.frames.append(frame)
-        for state in self._live_states():
+        for state in distinct_states(self.particles):
             self._advance(state, frame, objects)
         closures = [self._close_loops(p, frame, node_labels) for p in self.particles]
         weights = self.weights
@@ -154,21 +154,6 @@ class ParticleFilter:
         return info
 
     # -- one state: the part of a step that does not depend on chance ------------------
-    def _live_states(self) -> list[MapState]:
-        """The particles' distinct states, each with its iSAM2 built.
-
-        A lazy state (the child a loop closure made last step, kept by resampling) is
-        built now, before its base changes; of the lazy states whose base no particle
-        holds any more, the last takes the base's iSAM2 over instead of copying it.
-        """
-        states = distinct_states(self.particles)
-        live = {id(state) for state in states}
-        takers = {id(state.base): state for state in states
-                  if state.is_lazy and id(state.base) not in live}
-        for state in states:
-            state.materialise(take_over=state.is_lazy and takers.get(id(state.base)) is state)
-        return states
-
     def _advance(self, state: MapState, frame: Frame, objects: Objects) -> None:
         """Add the frame's node to the state, for all its particles at once: odometry,
         then its region."""
@@ -211,10 +196,10 @@ class ParticleFilter:
         chosen = np.sort(self.rng.choice(candidates, size=count, replace=False, p=proposal))
         accepted: list[int] = []
         decided: dict[int, bool] = {}
-        places = state.derived(("places",), state.topology)
+        places = state.places()
         for old in (int(j) for j in chosen):
             measurement = self.validator(frame, self.frames[old])
-            place = places[old]
+            place = int(places[old])
             if measurement is None or not decided.get(place, True):
                 continue
             log_density = self._gated_log_density(particle.state, old, node, measurement)
@@ -234,8 +219,8 @@ class ParticleFilter:
         state and measurement)."""
 
         def compute() -> float | None:
-            predicted = state.linear_pose(old).between(state.linear_pose(node))
-            joint = state.covariance_columns().joint(old, node)
+            predicted = state.pose(old).between(state.pose(node))
+            joint = state.gaussian.joint(old, node)
             innovation = relative_covariance(predicted, joint) + np.diag(
                 np.square(measurement.sigmas)
             )

@@ -97,6 +97,26 @@ def gaussian_log_density(error: np.ndarray, covariance: np.ndarray) -> tuple[flo
     return log_density, mahalanobis2
 
 
+def retract(points: np.ndarray, deltas: np.ndarray) -> np.ndarray:
+    """(n, 3) poses ``point ∘ Exp(δ)`` row by row: ``gtsam.Pose2.retract`` vectorised.
+
+    With δ = (v, ω): Exp(δ) has rotation ω and translation V(ω) v, V(ω) = [[s, -c],
+    [c, s]] with s = sin ω / ω and c = (1 - cos ω) / ω (s = 1, c = ω / 2 near ω = 0,
+    where the series error is below rounding); the heading is wrapped to (-π, π].
+    """
+    v_x, v_y, omega = deltas[:, 0], deltas[:, 1], deltas[:, 2]
+    small = np.abs(omega) < 1e-8
+    safe = np.where(small, 1.0, omega)
+    s = np.where(small, 1.0 - omega**2 / 6.0, np.sin(safe) / safe)
+    c = np.where(small, omega / 2.0, (1.0 - np.cos(safe)) / safe)
+    t_x, t_y = s * v_x - c * v_y, c * v_x + s * v_y
+    cos, sin = np.cos(points[:, 2]), np.sin(points[:, 2])
+    heading = points[:, 2] + omega
+    return np.column_stack([points[:, 0] + cos * t_x - sin * t_y,
+                            points[:, 1] + sin * t_x + cos * t_y,
+                            np.arctan2(np.sin(heading), np.cos(heading))])
+
+
 def pose2(pose: tuple[float, float, float]) -> gtsam.Pose2:
     return gtsam.Pose2(*pose)
 

@@ -36,18 +36,16 @@ likelihood ratio r gets mass q (r - 1) / (1 + q (r - 1)) that step instead of it
 posterior (r - 1) / r, until later measurements confirm it, so how often the proposals
 hit true revisits is what decides how fast the filter finds loops.
 
-Cost: the spatial kernel needs every candidate's marginal covariance; those are cached
-per map state (``mapping.particle``), kept when a step only adds odometry and updated by
-a rank-3 Woodbury step after a loop closure (``mapping.covariance``), so a step calls
-``marginalCovariance`` for every node only after iSAM2 relinearised. The kernel and the
-proposal are computed once per state, not per particle. Candidates are not pruned by
+Cost: the spatial kernel needs every candidate's marginal covariance; the state's
+Gaussian keeps them all (``mapping.gaussian``: a new node adds one, a loop closure
+updates all in one vectorised rank-3 step). The kernel and the proposal are computed
+once per state, not per particle. Candidates are not pruned by
 distance: when drift has made the poses uncertain the kernel is flat and a far node of a
 matching region is what the semantic part should find.
 """
 
 from __future__ import annotations
 
-import gtsam
 import numpy as np
 
 from mapping.geometry import GAMMA, expected_spatial_kernel, relative_positions
@@ -65,7 +63,7 @@ def spatial_kernel(
     """
 
     def compute() -> np.ndarray:
-        poses = gtsam.utilities.extractPose2(state.isam.calculateEstimate())
+        poses = state.poses()
         covariances = state.marginal_covariances(new_node + 1)
         offsets, relative = relative_positions(
             poses[candidates], covariances[candidates], poses[new_node], covariances[new_node],

@@ -15,9 +15,13 @@ observations gives exactly the state a full replay gives:
   change;
 * ``particles``: per particle its weight, regions (nodes, objects, credal and language
   pseudo-counts; ``likelihoods`` only for a region whose objects were seen with doubt),
-  node-to-region list, loop closures, the ordered ``PoseUpdate`` list its iSAM2
-  received and its cached marginal covariances. The iSAM2 itself is not stored:
-  ``restore`` re-runs the updates into a fresh one, which reproduces the solver state.
+  node-to-region list, loop closures and the ordered ``PoseUpdate`` list its solver
+  received. The solver itself is not stored: ``restore`` re-runs the updates
+  (``PoseSolver.replayed``), which reproduces it bit for bit.
+
+Version 2 dropped version 1's per-particle ``covariances`` (marginals the solver now
+computes itself); a version-1 snapshot still reads, its covariances ignored, and
+continues under the current solver.
 
 Detection likelihoods extended version 1 compatibly: they appear only where some
 detection was doubtful, so a counts-only map writes the bytes it always wrote and every
@@ -44,10 +48,12 @@ from mapping.filter import FilterSettings
 from mapping.frame import Frame, FrameTruth, RelativeMeasurement
 from mapping.labels import ObjectKey
 from mapping.language_evidence import AnchoredEvidence
-from mapping.particle import MapState, Particle, PoseUpdate, Region, rebuild_isam
+from mapping.particle import MapState, Particle, PoseUpdate, Region
+from mapping.solver import PoseSolver
 
 FORMAT = "credalmap.topological-map"
-VERSION = 1
+VERSION = 2
+READABLE_VERSIONS = (1, 2)
 
 
 class SnapshotError(ValueError):
@@ -127,7 +133,6 @@ def _particle_json(particle: Particle) -> dict[str, Any]:
         "loop_closures": [list(edge) for edge in particle.loop_closures],
         "regions": [_region_json(r) for r in particle.regions.values()],
         "pose_updates": [asdict(update) for update in particle.pose_updates],
-        "covariances": [c.ravel().tolist() for c in particle.state.covariances],
     }
 
 
@@ -140,9 +145,9 @@ def loads(data: bytes) -> FilterState:
         raise SnapshotError(f"snapshot is not UTF-8 JSON: {error}") from error
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise SnapshotError(f"not a map snapshot: the 'format' field must be {FORMAT!r}")
-    if document.get("version") != VERSION:
+    if document.get("version") not in READABLE_VERSIONS:
         raise SnapshotError(f"snapshot version {document.get('version')!r} is not supported "
-                            f"(this build reads version {VERSION})")
+                            f"(this build reads versions {READABLE_VERSIONS})")
     field = "labels"
     try:
         labels = tuple(_strings(document["labels"]))
@@ -274,13 +279,10 @@ def _state(item: dict[str, Any], updates: tuple[PoseUpdate, ...], node_count: in
         regions[region.id] = region
     if len(node_region) != node_count or any(r not in regions for r in node_region):
         raise ValueError("node_region must give a stored region for every frame")
-    covariances = [_floats(c, (9,)).reshape(3, 3) for c in item["covariances"]]
-    if len(covariances) > node_count:
-        raise ValueError(f"{len(covariances)} cached covariances for {node_count} nodes")
     loop_closures = [(_node(a, node_count), _node(b, node_count))
                      for a, b in item["loop_closures"]]
-    return MapState(rebuild_isam(updates), node_region, regions, loop_closures,
-                    int(item["next_region_id"]), list(updates), covariances)
+    return MapState(PoseSolver.replayed(updates), node_region, regions, loop_closures,
+                    int(item["next_region_id"]))
 
 
 def _update(item: dict[str, Any], node_count: int) -> PoseUpdate:

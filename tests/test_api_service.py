@@ -8,6 +8,7 @@ the service's plumbing (parsing, maps, JSON).
 from __future__ import annotations
 
 import json
+import math
 import sqlite3
 import threading
 from collections.abc import Iterator
@@ -229,17 +230,20 @@ def test_observations_build_a_map_and_refusals_write_nothing(server: Server) -> 
     assert sum(region["labels"].values()) == pytest.approx(1.0)
 
 
-def test_an_observation_the_pose_solver_rejects_is_a_400(server: Server) -> None:
+def test_a_jump_isam2_cannot_solve_does_not_stop_the_map(server: Server) -> None:
     new_map(server, "jumpy")
     assert observe(server, "jumpy", 0.0, {}).status_code == 201
     jump = {"odometry": {"x": 1e4, "y": 1e4, "theta": 0.0}}
     back = {"odometry": {"x": -1e4, "y": -1e4, "theta": 0.0}}
     for body in (jump, back):
         last = server.client.post("/maps/jumpy/observations", json=body, headers=server.auth())
-    assert last.status_code == 400 and "pose solver" in last.json()["error"]
-    # Nothing was logged, and the map, rebuilt from its log, still answers.
-    state = server.client.get("/maps/jumpy")
-    assert state.status_code == 200 and state.json()["observations"] == 2
+        assert last.status_code == 201
+    # iSAM2 refuses the next syncs (mapping.solver); the map goes on linearly
+    for x in range(1, 12):
+        assert observe(server, "jumpy", float(x), {}).status_code == 201
+    state = server.client.get("/maps/jumpy").json()
+    assert state["observations"] == 14
+    assert all(math.isfinite(p["x"]) and math.isfinite(p["y"]) for p in state["poses"])
 
 
 def test_detections_in_an_observation_are_counted(server: Server) -> None:

@@ -1,80 +1,76 @@
-"""Covariance columns and their rank-3 update give iSAM2's own joints and marginals."""
+"""Covariance columns, by factorisation and by exact updates, against a dense inverse."""
 
 from __future__ import annotations
 
-import gtsam
 import numpy as np
 
-from mapping.covariance import ClosureUpdate, CovarianceColumns, all_marginals
-from mapping.particle import PoseUpdate, rebuild_isam, run_update
+from mapping.covariance import ClosureUpdate, CovarianceColumns, rows_of
 
-SIGMAS = (0.1, 0.1, 0.05)
+rng = np.random.default_rng(7)
 
 
-def loop(length: int) -> list[PoseUpdate]:
-    """A prior and a chain of odometry around a circle, with one closure 0 -> length/2."""
-    updates = [PoseUpdate(0, None, (0.0, 0.0, 0.0), SIGMAS, (0.0, 0.0, 0.0))]
-    step = (1.0, 0.0, 2 * np.pi / length)
-    pose = gtsam.Pose2()
+def chain_factors(length: int) -> list[tuple[tuple[int, ...], np.ndarray]]:
+    """A prior on node 0 and one random well-conditioned factor per consecutive pair."""
+    factors = [((0,), np.eye(3) * 10.0)]
     for node in range(1, length):
-        pose = pose.compose(gtsam.Pose2(*step))
-        updates.append(PoseUpdate(node - 1, node, step, SIGMAS, (pose.x(), pose.y(),
-                                                                pose.theta())))
-    updates.append(PoseUpdate(0, length // 2, (0.2, 5.0, 3.0), SIGMAS))
-    return updates
+        factors.append(((node - 1, node), np.hstack([
+            -np.eye(3) + 0.2 * rng.standard_normal((3, 3)),
+            np.eye(3) * 5.0 + 0.2 * rng.standard_normal((3, 3))])))
+    return factors
 
 
-def test_joints_are_isam2_joints() -> None:
-    isam = rebuild_isam(loop(30))
-    columns = CovarianceColumns.factorised(isam, 30)
-    for a, b in ((0, 29), (3, 17), (28, 2), (12, 13)):
-        expected = isam.jointMarginalCovariance(gtsam.KeyVector([a, b])).fullMatrix()
-        np.testing.assert_allclose(columns.joint(a, b), expected, rtol=1e-8, atol=1e-12)
+def dense_covariance(factors, node_count: int) -> np.ndarray:
+    information = np.zeros((3 * node_count, 3 * node_count))
+    for keys, jacobian in factors:
+        rows = np.concatenate([np.arange(3 * k, 3 * k + 3) for k in keys])
+        information[np.ix_(rows, rows)] += jacobian.T @ jacobian
+    return np.linalg.inv(information)
 
 
-def test_a_closure_updates_marginals_columns_and_estimate_as_isam2_does() -> None:
-    isam = rebuild_isam(loop(30))
-    before = np.array([isam.marginalCovariance(j) for j in range(30)])
-    columns = CovarianceColumns.factorised(isam, 30)
-    # copies: gtsam hands out references that the update below would change
-    delta = gtsam.VectorValues(isam.getDelta())
-    point = gtsam.Values(isam.getLinearizationPoint())
-    closure = PoseUpdate(4, 25, (-1.0, 2.0, 0.5), SIGMAS)
-    graph, _ = closure.factor_graph()
-    update = ClosureUpdate(columns, graph.at(0), point, delta.at)
-    estimate_before = gtsam.utilities.extractPose2(isam.calculateEstimate())
-    result = run_update(isam, closure)
-    assert result.getVariablesRelinearized() == 0  # the case the update is exact for
-    fresh = np.array([isam.marginalCovariance(j) for j in range(30)])
-    assert np.max(before - fresh) > 1e-4  # the closure really changed the marginals
-    np.testing.assert_allclose(update.marginals(before), fresh, rtol=1e-7, atol=1e-12)
-    expected = isam.jointMarginalCovariance(gtsam.KeyVector([9, 20])).fullMatrix()
-    np.testing.assert_allclose(update.columns.joint(9, 20), expected, rtol=1e-7, atol=1e-12)
-    estimate = gtsam.utilities.extractPose2(isam.calculateEstimate())
-    linear = np.array([point.atPose2(j).retract(update.delta(j)).matrix()[[0, 1], 2]
-                       for j in range(30)])
-    assert np.max(np.abs(estimate[:, :2] - estimate_before[:, :2])) > 0.1  # it moved
-    # iSAM2 skips back-substitution for changes below its wildfire threshold (1e-3)
-    np.testing.assert_allclose(linear, estimate[:, :2], atol=2e-3)
+def test_factorised_columns_are_the_inverse_information() -> None:
+    factors = chain_factors(12) + [((2, 9), rng.standard_normal((3, 6)))]
+    columns = CovarianceColumns.factorised(factors, 12)
+    expected = dense_covariance(factors, 12)
+    for node in (0, 5, 11):
+        np.testing.assert_allclose(columns.column(node), expected[:, rows_of(node)],
+                                   rtol=1e-9, atol=1e-13)
 
 
-def test_all_marginals_in_one_tree_pass_are_isam2_marginals() -> None:
-    updates = loop(40) + [PoseUpdate(3, 30, (0.5, 0.5, 0.1), SIGMAS),
-                          PoseUpdate(10, 35, (-0.3, 1.0, 2.0), SIGMAS)]
-    isam = rebuild_isam(updates)
-    fresh = np.array([isam.marginalCovariance(j) for j in range(40)])
-    np.testing.assert_allclose(all_marginals(isam, 40), fresh, rtol=1e-8, atol=1e-12)
+def test_a_new_node_extends_the_columns_exactly() -> None:
+    factors = chain_factors(10)
+    columns = CovarianceColumns.factorised(factors, 10)
+    on_x, on_y = -np.eye(3) + 0.1 * rng.standard_normal((3, 3)), 4.0 * np.eye(3)
+    on_y_inverse = np.linalg.inv(on_y)
+    extended = columns.after_new_node(9, 10, -on_y_inverse @ on_x,
+                                      on_y_inverse @ on_y_inverse.T)
+    expected = dense_covariance(factors + [((9, 10), np.hstack([on_x, on_y]))], 11)
+    for node in (10, 3, 9):
+        np.testing.assert_allclose(extended.column(node), expected[:, rows_of(node)],
+                                   rtol=1e-9, atol=1e-13)
 
 
-def test_a_new_node_extends_the_columns_as_a_new_factorisation_does() -> None:
-    isam = rebuild_isam(loop(20))
-    columns = CovarianceColumns.factorised(isam, 20)
-    odometry = PoseUpdate(19, 20, (1.0, 0.2, 0.1), SIGMAS, (0.5, -0.5, 0.3))
-    result = run_update(isam, odometry)
-    assert result.getVariablesRelinearized() == 0
-    graph, _ = odometry.factor_graph()
-    extended = columns.after_new_node(graph.at(0), isam.getLinearizationPoint())
-    fresh = CovarianceColumns.factorised(isam, 21)
-    for a, b in ((20, 0), (20, 19), (7, 12)):
-        np.testing.assert_allclose(extended.joint(a, b), fresh.joint(a, b), rtol=1e-8,
-                                   atol=1e-12)
+def test_a_closure_updates_columns_marginals_and_solution_exactly() -> None:
+    factors = chain_factors(15)
+    columns = CovarianceColumns.factorised(factors, 15)
+    before = dense_covariance(factors, 15)
+    delta = rng.standard_normal((15, 3)) * 0.1
+    jacobian, rhs = rng.standard_normal((3, 6)) * 3.0, rng.standard_normal(3)
+    closure = ClosureUpdate(columns, 2, 13, jacobian, rhs, np.r_[delta[2], delta[13]])
+    after = dense_covariance(factors + [((2, 13), jacobian)], 15)
+    marginals = np.array([before[rows_of(k), rows_of(k)] for k in range(15)])
+    expected = np.array([after[rows_of(k), rows_of(k)] for k in range(15)])
+    assert np.max(np.abs(marginals - expected)) > 1e-3  # the closure really mattered
+    np.testing.assert_allclose(closure.marginals(marginals), expected, rtol=1e-9, atol=1e-13)
+    np.testing.assert_allclose(closure.marginal(6, marginals[6]), expected[6], rtol=1e-9,
+                               atol=1e-13)
+    np.testing.assert_allclose(closure.columns.column(7), after[:, rows_of(7)], rtol=1e-9,
+                               atol=1e-13)
+    # the solution: the minimiser of the old quadratic plus |H δ_ab - r|², in closed form
+    information = np.linalg.inv(before)
+    gradient = information @ delta.ravel()
+    rows = np.r_[rows_of(2), rows_of(13)]
+    gradient[rows] += jacobian.T @ rhs
+    solution = (after @ gradient).reshape(15, 3)
+    np.testing.assert_allclose(closure.delta(delta), solution, rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(closure.node_delta(4, delta[4]), solution[4], rtol=1e-8,
+                               atol=1e-12)

@@ -1,46 +1,39 @@
-"""A particle: iSAM2 copies are independent, topologies are canonical partitions."""
+"""A particle: copies are independent, topologies are canonical partitions."""
 
 from __future__ import annotations
 
-import gtsam
 import numpy as np
 
-from mapping.particle import Particle
+from mapping.particle import Particle, PoseUpdate
 
-NOISE = gtsam.noiseModel.Diagonal.Sigmas(np.array([0.1, 0.1, 0.05]))
+SIGMAS = (0.1, 0.1, 0.05)
 
 
 def chain(length: int) -> Particle:
+    """A particle of its own with ``length`` nodes one metre apart, all in region 0."""
     particle = Particle()
-    graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
-    graph.add(gtsam.PriorFactorPose2(0, gtsam.Pose2(), NOISE))
-    values.insert(0, gtsam.Pose2())
+    particle.state.extend(PoseUpdate(0, None, (0.0, 0.0, 0.0), SIGMAS, (0.0, 0.0, 0.0)))
     for k in range(1, length):
-        graph.add(gtsam.BetweenFactorPose2(k - 1, k, gtsam.Pose2(1.0, 0.0, 0.0), NOISE))
-        values.insert(k, gtsam.Pose2(float(k), 0.0, 0.0))
-    particle.isam.update(graph, values)
+        particle.state.extend(PoseUpdate(k - 1, k, (1.0, 0.0, 0.0), SIGMAS,
+                                         (float(k), 0.0, 0.0)))
     particle.node_region = [0] * length
     return particle
 
 
-def test_isam2_copy_is_independent_of_its_original() -> None:
+def test_a_copy_is_independent_of_its_original() -> None:
     original = chain(3)
     before_pose = original.pose(2)
-    before_cov = original.isam.marginalCovariance(2)
+    before_covariance = original.marginal_covariances(3).copy()
     copy = original.copy()
-
-    # a loop closure 0 -> 2 that disagrees with odometry, added to the copy only
-    graph = gtsam.NonlinearFactorGraph()
-    graph.add(gtsam.BetweenFactorPose2(0, 2, gtsam.Pose2(1.0, 0.0, 0.0), NOISE))
-    copy.isam.update(graph, gtsam.Values())
-    copy.loop_closures.append((0, 2))
+    assert copy.state.isam is not original.state.isam
+    # a loop closure 0 -> 2 that disagrees with odometry, made by the copy only
+    copy.apply(PoseUpdate(0, 2, (1.0, 0.0, 0.0), SIGMAS))
 
     assert copy.pose(2).x() < 1.9  # pulled towards 1.0
     assert original.pose(2).equals(before_pose, 1e-12)
-    np.testing.assert_allclose(original.isam.marginalCovariance(2), before_cov)
-    assert original.isam.getFactorsUnsafe().size() == 3
-    assert copy.isam.getFactorsUnsafe().size() == 4
-    assert original.loop_closures == []
+    np.testing.assert_array_equal(original.marginal_covariances(3), before_covariance)
+    assert copy.loop_closures == [(0, 2)] and original.loop_closures == []
+    assert len(copy.pose_updates) == 4 and len(original.pose_updates) == 3
 
 
 def test_copy_of_a_copy_does_not_share_regions() -> None:

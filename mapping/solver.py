@@ -1,0 +1,90 @@
+"""A state's pose solver: the linear Gaussian the filter reads, and the iSAM2 that
+relinearises it every ``SYNC_EVERY`` nodes.
+
+Between syncs every update is one exact step of the linear system
+(``mapping.gaussian``): tens of microseconds where an ``ISAM2.update`` with a loop
+closure on a looped 1000-node map costs 4-12 ms, and a state the filter drops again (as
+most that a closure makes are) never pays for iSAM2 at all. At the update that adds a
+node whose index is a multiple of ``SYNC_EVERY``, the state's iSAM2 is copied
+(``ISAM2(other)``) and given every update since the last sync in one ``update``; the
+Gaussian takes iSAM2's linearisation point and solution, relinearised where they moved
+by more than iSAM2's threshold.
+
+A sync that iSAM2 refuses (its Cholesky factorisation finds the system indeterminate,
+as after a 10 km jump in odometry next to centimetre noise) leaves the solver linear:
+the Gaussian goes on without relinearising, and the next sync tries again with every
+update since. The exact linear updates do not fail on such systems, so one absurd
+observation does not make every later one fail.
+
+A ``PoseSolver`` is immutable, and its iSAM2 is never changed once made: states that
+share a history share the solver, and when they part each goes on with its own. Which
+updates go into which batch follows from the update list alone (the node indices), so
+``replayed`` gives bit for bit the solver a state reached (what snapshots use).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import gtsam
+
+from mapping.gaussian import PoseGaussian
+from mapping.geometry import pose2
+from mapping.update import PoseUpdate
+
+SYNC_EVERY = 8
+"""Nodes between two iSAM2 updates of a state."""
+
+
+def isam_parameters() -> gtsam.ISAM2Params:
+    """iSAM2's defaults, but checking for relinearisation at every update: each is a
+    batch of ``SYNC_EVERY`` nodes, where the default checks every tenth."""
+    parameters = gtsam.ISAM2Params()
+    parameters.relinearizeSkip = 1
+    return parameters
+
+
+@dataclass(frozen=True)
+class PoseSolver:
+    """The updates a state received, its Gaussian, and the iSAM2 holding the first
+    ``synced`` of the updates (never changed: copied before it takes the next batch)."""
+
+    updates: tuple[PoseUpdate, ...]
+    gaussian: PoseGaussian
+    isam: gtsam.ISAM2
+    synced: int
+
+    @classmethod
+    def empty(cls) -> PoseSolver:
+        return cls((), PoseGaussian.empty(), gtsam.ISAM2(isam_parameters()), 0)
+
+    @classmethod
+    def replayed(cls, updates: Iterable[PoseUpdate]) -> PoseSolver:
+        """The solver after ``updates`` in order: the same, bit for bit, as the one
+        that received them one by one."""
+        solver = cls.empty()
+        for update in updates:
+            solver = solver.after(update)
+        return solver
+
+    def after(self, update: PoseUpdate) -> PoseSolver:
+        """The solver with one more update; a sync when it adds a node whose index is a
+        multiple of ``SYNC_EVERY``."""
+        updates = (*self.updates, update)
+        gaussian = self.gaussian.after(update)
+        node = update.new_node
+        if node is None or node % SYNC_EVERY != 0:
+            return PoseSolver(updates, gaussian, self.isam, self.synced)
+        isam = gtsam.ISAM2(self.isam)
+        graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
+        for pending in updates[self.synced:]:
+            graph.add(pending.factor())
+            if pending.new_node is not None:
+                assert pending.initial is not None
+                values.insert(pending.new_node, pose2(pending.initial))
+        try:
+            isam.update(graph, values)
+        except RuntimeError:  # gtsam's ill-posed system (e.g. a 10 km jump in odometry)
+            return PoseSolver(updates, gaussian, self.isam, self.synced)
+        return PoseSolver(updates, gaussian.synced(isam), isam, len(updates))

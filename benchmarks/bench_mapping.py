@@ -37,9 +37,10 @@ A cell stops early when its window exceeds a time budget, and says so. Memory pe
 particle: "KB/copy" is the heap growth (Python and gtsam's native memory, glibc
 ``mallinfo2``) per independent ``Particle.copy()`` (its own iSAM2 and regions), what
 resampling used to make; it no longer does
-(copies share their state, ``mapping.particle``), so "KB/particle" is what the filter's
-particles really hold: the heap a deep copy of all its distinct states takes, over the
-particle count, after the window. The process RSS is printed too.
+(copies share their state, ``mapping.particle``), so "KB/particle" is what the filter
+really holds: the heap the map frees when it is dropped after the window (its states,
+their shared solvers and covariance columns, the frames), over the particle count. The
+process RSS is printed too.
 
 Prior sources: the hand-written interval table (``mapping.table_prior``, labels Office,
 Classroom, Hallway, Room) and the real credal classifier on the bundled ontology (labels
@@ -182,30 +183,36 @@ def scale() -> None:
                 cell = replace(settings, particles=particles)
                 start = nodes - SCALE_WINDOW // 2
                 if build == "full":
-                    topological_map = TopologicalMap(tour.labels, table_prior, seed=0,
-                                                     settings=cell)
-                    for frame in tour.frames[:start]:
-                        topological_map.observe_frame(frame)
+                    def make(cell: FilterSettings = cell, start: int = start) -> TopologicalMap:
+                        built = TopologicalMap(tour.labels, table_prior, seed=0, settings=cell)
+                        for frame in tour.frames[:start]:
+                            built.observe_frame(frame)
+                        return built
                 else:
                     if (nodes, build) not in singles:
                         singles[nodes, build] = _single(tour.frames[:start], tour.labels,
                                                         cell, build == "closed")
-                    topological_map = _copied(singles[nodes, build], tour.labels, cell)
-                print(_scale_row(topological_map, tour.frames[start:start + SCALE_WINDOW],
-                                 nodes, build), flush=True)
+
+                    def make(cell: FilterSettings = cell,
+                             single: bytes = singles[nodes, build]) -> TopologicalMap:
+                        return _copied(single, tour.labels, cell)
+                print(_scale_row(make, tour.frames[start:start + SCALE_WINDOW], nodes, build),
+                      flush=True)
     print(f"   target: 100 particles x 1000 nodes <= 50 ms mean per step on one core; a "
           f"cell with fewer than {SCALE_WINDOW} steps hit its {SCALE_BUDGET_SECONDS:.0f} s "
           "budget; cpu ms: process CPU time per step (gtsam may use a second thread); "
           "states: distinct map states the particles hold when a step begins (each has its "
           "own pose solver), mean and largest; cpu ms/state: "
           "CPU time per state a step advanced; KB/copy: heap (Python and gtsam, glibc mallinfo2) "
-          "per independent Particle.copy(); KB/particle: heap of the filter's shared "
-          "states per particle, after the window")
+          "per independent Particle.copy(); KB/particle: heap the map frees when dropped "
+          "after the window (everything the filter holds), per particle")
 
 
-def _scale_row(topological_map: TopologicalMap, window: tuple[Frame, ...], nodes: int,
-               build: str) -> str:
-    """Time the steps of ``window`` on the map (until the budget runs out); one row."""
+def _scale_row(make_map: Callable[[], TopologicalMap], window: tuple[Frame, ...],
+               nodes: int, build: str) -> str:
+    """Time the steps of ``window`` on a map ``make_map`` makes (until the budget runs
+    out), then measure what the map holds by dropping it; one row."""
+    topological_map = make_map()
     particles = len(topological_map.particles)
     durations: list[float] = []
     cpu: list[float] = []
@@ -220,12 +227,17 @@ def _scale_row(topological_map: TopologicalMap, window: tuple[Frame, ...], nodes
         if time.perf_counter() - window_start > SCALE_BUDGET_SECONDS:
             break
     per_copy = _heap_per_copy(topological_map)
+    _settle(topological_map)
+    rss, before = _rss(), _heap_bytes()
+    del topological_map
+    gc.collect()
+    held = before - _heap_bytes()
     cells = [str(particles), str(nodes), build, str(len(durations)),
              f"{1000 * statistics.fmean(durations):.1f}", f"{1000 * max(durations):.1f}",
              f"{1000 * statistics.fmean(cpu):.1f}", f"{statistics.fmean(states):.1f}",
              str(max(states)), f"{1000 * sum(cpu) / sum(states):.1f}",
              f"{per_copy / 1e3:.1f}",
-             f"{_heap_held(topological_map) / particles / 1e3:.1f}", f"{_rss() / 1e6:.0f}"]
+             f"{held / particles / 1e3:.1f}", f"{rss / 1e6:.0f}"]
     return "  ".join(f"{c:>11}" for c in cells)
 
 
@@ -277,17 +289,6 @@ def _heap_per_copy(topological_map: TopologicalMap, copies: int = 50) -> float:
     grown = _heap_bytes() - before
     del extra
     return grown / copies
-
-
-def _heap_held(topological_map: TopologicalMap) -> int:
-    """Heap bytes the map's particles hold (their distinct states with everything in
-    them): what a deep copy of that set of states costs, one copy per state."""
-    _settle(topological_map)
-    before = _heap_bytes()
-    copies = [state.deep_copy() for state in distinct_states(topological_map.particles)]
-    grown = _heap_bytes() - before
-    del copies
-    return grown
 
 
 def _settle(topological_map: TopologicalMap) -> None:

@@ -27,13 +27,17 @@ def dense_covariance(factors, node_count: int) -> np.ndarray:
     return np.linalg.inv(information)
 
 
+def assert_columns_are(columns: CovarianceColumns, covariance: np.ndarray,
+                       nodes: tuple[int, ...]) -> None:
+    for node in nodes:
+        np.testing.assert_allclose(columns.column(node), covariance[:, rows_of(node)],
+                                   rtol=1e-9, atol=1e-13)
+
+
 def test_factorised_columns_are_the_inverse_information() -> None:
     factors = chain_factors(12) + [((2, 9), rng.standard_normal((3, 6)))]
     columns = CovarianceColumns.factorised(factors, 12)
-    expected = dense_covariance(factors, 12)
-    for node in (0, 5, 11):
-        np.testing.assert_allclose(columns.column(node), expected[:, rows_of(node)],
-                                   rtol=1e-9, atol=1e-13)
+    assert_columns_are(columns, dense_covariance(factors, 12), (0, 5, 11))
 
 
 def test_a_new_node_extends_the_columns_exactly() -> None:
@@ -44,9 +48,7 @@ def test_a_new_node_extends_the_columns_exactly() -> None:
     extended = columns.after_new_node(9, 10, -on_y_inverse @ on_x,
                                       on_y_inverse @ on_y_inverse.T)
     expected = dense_covariance(factors + [((9, 10), np.hstack([on_x, on_y]))], 11)
-    for node in (10, 3, 9):
-        np.testing.assert_allclose(extended.column(node), expected[:, rows_of(node)],
-                                   rtol=1e-9, atol=1e-13)
+    assert_columns_are(extended, expected, (10, 3, 9))
 
 
 def test_a_closure_updates_columns_marginals_and_solution_exactly() -> None:
@@ -63,8 +65,7 @@ def test_a_closure_updates_columns_marginals_and_solution_exactly() -> None:
     np.testing.assert_allclose(closure.marginals(marginals), expected, rtol=1e-9, atol=1e-13)
     np.testing.assert_allclose(closure.marginal(6, marginals[6]), expected[6], rtol=1e-9,
                                atol=1e-13)
-    np.testing.assert_allclose(closure.columns.column(7), after[:, rows_of(7)], rtol=1e-9,
-                               atol=1e-13)
+    assert_columns_are(closure.columns, after, (7, 13))
     # the solution: the minimiser of the old quadratic plus |H δ_ab - r|², in closed form
     information = np.linalg.inv(before)
     gradient = information @ delta.ravel()

@@ -1,5 +1,6 @@
-"""Topological particle map: per-particle graph and gtsam iSAM2 pose posterior, Dirichlet
-region labels with credal priors, proposals, resampling, region segmentation, datasets.
+"""Topological particle map: per-particle graph and Gaussian pose posterior (relinearised
+by gtsam iSAM2), Dirichlet region labels with credal priors, proposals, resampling,
+region segmentation, datasets.
 
 ``TopologicalMap`` (``mapping.topological_map``) is the entry point; it is imported on
 first use so that ``mapping.dataset`` can be used without loading gtsam.

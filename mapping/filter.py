@@ -14,7 +14,7 @@ measurement) is computed once per state; only the random choices are per particl
    about each; a returned measurement z with covariance R is gated by the squared
    Mahalanobis distance of z against the prediction ẑ = x_j^{-1} x_n with
    S = Σ_rel + R (Σ_rel from the joint marginal of x_j, x_n: the poses are
-   marginalised, not fixed at their means; ``mapping.covariance``);
+   marginalised, not fixed at their means; ``mapping.gaussian``);
 3. decide "same place" against "different place". With prior π, detection rate p_d,
    false-match rate p_f, outlier density ρ over relative poses and the semantic
    predictive of the node's labels a under the region of j (Dirichlet mean m_j) against

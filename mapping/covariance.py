@@ -14,6 +14,7 @@ updates, to keep the chain of updates a column goes through short.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse
@@ -25,19 +26,56 @@ MAX_COLUMN_UPDATES = 64
 nodes: a factorisation 20-40 ms, one link of the chain 10-30 µs per column."""
 
 
+@dataclass(frozen=True)
+class _NewNode:
+    """The link a new node y makes, joined to x by y = F x + noise (covariance Q)."""
+
+    x: int
+    y: int
+    transition: np.ndarray
+    noise: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Closure:
+    """The link a loop closure makes: Σ' = Σ - K W Kᵀ (``ClosureUpdate``)."""
+
+    gain: np.ndarray
+    inverse: np.ndarray
+
+
 class CovarianceColumns:
     """Columns of the covariance of a state's poses, cached per node: from a sparse
     factorisation (``factorised``), or from another state's columns and one more factor
-    (``ClosureUpdate``, ``after_new_node``)."""
+    (``ClosureUpdate``, ``after_new_node``).
 
-    def __init__(self, solve: Callable[[int], np.ndarray], depth: int = 0) -> None:
-        self._solve = solve
+    Updated columns form a chain of links back to a factorisation. A column is made by
+    one walk: back along the links to the nearest columns that hold it (or hold the
+    node it descends from by odometry), then forward, each link changing one
+    preallocated array in place: a closure subtracts K (W K[node]ᵀ), a new node appends
+    its rows F Σ[x, node] (or, on the node's own path, turns the column of x into its
+    own). Each link costs a few small products, with no copy of the column per link.
+    """
+
+    def __init__(self, node_count: int, solve: Callable[[int], np.ndarray]) -> None:
+        """Columns of ``node_count`` nodes by ``solve`` (a factorisation)."""
+        self.node_count = node_count
+        self._solve: Callable[[int], np.ndarray] | None = solve
+        self._parent: CovarianceColumns | None = None
+        self._link: _NewNode | _Closure | None = None
         self._columns: dict[int, np.ndarray] = {}
-        self._keeps_all = depth == 0
-        """A factorisation keeps every column it solved for: the columns derived from it
-        ask it for the same nodes again and again."""
-        self.depth = depth
+        self.depth = 0
         """How many updates lie between these columns and their factorisation."""
+
+    @classmethod
+    def _linked(cls, parent: CovarianceColumns, link: _NewNode | _Closure,
+                node_count: int) -> CovarianceColumns:
+        columns = cls.__new__(cls)
+        columns.node_count = node_count
+        columns._solve, columns._parent, columns._link = None, parent, link
+        columns._columns = {}
+        columns.depth = parent.depth + 1
+        return columns
 
     @classmethod
     def factorised(cls, factors: Sequence[tuple[tuple[int, ...], np.ndarray]],
@@ -76,21 +114,21 @@ class CovarianceColumns:
             unit[rows_of(node)] = np.eye(POSE_DIM)
             return factor[0].solve(unit)
 
-        return cls(solve)
+        return cls(node_count, solve)
 
     def column(self, node: int) -> np.ndarray:
         """(3 * node_count, 3): the covariance of every pose with ``node``'s (cached)."""
-        if node not in self._columns:
-            self._columns[node] = self._solve(node)
-        return self._columns[node]
+        cached = self._columns.get(node)
+        if cached is None:
+            cached = self._columns[node] = self._walked(node)
+        return cached
 
     def column_for_update(self, node: int) -> np.ndarray:
-        """The column for columns derived from these: cached here only if asked here,
+        """The column for columns derived from these: cached here only if asked here
+        (or if these are a factorisation, whose columns are asked for again and again),
         so that a chain of updated columns does not keep one copy per link."""
-        if self._keeps_all:
-            return self.column(node)
         cached = self._columns.get(node)
-        return self._solve(node) if cached is None else cached
+        return self._walked(node) if cached is None else cached
 
     def after_new_node(self, x: int, y: int, transition: np.ndarray,
                        noise: np.ndarray) -> CovarianceColumns:
@@ -98,15 +136,51 @@ class CovarianceColumns:
         y = F x + noise in the linear system, F = ``transition``, noise covariance Q =
         ``noise``. Marginalising y out gives back the old system, so old entries stay
         and the new ones are Σ[y, k] = F Σ[x, k] and Σ[y, y] = F Σ[x, x] Fᵀ + Q."""
+        return self._linked(self, _NewNode(x, y, transition, noise), self.node_count + 1)
 
-        def solve(node: int) -> np.ndarray:
-            if node == y:
-                with_x = self.column_for_update(x) @ transition.T
-                return np.vstack([with_x, transition @ with_x[rows_of(x)] + noise])
-            column = self.column_for_update(node)
-            return np.vstack([column, transition @ column[rows_of(x)]])
+    def after_closure(self, gain: np.ndarray, inverse: np.ndarray) -> CovarianceColumns:
+        """The columns once a factor between existing nodes joins: Σ - K W Kᵀ."""
+        return self._linked(self, _Closure(gain, inverse), self.node_count)
 
-        return CovarianceColumns(solve, self.depth + 1)
+    def _walked(self, node: int) -> np.ndarray:
+        """The column of ``node`` by one walk along the links (class docstring)."""
+        links: list[tuple[_NewNode | _Closure, bool]] = []
+        """The links to apply, newest first, each with whether it made the wanted node."""
+        level, wanted = self, node
+        while True:
+            start = level._columns.get(wanted)
+            if start is not None:
+                break
+            if level._solve is not None:  # a factorisation keeps every column it solved
+                start = level._columns[wanted] = level._solve(wanted)
+                break
+            link = level._link
+            assert level._parent is not None and link is not None
+            made_wanted = isinstance(link, _NewNode) and link.y == wanted
+            links.append((link, made_wanted))
+            if made_wanted:
+                assert isinstance(link, _NewNode)
+                wanted = link.x
+            level = level._parent
+        if not links:
+            return start
+        column = np.empty((POSE_DIM * self.node_count, POSE_DIM))
+        filled = len(start)
+        column[:filled] = start
+        for link, made_wanted in reversed(links):
+            if isinstance(link, _Closure):
+                gain = link.gain
+                column[:filled] -= gain @ (link.inverse @ gain[rows_of(wanted)].T)
+                continue
+            column[:filled] = column[:filled] @ link.transition.T if made_wanted else (
+                column[:filled])
+            new_rows = link.transition @ column[rows_of(link.x)]
+            column[filled:filled + POSE_DIM] = new_rows + link.noise if made_wanted else (
+                new_rows)
+            filled += POSE_DIM
+            if made_wanted:
+                wanted = link.y
+        return column
 
 
 class ClosureUpdate:
@@ -128,13 +202,12 @@ class ClosureUpdate:
                  rhs: np.ndarray, delta_ab: np.ndarray) -> None:
         """``columns`` and ``delta_ab`` (δ of a and b, stacked) describe the state before;
         ``jacobian`` is (3, 6), the blocks of a and b."""
-        self._before_columns = columns
         self._gain = np.hstack([columns.column_for_update(a),
                                 columns.column_for_update(b)]) @ jacobian.T  # K, (3n, 3)
         rows = np.r_[rows_of(a), rows_of(b)]
         self._inverse = np.linalg.inv(jacobian @ self._gain[rows] + np.eye(POSE_DIM))  # W
         self._correction = self._inverse @ (rhs - jacobian @ delta_ab)
-        self.columns = CovarianceColumns(self._column, columns.depth + 1)
+        self.columns = columns.after_closure(self._gain, self._inverse)
 
     def marginals(self, before: np.ndarray) -> np.ndarray:
         """(n, 3, 3) marginals after the factor, from ``before``, those of the same state
@@ -154,11 +227,6 @@ class ClosureUpdate:
     def node_delta(self, node: int, before: np.ndarray) -> np.ndarray:
         """``node``'s δ after the factor, from the one before."""
         return before + self._gain[rows_of(node)] @ self._correction
-
-    def _column(self, node: int) -> np.ndarray:
-        gain = self._gain
-        return (self._before_columns.column_for_update(node)
-                - gain @ (self._inverse @ gain[rows_of(node)].T))
 
 
 def rows_of(node: int) -> slice:

@@ -74,7 +74,7 @@ class PoseGaussian:
 
     @classmethod
     def empty(cls) -> PoseGaussian:
-        return cls(np.zeros((0, POSE_DIM)), CovarianceColumns(_no_column), (),
+        return cls(np.zeros((0, POSE_DIM)), CovarianceColumns(0, _no_column), (),
                    np.zeros((0, POSE_DIM)), np.zeros((0, POSE_DIM, POSE_DIM)))
 
     @property

@@ -75,3 +75,32 @@ def test_a_closure_updates_columns_marginals_and_solution_exactly() -> None:
     np.testing.assert_allclose(closure.delta(delta), solution, rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose(closure.node_delta(4, delta[4]), solution[4], rtol=1e-8,
                                atol=1e-12)
+
+
+def test_columns_through_a_long_chain_of_nodes_and_closures_are_exact() -> None:
+    """Columns walked through many links (new nodes, closures on old and new nodes),
+    asked at several links and in any order, against the dense inverse of each state."""
+    factors = chain_factors(6)
+    columns = CovarianceColumns.factorised(factors, 6)
+    states = [(columns, list(factors), 6)]
+    for step in range(30):
+        columns, factors, count = states[-1]
+        if step % 3 == 2:  # a closure between an old node and the newest
+            old = int(rng.integers(0, count - 2))
+            jacobian = rng.standard_normal((3, 6)) * 2.0
+            closure = ClosureUpdate(columns, old, count - 1, jacobian, np.zeros(3),
+                                    np.zeros(6))
+            states.append((closure.columns, [*factors, ((old, count - 1), jacobian)], count))
+        else:
+            on_x = -np.eye(3) + 0.1 * rng.standard_normal((3, 3))
+            on_y = 4.0 * np.eye(3) + 0.1 * rng.standard_normal((3, 3))
+            on_y_inverse = np.linalg.inv(on_y)
+            extended = columns.after_new_node(count - 1, count, -on_y_inverse @ on_x,
+                                              on_y_inverse @ on_y_inverse.T)
+            states.append((extended, [*factors, ((count - 1, count), np.hstack([on_x, on_y]))],
+                           count + 1))
+        if step % 7 == 0:  # a column cached midway, which later walks start from
+            states[-1][0].column(int(rng.integers(0, states[-1][2])))
+    for columns, factors, count in states[::5] + [states[-1]]:
+        expected = dense_covariance(factors, count)
+        assert_columns_are(columns, expected, (0, count // 2, count - 1, count - 2))

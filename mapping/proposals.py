@@ -48,6 +48,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mapping.gaussian import read_only
 from mapping.geometry import GAMMA, expected_spatial_kernel, relative_positions
 from mapping.particle import MapState
 
@@ -76,16 +77,29 @@ def spatial_kernel(
     return state.derived(key, compute)
 
 
+def region_label_distributions(state: MapState) -> tuple[np.ndarray, np.ndarray]:
+    """Every region's Dirichlet mean, one row per region, and the row of each region id
+    (an array indexed by id; cached per state until a region changes)."""
+
+    def compute() -> tuple[np.ndarray, np.ndarray]:
+        dirichlets = np.array([r.dirichlet for r in state.regions.values()])
+        row_of = np.full(state.next_region_id, -1)
+        row_of[list(state.regions)] = np.arange(len(state.regions))
+        return (read_only(row_of),
+                read_only(dirichlets / dirichlets.sum(axis=1, keepdims=True)))
+
+    return state.derived(("region_label_distributions",), compute, reads_regions=True)
+
+
 def label_frequencies(state: MapState) -> np.ndarray:
     """Share of nodes per label, each node counted by its region's label distribution,
     with one pseudo-node per label (Laplace) so that no label is ever impossible
     (cached per state)."""
 
     def compute() -> np.ndarray:
-        regions = list(state.regions.values())
-        dirichlets = np.array([r.dirichlet for r in regions])
-        sizes = np.array([len(r.nodes) for r in regions], dtype=float)
-        total = sizes @ (dirichlets / dirichlets.sum(axis=1, keepdims=True))
+        _, distributions = region_label_distributions(state)
+        sizes = np.array([len(r.nodes) for r in state.regions.values()], dtype=float)
+        total = sizes @ distributions
         return (total + 1.0) / (state.node_count + len(total))
 
     return state.derived(("label_frequencies",), compute, reads_regions=True)
@@ -108,13 +122,11 @@ def semantic_ratio(
 
 def semantic_ratios(state: MapState, node_labels: np.ndarray, candidates: np.ndarray
                     ) -> np.ndarray:
-    """``semantic_ratio`` of each candidate's region (computed once per region)."""
-    frequencies = label_frequencies(state)
-    regions, region_of_candidate = np.unique(np.asarray(state.node_region)[candidates],
-                                             return_inverse=True)
-    ratios = np.array([semantic_ratio(node_labels, state.regions[int(rid)].dirichlet,
-                                      frequencies) for rid in regions])
-    return ratios[region_of_candidate]
+    """``semantic_ratio`` of each candidate's region, for all regions in one product."""
+    row_of, distributions = region_label_distributions(state)
+    same = np.maximum(distributions @ node_labels, 1e-12)
+    other = max(float(node_labels @ label_frequencies(state)), 1e-12)
+    return same[row_of[np.asarray(state.node_region)[candidates]]] / other
 
 
 def proposal_distribution(

@@ -4,8 +4,8 @@ The filter needs, per proposal it validates, the joint covariance of two poses a
 the (a, b) rows of the covariance columns Σ e_a and Σ e_b, Σ = Λ^{-1}. A column is one
 solve with a factorisation of the information matrix Λ = AᵀA of the state's linear
 system (``mapping.gaussian``: each factor's whitened Jacobian A_i, so Λ = Σ A_iᵀ A_i).
-Factorising costs up to about 40 ms at 1000 nodes with many loop closures (fill-in),
-a column solve then up to about 1 ms. One more factor does not need a new
+Factorising (``mapping.cholesky``) costs about 10 ms at 1000 nodes with many loop closures
+(fill-in), a column solve then about 0.8 ms. One more factor does not need a new
 factorisation: a new node (``after_new_node``) or a loop closure (``ClosureUpdate``)
 updates the columns exactly, so a state factorises only every ``MAX_COLUMN_UPDATES``
 updates, to keep the chain of updates a column goes through short.
@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse
-import scipy.sparse.linalg
+
+from mapping.cholesky import SparseCholesky
 
 POSE_DIM = 3
 MAX_COLUMN_UPDATES = 64
@@ -102,14 +103,11 @@ class CovarianceColumns:
         jacobian_matrix = scipy.sparse.csc_matrix(
             (np.concatenate(values), (np.concatenate(rows), np.concatenate(columns))),
             shape=(POSE_DIM * len(factors), size))
-        factor: list[scipy.sparse.linalg.SuperLU] = []
+        factor: list[SparseCholesky] = []
 
         def solve(node: int) -> np.ndarray:
             if not factor:
-                information = (jacobian_matrix.T @ jacobian_matrix).tocsc()
-                factor.append(scipy.sparse.linalg.splu(
-                    information, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                    options={"SymmetricMode": True}))
+                factor.append(SparseCholesky(jacobian_matrix.T @ jacobian_matrix))
             unit = np.zeros((size, POSE_DIM))
             unit[rows_of(node)] = np.eye(POSE_DIM)
             return factor[0].solve(unit)

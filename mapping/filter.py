@@ -27,11 +27,15 @@ measurement) is computed once per state; only the random choices are per particl
    the hypothesis "no loop here" (which every particle implicitly holds for pairs it
    did not propose): the log weight grows by log r, and the closure is sampled with
    its posterior probability 1 - 1/r (an optimal proposal for this choice). The choice
-   is made once per place (class of nodes already joined) per step: further
-   measurements to the same place add their factors if the place was accepted but no
-   weight, so a particle is not favoured for happening to test three stops of one
-   place rather than one. Accepted closures go into the Gaussian at once, so the next
-   candidate is judged on updated poses; a closure joining two regions merges them;
+   is made once per place (class of nodes already joined) per step, on the first
+   measurement to it; further measurements to the same place are not used, neither
+   for the weight (a particle is not favoured for happening to test three stops of
+   one place rather than one) nor as factors (they would tie node n to stops the
+   place's closures already tie together, and which stops a particle happened to
+   measure would split one topology into many states: at 1000 nodes that halves the
+   time per step, with the same mass on the true topology in the benchmark tours).
+   Accepted closures go into the Gaussian at once, so the next candidate is judged on
+   updated poses; a closure joining two regions merges them;
 4. normalise; resample systematically when N_eff < N / 2 (copies share the state).
 """
 
@@ -195,19 +199,20 @@ class ParticleFilter:
         count = min(self.settings.proposals, int(np.count_nonzero(proposal)))
         chosen = np.sort(self.rng.choice(candidates, size=count, replace=False, p=proposal))
         accepted: list[int] = []
-        decided: dict[int, bool] = {}
+        decided: set[int] = set()
         places = state.places()
         for old in (int(j) for j in chosen):
-            measurement = self.validator(frame, self.frames[old])
             place = int(places[old])
-            if measurement is None or not decided.get(place, True):
+            if place in decided:
+                continue
+            measurement = self.validator(frame, self.frames[old])
+            if measurement is None:
                 continue
             log_density = self._gated_log_density(particle.state, old, node, measurement)
             if log_density is None:
                 continue
-            if place not in decided:
-                decided[place] = self._decide(particle, old, log_density, node_labels)
-            if decided[place]:
+            decided.add(place)
+            if self._decide(particle, old, log_density, node_labels):
                 self._add_closure(particle, old, node, measurement)
                 accepted.append(old)
         return accepted

@@ -22,9 +22,10 @@ import scipy.sparse
 from mapping.cholesky import SparseCholesky
 
 POSE_DIM = 3
-MAX_COLUMN_UPDATES = 64
+MAX_COLUMN_UPDATES = 32
 """Columns carried through this many updates are factorised afresh. Measured at 1000
-nodes: a factorisation 20-40 ms, one link of the chain 10-30 µs per column."""
+nodes: a factorisation about 10 ms, one link of a column's walk about 7 µs; with one or
+two columns asked per update, the sum of the two costs is least at 30-50 updates."""
 
 
 @dataclass(frozen=True)
@@ -211,7 +212,8 @@ class ClosureUpdate:
         """(n, 3, 3) marginals after the factor, from ``before``, those of the same state
         as the columns."""
         blocks = self._gain.reshape(-1, POSE_DIM, POSE_DIM)
-        return before - np.einsum("kab,bc,kdc->kad", blocks, self._inverse, blocks)
+        weighted = (self._gain @ self._inverse).reshape(-1, POSE_DIM, POSE_DIM)
+        return before - weighted @ blocks.transpose(0, 2, 1)  # K_k W K_kᵀ per node k
 
     def marginal(self, node: int, before: np.ndarray) -> np.ndarray:
         """``node``'s marginal after the factor, from the one before."""

@@ -51,7 +51,7 @@ def relative_positions(
     rows = np.empty((len(poses_j), 2, 3))
     rows[:, 0, :] = np.column_stack([c, s, inverse_y])
     rows[:, 1, :] = np.column_stack([-s, c, -inverse_x])
-    covariances = np.einsum("mij,mjk,mlk->mil", rows, covariances_j, rows)
+    covariances = rows @ covariances_j @ rows.transpose(0, 2, 1)
     return offsets, covariances + covariance_n[:2, :2]
 
 

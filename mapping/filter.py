@@ -10,8 +10,16 @@ measurement) is computed once per state; only the random choices are per particl
 
 1. add node n with an odometry factor; put it in a region (``mapping.regions``),
    whose Dirichlet gains the pseudo-counts of the node's credal prior;
-2. propose up to ``proposals`` older nodes (``mapping.proposals``) and ask the validator
-   about each; a returned measurement z with covariance R is gated by the squared
+2. propose up to ``proposals`` older nodes (``mapping.proposals``); each proposes its
+   place (the class of nodes the particle's closures join), and a place is validated
+   once: the validator is asked about the place's latest visit, then, if that one
+   does not match, about the proposed nodes of the place (each pair once per step,
+   whatever the number of particles asking). The latest visit is the canonical choice
+   because it makes particles that propose the same place test the same pair: they
+   reach the same state, where particles that measured different stops of one place
+   would each hold their own Gaussian of the same topology (at 1000 looped nodes,
+   2 distinct states per step instead of 17, and a sixth of the time). A returned
+   measurement z with covariance R is gated by the squared
    Mahalanobis distance of z against the prediction ẑ = x_j^{-1} x_n with
    S = Σ_rel + R (Σ_rel from the joint marginal of x_j, x_n: the poses are
    marginalised, not fixed at their means; ``mapping.gaussian``);
@@ -27,13 +35,9 @@ measurement) is computed once per state; only the random choices are per particl
    the hypothesis "no loop here" (which every particle implicitly holds for pairs it
    did not propose): the log weight grows by log r, and the closure is sampled with
    its posterior probability 1 - 1/r (an optimal proposal for this choice). The choice
-   is made once per place (class of nodes already joined) per step, on the first
-   measurement to it; further measurements to the same place are not used, neither
-   for the weight (a particle is not favoured for happening to test three stops of
-   one place rather than one) nor as factors (they would tie node n to stops the
-   place's closures already tie together, and which stops a particle happened to
-   measure would split one topology into many states: at 1000 nodes that halves the
-   time per step, with the same mass on the true topology in the benchmark tours).
+   is made once per place per step, so a particle is not favoured for happening to
+   test three stops of one place rather than one, and a place adds one factor: more
+   would tie node n to stops the place's closures already tie together.
    Accepted closures go into the Gaussian at once, so the next candidate is judged on
    updated poses; a closure joining two regions merges them;
 4. normalise; resample systematically when N_eff < N / 2 (copies share the state).
@@ -42,7 +46,7 @@ measurement) is computed once per state; only the random choices are per particl
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import gtsam
@@ -148,7 +152,9 @@ class ParticleFilter:
         self.frames.append(frame)
         for state in distinct_states(self.particles):
             self._advance(state, frame, objects)
-        closures = [self._close_loops(p, frame, node_labels) for p in self.particles]
+        measurements: dict[int, RelativeMeasurement | None] = {}  # the validator's, per old node
+        closures = [self._close_loops(p, frame, node_labels, measurements)
+                    for p in self.particles]
         weights = self.weights
         resample = needs_resampling(weights)
         info = StepInfo(node, _closure_probability(closures, weights),
@@ -185,7 +191,8 @@ class ParticleFilter:
 
     # -- one particle: its proposals and their chances --------------------------------
     def _close_loops(
-        self, particle: Particle, frame: Frame, node_labels: np.ndarray
+        self, particle: Particle, frame: Frame, node_labels: np.ndarray,
+        measurements: dict[int, RelativeMeasurement | None],
     ) -> list[int]:
         node = frame.index
         candidates = np.arange(0, node - self.settings.min_gap + 1)
@@ -197,25 +204,41 @@ class ParticleFilter:
                                   self.standard_normals, self.settings.semantic_weight)),
             reads_regions=True)
         count = min(self.settings.proposals, int(np.count_nonzero(proposal)))
-        chosen = np.sort(self.rng.choice(candidates, size=count, replace=False, p=proposal))
-        accepted: list[int] = []
-        decided: set[int] = set()
+        chosen = self.rng.choice(candidates, size=count, replace=False, p=proposal)
+        latest = state.derived(("latest visits", len(candidates)),
+                               lambda: latest_visits(state.places(), len(candidates)))
         places = state.places()
-        for old in (int(j) for j in chosen):
-            place = int(places[old])
-            if place in decided:
+        proposed: dict[int, list[int]] = {}  # per place, its proposed nodes
+        for j in sorted(int(j) for j in chosen):
+            proposed.setdefault(int(places[j]), []).append(j)
+        accepted: list[int] = []
+        for place in sorted(proposed, key=lambda p: latest[p]):
+            found = self._measured(frame, dict.fromkeys([int(latest[place]), *proposed[place]]),
+                                   measurements)
+            if found is None:
                 continue
-            measurement = self.validator(frame, self.frames[old])
-            if measurement is None:
-                continue
+            old, measurement = found
             log_density = self._gated_log_density(particle.state, old, node, measurement)
             if log_density is None:
                 continue
-            decided.add(place)
             if self._decide(particle, old, log_density, node_labels):
                 self._add_closure(particle, old, node, measurement)
                 accepted.append(old)
         return accepted
+
+    def _measured(self, frame: Frame, olds: Iterable[int],
+                  measurements: dict[int, RelativeMeasurement | None]
+                  ) -> tuple[int, RelativeMeasurement] | None:
+        """The first of ``olds`` the validator finds a measurement to, with it. The
+        validator is asked about each pair once per step (``measurements``), however many
+        particles propose it: image matching costs milliseconds a pair."""
+        for old in olds:
+            if old not in measurements:
+                measurements[old] = self.validator(frame, self.frames[old])
+            measurement = measurements[old]
+            if measurement is not None:
+                return old, measurement
+        return None
 
     def _gated_log_density(
         self, state: MapState, old: int, node: int, measurement: RelativeMeasurement
@@ -265,6 +288,14 @@ class ParticleFilter:
         """Copies share their state (copy-on-write, ``mapping.particle``)."""
         indices = systematic_indices(weights, float(self.rng.random()))
         self.particles = [Particle(self.particles[i].state) for i in indices]
+
+
+def latest_visits(places: np.ndarray, count: int) -> np.ndarray:
+    """Entry p: the latest of nodes 0..count-1 in place p (``MapState.places`` labels a
+    place by its smallest node), -1 for the labels of no such place."""
+    latest = np.full(len(places), -1)
+    np.maximum.at(latest, places[:count], np.arange(count))
+    return latest
 
 
 def _xyt(pose: gtsam.Pose2) -> Pose:

@@ -17,6 +17,7 @@ from mapping.topological_map import TopologicalMap
 SMALL = SimulationSettings(width=12.0, height=6.0, rooms=("Office", "Classroom", "Room"))
 FAST = FilterSettings(particles=6)
 SPLIT = 30
+SEED = 5  # resamples (twice) before SPLIT
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +32,7 @@ def tour():
 @pytest.fixture(scope="module")
 def halfway(tour) -> tuple[TopologicalMap, bool]:
     """The map after ``SPLIT`` frames, and whether it has resampled by then."""
-    topological_map = TopologicalMap(tour.labels, table_prior, seed=3, settings=FAST)
+    topological_map = TopologicalMap(tour.labels, table_prior, seed=SEED, settings=FAST)
     resampled = False
     for frame in tour.frames[:SPLIT]:
         resampled |= topological_map.observe_frame(frame).resampled
@@ -42,7 +43,7 @@ def test_snapshot_then_replay_equals_a_full_replay(tour, halfway) -> None:
     partial, resampled = halfway
     assert resampled and partial.loop_closures()  # copies and closures are in the state
     restored = TopologicalMap.restore(partial.snapshot(), tour.labels, table_prior)
-    full = TopologicalMap(tour.labels, table_prior, seed=3, settings=FAST)
+    full = TopologicalMap(tour.labels, table_prior, seed=SEED, settings=FAST)
     for frame in tour.frames:
         full.observe_frame(frame)
     for frame in tour.frames[SPLIT:]:
@@ -122,7 +123,7 @@ def test_the_priors_answers_travel_with_the_snapshot(tour, halfway) -> None:
         return {}
 
     full_source = Switchable()
-    full = TopologicalMap(tour.labels, full_source, seed=3, settings=FAST)
+    full = TopologicalMap(tour.labels, full_source, seed=SEED, settings=FAST)
     for frame in tour.frames[:SPLIT]:
         full.observe_frame(frame)
     full_source.source = vacuous  # from now on both sources answer "nothing known"

@@ -58,7 +58,12 @@ from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
 from mapping.labels import LabelPrior, Objects, counts_of, sightings_of
 from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
-from mapping.proposals import label_frequencies, proposal_distribution, semantic_ratio
+from mapping.proposals import (
+    Proposal,
+    label_frequencies,
+    proposal_distribution,
+    semantic_ratio,
+)
 from mapping.resampling import (
     effective_sample_size,
     needs_resampling,
@@ -199,12 +204,11 @@ class ParticleFilter:
         if len(candidates) == 0 or self.settings.proposals == 0:
             return []
         state = particle.state
-        proposal = state.derived(("proposal", node, node_labels.tobytes()), lambda: (
+        proposal = state.derived(("proposal", node, node_labels.tobytes()), lambda: Proposal(
             proposal_distribution(state, node, node_labels, candidates,
                                   self.standard_normals, self.settings.semantic_weight)),
             reads_regions=True)
-        count = min(self.settings.proposals, int(np.count_nonzero(proposal)))
-        chosen = self.rng.choice(candidates, size=count, replace=False, p=proposal)
+        chosen = proposal.draw(self.rng, min(self.settings.proposals, proposal.support))
         latest = state.derived(("latest visits", len(candidates)),
                                lambda: latest_visits(state.places(), len(candidates)))
         places = state.places()

@@ -118,8 +118,8 @@ class PoseGaussian:
         return self._poses
 
     def pose(self, node: int) -> gtsam.Pose2:
-        return gtsam.Pose2(*retract(self.point[node:node + 1],
-                                    self.node_delta(node)[None])[0])
+        """One node's estimate, by gtsam's own retraction (what ``poses`` vectorises)."""
+        return gtsam.Pose2(*self.point[node]).retract(self.node_delta(node))
 
     def joint(self, a: int, b: int) -> np.ndarray:
         """(6, 6) joint covariance of nodes a and b, in that order: their marginals and

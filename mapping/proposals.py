@@ -46,6 +46,8 @@ matching region is what the semantic part should find.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from mapping.gaussian import read_only
@@ -146,3 +148,41 @@ def proposal_distribution(
     reweighted = kernel * semantic_ratios(state, node_labels, candidates)
     semantic = reweighted / reweighted.sum()
     return (1.0 - semantic_weight) * spatial + semantic_weight * semantic
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """A proposal distribution with what drawing from it needs, computed once per state
+    (its particles draw from it one by one)."""
+
+    probabilities: np.ndarray
+    cumulative: np.ndarray = field(init=False)
+    """The normalised cumulative sum, as ``Generator.choice`` computes it per call."""
+    support: int = field(init=False)
+    """How many candidates have a positive probability."""
+
+    def __post_init__(self) -> None:
+        cumulative = np.cumsum(self.probabilities)
+        cumulative /= cumulative[-1]
+        object.__setattr__(self, "cumulative", read_only(cumulative))
+        object.__setattr__(self, "support", int(np.count_nonzero(self.probabilities)))
+        read_only(self.probabilities)
+
+    def draw(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        """``count`` distinct candidate indices (at most ``support``): the draws of
+        ``rng.choice(len, count, replace=False, p=probabilities)``, bit for bit (rounds
+        of uniforms against the cumulative sum, drawn ones removed after each round),
+        without recomputing the cumulative sum in the first round."""
+        found = np.zeros(0, dtype=np.int64)
+        cumulative = self.cumulative
+        while len(found) < count:
+            uniforms = rng.random(count - len(found))
+            if len(found):
+                remaining = self.probabilities.copy()
+                remaining[found] = 0.0
+                cumulative = np.cumsum(remaining)
+                cumulative /= cumulative[-1]
+            new = cumulative.searchsorted(uniforms, side="right")
+            _, first = np.unique(new, return_index=True)
+            found = np.concatenate([found, new[np.sort(first)]])
+        return found

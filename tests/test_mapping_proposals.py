@@ -14,7 +14,7 @@ from mapping.filter import FilterSettings
 from mapping.labels import LabelPrior
 from mapping.metrics import score_tour, true_topology
 from mapping.particle import MapState
-from mapping.proposals import label_frequencies, proposal_distribution, spatial_kernel
+from mapping.proposals import Proposal, label_frequencies, proposal_distribution, spatial_kernel
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
@@ -106,3 +106,23 @@ def test_the_full_filter_is_not_worse_than_the_baseline_on_a_drifting_tour() -> 
     baseline = mean_mass(replace(TWO_PROPOSALS, semantic_weight=0.0))
     assert baseline > 0.5  # the loops can be found from the poses alone
     assert full >= baseline - 1e-9
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_proposal_draws_what_generator_choice_draws(seed: int) -> None:
+    """The oracle is numpy's own ``choice(replace=False, p=...)``: the same generator
+    state gives the same candidates, also when one candidate holds most of the mass (so
+    rounds repeat) and some have none."""
+    rng = np.random.default_rng(seed)
+    probabilities = rng.random(40) ** 6
+    probabilities[rng.integers(0, 40, 5)] = 0.0
+    probabilities[seed] = 30.0
+    probabilities /= probabilities.sum()
+    proposal = Proposal(probabilities)
+    for count in (1, 5, proposal.support):
+        ours, numpy_s = np.random.default_rng(seed + 100), np.random.default_rng(seed + 100)
+        drawn = proposal.draw(ours, count)
+        np.testing.assert_array_equal(
+            drawn, numpy_s.choice(40, size=count, replace=False, p=probabilities))
+        assert len(set(drawn.tolist())) == count
+        assert ours.random() == numpy_s.random()  # both used the same draws

@@ -18,20 +18,20 @@ against restoring a snapshot of it (``TopologicalMap.snapshot``/``restore``).
 Scale (``scale``): milliseconds per step (wall and CPU time of the process, as the
 machine may be shared) at 10 and 100 particles around node 100 and node 1000 of a long
 simulated tour (target from the issue: 100 particles x 1000 nodes <= 50 ms mean on one
-core), and memory per particle. Building a 1000-node map with the
-full filter takes far longer than a benchmark may, so the map up to the timed window is
-built by one particle and then copied: snapshotted, its particle copied N times in the
-snapshot JSON (identical particles, as right after a resampling) and restored with the
-full settings; the next steps are timed with proposals on. Builds:
+core), and memory per particle. Builds of the map up to the timed window (whose steps
+are then timed with the full settings, proposals on):
 
-* ``closed``: that one particle ran the full filter (proposals on), so the graph has
-  closed its loops all along, as a real map has: the honest figure for a long tour;
-* ``fast``: that one particle ran without proposals (odometry and regions only), so the
-  graph has no loop closures before the window: small cliques and cheap solver work,
-  but drift so large that most steps relinearise; the figure of earlier versions;
-* ``full`` (up to ``SCALE_FULL_BUILD_NODES`` nodes): the N-particle filter itself up to
-  the window, with as many distinct states as it really keeps, which the copies of one
-  particle understate.
+* ``full``: the N-particle filter itself up to the window, with as many distinct states
+  as it really keeps: the honest figure (about 30 s to build 1000 nodes at 100
+  particles, with a progress bar);
+* ``closed``: one particle ran the full filter, and the map was snapshotted, its particle
+  copied N times in the snapshot JSON (identical particles, as right after a
+  resampling) and restored: its loops closed all along, but the copies start in one
+  state;
+* ``fast``: the same copies of one particle that ran without proposals (odometry and
+  regions only), so the graph has no loop closures before the window: every stop is a
+  place of its own, drift is large and the particles part at once; the figure of the
+  first versions.
 
 A cell stops early when its window exceeds a time budget, and says so. Memory per
 particle: "KB/copy" is the heap growth (Python and gtsam's native memory, glibc
@@ -55,10 +55,13 @@ import gc
 import json
 import os
 import statistics
+import sys
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, fields, replace
 from pathlib import Path
+
+from tqdm import tqdm
 
 from mapping.dirichlet import Interval
 from mapping.filter import FilterSettings
@@ -83,9 +86,8 @@ SCALE_PARTICLES = (10, 100)
 SCALE_NODES = (100, 1000)
 SCALE_WINDOW = 20
 """Steps timed per cell, half before the node count and half after it."""
-SCALE_FULL_BUILD_NODES = 100
-"""Up to this many nodes the map is also built by the filter itself, to show the bias of
-the one-particle builds."""
+SCALE_FULL_BUILD_NODES = 1000
+"""Up to this many nodes the map is also built by the filter itself (``full``)."""
 SCALE_BUDGET_SECONDS = 60.0
 """A cell's window stops early (with fewer steps timed) once it has taken this long."""
 SCALE_LAPS = 40
@@ -185,7 +187,8 @@ def scale() -> None:
                 if build == "full":
                     def make(cell: FilterSettings = cell, start: int = start) -> TopologicalMap:
                         built = TopologicalMap(tour.labels, table_prior, seed=0, settings=cell)
-                        for frame in tour.frames[:start]:
+                        for frame in tqdm(tour.frames[:start], leave=False, file=sys.stderr,
+                                          desc=f"building {cell.particles} x {start} (full)"):
                             built.observe_frame(frame)
                         return built
                 else:

@@ -7,8 +7,11 @@ system (``mapping.gaussian``: each factor's whitened Jacobian A_i, so Λ = Σ A_
 Factorising (``mapping.cholesky``) costs about 10 ms at 1000 nodes with many loop closures
 (fill-in), a column solve then about 0.8 ms. One more factor does not need a new
 factorisation: a new node (``after_new_node``) or a loop closure (``ClosureUpdate``)
-updates the columns exactly, so a state factorises only every ``MAX_COLUMN_UPDATES``
-updates, to keep the chain of updates a column goes through short.
+updates the columns exactly, so a state factorises only once its columns are
+``MAX_COLUMN_UPDATES`` updates from their factorisation, to keep the chain of updates a
+column goes through short; and only at a new node (``mapping.gaussian``), which every
+particle of a state shares, so the states its loop closures lead to share its
+factorisation and the columns it solved.
 """
 
 from __future__ import annotations
@@ -23,7 +26,8 @@ from mapping.cholesky import SparseCholesky
 
 POSE_DIM = 3
 MAX_COLUMN_UPDATES = 32
-"""Columns carried through this many updates are factorised afresh. Measured at 1000
+"""Columns carried through this many updates are factorised afresh (at the next new
+node). Measured at 1000
 nodes: a factorisation about 10 ms, one link of a column's walk about 7 µs; with one or
 two columns asked per update, the sum of the two costs is least at 30-50 updates."""
 

@@ -28,8 +28,6 @@ changed only by the change of their relative heading.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import gtsam
 import numpy as np
 
@@ -182,8 +180,10 @@ class PoseGaussian:
         delta = np.vstack([self.delta, transition @ self.delta[x] + on_y_inverse @ rhs])
         marginal = transition @ self.marginals[x] @ transition.T + noise
         factors = (*self.factors, ((x, y), jacobian))
-        columns = self._next_columns(factors, y + 1, lambda: self.columns.after_new_node(
-            x, y, transition, noise))
+        if self.columns.depth + 1 >= MAX_COLUMN_UPDATES:  # the chain is long: factorise
+            columns = CovarianceColumns.factorised(factors, y + 1)
+        else:
+            columns = self.columns.after_new_node(x, y, transition, noise)
         return PoseGaussian(point, columns, factors, delta,
                             np.concatenate([self.marginals, marginal[None]]))
 
@@ -196,15 +196,7 @@ class PoseGaussian:
         closure = ClosureUpdate(self.columns, a, b, jacobian, rhs,
                                 np.r_[self.node_delta(a), self.node_delta(b)])
         factors = (*self.factors, ((a, b), jacobian))
-        columns = self._next_columns(factors, self.node_count, lambda: closure.columns)
-        return PoseGaussian(self.point, columns, factors, closure=(self, closure))
-
-    def _next_columns(self, factors: tuple[LinearFactor, ...], node_count: int,
-                      updated: Callable[[], CovarianceColumns]) -> CovarianceColumns:
-        """The updated columns, or a new factorisation once the chain is long."""
-        if self.columns.depth + 1 >= MAX_COLUMN_UPDATES:
-            return CovarianceColumns.factorised(factors, node_count)
-        return updated()
+        return PoseGaussian(self.point, closure.columns, factors, closure=(self, closure))
 
 
 def read_only(array: np.ndarray) -> np.ndarray:

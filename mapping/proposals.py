@@ -183,6 +183,8 @@ class Proposal:
                 cumulative = np.cumsum(remaining)
                 cumulative /= cumulative[-1]
             new = cumulative.searchsorted(uniforms, side="right")
-            _, first = np.unique(new, return_index=True)
-            found = np.concatenate([found, new[np.sort(first)]])
+            if len(set(new.tolist())) < len(new):  # keep the first of each repeat
+                _, first = np.unique(new, return_index=True)
+                new = new[np.sort(first)]
+            found = np.concatenate([found, new])
         return found

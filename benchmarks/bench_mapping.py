@@ -69,6 +69,7 @@ from mapping.frame import Frame
 from mapping.metrics import TourScore, score_tour
 from mapping.particle import distinct_states
 from mapping.simulator import SimulationSettings, simulate_tour
+from mapping.solver import SYNC_EVERY
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
 
@@ -84,8 +85,10 @@ SCENARIOS: dict[str, tuple[SimulationSettings, FilterSettings]] = {
 }
 SCALE_PARTICLES = (10, 100)
 SCALE_NODES = (100, 1000)
-SCALE_WINDOW = 20
-"""Steps timed per cell, half before the node count and half after it."""
+SCALE_WINDOW = 5 * SYNC_EVERY
+"""Steps timed per cell, half before the node count and half after it: five periods of
+the iSAM2 sync, whose steps cost several times the others, so that every cell's mean
+holds the same share of them."""
 SCALE_FULL_BUILD_NODES = 1000
 """Up to this many nodes the map is also built by the filter itself (``full``)."""
 SCALE_BUDGET_SECONDS = 60.0

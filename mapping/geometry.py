@@ -43,16 +43,26 @@ def relative_positions(
     """
     cos, sin = np.cos(poses_j[:, 2]), np.sin(poses_j[:, 2])
     dx, dy = pose_n[0] - poses_j[:, 0], pose_n[1] - poses_j[:, 1]
-    offsets = np.column_stack([cos * dx + sin * dy, -sin * dx + cos * dy])
+    offset_x, offset_y = cos * dx + sin * dy, -sin * dx + cos * dy
     theta = pose_n[2] - poses_j[:, 2]
     c, s = np.cos(theta), np.sin(theta)
-    inverse_x = -(c * offsets[:, 0] + s * offsets[:, 1])
-    inverse_y = -(-s * offsets[:, 0] + c * offsets[:, 1])
-    rows = np.empty((len(poses_j), 2, 3))
-    rows[:, 0, :] = np.column_stack([c, s, inverse_y])
-    rows[:, 1, :] = np.column_stack([-s, c, -inverse_x])
-    covariances = rows @ covariances_j @ rows.transpose(0, 2, 1)
-    return offsets, covariances + covariance_n[:2, :2]
+    inverse_x = -(c * offset_x + s * offset_y)
+    inverse_y = -(-s * offset_x + c * offset_y)
+    # the two rows r0 = (c, s, inverse_y), r1 = (-s, c, -inverse_x); covariance r Σ rᵀ
+    # written out per entry, as (m,) arrays
+    sigma = covariances_j
+    r0 = (c, s, inverse_y)
+    r1 = (-s, c, -inverse_x)
+    r0_sigma = [r0[0] * sigma[:, 0, k] + r0[1] * sigma[:, 1, k] + r0[2] * sigma[:, 2, k]
+                for k in range(3)]
+    r1_sigma = [r1[0] * sigma[:, 0, k] + r1[1] * sigma[:, 1, k] + r1[2] * sigma[:, 2, k]
+                for k in range(3)]
+    covariances = np.empty((len(poses_j), 2, 2))
+    covariances[:, 0, 0] = r0_sigma[0] * r0[0] + r0_sigma[1] * r0[1] + r0_sigma[2] * r0[2]
+    covariances[:, 0, 1] = r0_sigma[0] * r1[0] + r0_sigma[1] * r1[1] + r0_sigma[2] * r1[2]
+    covariances[:, 1, 0] = covariances[:, 0, 1]
+    covariances[:, 1, 1] = r1_sigma[0] * r1[0] + r1_sigma[1] * r1[1] + r1_sigma[2] * r1[2]
+    return np.column_stack([offset_x, offset_y]), covariances + covariance_n[:2, :2]
 
 
 def expected_spatial_kernel(

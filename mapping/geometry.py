@@ -79,9 +79,23 @@ def expected_spatial_kernel(
     so that their ranking is not blurred by independent sampling noise.
 
     ``offsets`` is (m, 2), ``covariances`` (m, 2, 2). The 2x2 Cholesky factors are
-    written out (l11 = √a, l21 = b / l11, l22 = √(c - l21²)), so the whole (m, M) sample
-    grid is a handful of array operations.
+    written out (l11 = √a, l21 = b / l11, l22 = √(c - l21²)), so the (m, M) sample grid
+    is a handful of array operations, done in blocks of candidates: a temporary of
+    128 KB or more is a fresh mapping of memory for glibc, whose page faults cost more
+    than the arithmetic (measured: 1000 x 32 in one block 630 µs, in blocks of 256 about 300 µs).
     """
+    rows = max(1, KERNEL_BLOCK_VALUES // len(standard_normals))
+    return np.concatenate([
+        _kernel_block(offsets[i:i + rows], covariances[i:i + rows], standard_normals, gamma)
+        for i in range(0, len(offsets), rows)]) if len(offsets) else np.zeros(0)
+
+
+KERNEL_BLOCK_VALUES = 8192
+"""Values per temporary of ``expected_spatial_kernel`` (64 KB of doubles)."""
+
+
+def _kernel_block(offsets: np.ndarray, covariances: np.ndarray,
+                  standard_normals: np.ndarray, gamma: float) -> np.ndarray:
     a = covariances[:, 0, 0] + 1e-12
     l11 = np.sqrt(a)
     l21 = covariances[:, 1, 0] / l11

@@ -205,8 +205,8 @@ class ClosureUpdate:
                  rhs: np.ndarray, delta_ab: np.ndarray) -> None:
         """``columns`` and ``delta_ab`` (δ of a and b, stacked) describe the state before;
         ``jacobian`` is (3, 6), the blocks of a and b."""
-        self._gain = np.hstack([columns.column_for_update(a),
-                                columns.column_for_update(b)]) @ jacobian.T  # K, (3n, 3)
+        self._gain = (columns.column_for_update(a) @ jacobian[:, :POSE_DIM].T
+                      + columns.column_for_update(b) @ jacobian[:, POSE_DIM:].T)  # K, (3n, 3)
         rows = np.r_[rows_of(a), rows_of(b)]
         self._inverse = np.linalg.inv(jacobian @ self._gain[rows] + np.eye(POSE_DIM))  # W
         self._correction = self._inverse @ (rhs - jacobian @ delta_ab)

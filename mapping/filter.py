@@ -17,8 +17,9 @@ measurement) is computed once per state; only the random choices are per particl
    whatever the number of particles asking). The latest visit is the canonical choice
    because it makes particles that propose the same place test the same pair: they
    reach the same state, where particles that measured different stops of one place
-   would each hold their own Gaussian of the same topology (at 1000 looped nodes,
-   2 distinct states per step instead of 17, and a sixth of the time). A returned
+   would each hold their own Gaussian of the same topology (on copies of a looped
+   1000-node map: 2 distinct states per step instead of 17, a quarter of the time).
+   A returned
    measurement z with covariance R is gated by the squared
    Mahalanobis distance of z against the prediction ẑ = x_j^{-1} x_n with
    S = Σ_rel + R (Σ_rel from the joint marginal of x_j, x_n: the poses are

@@ -76,8 +76,10 @@ def test_without_measurements_no_loop_is_closed(tour) -> None:
     assert topological_map.topology_mass() == {tuple(range(30)): pytest.approx(1.0)}
 
 
-def test_an_injected_image_matcher_is_asked_only_about_proposals(tour) -> None:
-    """An oracle matcher reading the truth stands in for perception's frame matching."""
+def test_an_injected_image_matcher_is_asked_once_per_pair_within_the_budget(tour) -> None:
+    """An oracle matcher reading the truth stands in for perception's frame matching: it
+    is asked about each pair at most once, however many particles propose it, and never
+    more often than the particles' proposals allow."""
     frames = [replace(f, relative=(), image=f"frame{f.index}") for f in tour.frames]
     calls: list[tuple[str, str]] = []
 
@@ -99,6 +101,7 @@ def test_an_injected_image_matcher_is_asked_only_about_proposals(tour) -> None:
         topological_map.observe_frame(frame)
     eligible_steps = len(frames) - settings.min_gap
     assert 0 < len(calls) <= eligible_steps * settings.particles * settings.proposals
+    assert len(set(calls)) == len(calls)
     assert topological_map.loop_closures()  # some revisits were recognised
     truth = true_topology(frames)
     topology = topological_map.map_topology()

@@ -173,6 +173,9 @@ class Proposal:
         ``rng.choice(len, count, replace=False, p=probabilities)``, bit for bit (rounds
         of uniforms against the cumulative sum, drawn ones removed after each round),
         without recomputing the cumulative sum in the first round."""
+        if not 0 <= count <= self.support:
+            raise ValueError(f"cannot draw {count} distinct candidates from "
+                             f"{self.support} with a positive probability")
         found = np.zeros(0, dtype=np.int64)
         cumulative = self.cumulative
         while len(found) < count:

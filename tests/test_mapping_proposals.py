@@ -126,3 +126,9 @@ def test_a_proposal_draws_what_generator_choice_draws(seed: int) -> None:
             drawn, numpy_s.choice(40, size=count, replace=False, p=probabilities))
         assert len(set(drawn.tolist())) == count
         assert ours.random() == numpy_s.random()  # both used the same draws
+
+
+def test_a_proposal_refuses_more_draws_than_its_support() -> None:
+    proposal = Proposal(np.array([0.5, 0.0, 0.5]))
+    with pytest.raises(ValueError, match="cannot draw 3 distinct candidates from 2"):
+        proposal.draw(np.random.default_rng(0), 3)

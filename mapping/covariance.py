@@ -27,9 +27,9 @@ from mapping.cholesky import SparseCholesky
 POSE_DIM = 3
 MAX_COLUMN_UPDATES = 32
 """Columns carried through this many updates are factorised afresh (at the next new
-node). Measured at 1000
-nodes: a factorisation about 10 ms, one link of a column's walk about 7 µs; with one or
-two columns asked per update, the sum of the two costs is least at 30-50 updates."""
+node). Measured at 1000 nodes: a factorisation about 10 ms, one link of a column's walk
+about 7 µs; with one or two columns asked per update, the sum of the two costs is least
+at 30-50 updates."""
 
 
 @dataclass(frozen=True)
@@ -63,25 +63,18 @@ class CovarianceColumns:
     own). Each link costs a few small products, with no copy of the column per link.
     """
 
-    def __init__(self, node_count: int, solve: Callable[[int], np.ndarray]) -> None:
-        """Columns of ``node_count`` nodes by ``solve`` (a factorisation)."""
+    def __init__(self, node_count: int, solve: Callable[[int], np.ndarray] | None = None,
+                 parent: CovarianceColumns | None = None,
+                 link: _NewNode | _Closure | None = None) -> None:
+        """Columns of ``node_count`` nodes: by ``solve`` (a factorisation), or from
+        ``parent``'s and one ``link``."""
         self.node_count = node_count
-        self._solve: Callable[[int], np.ndarray] | None = solve
-        self._parent: CovarianceColumns | None = None
-        self._link: _NewNode | _Closure | None = None
+        self._solve = solve
+        self._parent = parent
+        self._link = link
         self._columns: dict[int, np.ndarray] = {}
-        self.depth = 0
+        self.depth = 0 if parent is None else parent.depth + 1
         """How many updates lie between these columns and their factorisation."""
-
-    @classmethod
-    def _linked(cls, parent: CovarianceColumns, link: _NewNode | _Closure,
-                node_count: int) -> CovarianceColumns:
-        columns = cls.__new__(cls)
-        columns.node_count = node_count
-        columns._solve, columns._parent, columns._link = None, parent, link
-        columns._columns = {}
-        columns.depth = parent.depth + 1
-        return columns
 
     @classmethod
     def factorised(cls, factors: Sequence[tuple[tuple[int, ...], np.ndarray]],
@@ -139,11 +132,12 @@ class CovarianceColumns:
         y = F x + noise in the linear system, F = ``transition``, noise covariance Q =
         ``noise``. Marginalising y out gives back the old system, so old entries stay
         and the new ones are Σ[y, k] = F Σ[x, k] and Σ[y, y] = F Σ[x, x] Fᵀ + Q."""
-        return self._linked(self, _NewNode(x, y, transition, noise), self.node_count + 1)
+        return CovarianceColumns(self.node_count + 1, parent=self,
+                                 link=_NewNode(x, y, transition, noise))
 
     def after_closure(self, gain: np.ndarray, inverse: np.ndarray) -> CovarianceColumns:
         """The columns once a factor between existing nodes joins: Σ - K W Kᵀ."""
-        return self._linked(self, _Closure(gain, inverse), self.node_count)
+        return CovarianceColumns(self.node_count, parent=self, link=_Closure(gain, inverse))
 
     def _walked(self, node: int) -> np.ndarray:
         """The column of ``node`` by one walk along the links (class docstring)."""
@@ -175,14 +169,14 @@ class CovarianceColumns:
                 gain = link.gain
                 column[:filled] -= gain @ (link.inverse @ gain[rows_of(wanted)].T)
                 continue
-            column[:filled] = column[:filled] @ link.transition.T if made_wanted else (
-                column[:filled])
+            if made_wanted:  # the column of x becomes the new node's: Σ[:, x] Fᵀ
+                column[:filled] = column[:filled] @ link.transition.T
             new_rows = link.transition @ column[rows_of(link.x)]
-            column[filled:filled + POSE_DIM] = new_rows + link.noise if made_wanted else (
-                new_rows)
-            filled += POSE_DIM
             if made_wanted:
+                new_rows += link.noise
                 wanted = link.y
+            column[filled:filled + POSE_DIM] = new_rows
+            filled += POSE_DIM
         return column
 
 

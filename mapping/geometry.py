@@ -48,20 +48,15 @@ def relative_positions(
     c, s = np.cos(theta), np.sin(theta)
     inverse_x = -(c * offset_x + s * offset_y)
     inverse_y = -(-s * offset_x + c * offset_y)
-    # the two rows r0 = (c, s, inverse_y), r1 = (-s, c, -inverse_x); covariance r Σ rᵀ
-    # written out per entry, as (m,) arrays
-    sigma = covariances_j
-    r0 = (c, s, inverse_y)
-    r1 = (-s, c, -inverse_x)
-    r0_sigma = [r0[0] * sigma[:, 0, k] + r0[1] * sigma[:, 1, k] + r0[2] * sigma[:, 2, k]
-                for k in range(3)]
-    r1_sigma = [r1[0] * sigma[:, 0, k] + r1[1] * sigma[:, 1, k] + r1[2] * sigma[:, 2, k]
-                for k in range(3)]
+    # the two rows r0 = (c, s, inverse_y), r1 = (-s, c, -inverse_x) of J; r Σ rᵀ per
+    # entry on (m,) arrays, cheaper than batched (m, 2, 3) products
+    rows = ((c, s, inverse_y), (-s, c, -inverse_x))
+    row_sigma = [[sum(row[i] * covariances_j[:, i, k] for i in range(3)) for k in range(3)]
+                 for row in rows]
     covariances = np.empty((len(poses_j), 2, 2))
-    covariances[:, 0, 0] = r0_sigma[0] * r0[0] + r0_sigma[1] * r0[1] + r0_sigma[2] * r0[2]
-    covariances[:, 0, 1] = r0_sigma[0] * r1[0] + r0_sigma[1] * r1[1] + r0_sigma[2] * r1[2]
+    for a, b in ((0, 0), (0, 1), (1, 1)):
+        covariances[:, a, b] = sum(row_sigma[a][k] * rows[b][k] for k in range(3))
     covariances[:, 1, 0] = covariances[:, 0, 1]
-    covariances[:, 1, 1] = r1_sigma[0] * r1[0] + r1_sigma[1] * r1[1] + r1_sigma[2] * r1[2]
     return np.column_stack([offset_x, offset_y]), covariances + covariance_n[:2, :2]
 
 

@@ -46,8 +46,6 @@ matching region is what the semantic part should find.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from mapping.gaussian import read_only
@@ -117,18 +115,22 @@ def semantic_ratio(
     Σ_k a_k f_k for another place, drawn with the map's label frequencies f. So two
     hallway stops agreeing says little (most places are hallway), two offices more.
     """
-    same = float(node_labels @ (region_alpha / region_alpha.sum()))
-    other = float(node_labels @ frequencies)
-    return max(same, 1e-12) / max(other, 1e-12)
+    return float(_predictive_ratio(node_labels @ (region_alpha / region_alpha.sum()),
+                                   float(node_labels @ frequencies)))
 
 
 def semantic_ratios(state: MapState, node_labels: np.ndarray, candidates: np.ndarray
                     ) -> np.ndarray:
     """``semantic_ratio`` of each candidate's region, for all regions in one product."""
     row_of, distributions = region_label_distributions(state)
-    same = np.maximum(distributions @ node_labels, 1e-12)
-    other = max(float(node_labels @ label_frequencies(state)), 1e-12)
-    return same[row_of[np.asarray(state.node_region)[candidates]]] / other
+    ratios = _predictive_ratio(distributions @ node_labels,
+                               float(node_labels @ label_frequencies(state)))
+    return ratios[row_of[np.asarray(state.node_region)[candidates]]]
+
+
+def _predictive_ratio(same: np.ndarray, other: float) -> np.ndarray:
+    """same / other, each floored at 1e-12 so that no label is ruled out by rounding."""
+    return np.maximum(same, 1e-12) / max(other, 1e-12)
 
 
 def proposal_distribution(
@@ -150,23 +152,18 @@ def proposal_distribution(
     return (1.0 - semantic_weight) * spatial + semantic_weight * semantic
 
 
-@dataclass(frozen=True)
 class Proposal:
     """A proposal distribution with what drawing from it needs, computed once per state
     (its particles draw from it one by one)."""
 
-    probabilities: np.ndarray
-    cumulative: np.ndarray = field(init=False)
-    """The normalised cumulative sum, as ``Generator.choice`` computes it per call."""
-    support: int = field(init=False)
-    """How many candidates have a positive probability."""
-
-    def __post_init__(self) -> None:
-        cumulative = np.cumsum(self.probabilities)
+    def __init__(self, probabilities: np.ndarray) -> None:
+        self.probabilities = read_only(probabilities)
+        cumulative = np.cumsum(probabilities)
         cumulative /= cumulative[-1]
-        object.__setattr__(self, "cumulative", read_only(cumulative))
-        object.__setattr__(self, "support", int(np.count_nonzero(self.probabilities)))
-        read_only(self.probabilities)
+        self.cumulative = read_only(cumulative)
+        """The normalised cumulative sum, as ``Generator.choice`` computes it per call."""
+        self.support = int(np.count_nonzero(probabilities))
+        """How many candidates have a positive probability."""
 
     def draw(self, rng: np.random.Generator, count: int) -> np.ndarray:
         """``count`` distinct candidate indices (at most ``support``): the draws of

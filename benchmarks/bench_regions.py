@@ -1,0 +1,217 @@
+"""Region labels and segmentation on tours of buildings the map was not made on.
+
+Every family of ``mapping.simulation`` (twin corridors, a long corridor walked out and
+back, identical offices, a lobby with wings, and, held out of all tuning, suites and an
+open-plan office) on fixed seeds: the tuning seeds, which a change to the map may be
+judged on while it is made, and the held-out seeds, which it may not; the held-out
+family is reported apart whatever the seed. The bundled sample tour (the ring
+simulator's seed 0) has its row too.
+
+Each tour runs ``TopologicalMap`` as the sample map does: the bundled ontology's region
+labels, the credal classifier of the ontology as prior source (``label_intervals``),
+the recorded relative measurements as validator, 20 particles, filter seed 0.
+
+Columns (``mapping.region_metrics``), means over the group's tours unless pooled:
+``label`` label accuracy, ``worst`` the lowest tour's; ``Office``, ``Classroom``,
+``Hallway`` accuracy per true label, pooled over stops; ``ARI`` adjusted Rand index and
+``Jacc`` best-match Jaccard of the map's regions; ``pairP``/``pairR`` same-place pair
+precision and recall, pooled over pairs (``false`` the pairs joined at different places,
+summed); ``mass`` and ``reach`` the posterior mass on the true topology and on the
+reachable one (the true partition as far as the recorded measurements reveal it: with
+revisits left unmeasured the true topology is out of reach); ``regions`` the mean
+numbers of map regions / true regions.
+
+The second table is the same tours' buildings and routes with every revisit measured
+(match rate 1, so every revisit within 1.5 m has a measurement to every earlier visit),
+where segmentation is judged without missed loops. The third counts failures by cause
+per family (``mapping.simulation.diagnosis``), all seeds pooled.
+
+``python -m benchmarks.bench_regions --dump DIR`` also writes one CSV per tour (the
+stop rows of ``mapping.simulation.diagnosis``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+from collections import Counter
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from tqdm import tqdm
+
+from mapping.filter import FilterSettings
+from mapping.region_metrics import PairCounts, RegionScore, score_regions
+from mapping.simulation import FAMILIES, HELD_OUT_FAMILY, simulate
+from mapping.simulation.diagnosis import FAILURES, failures, stop_rows, write_rows
+from mapping.simulator import Tour, simulate_tour
+from mapping.topological_map import TopologicalMap
+
+TUNING_SEEDS = (0, 1, 2, 3, 4, 5)
+HELD_OUT_SEEDS = (1000, 1001, 1002)
+PARTICLES = 20
+SAMPLE = "sample tour"
+REVISITS_MATCHED = 1.0
+
+PriorSource = Callable[[Mapping[str, int]], Mapping[str, tuple[float, float]]]
+
+
+@dataclass(frozen=True)
+class Run:
+    family: str
+    seed: int
+    group: str
+    stops: int
+    score: RegionScore
+    failures: Counter[str]
+
+
+def credal_prior() -> tuple[tuple[str, ...], PriorSource]:
+    """The bundled ontology's region labels and its credal classifier (as the service
+    and ``credalmap label`` use them)."""
+    from credal.labels import label_intervals, region_labels
+    from ontology import default_ontology
+
+    ontology = default_ontology()
+
+    def prior_of(objects: Mapping[str, int]) -> Mapping[str, tuple[float, float]]:
+        return label_intervals(ontology, objects).intervals
+
+    return tuple(region_labels(ontology)), prior_of
+
+
+def mapped(tour: Tour, labels: Sequence[str], prior_of: PriorSource) -> TopologicalMap:
+    topological_map = TopologicalMap(labels, prior_of, seed=0,
+                                     settings=FilterSettings(particles=PARTICLES))
+    for frame in tour.frames:
+        topological_map.observe_frame(frame)
+    return topological_map
+
+
+def group_of(family: str, seed: int) -> str:
+    if family == SAMPLE:
+        return SAMPLE
+    if family == HELD_OUT_FAMILY:
+        return "held-out family"
+    return "tuning seeds" if seed in TUNING_SEEDS else "held-out seeds"
+
+
+def tours(matched: bool) -> list[tuple[str, int, Callable[[], Tour]]]:
+    """(family, seed, maker) of every tour of a table, the sample tour last."""
+    jobs = []
+    for name, family in FAMILIES.items():
+        sensing = replace(family.sensing, match_rate=REVISITS_MATCHED) if matched else None
+        for seed in (*TUNING_SEEDS, *HELD_OUT_SEEDS):
+            jobs.append((name, seed, lambda n=name, s=seed, m=sensing: simulate(n, s, m)))
+    if not matched:
+        jobs.append((SAMPLE, 0, lambda: simulate_tour(0)))
+    return jobs
+
+
+def run_all(matched: bool, labels: Sequence[str], prior_of: PriorSource,
+            dump: Path | None) -> list[Run]:
+    jobs = tours(matched)
+    runs = []
+    progress = tqdm(jobs, file=sys.stderr, leave=False, unit="tour",
+                    desc="every revisit matched" if matched else "tours")
+    for family, seed, make in progress:
+        progress.set_postfix_str(f"{family} seed {seed}")
+        tour = make()
+        topological_map = mapped(tour, labels, prior_of)
+        rows = stop_rows(topological_map, tour)
+        if dump is not None:
+            suffix = "-matched" if matched else ""
+            write_rows(dump / f"{family.replace(' ', '_')}-{seed}{suffix}.csv", rows, labels)
+        runs.append(Run(family, seed, group_of(family, seed), len(tour.frames),
+                        score_regions(topological_map, tour.frames), failures(rows)))
+    progress.close()
+    return runs
+
+
+COLUMNS = ("family", "seeds", "tours", "stops", "label", "worst", "Office", "Classroom",
+           "Hallway", "ARI", "Jacc", "pairP", "pairR", "false", "mass", "reach", "regions")
+WIDTHS = (17, 15, 5, 5, 6, 6, 6, 9, 7, 6, 6, 6, 6, 5, 6, 6, 11)
+
+
+def summary_row(family: str, group: str, runs: Sequence[Run]) -> str:
+    scores = [r.score for r in runs]
+    pairs = sum((s.pairs for s in scores), PairCounts(0, 0, 0))
+
+    def mean(name: str) -> float:
+        return statistics.fmean(getattr(s, name) for s in scores)
+
+    def pooled(label: str) -> str:
+        right = sum(s.by_label.get(label, (0, 0))[0] for s in scores)
+        total = sum(s.by_label.get(label, (0, 0))[1] for s in scores)
+        return f"{right / total:.3f}" if total else "-"
+
+    cells = [family, group, str(len(runs)), str(sum(r.stops for r in runs)),
+             f"{mean('label_accuracy'):.3f}",
+             f"{min(s.label_accuracy for s in scores):.3f}",
+             pooled("Office"), pooled("Classroom"), pooled("Hallway"),
+             f"{mean('adjusted_rand'):.3f}", f"{mean('jaccard'):.3f}",
+             f"{pairs.precision:.3f}", f"{pairs.recall:.3f}", str(pairs.joined - pairs.correct),
+             f"{mean('mass_on_true_topology'):.2f}", f"{mean('mass_on_reachable_topology'):.2f}",
+             f"{mean('regions_predicted'):.1f}/{mean('regions_true'):.1f}"]
+    return _line(cells)
+
+
+def _line(cells: Sequence[str], widths: Sequence[int] = WIDTHS) -> str:
+    return " ".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
+
+
+def print_table(runs: Sequence[Run]) -> None:
+    print(_line(COLUMNS))
+    for family in (*FAMILIES, SAMPLE):
+        for group in ("tuning seeds", "held-out seeds", "held-out family", SAMPLE):
+            chosen = [r for r in runs if r.family == family and r.group == group]
+            if chosen:
+                print(summary_row(family, group, chosen))
+    for group in ("tuning seeds", "held-out seeds"):
+        chosen = [r for r in runs if r.group == group]
+        if chosen:
+            print(summary_row("tuning families", group, chosen))
+
+
+def print_failures(runs: Sequence[Run]) -> None:
+    families = [*FAMILIES, SAMPLE]
+    widths = (38, *(max(len(f), 7) for f in families))
+    print(_line(("stops / cause", *families), widths))
+    totals = {f: sum((r.failures for r in runs if r.family == f), Counter()) for f in families}
+    stops = {f: sum(r.stops for r in runs if r.family == f) for f in families}
+    wrong = {f: sum(sum(s.by_label[k][1] - s.by_label[k][0] for k in s.by_label)
+                    for s in (r.score for r in runs if r.family == f)) for f in families}
+    false_merges = {f: sum(r.score.pairs.joined - r.score.pairs.correct
+                           for r in runs if r.family == f) for f in families}
+    print(_line(("stops", *(str(stops[f]) for f in families)), widths))
+    print(_line(("labelled wrong", *(str(wrong[f]) for f in families)), widths))
+    for cause in FAILURES:
+        print(_line((f"  {cause}", *(str(totals[f][cause]) for f in families)), widths))
+    print(_line(("false merges (pairs)", *(str(false_merges[f]) for f in families)), widths))
+
+
+def main(dump: Path | None = None) -> None:
+    labels, prior_of = credal_prior()
+    if dump is not None:
+        dump.mkdir(parents=True, exist_ok=True)
+    print(f"-- regions: {len(FAMILIES)} families x {len(TUNING_SEEDS)} tuning seeds "
+          f"{TUNING_SEEDS} + {len(HELD_OUT_SEEDS)} held-out seeds {HELD_OUT_SEEDS}; "
+          f"held-out family {HELD_OUT_FAMILY}; {PARTICLES} particles, credal prior of the "
+          "bundled ontology, recorded measurements as validator", flush=True)
+    runs = run_all(False, labels, prior_of, dump)
+    print_table(runs)
+    print("-- the same buildings and routes with every revisit measured (match rate 1)",
+          flush=True)
+    print_table(run_all(True, labels, prior_of, dump))
+    print("-- failures by cause, all seeds (stops unless named; "
+          "mapping.simulation.diagnosis)")
+    print_failures(runs)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.bench_regions",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--dump", type=Path, help="write one stop-rows CSV per tour here")
+    main(parser.parse_args().dump)

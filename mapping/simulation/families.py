@@ -1,0 +1,158 @@
+"""The families of buildings: each its own floor plan and walk, drawn per seed.
+
+Sizes, room kinds and depths, which rooms are entered and the walk's direction are
+drawn from the seed, so two seeds of a family are two buildings of one kind.
+
+* ``twin_corridors``: two parallel corridors joined at both ends by connectors, rooms
+  on both sides of both corridors; two laps, the second in either direction;
+* ``long_corridor``: one long corridor with rooms on both sides, walked to its end and
+  back, with twice the default heading drift: every revisit of the way back comes after
+  a long walk;
+* ``identical_offices``: a row of offices with the very same furniture (one draw, each
+  room its own views of it) and the same depth, walked out, back and out again: only
+  geometry tells the offices apart, and false matches go to look-alikes;
+* ``lobby_wings``: a lobby (a 2 x 2 open hallway area) with three wings: a straight
+  one, a short one and an L-shaped one, each walked out and back from the lobby, one of
+  them twice;
+* ``suites_open_plan``: classrooms and offices alternating along a corridor, some with
+  an inner room of the other kind reached only through them (a room-to-room change
+  with no corridor stop between), and an open-plan office walked in a serpentine.
+
+``HELD_OUT_FAMILY`` is kept out of all tuning: report it apart.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from mapping.simulation.floorplan import CORRIDOR_SPACING, FloorPlan, Point
+from mapping.simulation.furnishing import furnish
+from mapping.simulation.sensing import SensingModel
+
+ENTER_RATE = 0.6
+"""Probability that the robot enters a room it passes."""
+ROOM_MIX = {"Office": 0.6, "Classroom": 0.4}
+
+Builder = Callable[[FloorPlan], list[int]]
+"""Builds a family's plan into the given ``FloorPlan`` and returns its route (place ids)."""
+
+
+@dataclass(frozen=True)
+class Family:
+    name: str
+    build: Builder
+    sensing: SensingModel = field(default_factory=SensingModel)
+
+
+def _line(start: Point, step: Point, count: int) -> list[Point]:
+    return [(start[0] + step[0] * k, start[1] + step[1] * k) for k in range(count)]
+
+
+def _out_and_back(corridor: list[int]) -> list[int]:
+    return corridor + corridor[-2::-1]
+
+
+def twin_corridors(plan: FloorPlan) -> list[int]:
+    rng = plan.rng
+    n = int(rng.integers(6, 9))
+    length, width = CORRIDOR_SPACING * (n - 1), 20.0
+    south = plan.corridor(_line((0.0, 0.0), (CORRIDOR_SPACING, 0.0), n))
+    east = plan.corridor(_line((length, 4.0), (0.0, 4.0), 4))
+    north = plan.corridor(_line((length, width), (-CORRIDOR_SPACING, 0.0), n))
+    west = plan.corridor(_line((0.0, width - 4.0), (0.0, -4.0), 4))
+    for corridor, outward in ((south, (0.0, -1.0)), (north, (0.0, 1.0))):
+        plan.rooms_along(corridor[1:-1], outward, 0.6, ROOM_MIX)
+        plan.rooms_along(corridor[1:-1], (-outward[0], -outward[1]), 0.5, ROOM_MIX)
+    ring = south + east + north + west
+    second_lap = ring[1:] if rng.random() < 0.5 else ring[:0:-1]
+    return plan.route([*ring, ring[0], *second_lap, ring[0]], ENTER_RATE)
+
+
+def long_corridor(plan: FloorPlan) -> list[int]:
+    n = int(plan.rng.integers(14, 19))
+    corridor = plan.corridor(_line((0.0, 0.0), (CORRIDOR_SPACING, 0.0), n))
+    plan.rooms_along(corridor[1:], (0.0, 1.0), 0.5, ROOM_MIX)
+    plan.rooms_along(corridor[1:], (0.0, -1.0), 0.4, ROOM_MIX)
+    return plan.route(_out_and_back(corridor), ENTER_RATE)
+
+
+def identical_offices(plan: FloorPlan) -> list[int]:
+    rng = plan.rng
+    n = int(rng.integers(9, 13))
+    corridor = plan.corridor(_line((0.0, 0.0), (CORRIDOR_SPACING, 0.0), n))
+    furniture = furnish(plan.table["Office"], rng)
+    depth = int(rng.integers(1, 3))
+    for host in corridor[1:]:
+        if rng.random() < 0.8:
+            plan.room("Office", host, (0.0, 1.0), depth, furniture)
+    back_and_out = _out_and_back(corridor) + corridor[1:]
+    return plan.route(back_and_out, ENTER_RATE)
+
+
+def lobby_wings(plan: FloorPlan) -> list[int]:
+    rng = plan.rng
+    s = CORRIDOR_SPACING
+    lobby = plan.corridor([(0.0, 0.0), (s, 0.0), (s, s), (0.0, s)])
+    east = plan.corridor(_line((2 * s, 0.0), (s, 0.0), int(rng.integers(4, 7))))
+    up = int(rng.integers(3, 5))
+    north = plan.corridor(_line((0.0, 2 * s), (0.0, s), up))
+    turn = plan.corridor(_line((s, (up + 1) * s), (s, 0.0), int(rng.integers(3, 6))))
+    west = plan.corridor(_line((-s, 0.0), (-s, 0.0), int(rng.integers(2, 5))))
+    plan.rooms_along(east, (0.0, -1.0), 0.6, ROOM_MIX)
+    plan.rooms_along(east, (0.0, 1.0), 0.5, ROOM_MIX)
+    plan.rooms_along(north, (-1.0, 0.0), 0.6, ROOM_MIX)
+    plan.rooms_along(turn, (0.0, 1.0), 0.6, ROOM_MIX)
+    plan.rooms_along(west, (0.0, -1.0), 0.6, ROOM_MIX)
+    plan.rooms_along(west, (0.0, 1.0), 0.4, ROOM_MIX)
+    # wings by the lobby cell they leave from: east from cell 1, north from 3, west from 0
+    wings = [(1, east), (3, north + turn), (0, west)]
+    order = [int(i) for i in rng.permutation(len(wings))]
+    order.append(order[int(rng.integers(len(order)))] if len(order) > 1 else order[0])
+    path, cell = [lobby[0]], 0
+    for i in order:
+        root, wing = wings[i]
+        path += [lobby[c] for c in _around(cell, root, len(lobby))]
+        path += [*wing, *wing[-2::-1], lobby[root]]
+        cell = root
+    return plan.route(path, ENTER_RATE)
+
+
+def _around(start: int, end: int, size: int) -> list[int]:
+    """Cells after ``start`` up to ``end`` on the shorter way round a ring of ``size``."""
+    forward = (end - start) % size
+    step = 1 if forward <= size - forward else -1
+    cells, cell = [], start
+    while cell != end:
+        cell = (cell + step) % size
+        cells.append(cell)
+    return cells
+
+
+def suites_open_plan(plan: FloorPlan) -> list[int]:
+    rng = plan.rng
+    n = int(rng.integers(8, 12))
+    corridor = plan.corridor(_line((0.0, 0.0), (CORRIDOR_SPACING, 0.0), n))
+    area_host = int(rng.integers(2, n - 3))
+    plan.open_area("Office", corridor[area_host], (0.0, -1.0), rows=2, columns=3)
+    kinds = ("Classroom", "Office") if rng.random() < 0.5 else ("Office", "Classroom")
+    for k, host in enumerate(corridor[1:]):
+        if rng.random() >= 0.85:
+            continue
+        label = kinds[k % 2]
+        room = plan.room(label, host, (0.0, 1.0))
+        if room is not None and rng.random() < 0.4:
+            inner = kinds[(k + 1) % 2]
+            plan.room(inner, room.walk[-1], (0.0, 1.0), int(rng.integers(1, 3)))
+    return plan.route(_out_and_back(corridor), ENTER_RATE)
+
+
+FAMILIES: dict[str, Family] = {
+    "twin_corridors": Family("twin_corridors", twin_corridors),
+    "long_corridor": Family("long_corridor", long_corridor, SensingModel(
+        heading_drift=2 * SensingModel().heading_drift)),
+    "identical_offices": Family("identical_offices", identical_offices),
+    "lobby_wings": Family("lobby_wings", lobby_wings),
+    "suites_open_plan": Family("suites_open_plan", suites_open_plan),
+}
+HELD_OUT_FAMILY = "suites_open_plan"

@@ -1,0 +1,138 @@
+"""What the robot senses along a route: ``Frame`` records with ground truth.
+
+Per stop (``SensingModel``, defaults as hard as the tours the map was measured on):
+
+* the true pose: the place's position jittered by ``stop_jitter`` (the robot never
+  stops twice on the same spot), facing the way it came;
+* odometry: the ring simulator's noise model (``mapping.simulator``: a Gaussian per
+  motion growing with its length, plus a heading bias per metre, ``heading_drift``),
+  so revisits after a long walk come with large drift;
+* objects: each instance in view from the place is detected with probability
+  ``detection_rate``; a stop is blind (nothing seen, a blurred or dark frame) with
+  probability ``blind_rate``; otherwise it has one spurious object of any concept with
+  probability ``spurious_rate``;
+* relative-pose measurements: to each earlier stop (two or more stops back) of the same
+  place within ``match_radius`` of the true position, with probability ``match_rate``
+  each, so some revisits have none; and with probability ``false_match_rate`` a false
+  match: a measured pose near the identity to an earlier stop of another place, of the
+  same label when there is one (perceptual aliasing: look-alike offices);
+* the truth: region, label, place and true pose.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import gtsam
+import numpy as np
+
+from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
+from mapping.simulator import (
+    MEASUREMENT_SIGMAS,
+    Place,
+    SimulationSettings,
+    _noisy_motion,
+    _true_poses,
+    _tuple,
+)
+
+ODOMETRY_DEFAULTS = SimulationSettings()
+
+
+@dataclass(frozen=True)
+class SensingModel:
+    """Detection, matching and odometry noise (module docstring)."""
+
+    detection_rate: float = 0.75
+    spurious_rate: float = 0.05
+    blind_rate: float = 0.04
+    match_radius: float = 1.5
+    match_rate: float = 0.6
+    false_match_rate: float = 0.05
+    stop_jitter: float = 0.3
+    heading_drift: float = ODOMETRY_DEFAULTS.heading_drift_per_metre
+    odometry_sigma_floor: Pose = ODOMETRY_DEFAULTS.odometry_sigma_floor
+    odometry_sigma_per_metre: Pose = ODOMETRY_DEFAULTS.odometry_sigma_per_metre
+
+    def __post_init__(self) -> None:
+        for name in ("detection_rate", "spurious_rate", "blind_rate", "match_rate",
+                     "false_match_rate"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+        if self.match_radius < 0 or self.stop_jitter < 0:
+            raise ValueError("match_radius and stop_jitter must not be negative")
+
+    def odometry(self) -> SimulationSettings:
+        """The odometry noise as the ring simulator's settings carry it."""
+        return SimulationSettings(odometry_sigma_floor=self.odometry_sigma_floor,
+                                  odometry_sigma_per_metre=self.odometry_sigma_per_metre,
+                                  heading_drift_per_metre=self.heading_drift)
+
+
+def sense(places: Sequence[Place], route: Sequence[int], model: SensingModel,
+          concepts: Sequence[str], rng: np.random.Generator) -> tuple[Frame, ...]:
+    """The frames of walking ``route`` (place ids); spurious objects are drawn from
+    ``concepts``."""
+    for t in range(1, len(route)):
+        if route[t] == route[t - 1]:
+            raise ValueError(f"route stops at place {route[t]} twice in a row (stop {t})")
+    points = [np.add(places[p].position, rng.normal(0.0, model.stop_jitter, 2)) for p in route]
+    true_poses = _true_poses([(float(x), float(y)) for x, y in points])
+    odometry_noise = model.odometry()
+    odometry = true_poses[0]
+    visits: dict[int, list[int]] = {}
+    frames = []
+    for t, place_id in enumerate(route):
+        place = places[place_id]
+        if t > 0:
+            motion = true_poses[t - 1].between(true_poses[t])
+            odometry = odometry.compose(_noisy_motion(motion, odometry_noise, rng))
+        objects = detect(place.objects, model, concepts, rng)
+        relative = (*_revisits(t, visits.get(place_id, []), true_poses, model, rng),
+                    *_false_match(t, route, places, model, rng))
+        visits.setdefault(place_id, []).append(t)
+        truth = FrameTruth(place.region, place.label, place.id, _tuple(true_poses[t]))
+        frames.append(Frame(t, float(t), _tuple(odometry), objects,
+                            tuple(sorted(relative, key=lambda m: m.target)), None, truth))
+    return tuple(frames)
+
+
+def detect(in_view: dict[str, int], model: SensingModel, concepts: Sequence[str],
+           rng: np.random.Generator) -> dict[str, int]:
+    """The counts one stop detects of the instances ``in_view``."""
+    if rng.random() < model.blind_rate:
+        return {}
+    seen = {name: int(rng.binomial(count, model.detection_rate))
+            for name, count in in_view.items()}
+    if rng.random() < model.spurious_rate:
+        name = str(rng.choice(concepts))
+        seen[name] = seen.get(name, 0) + 1
+    return {name: count for name, count in seen.items() if count > 0}
+
+
+def _revisits(t: int, earlier: Sequence[int], true_poses: Sequence[gtsam.Pose2],
+              model: SensingModel, rng: np.random.Generator) -> list[RelativeMeasurement]:
+    found = []
+    for s in earlier:
+        relative = true_poses[s].between(true_poses[t])
+        close = float(np.hypot(relative.x(), relative.y())) <= model.match_radius
+        if t - s >= 2 and close and rng.random() < model.match_rate:
+            noise = gtsam.Pose2(*rng.normal(0.0, MEASUREMENT_SIGMAS))
+            found.append(RelativeMeasurement(s, _tuple(relative.compose(noise)),
+                                             MEASUREMENT_SIGMAS))
+    return found
+
+
+def _false_match(t: int, route: Sequence[int], places: Sequence[Place], model: SensingModel,
+                 rng: np.random.Generator) -> list[RelativeMeasurement]:
+    if rng.random() >= model.false_match_rate:
+        return []
+    others = [s for s in range(t - 1) if route[s] != route[t]]
+    alike = [s for s in others if places[route[s]].label == places[route[t]].label]
+    pool = alike or others
+    if not pool:
+        return []
+    wrong = int(rng.choice(pool))
+    fake = (float(rng.normal(0, 0.5)), float(rng.normal(0, 0.5)), float(rng.normal(0, 0.3)))
+    return [RelativeMeasurement(wrong, fake, MEASUREMENT_SIGMAS)]

@@ -23,8 +23,11 @@ numbers of map regions / true regions.
 
 The second table is the same tours' buildings and routes with every revisit measured
 (match rate 1, so every revisit within 1.5 m has a measurement to every earlier visit),
-where segmentation is judged without missed loops. The third counts failures by cause
-per family (``mapping.simulation.diagnosis``), all seeds pooled.
+where segmentation is judged without missed loops. The third compares the full filter
+on those tours with the spatial-only baseline (no semantic loop-closure proposals,
+``semantic_weight`` 0): mass on the true and reachable topology, pair recall, label
+accuracy. The fourth counts failures by cause per family
+(``mapping.simulation.diagnosis``) on the recorded tours, all seeds pooled.
 
 ``python -m benchmarks.bench_regions --dump DIR`` also writes one CSV per tour (the
 stop rows of ``mapping.simulation.diagnosis``).
@@ -35,6 +38,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import time
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -82,9 +86,14 @@ def credal_prior() -> tuple[tuple[str, ...], PriorSource]:
     return tuple(region_labels(ontology)), prior_of
 
 
-def mapped(tour: Tour, labels: Sequence[str], prior_of: PriorSource) -> TopologicalMap:
-    topological_map = TopologicalMap(labels, prior_of, seed=0,
-                                     settings=FilterSettings(particles=PARTICLES))
+def mapped(tour: Tour, labels: Sequence[str], prior_of: PriorSource,
+           semantic: bool = True) -> TopologicalMap:
+    """The map of the tour; ``semantic=False``: the spatial-only baseline (no semantic
+    loop-closure proposals)."""
+    settings = FilterSettings(particles=PARTICLES)
+    if not semantic:
+        settings = replace(settings, semantic_weight=0.0)
+    topological_map = TopologicalMap(labels, prior_of, seed=0, settings=settings)
     for frame in tour.frames:
         topological_map.observe_frame(frame)
     return topological_map
@@ -110,20 +119,19 @@ def tours(matched: bool) -> list[tuple[str, int, Callable[[], Tour]]]:
     return jobs
 
 
-def run_all(matched: bool, labels: Sequence[str], prior_of: PriorSource,
+def run_all(matched: bool, semantic: bool, labels: Sequence[str], prior_of: PriorSource,
             dump: Path | None) -> list[Run]:
     jobs = tours(matched)
     runs = []
-    progress = tqdm(jobs, file=sys.stderr, leave=False, unit="tour",
-                    desc="every revisit matched" if matched else "tours")
+    variant = ("" if semantic else "baseline-") + ("matched" if matched else "recorded")
+    progress = tqdm(jobs, file=sys.stderr, leave=False, unit="tour", desc=variant)
     for family, seed, make in progress:
         progress.set_postfix_str(f"{family} seed {seed}")
         tour = make()
-        topological_map = mapped(tour, labels, prior_of)
+        topological_map = mapped(tour, labels, prior_of, semantic)
         rows = stop_rows(topological_map, tour)
         if dump is not None:
-            suffix = "-matched" if matched else ""
-            write_rows(dump / f"{family.replace(' ', '_')}-{seed}{suffix}.csv", rows, labels)
+            write_rows(dump / f"{family.replace(' ', '_')}-{seed}-{variant}.csv", rows, labels)
         runs.append(Run(family, seed, group_of(family, seed), len(tour.frames),
                         score_regions(topological_map, tour.frames), failures(rows)))
     progress.close()
@@ -175,6 +183,30 @@ def print_table(runs: Sequence[Run]) -> None:
             print(summary_row("tuning families", group, chosen))
 
 
+def print_against_baseline(full: Sequence[Run], baseline: Sequence[Run]) -> None:
+    widths = (17, 15, 6, 6, 6, 6, 6, 6, 6, 6)
+    print(_line(("family", "seeds", "mass", "base", "reach", "base", "pairR", "base",
+                 "label", "base"), widths))
+    for family in FAMILIES:
+        for group in ("tuning seeds", "held-out seeds", "held-out family"):
+            pair = [[r for r in runs if r.family == family and r.group == group]
+                    for runs in (full, baseline)]
+            if not pair[0]:
+                continue
+            cells = [family, group]
+            for measure in ("mass_on_true_topology", "mass_on_reachable_topology", "recall",
+                            "label_accuracy"):
+                for runs in pair:
+                    cells.append(f"{_measure(runs, measure):.3f}")
+            print(_line(cells, widths))
+
+
+def _measure(runs: Sequence[Run], measure: str) -> float:
+    if measure == "recall":
+        return sum((r.score.pairs for r in runs), PairCounts(0, 0, 0)).recall
+    return statistics.fmean(getattr(r.score, measure) for r in runs)
+
+
 def print_failures(runs: Sequence[Run]) -> None:
     families = [*FAMILIES, SAMPLE]
     widths = (38, *(max(len(f), 7) for f in families))
@@ -193,6 +225,7 @@ def print_failures(runs: Sequence[Run]) -> None:
 
 
 def main(dump: Path | None = None) -> None:
+    started, started_cpu = time.perf_counter(), time.process_time()
     labels, prior_of = credal_prior()
     if dump is not None:
         dump.mkdir(parents=True, exist_ok=True)
@@ -200,14 +233,20 @@ def main(dump: Path | None = None) -> None:
           f"{TUNING_SEEDS} + {len(HELD_OUT_SEEDS)} held-out seeds {HELD_OUT_SEEDS}; "
           f"held-out family {HELD_OUT_FAMILY}; {PARTICLES} particles, credal prior of the "
           "bundled ontology, recorded measurements as validator", flush=True)
-    runs = run_all(False, labels, prior_of, dump)
+    runs = run_all(False, True, labels, prior_of, dump)
     print_table(runs)
     print("-- the same buildings and routes with every revisit measured (match rate 1)",
           flush=True)
-    print_table(run_all(True, labels, prior_of, dump))
+    matched = run_all(True, True, labels, prior_of, dump)
+    print_table(matched)
+    print("-- every revisit measured: the full filter against the spatial-only baseline "
+          "(semantic_weight 0); pairR pooled, the others means", flush=True)
+    print_against_baseline(matched, run_all(True, False, labels, prior_of, dump))
     print("-- failures by cause, all seeds (stops unless named; "
           "mapping.simulation.diagnosis)")
     print_failures(runs)
+    print(f"-- {time.perf_counter() - started:.0f} s wall, "
+          f"{time.process_time() - started_cpu:.0f} s CPU")
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ from mapping.region_metrics import (
     same_place_pairs,
     score_regions,
 )
+from tests.simulated_maps import mapped_start
 
 
 def pair_counting_ari(a: list[int], b: list[int]) -> float:
@@ -123,17 +124,8 @@ def test_reachable_topology_follows_true_measurements_only() -> None:
 
 
 def test_score_regions_of_a_real_map() -> None:
-    from mapping.filter import FilterSettings
-    from mapping.simulation import simulate
-    from mapping.table_prior import table_prior
-    from mapping.topological_map import TopologicalMap
-
-    tour = simulate("identical_offices", 4)
-    frames = tour.frames[:30]
-    topological_map = TopologicalMap(("Office", "Classroom", "Hallway", "Room"), table_prior,
-                                     settings=FilterSettings(particles=4))
-    for frame in frames:
-        topological_map.observe_frame(frame)
+    tour, topological_map = mapped_start("identical_offices", 4, 30)
+    frames = tour.frames
     score = score_regions(topological_map, frames)
     assert sum(total for _, total in score.by_label.values()) == 30
     right = sum(r for r, _ in score.by_label.values())

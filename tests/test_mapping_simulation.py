@@ -273,3 +273,12 @@ def test_credalmap_label_reads_a_written_tour(tmp_path, capsys) -> None:
     assert "label_accuracy" in capsys.readouterr().out
     assert len((out / "labels.csv").read_text().splitlines()) == 1 + 20
     assert 0.0 <= json.loads((out / "accuracy.json").read_text())["label_accuracy"] <= 1.0
+
+
+def test_the_families_picture_is_a_png(tmp_path) -> None:
+    from mapping.simulation.picture import main as picture
+
+    path = tmp_path / "families.png"
+    assert picture([str(path), "1"]) == 0
+    data = path.read_bytes()
+    assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 20_000

@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 
 from mapping.simulation.diagnosis import FAILURES, StopRow, failures, stop_rows, write_rows
+from tests.simulated_maps import mapped_start
 
 LABELS = ("Office", "Classroom", "Hallway")
 
@@ -74,18 +75,8 @@ def test_a_stop_absorbed_into_a_region_of_another_kind() -> None:
 
 
 def test_stop_rows_of_a_real_map(tmp_path) -> None:
-    from mapping.filter import FilterSettings
-    from mapping.simulation import simulate
-    from mapping.table_prior import table_prior
-    from mapping.topological_map import TopologicalMap
-
-    tour = simulate("long_corridor", 1)
-    frames = tour.frames[:25]
-    topological_map = TopologicalMap(("Office", "Classroom", "Hallway", "Room"), table_prior,
-                                     settings=FilterSettings(particles=4))
-    for frame in frames:
-        topological_map.observe_frame(frame)
-    short = type(tour)(tour.labels, tour.places, frames)
+    short, topological_map = mapped_start("long_corridor", 1, 25)
+    frames = short.frames
     rows = stop_rows(topological_map, short)
     assert [r.stop for r in rows] == list(range(25))
     for r, frame in zip(rows, frames, strict=True):

@@ -19,8 +19,8 @@ from pathlib import Path
 import ontology
 from api.store import OntologyVersion, Store
 from credal.grounding import Grounder, GroundingError
-from ontology.atomic import replace_atomically
 from ontology.errors import Diagnostic, OntologyError
+from ontology.files import replace_atomically
 from ontology.model import Ontology
 
 log = logging.getLogger("credalmap.ontology")

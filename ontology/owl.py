@@ -22,8 +22,8 @@ from rdflib import Graph, URIRef
 from rdflib.exceptions import ParserError
 from rdflib.term import Node
 
-from ontology.atomic import replace_atomically
 from ontology.errors import Diagnostic, OntologyFormatError
+from ontology.files import replace_atomically
 from ontology.model import Ontology
 from ontology.owl_export import to_graph
 from ontology.owl_import import from_graph

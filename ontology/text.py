@@ -35,8 +35,8 @@ from lark import Lark, Token, Transformer, Tree, UnexpectedCharacters, Unexpecte
 from lark.lexer import TerminalDef
 from lark.tree import Meta
 
-from ontology.atomic import replace_atomically
 from ontology.errors import Diagnostic, OntologyFormatError
+from ontology.files import replace_atomically
 from ontology.model import Ontology
 from ontology.printer import dumps
 from ontology.syntax import (

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ontology.atomic import replace_atomically
+from ontology.files import replace_atomically
 from perception.features import Features, SiftParams
 
 FORMAT_VERSION = "2"

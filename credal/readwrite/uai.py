@@ -34,7 +34,7 @@ from credal.network import CredalNetwork
 from credal.readwrite.errors import UAIFormatError
 from credal.readwrite.rows import interval_rows, parent_states, require_unlifted
 from credal.readwrite.tokens import Token, TokenStream
-from ontology.atomic import replace_atomically
+from ontology.files import replace_atomically
 
 HEADER = "INTERVAL"
 COMPLEMENT_TOLERANCE = 1e-6

@@ -1,11 +1,11 @@
-"""The canonical printer of the CRALC text format (the parser lives in ``ontology.text``).
+"""The canonical printer of the CRALC text format's concepts, intervals and axioms (the
+parser, and ``dumps`` of a whole ontology, live in ``ontology.text``).
 
-Output is plain ASCII and deterministic: the ``ontology`` header, one ``concept`` and one
-``role`` declaration, the ``type`` declarations, then every other axiom in the ontology's
-order. Parentheses appear only where precedence needs them, except that a conjunction
-directly inside a conjunction (or a disjunction inside a disjunction) keeps them: the
-tree ``And(A, And(B, C))`` must not come back flattened as ``And(A, B, C)``. Floats are
-printed with ``repr``, the shortest text that reads back as the same float.
+Output is plain ASCII and deterministic. Parentheses appear only where precedence needs
+them, except that a conjunction directly inside a conjunction (or a disjunction inside a
+disjunction) keeps them: the tree ``And(A, And(B, C))`` must not come back flattened as
+``And(A, B, C)``. Floats are printed with ``repr``, the shortest text that reads back as
+the same float.
 
 This module has no dependency on lark, so validation can print concepts in its messages
 without loading the parser.
@@ -16,7 +16,6 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
-from ontology.model import Ontology
 from ontology.syntax import (
     And,
     Axiom,
@@ -147,23 +146,3 @@ def _listing(head: str, names: Sequence[str]) -> str:
             lines.append("    ")
         lines[-1] += item + " "
     return "\n".join(line.rstrip() for line in lines)
-
-
-def dumps(ontology: Ontology) -> str:
-    """The whole canonical text: header, declarations, types, axioms, one per line."""
-    if ontology.iri is not None and not is_iri(ontology.iri):
-        raise ValueError(f"IRI {ontology.iri!r} cannot be written in an ontology header")
-    header = [f"ontology <{ontology.iri}>"] if ontology.iri is not None else []
-    declarations = []
-    if ontology.concepts:
-        declarations.append(format_axiom(ConceptDeclaration(ontology.concepts)))
-    if ontology.roles:
-        declarations.append(format_axiom(RoleDeclaration(ontology.roles)))
-    types = [format_axiom(t) for t in ontology.types.values()]
-    statements = [
-        format_axiom(a)
-        for a in ontology.axioms
-        if not isinstance(a, ConceptDeclaration | RoleDeclaration | TypeDeclaration)
-    ]
-    blocks = (header, declarations, types, statements)
-    return "\n\n".join("\n".join(block) for block in blocks if block) + "\n"

@@ -19,7 +19,7 @@ bottom in``.
 Parsing is a lark LALR grammar with positions on every node, so validation reports
 ``file:line:col``. ``P(x) in [a, b]`` is a role assessment when ``x`` is declared as a
 role (declarations may come after the use), else a prior. Printing (``dumps``) is
-canonical and lives in ``ontology.printer``.
+canonical, each concept and axiom printed by ``ontology.printer``.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from lark.tree import Meta
 from ontology.errors import Diagnostic, OntologyFormatError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
-from ontology.printer import dumps
+from ontology.printer import format_axiom, is_iri
 from ontology.syntax import (
     And,
     Axiom,
@@ -185,6 +185,28 @@ def read(path: str | os.PathLike[str]) -> Ontology:
             f"not UTF-8 text: byte {data[error.start]:#04x} cannot be decoded ({error.reason})",
         )]) from error
     return parse(text, source=str(path))
+
+
+def dumps(ontology: Ontology) -> str:
+    """The whole canonical text, one statement per line: the ``ontology`` header, one
+    ``concept`` and one ``role`` declaration, the ``type`` declarations, then every other
+    axiom in the ontology's order."""
+    if ontology.iri is not None and not is_iri(ontology.iri):
+        raise ValueError(f"IRI {ontology.iri!r} cannot be written in an ontology header")
+    header = [f"ontology <{ontology.iri}>"] if ontology.iri is not None else []
+    declarations = []
+    if ontology.concepts:
+        declarations.append(format_axiom(ConceptDeclaration(ontology.concepts)))
+    if ontology.roles:
+        declarations.append(format_axiom(RoleDeclaration(ontology.roles)))
+    types = [format_axiom(t) for t in ontology.types.values()]
+    statements = [
+        format_axiom(a)
+        for a in ontology.axioms
+        if not isinstance(a, ConceptDeclaration | RoleDeclaration | TypeDeclaration)
+    ]
+    blocks = (header, declarations, types, statements)
+    return "\n\n".join("\n".join(block) for block in blocks if block) + "\n"
 
 
 def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:

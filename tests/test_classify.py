@@ -18,7 +18,7 @@ from credal.classify import (
 from credal.grounding import GroundingOptions
 from credal.objects import ObjectEvidence
 from ontology import default_ontology, parse
-from ontology.printer import dumps
+from ontology.text import dumps
 from tests.small_ontologies import LAMP
 
 OFFICE = {"Chair": 3, "Table": 1, "Monitor": 1, "Cabinet": 1, "Door": 1}

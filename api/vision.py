@@ -20,9 +20,9 @@ from api.knowledge import KnowledgeBase
 from credal.objects import ObjectEvidence
 from perception.detector import Detector
 from perception.errors import ImageError, PerceptionError, TemplateLibraryError
-from perception.evidence import to_evidence
 from perception.images import decode_gray
 from perception.library import TemplateLibrary
+from perception.likelihoods import to_evidence
 
 #: A stamp of a folder tree: every file's path, mtime and size.
 Stamp = tuple[tuple[str, int, int], ...]

@@ -8,7 +8,7 @@ One job per module:
 * ``matching``: FLANN + ratio test, RANSAC; ``hough``: pose clustering;
   ``geometry``: outline sanity and overlap;
 * ``detector``: detections (concept, outline, inliers, confidence) and counts;
-* ``evidence``: detections -> ``credal.objects.ObjectEvidence``;
+* ``likelihoods``: detections -> ``credal.objects.ObjectEvidence`` with likelihoods;
 * ``continuity``: areas along a frame sequence;
 * ``relative``: frame-to-frame matching for loop closures;
 * ``synthetic``: seeded test scenes from bundled photos, and their scoring.

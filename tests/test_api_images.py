@@ -14,9 +14,9 @@ import pytest
 import ontology
 from credal.classify import classify
 from perception.detector import Detector
-from perception.evidence import to_evidence
 from perception.images import decode_gray
 from perception.library import TemplateLibrary
+from perception.likelihoods import to_evidence
 from perception.synthetic.scenes import SceneParams, make_scene, make_template_set
 from tests.api_server import Server
 

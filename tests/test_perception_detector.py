@@ -20,9 +20,9 @@ from perception.errors import (
     ImageNotFoundError,
     ImageTooLargeError,
 )
-from perception.evidence import EvidencePolicy, likelihood_interval, objects_from_image
 from perception.geometry import image_corners, quad_iou
 from perception.library import TemplateLibrary
+from perception.likelihoods import EvidencePolicy, likelihood_interval, objects_from_image
 from perception.synthetic.photos import photo
 from perception.synthetic.scenes import make_template_set
 

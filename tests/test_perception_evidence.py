@@ -9,7 +9,7 @@ import pytest
 
 from credal.objects import ObjectEvidence
 from perception.detector import Detection
-from perception.evidence import EvidencePolicy, counts, likelihood_interval, to_evidence
+from perception.likelihoods import EvidencePolicy, counts, likelihood_interval, to_evidence
 
 POLICY = EvidencePolicy(sure_confidence=0.7)
 

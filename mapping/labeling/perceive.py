@@ -33,9 +33,9 @@ from credal.objects import ObjectEvidence
 from ontology.model import Ontology
 from perception.detector import Detector
 from perception.errors import PerceptionError
-from perception.evidence import counts, to_evidence
 from perception.images import decode_gray
 from perception.library import TemplateLibrary
+from perception.likelihoods import counts, to_evidence
 
 Intervals = dict[str, tuple[float, float]]
 

@@ -11,6 +11,8 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from perception.limits import DEFAULT_MAX_PIXELS
+
 DEFAULT_DATA_DIR = Path("var/credalmap")
 
 
@@ -33,7 +35,7 @@ class Settings:
     #: Any single uploaded image larger than this is refused with 413.
     max_image_bytes: int = 8 << 20
     #: Largest image (width x height) decoded: a small file can still be a huge bitmap.
-    max_pixels: int = 40_000_000
+    max_pixels: int = DEFAULT_MAX_PIXELS
     #: How often (seconds) the ontology file in the data dir is checked for edits.
     watch_interval: float = 1.0
     #: The map a query without ``map M`` reads.

@@ -3,6 +3,7 @@
 One job per module:
 
 * ``images``: reading frames and templates, with a specific error per bad file;
+  ``limits``: the largest image decoded;
 * ``features``: SIFT keypoints; ``cache``: template features on disk;
 * ``library``: the template folder (one sub-folder per concept);
 * ``matching``: FLANN + ratio test, RANSAC; ``hough``: pose clustering;

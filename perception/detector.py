@@ -59,8 +59,9 @@ from perception.geometry import (
     quad_iou,
 )
 from perception.hough import HoughParams, MatchedKeypoints, pose_clusters
-from perception.images import DEFAULT_MAX_PIXELS, read_gray
+from perception.images import read_gray
 from perception.library import DEFAULT_MIN_INLIERS, Template, TemplateLibrary
+from perception.limits import DEFAULT_MAX_PIXELS
 from perception.matching import (
     DescriptorIndex,
     MatchParams,

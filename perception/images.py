@@ -22,10 +22,7 @@ from perception.errors import (
     ImageNotFoundError,
     ImageTooLargeError,
 )
-
-DEFAULT_MAX_PIXELS = 40_000_000
-"""Largest accepted image (width x height), 40 MP: larger than any camera frame we
-expect, small enough that decoding cannot exhaust memory (a 40 MP RGB image is 120 MB)."""
+from perception.limits import DEFAULT_MAX_PIXELS
 
 _SIXTEEN_BIT_MODES = frozenset({"I;16", "I;16L", "I;16B", "I;16N", "I"})
 

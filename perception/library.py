@@ -31,7 +31,8 @@ from perception.errors import (
 )
 from perception.features import Features, SiftParams, compute_features
 from perception.geometry import image_corners
-from perception.images import DEFAULT_MAX_PIXELS, decode_gray, read_bytes
+from perception.images import decode_gray, read_bytes
+from perception.limits import DEFAULT_MAX_PIXELS
 
 IMAGE_SUFFIXES = frozenset(
     {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".gif"}

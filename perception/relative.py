@@ -18,7 +18,8 @@ import cv2
 import numpy as np
 
 from perception.features import SiftParams, compute_features
-from perception.images import DEFAULT_MAX_PIXELS, read_gray
+from perception.images import read_gray
+from perception.limits import DEFAULT_MAX_PIXELS
 from perception.matching import DescriptorIndex, MatchParams, RansacParams, fit_homography
 
 FRAME_MATCH_MIN_INLIERS = 12

@@ -21,10 +21,10 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from perception.limits import DEFAULT_MAX_PIXELS
+
 if TYPE_CHECKING:
     from perception.detector import Detection
-
-DEFAULT_MAX_PIXELS = 40_000_000  # perception.images.DEFAULT_MAX_PIXELS, without importing cv2
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

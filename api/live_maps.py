@@ -48,7 +48,7 @@ from api.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObserv
 from credal.labels import region_labels
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
-from mapping.labels import Objects, PriorSource
+from mapping.label_prior import Objects, PriorSource
 from mapping.language import Question
 from mapping.snapshot import SnapshotError
 from mapping.topological_map import RegionSummary, TopologicalMap

@@ -57,7 +57,7 @@ from credal.objects import ObjectEvidence
 from mapping import regions
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
-from mapping.labels import LabelPrior, Objects, counts_of, sightings_of
+from mapping.label_prior import LabelPrior, Objects, counts_of, sightings_of
 from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
 from mapping.proposals import (
     Proposal,

@@ -24,7 +24,7 @@ import numpy as np
 
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
-from mapping.labels import PriorSource
+from mapping.label_prior import PriorSource
 from mapping.topological_map import TopologicalMap
 
 

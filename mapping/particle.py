@@ -37,7 +37,7 @@ import gtsam
 import numpy as np
 
 from mapping.gaussian import PoseGaussian, read_only
-from mapping.labels import Sightings
+from mapping.label_prior import Sightings
 from mapping.solver import PoseSolver
 from mapping.update import PoseUpdate
 

@@ -58,7 +58,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from mapping.labels import LabelPrior, Objects, Sightings, counts_of, query_of, sightings_of
+from mapping.label_prior import LabelPrior, Objects, Sightings, counts_of, query_of, sightings_of
 from mapping.particle import MapState, Region
 
 CHANGE_PROBABILITY = 1.0 / 3.0

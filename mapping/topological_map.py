@@ -20,7 +20,7 @@ from credal.objects import ObjectEvidence
 from mapping import posterior, snapshot
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
-from mapping.labels import (
+from mapping.label_prior import (
     LabelPrior,
     Objects,
     PriorSource,

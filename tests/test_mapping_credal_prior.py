@@ -6,7 +6,7 @@ import pytest
 
 from credal.classify import classify
 from mapping.filter import FilterSettings
-from mapping.labels import LabelPrior
+from mapping.label_prior import LabelPrior
 from mapping.metrics import score_tour
 from mapping.simulator import SimulationSettings, simulate_tour
 from ontology import default_ontology

@@ -8,7 +8,7 @@ import pytest
 
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
-from mapping.labels import LabelPrior
+from mapping.label_prior import LabelPrior
 from mapping.language.evidence import LabelEvidence
 from mapping.language_evidence import AnchoredEvidence, apply_language
 from mapping.particle import Particle

@@ -11,7 +11,7 @@ import pytest
 
 import mapping.filter as filter_module
 from mapping.filter import FilterSettings
-from mapping.labels import LabelPrior
+from mapping.label_prior import LabelPrior
 from mapping.metrics import score_tour, true_topology
 from mapping.particle import MapState
 from mapping.proposals import Proposal, label_frequencies, proposal_distribution, spatial_kernel

@@ -9,7 +9,7 @@ import pytest
 
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
-from mapping.labels import LabelPrior
+from mapping.label_prior import LabelPrior
 from mapping.particle import Particle
 from mapping.regions import DECISIVE_ODDS, add_node, choose_region, join, region_label
 from mapping.table_prior import table_prior

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from mapping.filter import FilterSettings, ParticleFilter
 from mapping.frame import Frame
-from mapping.labels import LabelPrior
+from mapping.label_prior import LabelPrior
 from mapping.resampling import (
     effective_sample_size,
     needs_resampling,

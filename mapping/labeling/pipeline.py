@@ -33,6 +33,7 @@ from credal.labels import label_intervals, region_labels
 from mapping.dirichlet import interval_point
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
+from mapping.label_prior import Objects
 from mapping.labeling import outputs, plots, posegraphs, report
 from mapping.labeling.accuracy import accuracy
 from mapping.labeling.errors import LabelingError
@@ -41,7 +42,6 @@ from mapping.labeling.journal import JOURNAL_NAME, Journal
 from mapping.labeling.perceive import FramePerceiver, FrameResult, FrameTask, perceive_batch
 from mapping.labeling.progress import Progress
 from mapping.labeling.source import Dataset, Item, Skipped, open_dataset
-from mapping.labels import Objects
 from mapping.topological_map import TopologicalMap
 from ontology.model import Ontology
 from perception.continuity import Area, areas

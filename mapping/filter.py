@@ -55,6 +55,7 @@ import numpy as np
 
 from credal.objects import ObjectEvidence
 from mapping import regions
+from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
 from mapping.label_prior import LabelPrior, Objects, counts_of, sightings_of
@@ -71,7 +72,6 @@ from mapping.resampling import (
     normalized,
     systematic_indices,
 )
-from mapping.validation import LoopClosureValidator, measurement_in_data
 
 ANCHOR_SIGMAS = (1e-3, 1e-3, 1e-4)
 CHI2_3DOF_999 = 16.266

@@ -18,6 +18,7 @@ import numpy as np
 
 from credal.objects import ObjectEvidence
 from mapping import posterior, snapshot
+from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.label_prior import (
@@ -30,7 +31,6 @@ from mapping.label_prior import (
 )
 from mapping.language_evidence import AnchoredEvidence, anchor, apply_language
 from mapping.particle import Particle, distinct_states
-from mapping.validation import LoopClosureValidator, measurement_in_data
 
 if TYPE_CHECKING:
     from mapping.language.evidence import LabelEvidence

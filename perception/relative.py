@@ -6,11 +6,15 @@ and the 2-D similarity (shift, rotation, scale) fitted to those inliers says how
 view moved in the image. Frames of a 3-D scene are not related by one exact
 homography, so unlike template detection there is no outline sanity check; the
 inlier count alone decides.
+
+``relative_transform_matcher`` reads such a match as the robot's motion, for a camera
+looking straight up or down: the image matcher the map's loop-closure validator takes.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,7 +22,7 @@ import cv2
 import numpy as np
 
 from perception.features import SiftParams, compute_features
-from perception.images import read_gray
+from perception.images import decode_gray, read_gray
 from perception.limits import DEFAULT_MAX_PIXELS
 from perception.matching import DescriptorIndex, MatchParams, RansacParams, fit_homography
 
@@ -110,3 +114,47 @@ def _gray(image: str | Path | np.ndarray, params: RelativeParams) -> np.ndarray:
             raise ValueError(f"expected a 2-D uint8 image, got {image.dtype} {image.shape}")
         return image
     return read_gray(image, params.max_pixels)
+
+
+def relative_transform_matcher(
+    metres_per_pixel: float,
+    params: RelativeParams | None = None,
+    max_scale_change: float = 0.2,
+) -> Callable[[object, object], tuple[float, float, float] | None]:
+    """An ``ImageMatchValidator`` matcher (``mapping.closure_validation``) from
+    ``relative_transform``.
+
+    For a camera looking straight up or down, the image plane is parallel to the floor,
+    so the 2-D similarity S that maps pixels of the old image to pixels of the new one
+    is the robot's motion seen from the image: a scene point at p_old in the old view is
+    at p_new = S p_old in the new one, so the new view's pose in the old view's frame is
+    S^{-1}, in pixel axes (x right, y down) and scaled by ``metres_per_pixel``. A match
+    whose scale is off by more than ``max_scale_change`` cannot be such a view (the
+    camera's height does not change) and counts as no match. Images are file paths or
+    encoded bytes (``Frame.image``).
+    """
+    if not metres_per_pixel > 0.0:
+        raise ValueError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
+
+    def match(old_image: object, new_image: object) -> tuple[float, float, float] | None:
+        found = relative_transform(_image(old_image), _image(new_image), params)
+        similarity = found.similarity
+        if (similarity is None or not similarity.scale > 0.0  # a degenerate fit
+                or abs(math.log(similarity.scale)) > math.log1p(max_scale_change)):
+            return None
+        c, s = math.cos(similarity.rotation), math.sin(similarity.rotation)
+        # S^{-1}: rotation -θ, translation -R(θ)^T t / scale
+        x = -(c * similarity.tx + s * similarity.ty) / similarity.scale
+        y = -(-s * similarity.tx + c * similarity.ty) / similarity.scale
+        return (x * metres_per_pixel, y * metres_per_pixel, -similarity.rotation)
+
+    return match
+
+
+def _image(image: object) -> str | Path | np.ndarray:
+    """A path or a decoded array for ``relative_transform`` (which reads paths itself)."""
+    if isinstance(image, bytes):
+        return decode_gray(image, "<frame image bytes>")
+    if isinstance(image, str | Path | np.ndarray):
+        return image
+    raise TypeError(f"a frame image must be a path or bytes, got {type(image).__name__}")

@@ -8,13 +8,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from mapping.closure_validation import ImageMatchValidator, measurement_in_data
 from mapping.filter import FilterSettings, semantic_ratio
 from mapping.frame import Frame, RelativeMeasurement
 from mapping.metrics import score_map, true_topology
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
-from mapping.validation import ImageMatchValidator, measurement_in_data
 
 SMALL = SimulationSettings(width=12.0, height=6.0, rooms=("Office", "Classroom", "Room"))
 FAST = FilterSettings(particles=6)

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from skimage import data
 
+from mapping.closure_validation import ImageMatchValidator
 from mapping.frame import Frame
-from mapping.validation import ImageMatchValidator, relative_transform_matcher
+from perception.relative import relative_transform_matcher
 
 WINDOW = (slice(96, 416), slice(96, 416))
 ORIGIN = np.array([96.0, 96.0])

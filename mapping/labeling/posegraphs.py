@@ -23,10 +23,10 @@ from functools import cache
 import gtsam
 import numpy as np
 
+from mapping.closure_validation import measurement_in_data
 from mapping.filter import ANCHOR_SIGMAS, FilterSettings
 from mapping.frame import Frame, Pose
 from mapping.geometry import noise_from_sigmas, pose2
-from mapping.validation import measurement_in_data
 
 
 @dataclass(frozen=True)

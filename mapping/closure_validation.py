@@ -1,0 +1,48 @@
+"""Loop-closure validators: does the new frame really see the place of an older frame?
+
+A validator gets the new frame and an older one and returns the measured relative pose
+(the new frame in the older frame's coordinates) or None. The filter only asks about the
+pairs its proposals pick, because real validators (image or scan matching) are costly.
+
+``measurement_in_data`` reads the relative-pose measurements recorded with the frame;
+``ImageMatchValidator`` adapts an image matcher returning (x, y, theta) or None
+(``perception.relative.relative_transform_matcher`` makes one from SIFT frame matching).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Protocol
+
+from mapping.frame import Frame, Pose, RelativeMeasurement
+
+ImageMatcher = Callable[[object, object], Pose | None]
+
+
+class LoopClosureValidator(Protocol):
+    def __call__(self, new: Frame, old: Frame) -> RelativeMeasurement | None: ...
+
+
+def measurement_in_data(new: Frame, old: Frame) -> RelativeMeasurement | None:
+    """The measurement the data records from ``new`` to ``old``, if any."""
+    return next((m for m in new.relative if m.target == old.index), None)
+
+
+class ImageMatchValidator:
+    """Validates a pair by matching the two frames' images.
+
+    ``match(old_image, new_image)`` returns the pose of the new view in the old view's
+    frame, or None when the images do not match; ``sigmas`` is the matcher's accuracy.
+    """
+
+    def __init__(self, match: ImageMatcher, sigmas: Pose) -> None:
+        self._match = match
+        self._sigmas = sigmas
+
+    def __call__(self, new: Frame, old: Frame) -> RelativeMeasurement | None:
+        if new.image is None or old.image is None:
+            return None
+        pose = self._match(old.image, new.image)
+        if pose is None:
+            return None
+        return RelativeMeasurement(old.index, tuple(float(v) for v in pose), self._sigmas)

@@ -64,7 +64,7 @@ class Region:
     stop's per-instance likelihood bounds (None for a sure instance); a concept absent
     from it was seen surely, so counts-only maps leave it empty (``sightings``).
 
-    ``language`` holds the pseudo-counts language adds (``mapping.language_evidence``);
+    ``language`` holds the pseudo-counts language adds (``mapping.language_anchoring``);
     the region's Dirichlet is ``dirichlet = alpha + language``: the credal prior part,
     which grows with the stops, plus the language part, which is replaced whenever the
     language model sends its evidence again.

@@ -165,7 +165,7 @@ def _merge(particle: MapState, a: int, b: int, label_prior: LabelPrior) -> Regio
     """Merge regions ``a`` and ``b`` into the older one (smaller id): one place, whose
     objects are both regions' and whose credal part is the prior of those objects; the
     language parts add up, as the shares of anchor nodes do
-    (``mapping.language_evidence``)."""
+    (``mapping.language_anchoring``)."""
     keep, gone = particle.writable_region(min(a, b)), particle.regions.pop(max(a, b))
     for node in gone.nodes:
         particle.node_region[node] = keep.id

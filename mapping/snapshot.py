@@ -7,7 +7,7 @@ observations gives exactly the state a full replay gives:
   generator's state), ``standard_normals`` (the Monte-Carlo draws of the proposals);
 * ``frames``: every observation (odometry, objects, relative measurements, image as a
   path or base64 bytes, ground truth if any), since validators read older frames;
-* ``language``: the anchored language evidence (``mapping.language_evidence``);
+* ``language``: the anchored language evidence (``mapping.language_anchoring``);
 * ``prior``: the credal prior's cached answers per object set (``mapping.label_prior``: per
   concept ``[name, count]``, plus the instances' likelihoods ``[[low, high] or null,
   ...]`` as a third item when some were doubtful), so a prior source that would now
@@ -47,7 +47,7 @@ import numpy as np
 from mapping.filter import FilterSettings
 from mapping.frame import Frame, FrameTruth, RelativeMeasurement
 from mapping.label_prior import ObjectKey
-from mapping.language_evidence import AnchoredEvidence
+from mapping.language_anchoring import AnchoredEvidence
 from mapping.particle import MapState, Particle, PoseUpdate, Region
 from mapping.solver import PoseSolver
 

@@ -5,14 +5,13 @@ randomness comes from the constructor's ``seed``, so replaying the same observat
 the same order rebuilds the same state (the service stores observations, not particles).
 ``snapshot``/``restore`` save and load that state (``mapping.snapshot``, JSON), so a
 replay can start from a snapshot instead; ``set_language_evidence`` adds what the
-language model says about regions (``mapping.language_evidence``).
+language model says about regions (``mapping.language_anchoring``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,11 +28,8 @@ from mapping.label_prior import (
     query_of,
     sightings_of,
 )
-from mapping.language_evidence import AnchoredEvidence, anchor, apply_language
+from mapping.language_anchoring import AnchoredEvidence, LabelEvidence, anchor, apply_language
 from mapping.particle import Particle, distinct_states
-
-if TYPE_CHECKING:
-    from mapping.language.evidence import LabelEvidence
 
 
 @dataclass(frozen=True)
@@ -114,7 +110,7 @@ class TopologicalMap:
 
         Region ids are those ``regions()`` reports now; each item is anchored to that
         region's nodes and, in every particle, counts for the region(s) holding them
-        (``mapping.language_evidence``). ValueError for an unknown region or label, and
+        (``mapping.language_anchoring``). ValueError for an unknown region or label, and
         then nothing changes.
         """
         region_nodes = {summary.id: summary.nodes for summary in self.regions()}

@@ -9,8 +9,8 @@ import pytest
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
 from mapping.label_prior import LabelPrior
-from mapping.language.evidence import LabelEvidence
-from mapping.language_evidence import AnchoredEvidence, apply_language
+from mapping.language import LabelEvidence
+from mapping.language_anchoring import AnchoredEvidence, apply_language
 from mapping.particle import Particle
 from mapping.regions import add_node, choose_region, join
 from mapping.table_prior import table_prior

@@ -8,7 +8,7 @@ from dataclasses import replace
 import pytest
 
 from mapping.filter import FilterSettings
-from mapping.language.evidence import LabelEvidence
+from mapping.language import LabelEvidence
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.snapshot import VERSION, SnapshotError
 from mapping.table_prior import table_prior

@@ -7,7 +7,6 @@ label), and chooses yes/no questions that reduce the uncertainty of its groundin
 """
 
 from mapping.language.errors import DescriptionError, LanguageError, QuestionError, ViewError
-from mapping.language.evidence import LabelEvidence
 from mapping.language.grounding import NoiseModel
 from mapping.language.model import DESCRIPTION_WEIGHT, Grounding, LanguageModel
 from mapping.language.parser import parse
@@ -16,6 +15,7 @@ from mapping.language.relations import RelationParameters
 from mapping.language.sentences import Allocentric, Egocentric, Phrase, Relation
 from mapping.language.view import MapView, RegionView, fuse, view_of_map
 from mapping.language.vocabulary import DEFAULT_SYNONYMS, Vocabulary
+from mapping.language_anchoring import LabelEvidence
 
 __all__ = [
     "DEFAULT_SYNONYMS", "DESCRIPTION_WEIGHT", "Allocentric", "DescriptionError", "Egocentric",

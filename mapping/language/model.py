@@ -25,7 +25,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from mapping.language.errors import DescriptionError, LanguageError, QuestionError
-from mapping.language.evidence import LabelEvidence, combined, spread
 from mapping.language.grounding import (
     Anchor,
     Constraint,
@@ -35,6 +34,7 @@ from mapping.language.grounding import (
     Referent,
     entropy_bits,
 )
+from mapping.language.label_evidence import combined, spread
 from mapping.language.parser import parse
 from mapping.language.questions import (
     ROBOT_PROBES,
@@ -50,6 +50,7 @@ from mapping.language.relations import RelationParameters
 from mapping.language.sentences import Allocentric, Egocentric, Relation, Sentence
 from mapping.language.view import MapView, fuse
 from mapping.language.vocabulary import DEFAULT_SYNONYMS, Reading, Vocabulary
+from mapping.language_anchoring import LabelEvidence
 
 DESCRIPTION_WEIGHT = 5.0
 """Pseudo-counts one described place adds to its label: more than a vague credal prior

@@ -24,7 +24,7 @@ from mapping.dirichlet import DEFAULT_STRENGTH
 from mapping.language.errors import ViewError
 
 if TYPE_CHECKING:
-    from mapping.language.evidence import LabelEvidence
+    from mapping.language_anchoring import LabelEvidence
     from mapping.topological_map import TopologicalMap
 
 Position = tuple[float, float]

@@ -15,14 +15,20 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from mapping.particle import MapState
 
-if TYPE_CHECKING:  # the language package is only needed by whoever makes the evidence
-    from mapping.language.evidence import LabelEvidence
+
+@dataclass(frozen=True)
+class LabelEvidence:
+    """``weight`` pseudo-counts for ``label`` in region ``region_id`` (what the language
+    package, ``mapping.language``, makes from what people say)."""
+
+    region_id: int
+    label: str
+    weight: float
 
 
 @dataclass(frozen=True)

@@ -1,20 +1,16 @@
-"""Label evidence: Dirichlet pseudo-counts that language adds to a region's label."""
+"""Label evidence: Dirichlet pseudo-counts that language adds to a region's label.
+
+``LabelEvidence`` itself is the map's (``mapping.language_anchoring``): the map says what
+evidence it takes, and this package, which reads the map, makes it.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-
-@dataclass(frozen=True)
-class LabelEvidence:
-    """``weight`` pseudo-counts for ``label`` in region ``region_id``."""
-
-    region_id: int
-    label: str
-    weight: float
+from mapping.language_anchoring import LabelEvidence
 
 
 def spread(

@@ -73,7 +73,7 @@ def _where(span: Span | None) -> str:
 
 
 @dataclass
-class _Vocabulary:
+class _DeclaredNames:
     """Declared names, each with the span of its (first) declaration."""
 
     concepts: dict[str, Span | None]
@@ -88,8 +88,8 @@ def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaratio
         yield name, (spans[index] if spans else None) or axiom.span
 
 
-def _check_declarations(axioms: Sequence[Axiom]) -> tuple[_Vocabulary, list[Diagnostic]]:
-    vocabulary = _Vocabulary({}, {})
+def _check_declarations(axioms: Sequence[Axiom]) -> tuple[_DeclaredNames, list[Diagnostic]]:
+    vocabulary = _DeclaredNames({}, {})
     diagnostics: list[Diagnostic] = []
     for axiom in axioms:
         if isinstance(axiom, ConceptDeclaration):
@@ -153,7 +153,7 @@ def _names_used_by(axiom: Axiom) -> Iterator[tuple[str, str, Span | None]]:
                 yield "concept", name, span
 
 
-def _check_names_used(axioms: Sequence[Axiom], vocabulary: _Vocabulary) -> list[Diagnostic]:
+def _check_names_used(axioms: Sequence[Axiom], vocabulary: _DeclaredNames) -> list[Diagnostic]:
     known = {"concept": vocabulary.concepts, "role": vocabulary.roles}
     diagnostics = []
     for axiom in axioms:
@@ -329,7 +329,7 @@ def _complementary(a: Concept, b: Concept) -> bool:
 
 
 def _check_everything_has_a_probability(axioms: Sequence[Axiom],
-                                        vocabulary: _Vocabulary) -> list[Diagnostic]:
+                                        vocabulary: _DeclaredNames) -> list[Diagnostic]:
     described = {
         a.name for a in axioms if isinstance(a, Definition | Inclusion | ProbabilisticInclusion)
     }

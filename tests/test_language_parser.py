@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from mapping.language import DescriptionError, Relation, Vocabulary, parse
+from mapping.language import DescriptionError, Lexicon, Relation, parse
 from mapping.language.sentences import Allocentric, Egocentric, Phrase
 
 EGOCENTRIC = [
@@ -125,12 +125,12 @@ READINGS = [
 def test_vocabulary_reads_labels_synonyms_head_nouns_and_names(
     words: tuple[str, ...], label: str | None, name: str | None
 ) -> None:
-    reading = Vocabulary(LABELS).read(Phrase(words, 1, True))
+    reading = Lexicon(LABELS).read(Phrase(words, 1, True))
     assert (reading.label, reading.name) == (label, name)
 
 
 def test_vocabulary_follows_the_label_set() -> None:
-    with_kitchen = Vocabulary(("Kitchen", "Hallway"))
+    with_kitchen = Lexicon(("Kitchen", "Hallway"))
     assert with_kitchen.read(Phrase(("kitchen",), 1, True)).label == "Kitchen"
     # Synonyms of labels that are not in the set are ignored: "office" is a name here.
     office = with_kitchen.read(Phrase(("office",), 1, True))

@@ -8,18 +8,18 @@ label), and chooses yes/no questions that reduce the uncertainty of its groundin
 
 from mapping.language.errors import DescriptionError, LanguageError, QuestionError, ViewError
 from mapping.language.grounding import NoiseModel
+from mapping.language.lexicon import DEFAULT_SYNONYMS, Lexicon
 from mapping.language.model import DESCRIPTION_WEIGHT, Grounding, LanguageModel
 from mapping.language.parser import parse
 from mapping.language.questions import Question, QuestionCosts
 from mapping.language.relations import RelationParameters
 from mapping.language.sentences import Allocentric, Egocentric, Phrase, Relation
 from mapping.language.view import MapView, RegionView, fuse, view_of_map
-from mapping.language.vocabulary import DEFAULT_SYNONYMS, Vocabulary
 from mapping.language_anchoring import LabelEvidence
 
 __all__ = [
     "DEFAULT_SYNONYMS", "DESCRIPTION_WEIGHT", "Allocentric", "DescriptionError", "Egocentric",
-    "Grounding", "LabelEvidence", "LanguageError", "LanguageModel", "MapView", "NoiseModel",
-    "Phrase", "Question", "QuestionCosts", "QuestionError", "RegionView", "Relation",
-    "RelationParameters", "ViewError", "Vocabulary", "fuse", "parse", "view_of_map",
+    "Grounding", "LabelEvidence", "LanguageError", "LanguageModel", "Lexicon", "MapView",
+    "NoiseModel", "Phrase", "Question", "QuestionCosts", "QuestionError", "RegionView",
+    "Relation", "RelationParameters", "ViewError", "fuse", "parse", "view_of_map",
 ]

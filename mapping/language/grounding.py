@@ -44,10 +44,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mapping.language.lexicon import Reading
 from mapping.language.relations import RelationParameters, landmark_relative, robot_relative
 from mapping.language.sentences import Relation
 from mapping.language.view import MapView, Pose
-from mapping.language.vocabulary import Reading
 
 
 @dataclass(frozen=True)

@@ -35,6 +35,7 @@ from mapping.language.grounding import (
     entropy_bits,
 )
 from mapping.language.label_evidence import combined, spread
+from mapping.language.lexicon import DEFAULT_SYNONYMS, Lexicon, Reading
 from mapping.language.parser import parse
 from mapping.language.questions import (
     ROBOT_PROBES,
@@ -49,7 +50,6 @@ from mapping.language.questions import (
 from mapping.language.relations import RelationParameters
 from mapping.language.sentences import Allocentric, Egocentric, Relation, Sentence
 from mapping.language.view import MapView, fuse
-from mapping.language.vocabulary import DEFAULT_SYNONYMS, Reading, Vocabulary
 from mapping.language_anchoring import LabelEvidence
 
 DESCRIPTION_WEIGHT = 5.0
@@ -89,7 +89,7 @@ class LanguageModel:
         if not labels or len(set(labels)) != len(labels):
             raise LanguageError(f"labels must be distinct and non-empty, got {list(labels)}")
         self.labels = tuple(labels)
-        self.vocabulary = Vocabulary(self.labels, synonyms)
+        self.lexicon = Lexicon(self.labels, synonyms)
         self.relations = relations or RelationParameters()
         self.noise = noise or NoiseModel()
         self.costs = costs or QuestionCosts()
@@ -212,13 +212,13 @@ class LanguageModel:
     ) -> tuple[Reading, Constraint]:
         anchor = Anchor.of(view)
         if isinstance(sentence, Egocentric):
-            return self.vocabulary.read(sentence.place), Constraint(Predicate(Relation.HERE),
+            return self.lexicon.read(sentence.place), Constraint(Predicate(Relation.HERE),
                                                                      anchor)
         assert isinstance(sentence, Allocentric)
-        figure = self.vocabulary.read(sentence.figure)
+        figure = self.lexicon.read(sentence.figure)
         landmark = None
         if sentence.landmark is not None:
-            landmark = self.vocabulary.read(sentence.landmark)
+            landmark = self.lexicon.read(sentence.landmark)
             if landmark.name is not None and landmark.name == figure.name:
                 raise DescriptionError(text, sentence.landmark.column,
                                        f"{figure.phrase.text!r} cannot be "

@@ -31,8 +31,8 @@ from functools import cache
 import lark
 
 from mapping.language.errors import DescriptionError
+from mapping.language.lexicon import HALLWAY_WORDS
 from mapping.language.sentences import Allocentric, Egocentric, Phrase, Relation, Sentence
-from mapping.language.vocabulary import HALLWAY_WORDS
 
 GRAMMAR = r"""
 start: sentence END?

@@ -32,9 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from mapping.language.grounding import Predicate, entropy_bits
+from mapping.language.lexicon import Reading
 from mapping.language.sentences import Phrase, Relation
 from mapping.language.view import MapView
-from mapping.language.vocabulary import Reading
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ class Phrase:
 
     @property
     def key(self) -> str:
-        """The words lowercased and single-spaced: what vocabulary lookups compare."""
+        """The words lowercased and single-spaced: what lexicon lookups compare."""
         return " ".join(word.lower() for word in self.words)
 
     @property

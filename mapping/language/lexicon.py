@@ -51,7 +51,7 @@ class Reading:
     name: str | None
 
 
-class Vocabulary:
+class Lexicon:
     """Matches phrases to ``labels`` (case-insensitive) through a synonym table."""
 
     def __init__(

@@ -5,8 +5,9 @@ observations gives exactly the state a full replay gives:
 
 * ``labels``, ``settings`` (``FilterSettings`` fields), ``rng`` (the numpy bit
   generator's state), ``standard_normals`` (the Monte-Carlo draws of the proposals);
-* ``frames``: every observation (odometry, objects, relative measurements, image as a
-  path or base64 bytes, ground truth if any), since validators read older frames;
+* ``frames``: every observation as a frame record (``mapping.frame_json``: odometry,
+  objects, relative measurements, ground truth if any; an image as its path, or its bytes
+  as ``{"base64": ...}``), since validators read older frames;
 * ``language``: the anchored language evidence (``mapping.language_anchoring``);
 * ``prior``: the credal prior's cached answers per object set (``mapping.label_prior``: per
   concept ``[name, count]``, plus the instances' likelihoods ``[[low, high] or null,
@@ -45,7 +46,8 @@ from typing import Any
 import numpy as np
 
 from mapping.filter import FilterSettings
-from mapping.frame import Frame, FrameTruth, RelativeMeasurement
+from mapping.frame import Frame
+from mapping.frame_json import frame_from_record, frame_to_record
 from mapping.label_prior import ObjectKey
 from mapping.language_anchoring import AnchoredEvidence
 from mapping.particle import MapState, Particle, PoseUpdate, Region
@@ -95,16 +97,10 @@ def dumps(state: FilterState) -> bytes:
 
 
 def _frame_json(frame: Frame) -> dict[str, Any]:
-    image: dict[str, str] | None = None
+    record = frame_to_record(frame)
     if isinstance(frame.image, bytes):
-        image = {"base64": base64.b64encode(frame.image).decode("ascii")}
-    elif frame.image is not None:
-        image = {"path": frame.image}
-    return {
-        "index": frame.index, "timestamp": frame.timestamp, "odometry": list(frame.odometry),
-        "objects": frame.objects, "relative": [asdict(m) for m in frame.relative],
-        "image": image, "truth": None if frame.truth is None else asdict(frame.truth),
-    }
+        record["image"] = {"base64": base64.b64encode(frame.image).decode("ascii")}
+    return record
 
 
 def _key_entry_json(entry: tuple) -> list[Any]:
@@ -197,21 +193,11 @@ def _settings(item: dict[str, Any]) -> FilterSettings:
 def _frame(item: dict[str, Any], index: int) -> Frame:
     if item["index"] != index:
         raise ValueError(f"index {item['index']} out of order")
-    image = item["image"]
-    if image is not None:
+    image = item.get("image")
+    if isinstance(image, dict):  # bytes as base64; a path as {"path": ...} reads too
         image = base64.b64decode(image["base64"], validate=True) if "base64" in image \
             else str(image["path"])
-    truth = item["truth"]
-    return Frame(
-        index=index, timestamp=float(item["timestamp"]), odometry=_pose(item["odometry"]),
-        objects={str(k): int(v) for k, v in item["objects"].items()},
-        relative=tuple(RelativeMeasurement(int(m["target"]), _pose(m["pose"]),
-                                           _pose(m["sigmas"])) for m in item["relative"]),
-        image=image,
-        truth=None if truth is None else FrameTruth(
-            int(truth["region"]), str(truth["label"]), int(truth["place"]),
-            None if truth["pose"] is None else _pose(truth["pose"])),
-    )
+    return frame_from_record({**item, "image": None}, image=image)
 
 
 def _key_entry(entry: list[Any]) -> tuple:

@@ -4,7 +4,7 @@ A folder holds::
 
     meta.json       {"format": "credalmap-tour", "version": 1,
                      "labels": ["Office", "Classroom", "Hallway", "Room"]}
-    frames.jsonl    one frame record per line, in order (``mapping.dataset.codec``)
+    frames.jsonl    one frame record per line, in order (``mapping.frame_json``)
     images/         optional image files, named by the records' "image" paths
 
 ``labels`` in meta.json is optional. Frames are read lazily (``iter_frames``), so a long
@@ -20,16 +20,10 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from mapping.dataset.codec import (
-    Record,
-    RecordError,
-    claimed_index,
-    frame_from_record,
-    frame_to_record,
-    strict_frames,
-)
 from mapping.dataset.errors import DatasetError
+from mapping.dataset.records import Record, claimed_index, strict_frames
 from mapping.frame import Frame
+from mapping.frame_json import RecordError, frame_from_record, frame_to_record
 
 FORMAT = "credalmap-tour"
 VERSION = 1

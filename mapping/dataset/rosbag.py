@@ -6,7 +6,7 @@ Topics (names configurable with ``Topics``):
 * image (optional): sensor_msgs/CompressedImage, or sensor_msgs/Image when
   ``Topics.raw_images`` (raw images are handed on PNG-encoded);
 * detections: std_msgs/String holding one frame record as JSON
-  (``mapping.dataset.codec``, without odometry and image).
+  (``mapping.frame_json``, without odometry and image).
 
 A frame is one detections message. Its odometry is the latest odometry message at or
 before the detections' time, its image the image message with exactly that time (a
@@ -27,16 +27,10 @@ from typing import Literal
 
 import numpy as np
 
-from mapping.dataset.codec import (
-    Record,
-    RecordError,
-    claimed_index,
-    frame_from_record,
-    frame_to_record,
-    strict_frames,
-)
 from mapping.dataset.errors import DatasetError
+from mapping.dataset.records import Record, claimed_index, strict_frames
 from mapping.frame import Frame, Pose
+from mapping.frame_json import RecordError, frame_from_record, frame_to_record
 
 BagKind = Literal["ros1", "sqlite3", "mcap"]
 ODOMETRY_TYPE = "nav_msgs/msg/Odometry"

@@ -1,4 +1,5 @@
-"""Frames as JSON objects: one shared encoding for the folder format and the bag topics.
+"""Frames as JSON objects: the one encoding of the dataset folder format, the bag topics
+and the map snapshots (``mapping.snapshot``).
 
 A frame record (``frames.jsonl`` line, or the std_msgs/String detections message of a
 bag) is::
@@ -11,56 +12,21 @@ bag) is::
 
 ``relative``, ``image`` and ``truth`` are optional (``truth.pose`` too). In a bag the
 odometry comes from nav_msgs/Odometry and the image from an image topic instead, so
-those keys are absent there.
+those keys are absent there. Only an image path is written as ``image``: where image
+bytes travel (a dataset's image files, a bag's image topic, a snapshot's base64) is the
+writer's choice.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
 from typing import Any
 
-from mapping.dataset.errors import DatasetError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
 
 
 class RecordError(ValueError):
     """A record that is not a valid frame; the message names the field."""
-
-
-@dataclass(frozen=True)
-class Record:
-    """One frame record as a reader found it: the frame it holds, or why it holds none.
-
-    ``where`` is the file and line (or bag and time stamp); ``index`` is the index the
-    record claims even when the rest of it is invalid, so a reader that skips bad frames
-    can still say which frame it skipped.
-    """
-
-    where: str
-    frame: Frame | None
-    problem: str = ""
-    index: int | None = None
-
-
-def claimed_index(record: object) -> int | None:
-    """The frame index a (possibly invalid) record claims, if it claims a usable one."""
-    index = record.get("index") if isinstance(record, dict) else None
-    return index if isinstance(index, int) and not isinstance(index, bool) else None
-
-
-def strict_frames(records: Iterable[Record]) -> Iterator[Frame]:
-    """The frames of ``records``, which must be numbered 0, 1, 2, ... in order; the first
-    bad record raises ``DatasetError`` (readers that skip bad records read ``records``)."""
-    for expected, record in enumerate(records):
-        if record.frame is None:
-            raise DatasetError(record.where, record.problem)
-        if record.frame.index != expected:
-            raise DatasetError(record.where, f"frame index {record.frame.index}, expected "
-                                             f"{expected} (frames must be numbered 0, 1, 2, "
-                                             "... in order)")
-        yield record.frame
 
 
 def frame_to_record(frame: Frame, with_odometry: bool = True) -> dict[str, Any]:

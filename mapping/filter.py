@@ -59,6 +59,7 @@ from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
 from mapping.label_prior import LabelPrior, Objects, counts_of, sightings_of
+from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
 from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
 from mapping.proposals import (
     Proposal,
@@ -85,8 +86,8 @@ class FilterSettings:
     proposals: int = 5
     semantic_weight: float = 0.3
     min_gap: int = 2
-    odometry_sigma_floor: tuple[float, float, float] = (0.05, 0.05, 0.02)
-    odometry_sigma_per_metre: tuple[float, float, float] = (0.05, 0.05, 0.03)
+    odometry_sigma_floor: tuple[float, float, float] = ODOMETRY_SIGMA_FLOOR
+    odometry_sigma_per_metre: tuple[float, float, float] = ODOMETRY_SIGMA_PER_METRE
     gate: float = CHI2_3DOF_999
     prior_same_place: float = 0.2
     detection_rate: float = 0.8
@@ -191,9 +192,8 @@ class ParticleFilter:
 
     def _odometry_sigmas(self, motion: gtsam.Pose2) -> Pose:
         length = float(np.hypot(motion.x(), motion.y()))
-        floor, rate = self.settings.odometry_sigma_floor, self.settings.odometry_sigma_per_metre
-        x, y, theta = (f + r * length for f, r in zip(floor, rate, strict=True))
-        return (x, y, theta)
+        return odometry_sigmas(self.settings.odometry_sigma_floor,
+                               self.settings.odometry_sigma_per_metre, length)
 
     # -- one particle: its proposals and their chances --------------------------------
     def _close_loops(

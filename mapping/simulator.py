@@ -36,6 +36,7 @@ import gtsam
 import numpy as np
 
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
+from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
 
 LABELS = ("Office", "Classroom", "Hallway")
 
@@ -74,8 +75,8 @@ class SimulationSettings:
     spurious_rate: float = 0.05
     match_rate: float = 0.8
     false_match_rate: float = 0.1
-    odometry_sigma_floor: Pose = (0.05, 0.05, 0.02)
-    odometry_sigma_per_metre: Pose = (0.05, 0.05, 0.03)
+    odometry_sigma_floor: Pose = ODOMETRY_SIGMA_FLOOR
+    odometry_sigma_per_metre: Pose = ODOMETRY_SIGMA_PER_METRE
     heading_drift_per_metre: float = 0.01
 
     def __post_init__(self) -> None:
@@ -195,8 +196,8 @@ def _noisy_motion(
     motion: gtsam.Pose2, settings: SimulationSettings, rng: np.random.Generator
 ) -> gtsam.Pose2:
     length = float(np.hypot(motion.x(), motion.y()))
-    sigmas = np.add(settings.odometry_sigma_floor,
-                    np.multiply(settings.odometry_sigma_per_metre, length))
+    sigmas = odometry_sigmas(settings.odometry_sigma_floor, settings.odometry_sigma_per_metre,
+                             length)
     dx, dy, dtheta = rng.normal(0.0, sigmas)
     drift = settings.heading_drift_per_metre * length
     return motion.compose(gtsam.Pose2(dx, dy, dtheta + drift))

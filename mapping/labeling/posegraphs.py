@@ -27,6 +27,7 @@ from mapping.closure_validation import measurement_in_data
 from mapping.filter import ANCHOR_SIGMAS, FilterSettings
 from mapping.frame import Frame, Pose
 from mapping.geometry import noise_from_sigmas, pose2
+from mapping.odometry import odometry_sigmas
 
 
 @dataclass(frozen=True)
@@ -88,9 +89,8 @@ def optimise(problem: PoseGraphProblem) -> PoseGraphSolution:
     for k in range(1, len(problem.nodes)):
         motion = readings[k - 1].between(readings[k])
         length = float(np.hypot(motion.x(), motion.y()))
-        sigmas = tuple(f + r * length for f, r in zip(problem.odometry_sigma_floor,
-                                                      problem.odometry_sigma_per_metre,
-                                                      strict=True))
+        sigmas = odometry_sigmas(problem.odometry_sigma_floor, problem.odometry_sigma_per_metre,
+                                 length)
         graph.add(gtsam.BetweenFactorPose2(problem.nodes[k - 1], problem.nodes[k], motion,
                                            noise_from_sigmas(sigmas)))
         initial.insert(problem.nodes[k], initial.atPose2(problem.nodes[k - 1]).compose(motion))

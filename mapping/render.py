@@ -1,33 +1,55 @@
-"""A picture of the most probable map: nodes and edges, regions coloured by label."""
+"""A picture of the most probable map: nodes and edges, regions coloured by label.
+
+It draws what it is given (``TopologicalMap.render_png`` gives its most probable map), so
+it depends on no map type.
+"""
 
 from __future__ import annotations
 
 import io
-from typing import TYPE_CHECKING
+from collections.abc import Iterable, Sequence
+from typing import Protocol
 
-if TYPE_CHECKING:
-    from mapping.topological_map import TopologicalMap
+import numpy as np
 
 
-def render_png(topological_map: TopologicalMap, size_inches: float = 6.0) -> bytes:
-    """PNG bytes: odometry edges grey, loop closures red dashed, nodes coloured by the
-    most probable label of their region (marginalised over particles)."""
+class DrawnRegion(Protocol):
+    """What a region needs for its picture (``TopologicalMap.regions()`` items have it)."""
+
+    @property
+    def id(self) -> int: ...
+
+    @property
+    def nodes(self) -> Sequence[int]: ...
+
+    @property
+    def label(self) -> str: ...
+
+
+def render_png(
+    labels: Sequence[str],
+    poses: np.ndarray,
+    loop_closures: Iterable[tuple[int, int]],
+    regions: Iterable[DrawnRegion],
+    size_inches: float = 6.0,
+) -> bytes:
+    """PNG bytes: odometry edges grey (between consecutive ``poses``, rows x, y, theta),
+    loop closures red dashed, nodes coloured by the most probable label of their region
+    (marginalised over particles), one legend entry per label."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib import pyplot as plt
 
-    labels = topological_map.labels
     palette = plt.get_cmap("tab10")
     colour = {label: palette(i % 10) for i, label in enumerate(labels)}
-    poses = topological_map.poses()
     figure, axes = plt.subplots(figsize=(size_inches, size_inches))
     try:
         axes.plot(poses[:, 0], poses[:, 1], color="0.6", linewidth=1, zorder=1)
-        for old, new in topological_map.loop_closures():
+        for old, new in loop_closures:
             axes.plot(poses[[old, new], 0], poses[[old, new], 1], "r--", linewidth=1,
                       zorder=2)
-        for region in topological_map.regions():
+        for region in regions:
             nodes = list(region.nodes)
             axes.scatter(poses[nodes, 0], poses[nodes, 1], color=colour[region.label], s=40,
                          zorder=3, edgecolors="k", linewidths=0.5)

@@ -250,7 +250,7 @@ class TopologicalMap:
     def render_png(self) -> bytes:
         from mapping.render import render_png
 
-        return render_png(self)
+        return render_png(self.labels, self.poses(), self.loop_closures(), self.regions())
 
     def _named(self, distribution: np.ndarray) -> dict[str, float]:
         return {label: float(p) for label, p in zip(self.labels, distribution, strict=True)}

@@ -18,8 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from mapping.labeling import LabelingOptions, label_dataset
-from mapping.labeling.sample import write_sample_tour
+from api.labeling import LabelingOptions, label_dataset
+from api.labeling.sample import write_sample_tour
 from mapping.simulator import SimulationSettings
 
 SEED = 11

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from api.labeling import LabelingError, LabelingOptions, label_dataset
+from api.labeling.sample import write_sample_tour
 from credal.classify import classify
-from mapping.labeling import LabelingError, LabelingOptions, label_dataset
-from mapping.labeling.sample import write_sample_tour
 from mapping.simulator import SimulationSettings
 from ontology import default_ontology
 

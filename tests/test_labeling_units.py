@@ -8,17 +8,17 @@ from pathlib import Path
 
 import pytest
 
+from api.labeling.errors import LabelingError
+from api.labeling.journal import Journal
+from api.labeling.perceive import FrameResult
+from api.labeling.pipeline import LabelingOptions, best_label, run_filter
+from api.labeling.posegraphs import optimise, problem_for
+from api.labeling.source import Skipped, open_dataset
 from credal.labels import label_intervals, region_labels
 from credal.objects import ObjectEvidence
 from mapping.dataset import write_folder
 from mapping.filter import FilterSettings
 from mapping.frame import Frame, RelativeMeasurement
-from mapping.labeling.errors import LabelingError
-from mapping.labeling.journal import Journal
-from mapping.labeling.perceive import FrameResult
-from mapping.labeling.pipeline import LabelingOptions, best_label, run_filter
-from mapping.labeling.posegraphs import optimise, problem_for
-from mapping.labeling.source import Skipped, open_dataset
 from mapping.topological_map import TopologicalMap
 from ontology import default_ontology
 

@@ -143,7 +143,7 @@ def test_a_bad_bag_record_is_reported_and_the_rest_is_read(tour, tmp_path: Path,
 
 def test_labeling_skips_a_bad_bag_record_and_goes_on(tour, tmp_path: Path,
                                                     monkeypatch) -> None:
-    from mapping.labeling.source import Skipped, open_dataset
+    from api.labeling.source import Skipped, open_dataset
 
     path = bag_with_a_bad_record(tour.frames[:6], tmp_path / "t.bag", monkeypatch, bad=2)
     items = list(open_dataset(path).items())

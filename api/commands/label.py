@@ -51,7 +51,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from mapping.labeling import LabelingError, LabelingOptions, label_dataset
+    from api.labeling import LabelingError, LabelingOptions, label_dataset
 
     options = LabelingOptions(
         dataset=Path(args.dataset), out=args.out, templates=args.templates,

@@ -1,7 +1,7 @@
 """Regenerate ``tour.json`` from the simulator: ``python -m api.sample.generate``.
 
 The bundled sample tour is the simulator's default tour (``mapping.simulator``, seed 0),
-the same tour ``mapping.labeling.sample`` writes as a dataset, so the map the service
+the same tour ``api.labeling.sample`` writes as a dataset, so the map the service
 loads as ``sample`` can be scored against ground truth. Each observation is in exactly
 the JSON that ``POST /maps/{id}/observations`` takes; the ground truth per observation
 (``truth``: true region, label and place) sits beside the observations and is not sent.

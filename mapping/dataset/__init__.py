@@ -13,11 +13,21 @@ there is none), for readers that skip bad records.
 """
 
 from mapping.dataset.errors import DatasetError
-from mapping.dataset.folder import DatasetInfo, iter_frames, iter_records, read_info, write_folder
+from mapping.dataset.folder import (
+    FRAMES,
+    META,
+    DatasetInfo,
+    iter_frames,
+    iter_records,
+    read_info,
+    write_folder,
+)
 from mapping.dataset.records import Record
 from mapping.dataset.rosbag import Topics, iter_bag_frames, iter_bag_records, write_bag
 
 __all__ = [
+    "FRAMES",
+    "META",
     "DatasetError",
     "DatasetInfo",
     "Record",

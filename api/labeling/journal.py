@@ -18,8 +18,8 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from mapping.labeling.errors import LabelingError
-from mapping.labeling.perceive import FrameResult
+from api.labeling.errors import LabelingError
+from api.labeling.perceive import FrameResult
 
 JOURNAL_NAME = "frames.jsonl"
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from mapping.labeling.source import Skipped
+from api.labeling.source import Skipped
 
 LABELS_CSV = "labels.csv"
 SKIPPED_CSV = "skipped.csv"

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from mapping.labeling.outputs import LabelRow
+    from api.labeling.outputs import LabelRow
     from mapping.topological_map import RegionSummary
 
 DPI = 80

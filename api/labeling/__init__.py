@@ -7,7 +7,7 @@ and a self-contained HTML report. The per-frame work runs in-process or on a Das
 cluster, and is journalled so that an interrupted run resumes (``pipeline``).
 """
 
-from mapping.labeling.errors import LabelingError
-from mapping.labeling.pipeline import LabelingOptions, LabelingSummary, label_dataset
+from api.labeling.errors import LabelingError
+from api.labeling.pipeline import LabelingOptions, LabelingSummary, label_dataset
 
 __all__ = ["LabelingError", "LabelingOptions", "LabelingSummary", "label_dataset"]

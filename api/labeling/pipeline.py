@@ -29,19 +29,19 @@ from typing import TextIO
 
 import numpy as np
 
+from api.labeling import outputs, plots, posegraphs, report
+from api.labeling.accuracy import accuracy
+from api.labeling.errors import LabelingError
+from api.labeling.executors import Executor, make_executor
+from api.labeling.journal import JOURNAL_NAME, Journal
+from api.labeling.perceive import FramePerceiver, FrameResult, FrameTask, perceive_batch
+from api.labeling.progress import Progress
+from api.labeling.source import Dataset, Item, Skipped, open_dataset
 from credal.labels import label_intervals, region_labels
 from mapping.dirichlet import interval_point
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
 from mapping.label_prior import Objects
-from mapping.labeling import outputs, plots, posegraphs, report
-from mapping.labeling.accuracy import accuracy
-from mapping.labeling.errors import LabelingError
-from mapping.labeling.executors import Executor, make_executor
-from mapping.labeling.journal import JOURNAL_NAME, Journal
-from mapping.labeling.perceive import FramePerceiver, FrameResult, FrameTask, perceive_batch
-from mapping.labeling.progress import Progress
-from mapping.labeling.source import Dataset, Item, Skipped, open_dataset
 from mapping.topological_map import TopologicalMap
 from ontology.model import Ontology
 from perception.continuity import Area, areas

@@ -18,10 +18,17 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from mapping.dataset import DatasetError, Record, iter_bag_records, iter_records, read_info
-from mapping.dataset.folder import FRAMES, META
+from api.labeling.errors import LabelingError
+from mapping.dataset import (
+    FRAMES,
+    META,
+    DatasetError,
+    Record,
+    iter_bag_records,
+    iter_records,
+    read_info,
+)
 from mapping.frame import Frame
-from mapping.labeling.errors import LabelingError
 from mapping.simulator import LABELS
 
 BAG_SUFFIXES = frozenset({".bag", ".db3", ".mcap"})

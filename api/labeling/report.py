@@ -8,7 +8,7 @@ import html
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from mapping.labeling.source import Skipped
+from api.labeling.source import Skipped
 
 
 @dataclass(frozen=True)

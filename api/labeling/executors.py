@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterable, Iterator
 from itertools import islice
 from typing import Any, Protocol, TypeVar
 
-from mapping.labeling.errors import LabelingError
+from api.labeling.errors import LabelingError
 
 T = TypeVar("T")
 R = TypeVar("R")

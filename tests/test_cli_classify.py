@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from api.cli import main
-from api.commands.classify import ObjectsError, parse_counts
+from api.cli.classify import ObjectsError, parse_counts
 from credal.classify import classify
 from ontology import default_ontology
 from tests.small_ontologies import LAMP

@@ -25,7 +25,7 @@ from mapping.simulator import SimulationSettings
 FRAMES = 8
 CLI = (
     "import argparse, sys\n"
-    "from api.commands import label\n"
+    "from api.cli import label\n"
     "parser = argparse.ArgumentParser()\n"
     "label.register(parser.add_subparsers())\n"
     "args = parser.parse_args(['label', *sys.argv[1:]])\n"

@@ -1,4 +1,4 @@
-"""The ``credalmap`` command line: one sub-command per module in ``api.commands``.
+"""The ``credalmap`` command line: one sub-command per module of this package.
 
 Each command module exposes ``register(subparsers)``, which adds its parser and sets
 ``run`` (a function of the parsed arguments returning the exit code). Command modules
@@ -9,17 +9,16 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import sys
 from collections.abc import Sequence
 
 COMMAND_MODULES = (
-    "api.commands.check",
-    "api.commands.convert",
-    "api.commands.classify",
-    "api.commands.infer",
-    "api.commands.detect",
-    "api.commands.label",
-    "api.commands.serve",
+    "api.cli.check",
+    "api.cli.convert",
+    "api.cli.classify",
+    "api.cli.infer",
+    "api.cli.detect",
+    "api.cli.label",
+    "api.cli.serve",
 )
 
 
@@ -37,7 +36,3 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     return int(args.run(args) or 0)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

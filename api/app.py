@@ -19,11 +19,11 @@ from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from api.errors import ApiError
 from api.limits import BodySizeLimit
 from api.routers import classify, health, language, maps, ontology, page, query
+from api.service.errors import ApiError
+from api.service.settings import Settings
 from api.services import Services
-from api.settings import Settings
 
 log = logging.getLogger("credalmap.api")
 STATIC_DIR = Path(__file__).parent / "static"

@@ -17,8 +17,8 @@ from pathlib import Path
 
 from fastapi import Request
 
-from api.errors import Forbidden, Unauthorized
-from api.settings import Settings
+from api.service.errors import Forbidden, Unauthorized
+from api.service.settings import Settings
 
 TOKEN_BYTES = 32
 

@@ -36,8 +36,8 @@ from typing import Any, Generic, TypeVar, cast
 from fastapi import Request
 from starlette.concurrency import run_in_threadpool
 
-from api.live_maps import LiveMap
-from api.store import MapRecord
+from api.service.live_maps import LiveMap
+from api.service.store import MapRecord
 
 Value = TypeVar("Value")
 DEFAULT_SIZE = 1024

@@ -10,7 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
 
-from api.query import MAP_ID_PATTERN
+from api.service.query import MAP_ID_PATTERN
 
 #: Largest count of one object label in a request: bounds the work one request causes.
 MAX_OBJECT_COUNT = 1000

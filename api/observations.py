@@ -11,9 +11,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from api.classifier import counts_of
 from api.evidence import evidence_of
 from api.models import ObservationIn, Pose2D
+from api.service.classifier import counts_of
 from credal.objects import ObjectEvidence
 
 

@@ -13,13 +13,13 @@ from dataclasses import dataclass
 from fastapi import Request
 
 from api.auth import load_or_create_write_token
-from api.classifier import Classifier
-from api.knowledge import KnowledgeBase
-from api.live_maps import MapRegistry
 from api.sample import load_sample_tour
-from api.settings import Settings
-from api.store import Store
-from api.vision import Vision
+from api.service.classifier import Classifier
+from api.service.knowledge import KnowledgeBase
+from api.service.live_maps import MapRegistry
+from api.service.settings import Settings
+from api.service.store import Store
+from api.service.vision import Vision
 
 log = logging.getLogger("credalmap.api")
 

@@ -23,7 +23,7 @@ from api import answers, map_views
 from api.app import create_app
 from api.routers import maps as maps_router
 from api.routers import query as query_router
-from api.settings import Settings
+from api.service.settings import Settings
 from credal.classify import classify
 from ontology.model import Ontology
 

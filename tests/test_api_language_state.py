@@ -8,7 +8,7 @@ import json
 
 import pytest
 
-from api.map_language import LanguageStateError, MapLanguage
+from api.service.map_language import LanguageStateError, MapLanguage
 from mapping.filter import FilterSettings
 from mapping.language import view_of_map
 from mapping.table_prior import table_prior

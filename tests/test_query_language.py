@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from api.query import (
+from api.service.query import (
     ObjectsCondition,
     PoseCondition,
     QuerySyntaxError,

@@ -11,8 +11,6 @@ from __future__ import annotations
 from fastapi import APIRouter, Depends
 
 from api.auth import require_writer
-from api.live_maps import LiveMap
-from api.map_language import Description
 from api.map_views import regions_view
 from api.models import (
     AnswerIn,
@@ -24,6 +22,8 @@ from api.models import (
 )
 from api.routers.common import WRITE_ERRORS, errors
 from api.routers.maps import READ_ERRORS, MapId, ReadableMap, ServicesDep
+from api.service.live_maps import LiveMap
+from api.service.map_language import Description
 from api.services import Services
 from mapping.language import Grounding, Question
 

@@ -14,8 +14,6 @@ from starlette.concurrency import run_in_threadpool
 
 from api.auth import is_writer, require_map_reader, require_writer
 from api.cache import answer_cache
-from api.errors import NotFound
-from api.live_maps import LiveMap
 from api.map_views import regions_json, state_view
 from api.models import (
     Detection,
@@ -29,10 +27,12 @@ from api.models import (
     RegionOut,
 )
 from api.observations import payload_of
-from api.query import MAP_ID_PATTERN
 from api.routers.common import WRITE_ERRORS, errors
+from api.service.errors import NotFound
+from api.service.live_maps import LiveMap
+from api.service.query import MAP_ID_PATTERN
+from api.service.store import MapRecord
 from api.services import Services, get_services
-from api.store import MapRecord
 
 router = APIRouter(prefix="/maps", tags=["maps"])
 ServicesDep = Annotated[Services, Depends(get_services)]

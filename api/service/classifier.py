@@ -12,8 +12,8 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable, Mapping, Sequence
 
-from api.errors import BadRequest
-from api.knowledge import KnowledgeBase
+from api.service.errors import BadRequest
+from api.service.knowledge import KnowledgeBase
 from credal.classify import Classification, GroundingError, classify, classify_concepts
 from credal.labels import label_intervals
 from credal.objects import ObjectEvidence

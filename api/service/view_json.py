@@ -1,7 +1,7 @@
 """Reader and writer of ``MapView`` as plain JSON types, for the language model's inputs.
 
 A view is all the language model reads of a map, so the views it was called with (kept
-by ``api.map_language``) are enough to rebuild its state without the map states they
+by ``api.service.map_language``) are enough to rebuild its state without the map states they
 came from. Floats go through Python's shortest round-tripping repr, so a view read back
 is equal, bit for bit, to the one written. ``MapView`` validates itself on construction;
 anything else malformed raises ``ValueError`` naming the field.

@@ -17,7 +17,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import ontology
-from api.store import OntologyVersion, Store
+from api.service.store import OntologyVersion, Store
 from credal.grounding import Grounder, GroundingError
 from ontology.errors import Diagnostic, OntologyError
 from ontology.files import replace_atomically

@@ -15,7 +15,7 @@ Errors are the service's 4xx: nothing changes when one is raised.
 The model's state (referents, the robot's pose in its region when each thing was said,
 open questions) is not serialisable as such, so ``state()`` keeps its inputs instead:
 every model call that changed it, with the ``MapView`` it was made on
-(``api.view_json``). ``replayed`` calls the model again with the same inputs, which
+(``api.service.view_json``). ``replayed`` calls the model again with the same inputs, which
 rebuilds the same state without the map states the views came from: a map snapshot
 needs no replay of the language before it.
 """
@@ -25,8 +25,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from api.errors import ApiError, BadRequest, Conflict
-from api.view_json import view_from_json, view_to_json
+from api.service.errors import ApiError, BadRequest, Conflict
+from api.service.view_json import view_from_json, view_to_json
 from mapping.language import (
     DescriptionError,
     Grounding,

@@ -19,7 +19,7 @@ replay, since the snapshot only ever accelerates what the log determines.
 What people say to a map (descriptions, answers, and the questions it asked) is logged
 next to the observations with the number of observations before it
 (``LanguageEvent.after``), and replay puts every event back at that point, so a restart
-regrounds the same sentences on the same regions (``api.map_language``).
+regrounds the same sentences on the same regions (``api.service.map_language``).
 
 A map's labels and priors are the ontology's exclusive region labels (``credal.labels``).
 """
@@ -38,13 +38,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from api.auth import digest, new_token
-from api.classifier import Classifier
-from api.errors import ApiError, BadRequest, Conflict, NotFound
-from api.knowledge import KnowledgeBase
-from api.map_language import MapLanguage, check_readable
 from api.observations import map_objects_of
-from api.settings import Settings
-from api.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
+from api.service.classifier import Classifier
+from api.service.errors import ApiError, BadRequest, Conflict, NotFound
+from api.service.knowledge import KnowledgeBase
+from api.service.map_language import MapLanguage, check_readable
+from api.service.settings import Settings
+from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
 from credal.labels import region_labels
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement

@@ -15,8 +15,8 @@ import threading
 from collections.abc import Sequence
 from pathlib import Path
 
-from api.errors import BadRequest, PayloadTooLarge
-from api.knowledge import KnowledgeBase
+from api.service.errors import BadRequest, PayloadTooLarge
+from api.service.knowledge import KnowledgeBase
 from credal.objects import ObjectEvidence
 from perception.detector import Detector
 from perception.errors import ImageError, PerceptionError, TemplateLibraryError

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from api.models import ObjectsIn
+from api.web.models import ObjectsIn
 from credal.objects import ObjectEvidence
 
 

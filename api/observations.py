@@ -12,8 +12,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from api.evidence import evidence_of
-from api.models import ObservationIn, Pose2D
 from api.service.classifier import counts_of
+from api.web.models import ObservationIn, Pose2D
 from credal.objects import ObjectEvidence
 
 

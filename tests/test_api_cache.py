@@ -19,11 +19,12 @@ import httpx
 import pytest
 
 import ontology
-from api import answers, map_views
-from api.app import create_app
-from api.routers import maps as maps_router
-from api.routers import query as query_router
+from api import answers
 from api.service.settings import Settings
+from api.web import map_views
+from api.web.app import create_app
+from api.web.routers import maps as maps_router
+from api.web.routers import query as query_router
 from credal.classify import classify
 from ontology.model import Ontology
 

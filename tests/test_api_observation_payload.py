@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import json
 
-from api.models import ObservationIn
 from api.observations import map_objects_of, payload_of
+from api.web.models import ObservationIn
 from credal.objects import ObjectEvidence
 
 ODOMETRY = {"x": 1.0, "y": 2.0, "theta": 0.5}

@@ -40,8 +40,8 @@ def run(args: argparse.Namespace) -> int:
 
     import uvicorn
 
-    from api.app import create_app
     from api.service.settings import Settings
+    from api.web.app import create_app
 
     logging.basicConfig(level=args.log_level.upper(),
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")

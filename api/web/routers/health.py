@@ -6,8 +6,8 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends
 
-from api.models import Health
 from api.services import Services, get_services
+from api.web.models import Health
 
 router = APIRouter(tags=["service"])
 

@@ -14,11 +14,11 @@ from fastapi import APIRouter, Query, Request, Response
 
 from api.answers import answer, map_of, readable_record
 from api.cache import answer_cache
-from api.models import QueryOut
-from api.routers.common import errors
 from api.service.errors import BadRequest
 from api.service.query import QuerySyntaxError, parse_query
 from api.services import get_services
+from api.web.models import QueryOut
+from api.web.routers.common import errors
 
 router = APIRouter(tags=["queries"])
 

@@ -9,10 +9,10 @@ from __future__ import annotations
 from pydantic import TypeAdapter
 
 from api.cache import Computed, stamp_of
-from api.models import IntervalOut, MapStateOut, PoseOut, RegionOut
 from api.service.classifier import Classifier
 from api.service.live_maps import LiveMap
 from api.services import Services
+from api.web.models import IntervalOut, MapStateOut, PoseOut, RegionOut
 from mapping.topological_map import RegionSummary
 
 _REGIONS = TypeAdapter(list[RegionOut])

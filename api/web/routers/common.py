@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from api.models import ErrorOut
+from api.web.models import ErrorOut
 
 
 def errors(*statuses: int) -> dict[int | str, dict[str, Any]]:

@@ -19,11 +19,11 @@ from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from api.limits import BodySizeLimit
-from api.routers import classify, health, language, maps, ontology, page, query
 from api.service.errors import ApiError
 from api.service.settings import Settings
 from api.services import Services
+from api.web.limits import BodySizeLimit
+from api.web.routers import classify, health, language, maps, ontology, page, query
 
 log = logging.getLogger("credalmap.api")
 STATIC_DIR = Path(__file__).parent / "static"

@@ -11,8 +11,11 @@ from __future__ import annotations
 from fastapi import APIRouter, Depends
 
 from api.auth import require_writer
-from api.map_views import regions_view
-from api.models import (
+from api.service.live_maps import LiveMap
+from api.service.map_language import Description
+from api.services import Services
+from api.web.map_views import regions_view
+from api.web.models import (
     AnswerIn,
     DescriptionIn,
     DescriptionOut,
@@ -20,11 +23,8 @@ from api.models import (
     LanguageOut,
     QuestionOut,
 )
-from api.routers.common import WRITE_ERRORS, errors
-from api.routers.maps import READ_ERRORS, MapId, ReadableMap, ServicesDep
-from api.service.live_maps import LiveMap
-from api.service.map_language import Description
-from api.services import Services
+from api.web.routers.common import WRITE_ERRORS, errors
+from api.web.routers.maps import READ_ERRORS, MapId, ReadableMap, ServicesDep
 from mapping.language import Grounding, Question
 
 router = APIRouter(prefix="/maps", tags=["language"])

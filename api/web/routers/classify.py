@@ -8,11 +8,11 @@ from typing import Annotated
 from fastapi import APIRouter, Depends, File, Form, UploadFile
 
 from api.evidence import evidence_of
-from api.models import ClassificationOut, IntervalOut, ObjectsIn
-from api.routers.common import errors
 from api.service.classifier import Evidence, counts_of
 from api.service.errors import BadRequest
 from api.services import Services, get_services
+from api.web.models import ClassificationOut, IntervalOut, ObjectsIn
+from api.web.routers.common import errors
 
 router = APIRouter(prefix="/classify", tags=["classification"])
 ServicesDep = Annotated[Services, Depends(get_services)]

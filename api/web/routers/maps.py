@@ -14,8 +14,14 @@ from starlette.concurrency import run_in_threadpool
 
 from api.auth import is_writer, require_map_reader, require_writer
 from api.cache import answer_cache
-from api.map_views import regions_json, state_view
-from api.models import (
+from api.observations import payload_of
+from api.service.errors import NotFound
+from api.service.live_maps import LiveMap
+from api.service.query import MAP_ID_PATTERN
+from api.service.store import MapRecord
+from api.services import Services, get_services
+from api.web.map_views import regions_json, state_view
+from api.web.models import (
     Detection,
     MapCreatedOut,
     MapCreateIn,
@@ -26,13 +32,7 @@ from api.models import (
     Pose2D,
     RegionOut,
 )
-from api.observations import payload_of
-from api.routers.common import WRITE_ERRORS, errors
-from api.service.errors import NotFound
-from api.service.live_maps import LiveMap
-from api.service.query import MAP_ID_PATTERN
-from api.service.store import MapRecord
-from api.services import Services, get_services
+from api.web.routers.common import WRITE_ERRORS, errors
 
 router = APIRouter(prefix="/maps", tags=["maps"])
 ServicesDep = Annotated[Services, Depends(get_services)]

@@ -9,12 +9,12 @@ from fastapi.responses import PlainTextResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.auth import require_writer
-from api.models import OntologyVersionOut
-from api.routers.common import WRITE_ERRORS, errors
 from api.service.errors import BadRequest, NotFound
 from api.service.knowledge import CurrentOntology
 from api.service.store import OntologyVersion
 from api.services import Services, get_services
+from api.web.models import OntologyVersionOut
+from api.web.routers.common import WRITE_ERRORS, errors
 from ontology.errors import OntologyError
 
 router = APIRouter(prefix="/ontology", tags=["ontology"])

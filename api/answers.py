@@ -14,14 +14,14 @@ from __future__ import annotations
 
 from fastapi import Request
 
-from api.auth import require_map_reader
 from api.cache import Computed, stamp_of
 from api.service.classifier import Evidence, counts_of
 from api.service.errors import BadRequest, NotFound
 from api.service.live_maps import LiveMap
 from api.service.query import ObjectsCondition, Query, RegionCondition
+from api.service.services import Services
 from api.service.store import MapRecord
-from api.services import Services
+from api.web.deps import require_map_reader
 from api.web.models import QueryOut
 from credal.classify import Classification
 from ontology.printer import format_concept

@@ -98,7 +98,7 @@ async def service(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> AsyncItera
     app = create_app(Settings(data_dir=tmp_path / "data", load_sample=False))
     transport = httpx.ASGITransport(app=app)
     async with httpx.AsyncClient(transport=transport, base_url="http://test") as client:
-        service = Service(client, app.state.write_token, answers_counter, regions_counter)
+        service = Service(client, app.state.services.write_token, answers_counter, regions_counter)
         await service.new_map()
         await service.observe(0.0, {"Chair": 1, "Table": 1})
         yield service

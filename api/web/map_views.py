@@ -11,7 +11,7 @@ from pydantic import TypeAdapter
 from api.cache import Computed, stamp_of
 from api.service.classifier import Classifier
 from api.service.live_maps import LiveMap
-from api.services import Services
+from api.service.services import Services
 from api.web.models import IntervalOut, MapStateOut, PoseOut, RegionOut
 from mapping.topological_map import RegionSummary
 

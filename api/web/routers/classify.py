@@ -5,17 +5,17 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, File, Form, UploadFile
+from fastapi import APIRouter, File, Form, UploadFile
 
 from api.evidence import evidence_of
 from api.service.classifier import Evidence, counts_of
 from api.service.errors import BadRequest
-from api.services import Services, get_services
+from api.service.services import Services
+from api.web.deps import ServicesDep
+from api.web.errors import errors
 from api.web.models import ClassificationOut, IntervalOut, ObjectsIn
-from api.web.routers.common import errors
 
 router = APIRouter(prefix="/classify", tags=["classification"])
-ServicesDep = Annotated[Services, Depends(get_services)]
 MAX_TEMPLATES = 64
 
 

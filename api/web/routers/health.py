@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from fastapi import APIRouter
 
-from fastapi import APIRouter, Depends
-
-from api.services import Services, get_services
+from api.web.deps import ServicesDep
 from api.web.models import Health
 
 router = APIRouter(tags=["service"])
 
 
 @router.get("/health", response_model=Health)
-def health(services: Annotated[Services, Depends(get_services)]) -> Health:
+def health(services: ServicesDep) -> Health:
     return Health(
         status="ok",
         ontology_version=services.knowledge.current.version,

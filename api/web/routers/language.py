@@ -10,10 +10,11 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Depends
 
-from api.auth import require_writer
 from api.service.live_maps import LiveMap
 from api.service.map_language import Description
-from api.services import Services
+from api.service.services import Services
+from api.web.deps import MapId, ReadableMap, ServicesDep, require_writer
+from api.web.errors import READ_ERRORS, WRITE_ERRORS, errors
 from api.web.map_views import regions_view
 from api.web.models import (
     AnswerIn,
@@ -23,8 +24,6 @@ from api.web.models import (
     LanguageOut,
     QuestionOut,
 )
-from api.web.routers.common import WRITE_ERRORS, errors
-from api.web.routers.maps import READ_ERRORS, MapId, ReadableMap, ServicesDep
 from mapping.language import Grounding, Question
 
 router = APIRouter(prefix="/maps", tags=["language"])

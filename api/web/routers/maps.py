@@ -8,18 +8,24 @@ import threading
 from collections.abc import AsyncIterator
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, File, Form, Path, Request, Response, UploadFile
+from fastapi import APIRouter, Depends, File, Form, Request, Response, UploadFile
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
-from api.auth import is_writer, require_map_reader, require_writer
 from api.cache import answer_cache
 from api.observations import payload_of
 from api.service.errors import NotFound
-from api.service.live_maps import LiveMap
-from api.service.query import MAP_ID_PATTERN
+from api.service.services import Services
 from api.service.store import MapRecord
-from api.services import Services, get_services
+from api.web.deps import (
+    MapId,
+    ReadableMap,
+    ServicesDep,
+    is_writer,
+    require_map_reader,
+    require_writer,
+)
+from api.web.errors import READ_ERRORS, WRITE_ERRORS, errors
 from api.web.map_views import regions_json, state_view
 from api.web.models import (
     Detection,
@@ -32,14 +38,8 @@ from api.web.models import (
     Pose2D,
     RegionOut,
 )
-from api.web.routers.common import WRITE_ERRORS, errors
 
 router = APIRouter(prefix="/maps", tags=["maps"])
-ServicesDep = Annotated[Services, Depends(get_services)]
-MapId = Annotated[
-    str, Path(pattern=MAP_ID_PATTERN, description="lowercase letters, digits, '-', '_'")
-]
-READ_ERRORS = errors(401, 403, 404, 422)
 #: Matplotlib's pyplot is not thread-safe: one rendering at a time.
 _RENDER_LOCK = threading.Lock()
 EVENT_POLL_SECONDS = 0.25
@@ -49,16 +49,6 @@ KEEPALIVE_SECONDS = 15.0
 def _map_out(record: MapRecord) -> MapOut:
     return MapOut(id=record.id, created=record.created, private=record.private,
                   observations=record.observations)
-
-
-def readable_map(map_id: MapId, request: Request, services: ServicesDep) -> LiveMap:
-    """Dependency: the live map, after checking the caller may read it."""
-    record = services.maps.record(map_id)
-    require_map_reader(request, map_id, record.read_token_hash)
-    return services.maps.get(map_id)
-
-
-ReadableMap = Annotated[LiveMap, Depends(readable_map)]
 
 
 @router.post("", status_code=201, response_model=MapCreatedOut,
@@ -102,12 +92,11 @@ def delete_map(map_id: MapId, services: ServicesDep) -> Response:
 
 
 @router.get("/{map_id}/regions", response_model=list[RegionOut], responses=READ_ERRORS)
-async def get_regions(map_id: MapId, request: Request) -> Response:
+async def get_regions(map_id: MapId, request: Request, services: ServicesDep) -> Response:
     """Every region: posterior label distribution and credal intervals of its labels.
 
     Kept (``api.cache``) until the map or the ontology changes: a repeated read is served
     on the event loop without touching the particles."""
-    services = get_services(request)
     record = services.maps.record(map_id)
     require_map_reader(request, map_id, record.read_token_hash)
     body: bytes = await answer_cache(request).through(

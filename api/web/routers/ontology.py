@@ -8,17 +8,16 @@ from fastapi import APIRouter, Depends, Path, Request
 from fastapi.responses import PlainTextResponse
 from starlette.concurrency import run_in_threadpool
 
-from api.auth import require_writer
 from api.service.errors import BadRequest, NotFound
 from api.service.knowledge import CurrentOntology
+from api.service.services import Services
 from api.service.store import OntologyVersion
-from api.services import Services, get_services
+from api.web.deps import ServicesDep, require_writer
+from api.web.errors import WRITE_ERRORS, errors
 from api.web.models import OntologyVersionOut
-from api.web.routers.common import WRITE_ERRORS, errors
 from ontology.errors import OntologyError
 
 router = APIRouter(prefix="/ontology", tags=["ontology"])
-ServicesDep = Annotated[Services, Depends(get_services)]
 TEXT = {"text/plain": {"schema": {"type": "string"}}}
 
 

@@ -16,9 +16,9 @@ from api.answers import answer, map_of, readable_record
 from api.cache import answer_cache
 from api.service.errors import BadRequest
 from api.service.query import QuerySyntaxError, parse_query
-from api.services import get_services
+from api.web.deps import ServicesDep
+from api.web.errors import errors
 from api.web.models import QueryOut
-from api.web.routers.common import errors
 
 router = APIRouter(tags=["queries"])
 
@@ -33,9 +33,9 @@ async def run_query(
     q: Annotated[str, Query(max_length=2000, description=QUERY_HELP,
                             examples=["P(Office | region 3)"])],
     request: Request,
+    services: ServicesDep,
 ) -> Response:
     """Lower and upper probability of a concept given a region, a pose or objects."""
-    services = get_services(request)
     try:
         parsed = parse_query(q)
     except QuerySyntaxError as error:

@@ -5,6 +5,9 @@ The write token comes from ``$CREDALMAP_TOKEN``, else from the token file
 neither exists one is generated on first start and written with mode 0600, so a fresh
 install is never open for writing. Map read tokens are stored only as SHA-256 digests:
 a copy of the database does not give read access to private maps.
+
+How a token reaches the service (an ``Authorization`` header) is ``api.web.deps``'s
+business; this module decides what a token grants.
 """
 
 from __future__ import annotations
@@ -14,8 +17,6 @@ import hmac
 import os
 import secrets
 from pathlib import Path
-
-from fastapi import Request
 
 from api.service.errors import Forbidden, Unauthorized
 from api.service.settings import Settings
@@ -61,34 +62,17 @@ def _read_token_file(path: Path) -> str:
     return token
 
 
-def bearer_token(request: Request) -> str | None:
-    """The token of an ``Authorization: Bearer <token>`` header, if any."""
-    header = request.headers.get("authorization", "")
-    scheme, _, token = header.partition(" ")
-    if scheme.lower() != "bearer" or not token.strip():
-        return None
-    return token.strip()
+def grants_write(token: str | None, write_token: str) -> bool:
+    """Whether the caller's ``token`` (None: the caller sent none) is the write token."""
+    return token is not None and hmac.compare_digest(token.encode(), write_token.encode())
 
 
-def is_writer(request: Request) -> bool:
-    token = bearer_token(request)
-    expected: str = request.app.state.write_token
-    return token is not None and hmac.compare_digest(token.encode(), expected.encode())
-
-
-def require_writer(request: Request) -> None:
-    """FastAPI dependency of every write: 401 without a token, 403 with a wrong one."""
-    if bearer_token(request) is None:
-        raise Unauthorized("this request changes data: send 'Authorization: Bearer <token>'")
-    if not is_writer(request):
-        raise Forbidden("the bearer token is not the service's write token")
-
-
-def require_map_reader(request: Request, map_id: str, read_token_digest: str | None) -> None:
-    """A private map is readable with its own read token or the write token."""
-    if read_token_digest is None or is_writer(request):
+def check_map_reader(map_id: str, read_token_digest: str | None, token: str | None,
+                     write_token: str) -> None:
+    """A private map is readable with its own read token or the write token:
+    ``Unauthorized`` without a token, ``Forbidden`` with another one."""
+    if read_token_digest is None or grants_write(token, write_token):
         return
-    token = bearer_token(request)
     if token is None:
         raise Unauthorized(f"map {map_id!r} is private: send its read token as a bearer token")
     if not hmac.compare_digest(digest(token), read_token_digest):

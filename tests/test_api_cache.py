@@ -1,4 +1,4 @@
-"""The answer cache of ``GET /query`` and ``GET /maps/{id}/regions`` (``api.cache``).
+"""The answer cache of ``GET /query`` and ``GET /maps/{id}/regions`` (``api.service.cache``).
 
 The app runs in-process behind httpx's ASGI transport, so a test can count how often an
 answer is really computed (the router's ``answer`` / ``regions_json``, wrapped). Every
@@ -19,7 +19,7 @@ import httpx
 import pytest
 
 import ontology
-from api import answers
+from api.service import answers
 from api.service.settings import Settings
 from api.web import map_views
 from api.web.app import create_app

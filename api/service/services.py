@@ -7,8 +7,9 @@ the CLI build the same object and no module keeps global state.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from api.service.cache import AnswerCache
 from api.service.classifier import Classifier
 from api.service.knowledge import KnowledgeBase
 from api.service.live_maps import MapRegistry
@@ -27,6 +28,8 @@ class Services:
     maps: MapRegistry
     vision: Vision
     write_token: str
+    #: Answers of read requests, kept until the map or the ontology changes.
+    cache: AnswerCache = field(default_factory=AnswerCache)
 
     @classmethod
     def open(cls, settings: Settings) -> Services:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pydantic import TypeAdapter
 
-from api.cache import Computed, stamp_of
+from api.service.cache import Computed, stamp_of
 from api.service.classifier import Classifier
 from api.service.live_maps import LiveMap
 from api.service.services import Services

@@ -12,7 +12,6 @@ from fastapi import APIRouter, Depends, File, Form, Request, Response, UploadFil
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
-from api.cache import answer_cache
 from api.observations import payload_of
 from api.service.errors import NotFound
 from api.service.services import Services
@@ -95,11 +94,11 @@ def delete_map(map_id: MapId, services: ServicesDep) -> Response:
 async def get_regions(map_id: MapId, request: Request, services: ServicesDep) -> Response:
     """Every region: posterior label distribution and credal intervals of its labels.
 
-    Kept (``api.cache``) until the map or the ontology changes: a repeated read is served
+    Kept (``api.service.cache``) until the map or the ontology changes: a repeated read is served
     on the event loop without touching the particles."""
     record = services.maps.record(map_id)
     require_map_reader(request, map_id, record.read_token_hash)
-    body: bytes = await answer_cache(request).through(
+    body: bytes = await services.cache.through(
         ("regions", map_id), record, services.knowledge.current.version,
         lambda: regions_json(services, map_id),
     )

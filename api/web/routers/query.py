@@ -1,6 +1,6 @@
 """``GET /query?q=P(Office | region 3)``: the query language over HTTP.
 
-Answers are kept (``api.cache``) by map, normalised query (its parsed concept and
+Answers are kept (``api.service.cache``) by map, normalised query (its parsed concept and
 condition, so spacing does not matter) and the map state and ontology version they were
 computed from: a repeated query is answered on the event loop, with no grounding or
 inference, until an observation, a description or a new ontology changes it.
@@ -8,15 +8,16 @@ inference, until an observation, a description or a new ontology changes it.
 
 from __future__ import annotations
 
+from dataclasses import asdict, replace
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request, Response
 
-from api.answers import answer, map_of, readable_record
-from api.cache import answer_cache
+from api.service.answers import Answer, answer, map_of, readable_record
+from api.service.cache import Computed
 from api.service.errors import BadRequest
 from api.service.query import QuerySyntaxError, parse_query
-from api.web.deps import ServicesDep
+from api.web.deps import ServicesDep, bearer_token
 from api.web.errors import errors
 from api.web.models import QueryOut
 
@@ -42,10 +43,17 @@ async def run_query(
         raise BadRequest(f"malformed query: {error}", details=[q, " " * (error.column - 1) + "^"]
                          ) from error
     map_id = map_of(parsed, services)
-    record = readable_record(map_id, request, services) if map_id is not None else None
-    cached: QueryOut = await answer_cache(request).through(
+    record = (readable_record(map_id, bearer_token(request), services)
+              if map_id is not None else None)
+    cached: QueryOut = await services.cache.through(
         ("query", map_id, parsed.concept, parsed.condition), record,
-        services.knowledge.current.version, lambda: answer(parsed, services),
+        services.knowledge.current.version, lambda: _query_out(answer(parsed, services)),
     )
     out = cached.model_copy(update={"query": q.strip()})
     return Response(out.model_dump_json(), media_type="application/json")
+
+
+def _query_out(computed: Computed[Answer]) -> Computed[QueryOut]:
+    """The answer as the response model, which is what the cache keeps: a repeated query
+    is answered without building it again."""
+    return replace(computed, value=QueryOut(**asdict(computed.value)))

@@ -33,8 +33,7 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any, Generic, TypeVar, cast
 
-from fastapi import Request
-from starlette.concurrency import run_in_threadpool
+import anyio.to_thread
 
 from api.service.live_maps import LiveMap
 from api.service.store import MapRecord
@@ -83,7 +82,8 @@ class AnswerCache:
     """A bounded LRU of answers, each valid while its ``Stamp`` holds. Thread-safe.
 
     Keys start with the kind of answer (``("regions", map_id)``), so one key always
-    holds one type of value."""
+    holds one type of value. A service has one (``Services.cache``), as it has one set of
+    the maps and ontology the answers describe."""
 
     def __init__(self, size: int = DEFAULT_SIZE) -> None:
         self._size = size
@@ -129,7 +129,7 @@ class AnswerCache:
         while value is None:
             pending = self._pending.get(key)
             if pending is None:
-                pending = asyncio.ensure_future(run_in_threadpool(compute))
+                pending = asyncio.ensure_future(anyio.to_thread.run_sync(compute))
                 self._pending[key] = pending
                 pending.add_done_callback(partial(self._computed, key))
                 return cast(Value, (await asyncio.shield(pending)).value)
@@ -143,14 +143,3 @@ class AnswerCache:
             del self._pending[key]
         if not pending.cancelled() and pending.exception() is None:
             self.put(key, pending.result())
-
-
-def answer_cache(request: Request) -> AnswerCache:
-    """The cache of the app serving ``request``, made on first use. It lives on the app
-    (one per service, as the maps and ontology it describes do). Called on the event
-    loop only, so two requests cannot both make one."""
-    state = request.app.state
-    cache: AnswerCache | None = getattr(state, "answer_cache", None)
-    if cache is None:
-        cache = state.answer_cache = AnswerCache()
-    return cache

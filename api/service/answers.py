@@ -6,26 +6,44 @@ poses) and adds the map's posterior probability of C when C is one of the map's 
 ``P(C | pose K)`` does the same for the region pose K belongs to, with the posterior of
 that pose (which marginalises over which region it is in across particles).
 
-An answer comes with the stamp of the map state it read (``api.cache``), so the router
-can serve it again until the map or the ontology changes.
+An answer comes with the stamp of the map state it read (``api.service.cache``), so the
+router can serve it again until the map or the ontology changes.
 """
 
 from __future__ import annotations
 
-from fastapi import Request
+from dataclasses import dataclass
 
-from api.cache import Computed, stamp_of
+from api.service.cache import Computed, stamp_of
 from api.service.classifier import Evidence, counts_of
 from api.service.errors import BadRequest, NotFound
 from api.service.live_maps import LiveMap
 from api.service.query import ObjectsCondition, Query, RegionCondition
 from api.service.services import Services
 from api.service.store import MapRecord
-from api.web.deps import require_map_reader
-from api.web.models import QueryOut
+from api.service.tokens import check_map_reader
 from credal.classify import Classification
 from ontology.printer import format_concept
 from ontology.syntax import ConceptName
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A query's interval, what it was conditioned on, and how it was computed (the
+    fields of the ``GET /query`` answer)."""
+
+    query: str
+    concept: str
+    lower: float
+    upper: float
+    map: str | None
+    region: int | None
+    pose: int | None
+    objects: dict[str, int]
+    posterior: float | None
+    converged: bool
+    engine: str
+    ontology_version: int
 
 
 def map_of(query: Query, services: Services) -> str | None:
@@ -40,17 +58,18 @@ def _named_map(query: Query, services: Services) -> str:
     return query.map_id or services.settings.default_map
 
 
-def readable_record(map_id: str, request: Request, services: Services) -> MapRecord:
-    """The store's record of the map a query names, once the caller may read it."""
+def readable_record(map_id: str, token: str | None, services: Services) -> MapRecord:
+    """The store's record of the map a query names, once the caller, who sent ``token``
+    (None: no token), may read it."""
     try:
         record = services.maps.record(map_id)
     except NotFound as error:
         raise NotFound(f"{error.message} (the query names map {map_id!r})") from error
-    require_map_reader(request, map_id, record.read_token_hash)
+    check_map_reader(map_id, record.read_token_hash, token, services.write_token)
     return record
 
 
-def answer(query: Query, services: Services) -> Computed[QueryOut]:
+def answer(query: Query, services: Services) -> Computed[Answer]:
     """The answer and the map state it was read from (the caller checked access)."""
     version = services.knowledge.current.version
     condition = query.condition
@@ -79,7 +98,7 @@ def answer(query: Query, services: Services) -> Computed[QueryOut]:
         if isinstance(query.concept, ConceptName):
             posterior = distribution.get(query.concept.name)
     (lower, upper), result = interval_of(services, query, objects, version)
-    out = QueryOut(
+    out = Answer(
         query=query.text.strip(),
         concept=format_concept(query.concept),
         lower=lower,

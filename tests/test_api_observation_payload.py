@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import json
 
-from api.observations import map_objects_of, payload_of
+from api.service.observations import map_objects_of
+from api.web.bodies import payload_of
 from api.web.models import ObservationIn
 from credal.objects import ObjectEvidence
 

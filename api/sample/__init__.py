@@ -13,8 +13,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from api.observations import payload_of
 from api.service.live_maps import MapRegistry
+from api.web.bodies import payload_of
 from api.web.models import ObservationIn
 
 TOUR_PATH = Path(__file__).parent / "tour.json"

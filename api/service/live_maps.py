@@ -37,11 +37,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
-from api.observations import map_objects_of
 from api.service.classifier import Classifier
 from api.service.errors import ApiError, BadRequest, Conflict, NotFound
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import MapLanguage, check_readable
+from api.service.observations import map_objects_of
 from api.service.settings import Settings
 from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
 from api.service.tokens import digest, new_token

@@ -7,10 +7,10 @@ from typing import Annotated
 
 from fastapi import APIRouter, File, Form, UploadFile
 
-from api.evidence import evidence_of
 from api.service.classifier import Evidence, counts_of
 from api.service.errors import BadRequest
 from api.service.services import Services
+from api.web.bodies import evidence_of
 from api.web.deps import ServicesDep
 from api.web.errors import errors
 from api.web.models import ClassificationOut, IntervalOut, ObjectsIn

@@ -12,10 +12,10 @@ from fastapi import APIRouter, Depends, File, Form, Request, Response, UploadFil
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
-from api.observations import payload_of
 from api.service.errors import NotFound
 from api.service.services import Services
 from api.service.store import MapRecord
+from api.web.bodies import payload_of
 from api.web.deps import (
     MapId,
     ReadableMap,

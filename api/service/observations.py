@@ -8,33 +8,37 @@ and logs written before detections were kept replay unchanged.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
-from api.evidence import evidence_of
-from api.service.classifier import counts_of
-from api.web.models import ObservationIn, Pose2D
+from api.service.classifier import Evidence, counts_of
 from credal.objects import ObjectEvidence
+from mapping.frame import Pose, RelativeMeasurement
 
 
-def _triple(pose: Pose2D) -> list[float]:
-    return [pose.x, pose.y, pose.theta]
+def observed_evidence(objects: Mapping[str, int] | None,
+                      detections: Sequence[ObjectEvidence] | None) -> Evidence:
+    """What was seen, as classification takes it: counts stay counts (classification
+    lifts them); detections stay one record each."""
+    if detections is not None:
+        return list(detections)
+    return dict(objects or {})
 
 
-def payload_of(body: ObservationIn) -> dict[str, Any]:
+def observation_payload(odometry: Pose, evidence: Evidence,
+                        relative: Sequence[RelativeMeasurement], timestamp: float | None,
+                        label_text: str | None) -> dict[str, Any]:
     """Everything replay needs, with defaults made explicit so that replay never depends
     on a default that a later release might change."""
-    evidence = evidence_of(body)
     payload: dict[str, Any] = {
-        "odometry": _triple(body.odometry),
+        "odometry": list(odometry),
         "objects": counts_of(evidence),
         "relative": [
-            {"target": m.target, "pose": _triple(m.pose),
-             "sigmas": [m.sigmas.x, m.sigmas.y, m.sigmas.theta]}
-            for m in body.relative
+            {"target": m.target, "pose": list(m.pose), "sigmas": list(m.sigmas)}
+            for m in relative
         ],
-        "timestamp": body.timestamp,
-        "label_text": body.label_text,
+        "timestamp": timestamp,
+        "label_text": label_text,
     }
     if not isinstance(evidence, Mapping) and any(d.likelihood is not None for d in evidence):
         payload["detections"] = [

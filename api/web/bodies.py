@@ -1,0 +1,31 @@
+"""From request bodies (``api.web.models``) to the plain data the service takes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from api.service.classifier import Evidence
+from api.service.observations import observation_payload, observed_evidence
+from api.web.models import ObjectsIn, ObservationIn, Pose2D
+from credal.objects import ObjectEvidence
+from mapping.frame import Pose, RelativeMeasurement
+
+
+def evidence_of(body: ObjectsIn) -> Evidence:
+    """The counts, or one ``ObjectEvidence`` per detection, of ``body``."""
+    detections = (None if body.detections is None
+                  else [ObjectEvidence(d.label, d.likelihood) for d in body.detections])
+    return observed_evidence(body.objects, detections)
+
+
+def payload_of(body: ObservationIn) -> dict[str, Any]:
+    """The stored form of the observation ``body`` (``api.service.observations``)."""
+    relative = [RelativeMeasurement(m.target, _pose(m.pose),
+                                    (m.sigmas.x, m.sigmas.y, m.sigmas.theta))
+                for m in body.relative]
+    return observation_payload(_pose(body.odometry), evidence_of(body), relative,
+                               body.timestamp, body.label_text)
+
+
+def _pose(pose: Pose2D) -> Pose:
+    return (pose.x, pose.y, pose.theta)

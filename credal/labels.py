@@ -1,6 +1,6 @@
 """The labels a region can have: the most specific place concepts of the ontology.
 
-A region's Dirichlet (DESIGN.md section 5) puts its mass on labels that exclude each
+A region's Dirichlet (docs/design.md section 5) puts its mass on labels that exclude each
 other: a region is one of them. The place concepts of an ontology do not: Office and
 Classroom are defined inside Room, so P(Room) >= P(Office) for every place, and a map
 labelled by all the concepts calls every office a Room. A region's label is therefore

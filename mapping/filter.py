@@ -1,4 +1,4 @@
-"""The Rao-Blackwellized particle filter over topologies (DESIGN.md section 6).
+"""The Rao-Blackwellized particle filter over topologies (docs/design.md section 6).
 
 Each particle samples the topology (which loop closures are true); given it, the poses
 are Gaussian (``mapping.gaussian``) and region labels Dirichlet, so those are exact per particle.

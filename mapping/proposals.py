@@ -1,4 +1,4 @@
-"""Which older nodes a particle tries to close a loop with (DESIGN.md section 6, step 1).
+"""Which older nodes a particle tries to close a loop with (docs/design.md section 6, step 1).
 
 Spatial: ``S_j ∝ E[1 / (1 + γ d²)]``, d the distance between node j and the new node,
 the expectation over the Gaussian of their relative position (``expected_spatial_kernel``).

@@ -41,7 +41,7 @@ A new node stays in the current region (the previous node's) unless
   gives 2. A region decided on label r (m one-hot) gives the plain ratio a_b / a_r;
   an undecided region (one lone door so far) is judged by every label it might be. An
   ambiguous stop (a lone door, nothing seen) has a flat ``a`` and Λ near 1: it
-  continues the current area (DESIGN.md section 4, continuity). Interval dominance
+  continues the current area (docs/design.md section 4, continuity). Interval dominance
   would be the credal test, but the classifier's lower bounds are often all zero,
   which would never split anything. A region without any evidence yet absorbs the
   node; or

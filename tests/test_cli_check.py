@@ -11,7 +11,7 @@ import pytest
 from api.cli import main
 from ontology import DEFAULT_ONTOLOGY_PATH, default_ontology
 
-# DESIGN.md section 1: 3 primitives + 14 included + 6 defined concepts; 3 roles;
+# docs/design.md section 1: 3 primitives + 14 included + 6 defined concepts; 3 roles;
 # 3 priors + 3 role assessments + 14 inclusions with 14 conditionals + 6 definitions.
 DEFAULT_SUMMARY = "ok (23 concepts, 3 roles, 40 axioms)"
 

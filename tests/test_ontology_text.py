@@ -83,7 +83,7 @@ def test_awkward_floats_come_back_bit_for_bit() -> None:
 
 
 # ---------------------------------------------------------------------------
-# The default ontology says what DESIGN.md section 1 says
+# The default ontology says what docs/design.md section 1 says
 # ---------------------------------------------------------------------------
 
 

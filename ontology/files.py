@@ -1,4 +1,4 @@
-"""The project's shared file helper: atomic file replacement, used by every writer.
+"""Files, shared by every layer: atomic file replacement, used by every writer.
 
 It lives in the bottom layer (every package already depends on ``ontology``) so that
 ontology files, OWL exports, UAI networks, the service's ontology copy and the SIFT

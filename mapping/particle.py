@@ -37,7 +37,7 @@ import gtsam
 import numpy as np
 
 from mapping.gaussian import PoseGaussian, read_only
-from mapping.labels import Sightings
+from mapping.label_prior import Sightings
 from mapping.solver import PoseSolver
 from mapping.update import PoseUpdate
 
@@ -64,7 +64,7 @@ class Region:
     stop's per-instance likelihood bounds (None for a sure instance); a concept absent
     from it was seen surely, so counts-only maps leave it empty (``sightings``).
 
-    ``language`` holds the pseudo-counts language adds (``mapping.language_evidence``);
+    ``language`` holds the pseudo-counts language adds (``mapping.language_anchoring``);
     the region's Dirichlet is ``dirichlet = alpha + language``: the credal prior part,
     which grows with the stops, plus the language part, which is replaced whenever the
     language model sends its evidence again.

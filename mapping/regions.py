@@ -41,7 +41,7 @@ A new node stays in the current region (the previous node's) unless
   gives 2. A region decided on label r (m one-hot) gives the plain ratio a_b / a_r;
   an undecided region (one lone door so far) is judged by every label it might be. An
   ambiguous stop (a lone door, nothing seen) has a flat ``a`` and Λ near 1: it
-  continues the current area (DESIGN.md section 4, continuity). Interval dominance
+  continues the current area (docs/design.md section 4, continuity). Interval dominance
   would be the credal test, but the classifier's lower bounds are often all zero,
   which would never split anything. A region without any evidence yet absorbs the
   node; or
@@ -58,7 +58,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from mapping.labels import LabelPrior, Objects, Sightings, counts_of, query_of, sightings_of
+from mapping.label_prior import LabelPrior, Objects, Sightings, counts_of, query_of, sightings_of
 from mapping.particle import MapState, Region
 
 CHANGE_PROBABILITY = 1.0 / 3.0
@@ -165,7 +165,7 @@ def _merge(particle: MapState, a: int, b: int, label_prior: LabelPrior) -> Regio
     """Merge regions ``a`` and ``b`` into the older one (smaller id): one place, whose
     objects are both regions' and whose credal part is the prior of those objects; the
     language parts add up, as the shares of anchor nodes do
-    (``mapping.language_evidence``)."""
+    (``mapping.language_anchoring``)."""
     keep, gone = particle.writable_region(min(a, b)), particle.regions.pop(max(a, b))
     for node in gone.nodes:
         particle.node_region[node] = keep.id

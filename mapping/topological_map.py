@@ -5,22 +5,22 @@ randomness comes from the constructor's ``seed``, so replaying the same observat
 the same order rebuilds the same state (the service stores observations, not particles).
 ``snapshot``/``restore`` save and load that state (``mapping.snapshot``, JSON), so a
 replay can start from a snapshot instead; ``set_language_evidence`` adds what the
-language model says about regions (``mapping.language_evidence``).
+language model says about regions (``mapping.language_anchoring``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from credal.objects import ObjectEvidence
 from mapping import posterior, snapshot
+from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
-from mapping.labels import (
+from mapping.label_prior import (
     LabelPrior,
     Objects,
     PriorSource,
@@ -28,12 +28,8 @@ from mapping.labels import (
     query_of,
     sightings_of,
 )
-from mapping.language_evidence import AnchoredEvidence, anchor, apply_language
+from mapping.language_anchoring import AnchoredEvidence, LabelEvidence, anchor, apply_language
 from mapping.particle import Particle, distinct_states
-from mapping.validation import LoopClosureValidator, measurement_in_data
-
-if TYPE_CHECKING:
-    from mapping.language.evidence import LabelEvidence
 
 
 @dataclass(frozen=True)
@@ -114,7 +110,7 @@ class TopologicalMap:
 
         Region ids are those ``regions()`` reports now; each item is anchored to that
         region's nodes and, in every particle, counts for the region(s) holding them
-        (``mapping.language_evidence``). ValueError for an unknown region or label, and
+        (``mapping.language_anchoring``). ValueError for an unknown region or label, and
         then nothing changes.
         """
         region_nodes = {summary.id: summary.nodes for summary in self.regions()}
@@ -254,7 +250,7 @@ class TopologicalMap:
     def render_png(self) -> bytes:
         from mapping.render import render_png
 
-        return render_png(self)
+        return render_png(self.labels, self.poses(), self.loop_closures(), self.regions())
 
     def _named(self, distribution: np.ndarray) -> dict[str, float]:
         return {label: float(p) for label, p in zip(self.labels, distribution, strict=True)}

@@ -1,4 +1,4 @@
-"""The answer cache of ``GET /query`` and ``GET /maps/{id}/regions`` (``api.cache``).
+"""The answer cache of ``GET /query`` and ``GET /maps/{id}/regions`` (``api.service.cache``).
 
 The app runs in-process behind httpx's ASGI transport, so a test can count how often an
 answer is really computed (the router's ``answer`` / ``regions_json``, wrapped). Every
@@ -19,11 +19,12 @@ import httpx
 import pytest
 
 import ontology
-from api import answers, map_views
-from api.app import create_app
-from api.routers import maps as maps_router
-from api.routers import query as query_router
-from api.settings import Settings
+from api.service import answers
+from api.service.settings import Settings
+from api.web import map_views
+from api.web.app import create_app
+from api.web.routers import maps as maps_router
+from api.web.routers import query as query_router
 from credal.classify import classify
 from ontology.model import Ontology
 
@@ -97,7 +98,7 @@ async def service(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> AsyncItera
     app = create_app(Settings(data_dir=tmp_path / "data", load_sample=False))
     transport = httpx.ASGITransport(app=app)
     async with httpx.AsyncClient(transport=transport, base_url="http://test") as client:
-        service = Service(client, app.state.write_token, answers_counter, regions_counter)
+        service = Service(client, app.state.services.write_token, answers_counter, regions_counter)
         await service.new_map()
         await service.observe(0.0, {"Chair": 1, "Table": 1})
         yield service

@@ -18,14 +18,14 @@ from pathlib import Path
 
 import pytest
 
-from mapping.labeling import LabelingOptions, label_dataset
-from mapping.labeling.sample import write_sample_tour
+from api.labeling import LabelingOptions, label_dataset
+from api.labeling.sample import write_sample_tour
 from mapping.simulator import SimulationSettings
 
 FRAMES = 8
 CLI = (
     "import argparse, sys\n"
-    "from api.commands import label\n"
+    "from api.cli import label\n"
     "parser = argparse.ArgumentParser()\n"
     "label.register(parser.add_subparsers())\n"
     "args = parser.parse_args(['label', *sys.argv[1:]])\n"

@@ -1,0 +1,133 @@
+"""Answering a parsed query: which evidence it conditions on, and the interval of its concept.
+
+``P(C | objects ...)`` classifies the given counts. ``P(C | region N)`` classifies the
+objects of region N of the map (the largest count of each label seen at one of its
+poses) and adds the map's posterior probability of C when C is one of the map's labels.
+``P(C | pose K)`` does the same for the region pose K belongs to, with the posterior of
+that pose (which marginalises over which region it is in across particles).
+
+An answer comes with the stamp of the map state it read (``api.service.cache``), so the
+router can serve it again until the map or the ontology changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from api.service.cache import Computed, stamp_of
+from api.service.classifier import Evidence, counts_of
+from api.service.errors import BadRequest, NotFound
+from api.service.live_maps import LiveMap
+from api.service.query import ObjectsCondition, Query, RegionCondition
+from api.service.services import Services
+from api.service.store import MapRecord
+from api.service.tokens import check_map_reader
+from credal.classify import Classification
+from ontology.printer import format_concept
+from ontology.syntax import ConceptName
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A query's interval, what it was conditioned on, and how it was computed (the
+    fields of the ``GET /query`` answer)."""
+
+    query: str
+    concept: str
+    lower: float
+    upper: float
+    map: str | None
+    region: int | None
+    pose: int | None
+    objects: dict[str, int]
+    posterior: float | None
+    converged: bool
+    engine: str
+    ontology_version: int
+
+
+def map_of(query: Query, services: Services) -> str | None:
+    """The map a query reads: its ``map M`` clause, else the default map; None for
+    ``objects ...``, which reads no map."""
+    if isinstance(query.condition, ObjectsCondition):
+        return None
+    return _named_map(query, services)
+
+
+def _named_map(query: Query, services: Services) -> str:
+    return query.map_id or services.settings.default_map
+
+
+def readable_record(map_id: str, token: str | None, services: Services) -> MapRecord:
+    """The store's record of the map a query names, once the caller, who sent ``token``
+    (None: no token), may read it."""
+    try:
+        record = services.maps.record(map_id)
+    except NotFound as error:
+        raise NotFound(f"{error.message} (the query names map {map_id!r})") from error
+    check_map_reader(map_id, record.read_token_hash, token, services.write_token)
+    return record
+
+
+def answer(query: Query, services: Services) -> Computed[Answer]:
+    """The answer and the map state it was read from (the caller checked access)."""
+    version = services.knowledge.current.version
+    condition = query.condition
+    map_id: str | None = None
+    live: LiveMap | None = None
+    region: int | None = None
+    pose: int | None = None
+    posterior: float | None = None
+    if isinstance(condition, ObjectsCondition):
+        objects = dict(condition.counts)
+        stamp = stamp_of(None, version)
+    else:
+        map_id = _named_map(query, services)
+        live = services.maps.get(map_id)
+        with live.lock:
+            stamp = stamp_of(live, version)
+            if isinstance(condition, RegionCondition):
+                summary = live.region(condition.region)
+                distribution = summary.label_distribution
+            else:
+                pose = condition.pose
+                summary = live.region_of_pose(pose)
+                distribution = live.ready().pose_label_distribution(pose)
+        region = summary.id
+        objects = summary.evidence
+        if isinstance(query.concept, ConceptName):
+            posterior = distribution.get(query.concept.name)
+    (lower, upper), result = interval_of(services, query, objects, version)
+    out = Answer(
+        query=query.text.strip(),
+        concept=format_concept(query.concept),
+        lower=lower,
+        upper=upper,
+        map=map_id,
+        region=region,
+        pose=pose,
+        objects=counts_of(objects),
+        posterior=posterior,
+        converged=result.converged,
+        engine=result.engine,
+        ontology_version=version,
+    )
+    return Computed(live, stamp, out)
+
+
+def interval_of(services: Services, query: Query, objects: Evidence, version: int
+                ) -> tuple[tuple[float, float], Classification]:
+    """A place concept name is read off the classification; any other expression is
+    grounded as a concept of its own. A bare object concept name is refused: P(Chair(x))
+    of a place x is not what anyone means; ``some contains.Chair`` is."""
+    concept = query.concept
+    if not isinstance(concept, ConceptName):
+        return services.classifier.concept_interval(objects, concept, version)
+    result = services.classifier.classify(objects, version)
+    if concept.name in result.intervals:
+        return result.intervals[concept.name], result
+    known = ", ".join(result.intervals)
+    hint = (f" (for the place containing one, ask about 'some contains.{concept.name}')"
+            if concept.name in services.knowledge.current.ontology.concepts else "")
+    raise BadRequest(f"{concept.name!r} is not a place concept of the ontology{hint}; "
+                     f"place concepts: {known}")

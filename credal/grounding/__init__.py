@@ -1,4 +1,4 @@
-"""Grounding a CRALC ontology over a place and its detected objects (DESIGN.md §2)."""
+"""Grounding a CRALC ontology over a place and its detected objects (docs/design.md §2)."""
 
 from credal.grounding.domain import EvidenceClass, Objects
 from credal.grounding.errors import GroundingError, UnknownObjectError

@@ -63,6 +63,6 @@ def ground(
 
     ``lift=False`` gives every object its own nodes (the plain network, for the exact
     engine and for checking the lifted one); ``simplify=False`` keeps constants and
-    observed nodes as nodes, exactly as DESIGN.md §2 writes the grounding.
+    observed nodes as nodes, as docs/design.md §2.2 writes the grounding.
     """
     return Grounder(ontology, options).ground(objects, lift=lift, simplify=simplify)

@@ -1,6 +1,6 @@
 """The conventions of classifying a place from its objects, and their reading on an ontology.
 
-DESIGN.md §2 lists the choices a grounding has to make (who is in the domain, what is
+docs/design.md §2.4 lists the choices a grounding has to make (who is in the domain, what is
 observed, what a detection says). Each is a field of ``GroundingOptions`` with the
 documented default, so a caller can change one without reimplementing grounding.
 ``Vocabulary`` resolves them against one ontology once: which concepts are the place

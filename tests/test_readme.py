@@ -1,15 +1,20 @@
-"""The README's examples stay true: its ontology example is a valid ontology, and the
-classification it shows is what the command prints."""
+"""The README's examples stay true: its ontology example is a valid ontology, the
+classification it shows is what the command prints, and its curl commands run against a
+real server."""
 
 from __future__ import annotations
 
+import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
 
 from ontology import default_ontology, parse
+from tests.api_server import Server
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
 def indented_block_after(marker: str) -> str:
@@ -40,3 +45,27 @@ def test_the_classify_example_matches_the_classifier() -> None:
         concept, lower, upper = line.split()
         bounds = pytest.approx((float(lower), float(upper)), abs=5e-5)
         assert result.intervals[concept] == bounds, concept
+
+
+@pytest.mark.skipif(shutil.which("curl") is None, reason="the examples use curl")
+def test_the_service_examples_run(tmp_path: Path) -> None:
+    """The Quick start query and every write example, in order, as a shell runs them,
+    against ``credalmap serve`` with the sample tour; curl fails on any 4xx or 5xx."""
+    quick_start = indented_block_after("Then, with the service running:")
+    writes = indented_block_after("## The service")
+    server = Server(tmp_path / "data", sample=True).start()
+    try:
+        script = "\n".join(["set -euo pipefail", quick_start, writes])
+        script = (script.replace("http://127.0.0.1:8000", server.url)
+                  .replace("var/credalmap", str(server.data_dir))
+                  .replace("curl ", "curl --fail-with-body "))
+        run = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True,
+                             text=True, timeout=120)
+        assert run.returncode == 0, run.stdout + run.stderr
+        for shown in ('"map":"sample"', '"id":"lab"', '"pose":2', '"asked":true',
+                      '"groundings"', '"current":true',
+                      '"concept":"Office"'):
+            assert shown in run.stdout, (shown, run.stdout)
+        server.assert_no_server_errors()
+    finally:
+        server.close()

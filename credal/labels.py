@@ -1,32 +1,10 @@
 """The labels a region can have: the most specific place concepts of the ontology.
 
-A region's Dirichlet (docs/design.md section 5) puts its mass on labels that exclude each
-other: a region is one of them. The place concepts of an ontology do not: Office and
-Classroom are defined inside Room, so P(Room) >= P(Office) for every place, and a map
-labelled by all the concepts calls every office a Room. A region's label is therefore
-its most specific place concept, and the labels are the leaves of the told hierarchy
-under the place root (for the bundled ontology Office, Classroom, Hallway).
-
-An inner concept P (Room) is not a label of its own. Its residual "a P of no more
-specific kind", R = P ⊓ ¬C1 ⊓ ... ⊓ ¬Cn, would be exclusive, but the engine cannot
-identify it:
-
-* under L2U the residual's AND node sees its parents as independent, so
-  upper(R) = upper(P) · Π (1 - lower(Ci)); the classifier's lower bounds are about 0
-  for every place concept (contains(x, o) is not observed), so upper(R) ≈ upper(P) >=
-  upper(Office) for every office and R wins every office and classroom;
-* interval arithmetic on the place intervals (the Ci are disjoint and inside P) gives
-  the Fréchet bounds [max(0, l_P - Σ u_Ci), u_P - Σ l_Ci], again [0, u_P] when the
-  lower bounds are 0: the same failure;
-* exact inference would account for the dependence but is far too large for these
-  groundings.
-
-With leaves only, the labels exclude each other (siblings must do so by their own
-definitions, as Office/Classroom and Room/Hallway do in the bundled ontology) but need
-not cover every place: a plain room is none of them. The map conditions the intervals
-on "one of the labels" (``mapping.dirichlet``), so such a place gets the label it
-resembles most. The root itself (Environment) is observed true for every place and is
-no label. ``label_intervals`` classifies the labels of one place.
+A region's Dirichlet needs labels that exclude each other; the place concepts do not
+(every Office is a Room), so the labels are the leaves of the told hierarchy under the
+place root (Office, Classroom, Hallway in the bundled ontology), and an inner concept
+is no label of its own. ``label_intervals`` classifies the labels of one place. Why:
+docs/design.md §5.1.
 """
 
 from __future__ import annotations

@@ -1,31 +1,9 @@
 """From credal intervals per label to Dirichlet pseudo-counts (the imprecise Dirichlet model).
 
-The imprecise Dirichlet model (IDM) with strength ``s`` turns ``n`` observations with
-counts ``n_k`` over ``K`` labels into the probability intervals
-
-    P(k) ∈ [n_k / (n + s), (n_k + s) / (n + s)],
-
-every interval having the same width ``w = s / (n + s)``. Going the other way gives a
-principled reading of any set of intervals as evidence: narrow intervals are worth many
-observations, vacuous ones none. From intervals ``[l_k, u_k]``:
-
-* conditioning: when the upper bounds sum below one, the intervals leave mass to "none
-  of these labels" (the credal classifier does this: place concepts need objects to
-  hold). The map's labels are exhaustive, so the intervals are conditioned on "one of
-  the labels" by dividing both bounds by ``Σ u_k`` (exact for a precise distribution;
-  it keeps every ratio), before reading widths. IDM intervals have ``Σ u_k >= 1`` and
-  are left alone;
-* width: ``w`` is the mean width ``mean(u_k - l_k)``, so the equivalent sample size is
-  ``n = s (1 - w) / w`` and the Dirichlet's total strength is ``n + s = s / w``;
-* point: ``p_k = l_k + τ (u_k - l_k)`` with the single ``τ`` that makes ``Σ p_k = 1``
-  (clipped to [0, 1], then normalised, for incoherent intervals whose lower bounds sum
-  above one or upper bounds below one, which happens when labels are not exclusive);
-  when the intervals are coherent, ``p`` lies inside every one of them;
-* pseudo-counts: ``α_k = (n + s) p_k``, floored at ``floor`` so each stays positive.
-
-For IDM intervals this is exact: ``τ = 1/K`` and ``α_k = n_k + s/K``, the Dirichlet the
-IDM reaches from the symmetric prior (``dirichlet_from_counts``), so counts -> intervals
--> pseudo-counts is a closed-form round trip.
+Intervals are conditioned on "one of the labels", their mean width gives the strength
+(n + s = s / w) and the single τ with Σ (l + τ (u - l)) = 1 gives the point, so that IDM
+intervals map back exactly to their counts (``dirichlet_from_counts``). The steps and the
+round trip: docs/design.md §5.2-5.4.
 """
 
 from __future__ import annotations

@@ -1,37 +1,11 @@
 """Reader and writer of map snapshots: UTF-8 JSON, ``format`` and ``version`` fields first.
 
-A snapshot is the whole filter state, so that restoring it and feeding the later
-observations gives exactly the state a full replay gives:
-
-* ``labels``, ``settings`` (``FilterSettings`` fields), ``rng`` (the numpy bit
-  generator's state), ``standard_normals`` (the Monte-Carlo draws of the proposals);
-* ``frames``: every observation as a frame record (``mapping.frame_json``: odometry,
-  objects, relative measurements, ground truth if any; an image as its path, or its bytes
-  as ``{"base64": ...}``), since validators read older frames;
-* ``language``: the anchored language evidence (``mapping.language_anchoring``);
-* ``prior``: the credal prior's cached answers per object set (``mapping.label_prior``: per
-  concept ``[name, count]``, plus the instances' likelihoods ``[[low, high] or null,
-  ...]`` as a third item when some were doubtful), so a prior source that would now
-  answer differently (a newer ontology) changes nothing that a full replay would not
-  change;
-* ``particles``: per particle its weight, regions (nodes, objects, credal and language
-  pseudo-counts; ``likelihoods`` only for a region whose objects were seen with doubt),
-  node-to-region list, loop closures and the ordered ``PoseUpdate`` list its solver
-  received. The solver itself is not stored: ``restore`` re-runs the updates
-  (``PoseSolver.replayed``), which reproduces it bit for bit.
-
-Version 2 dropped version 1's per-particle ``covariances`` (marginals the solver now
-computes itself); a version-1 snapshot still reads, its covariances ignored, and
-continues under the current solver.
-
-Detection likelihoods extended version 1 compatibly: they appear only where some
-detection was doubtful, so a counts-only map writes the bytes it always wrote and every
-older snapshot reads as before. Frames keep counts only: what the likelihoods did lives
-on in the regions and the prior cache, which is all a restored map uses.
-
-Floats are written with Python's shortest round-tripping repr, so they read back bit for
-bit. Anything malformed raises ``SnapshotError`` naming the field; reading builds new
-objects only, so a failed restore leaves nothing half-made.
+A snapshot is the whole filter state (labels, settings, the generator's state, the
+normal draws, the frames as ``mapping.frame_json`` records, the anchored language
+evidence, the prior cache, and per particle its weight, regions, closures and update
+list), so that restoring it and feeding the later observations gives exactly the state a
+full replay gives. Version 1 snapshots read too. Anything malformed raises
+``SnapshotError`` naming the field. What is stored and why: docs/design.md §6.13.
 """
 
 from __future__ import annotations

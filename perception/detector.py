@@ -1,45 +1,10 @@
 """Template detection: which library objects appear in a frame, where, and how many.
 
-1. SIFT on the frame; every frame descriptor is matched to its nearest library
-   descriptors (one FLANN kd-forest over all templates, k = 4) and kept when it passes
-   Lowe's ratio test against the nearest *rival* (see ``_distinctive_matches``).
-   Matching runs from frame to library, not the other way, so that two copies of an
-   object each keep their own matches (a template descriptor's two nearest frame
-   descriptors would be the two copies, and the ratio test would drop both).
-2. Per template, the matches vote for the template's pose (``perception.hough``); each
-   pose cluster, largest first, is verified by a RANSAC homography that needs at least
-   ``min_inliers`` inliers and a plausible projected outline (convex, not mirrored,
-   bounded scale and distortion: ``perception.geometry``). The matches inside an
-   accepted outline are retired, so further clusters find the other instances.
-3. Two templates of one concept finding the same object (IoU >= 0.5) count once.
-
-Why a minimum of 8 inliers: four matches always fit a homography exactly, so chance
-alone produces "objects" with a few inliers. Measured with the minimum lowered to 5 on
-130 generated 640x480 frames (100 scenes of 10 templates, 30 of distractors only) and 6
-bare photos, the default pipeline accepted 10 chance detections (wrong concept or
-outline), of 5 and 6 inliers (``tests/test_perception_detector.py`` repeats the check);
-8 stays above them all. Finding keypoints on the doubled frame (``ACCURATE``) gives
-four times the keypoints and chance detections of up to 8 inliers on the same frames,
-so that setting needs 10.
-
-Speed (``benchmarks/bench_detect.py``, one core, 640x480, 10 templates): SIFT is most of
-the time of a frame, and most of SIFT's is its doubled first octave. The default
-``FAST_FRAME_SIFT`` finds keypoints on the frame shrunk by half (its doubled octave is
-the frame's own grid) and describes them on the frame without doubling it; the templates
-are described the same way (``perception.library.DEFAULT_TEMPLATE_PARAMS``) so that
-both sides of a match are sampled alike. ``ACCURATE`` finds keypoints on the doubled
-frame as plain SIFT does: finer keypoints, which small instances need, at three times
-the time.
-
-Confidence, in [0, 1]::
-
-    confidence = inlier_ratio * inliers / (inliers + half_count)
-
-``inlier_ratio`` is the share of the matches inside the found outline that agree with
-the homography (clean views: high; clutter, blur and occlusion: lower);
-``inliers / (inliers + half_count)`` grows with the evidence and is 1/2 at
-``half_count`` inliers. Both factors are monotone, so more and cleaner agreement is
-always more confidence.
+SIFT on the frame, frame-to-library matching with a ratio test against the nearest
+rival, Hough voting for each template's pose (``perception.hough``), a RANSAC homography
+per pose cluster with a minimum of inliers and a plausible outline
+(``perception.geometry``), one count per object. The steps, the settings and the
+confidence: docs/design.md §4.2-4.3.
 """
 
 from __future__ import annotations
@@ -73,36 +38,22 @@ from perception.matching import (
 FAST_FRAME_SIFT = SiftParams(
     max_side=1600, contrast_threshold=0.015, sigma=1.2, detection_scale=0.5
 )
-"""Frame features of the default detector. Keypoints come from the half-size frame with
-SIFT's base blur lowered from 1.6 to 1.2: the finest keypoints then have a scale of 1.5
-frame pixels instead of 2.0, which brings back part of what the doubled octave found
-(``benchmarks/bench_detect.py``, 10 templates, 640x480, one core: recall 0.80 at sigma
-1.6, 0.87 at 1.2 and 0.90 at 1.0, at 27, 20 and 16 frames per second)."""
+"""Frame features of the default detector: keypoints on the half-size frame, SIFT's base
+blur 1.2, so the finest keypoints are 1.5 frame pixels (docs/design.md §4.2)."""
 
 @dataclass(frozen=True)
 class DetectorParams:
-    """Everything that tunes detection. The defaults were tuned on generated scenes and
-    meet the targets of ``tests/test_perception_accuracy.py``.
+    """Everything that tunes detection; the defaults, and why, in docs/design.md §4.2.
 
-    * ``sift``: frame features (``FAST_FRAME_SIFT``; ``ACCURATE`` has the other choice);
-      contrast threshold 0.015 keeps the faint keypoints of small, blurred,
-      low-contrast instances.
-    * ``matching``: ratio 0.95, looser than Lowe's 0.8, because pose clustering and
-      RANSAC do the filtering here; small instances have generic descriptors whose
-      correct matches mostly fail a strict test (tuning, 20 scenes: recall 0.93 at
-      0.8, 0.98 at 0.95, no false positive either way). FLANN visits 16 leaves, not
-      64: the same accuracy on the test scenes, search 91 -> 35 ms per 640x480 frame.
+    * ``sift``: frame features (``FAST_FRAME_SIFT``, or ``ACCURATE``'s);
+    * ``matching``: the ratio test (0.95) and the FLANN leaves visited (16);
     * ``neighbours``/``twin_radius``: how many nearest library descriptors the ratio
       test looks at, and how close (template pixels) two keypoints of one template may
-      be to count as the same point seen at two pyramid levels.
-    * ``min_inliers``: see the module docstring. ``half_count``: of the confidence.
+      be to count as one point seen at two pyramid levels;
+    * ``min_inliers``; ``half_count``: of the confidence (docs/design.md §4.3);
     * ``similarity_tolerance``/``similarity_iterations``: the cheap screen of a cluster,
-      a similarity RANSAC whose tolerance is this fraction of the predicted size. Both
-      RANSACs of a cluster stop as soon as a model with ``min_inliers`` inliers would
-      have been found (``perception.matching.iterations_to_find``): clutter clusters
-      have none and used to run the whole budget, most of the time of a frame with few
-      templates (measured: 1 template, 640x480, 140 of 300 ms per frame).
-    * ``duplicate_iou``: overlap above which two detections of a concept are one object.
+      a similarity RANSAC whose tolerance is this fraction of the predicted size;
+    * ``duplicate_iou``: overlap above which two detections of a concept are one object;
     * ``max_pixels``: largest frame accepted by ``detect_file``.
     """
 
@@ -127,8 +78,8 @@ ACCURATE = DetectorParams(
     min_inliers=10,
 )
 """Accuracy over speed: keypoints found on the doubled frame, as plain SIFT does, then
-described on the frame's own grid like the templates; more keypoints also raise the
-inlier counts of chance, hence the higher minimum (see the module docstring)."""
+described on the frame's own grid like the templates; chance fits have more inliers
+there, hence the higher minimum (docs/design.md §4.2)."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,39 +1,10 @@
 """Grounding: which region a phrase refers to, as a posterior over the view's regions.
 
-A *referent* is one place the person talked about. Named places ("the kitchen", "Jun's
-office") are one referent per name, so every sentence and answer about the name
-constrains the same posterior; a place given only by its label ("the office is left of
-the classroom") is a referent of its own, since there may be many offices. Each
-sentence or answer about a referent is a ``Constraint``; the posterior is the
-normalised product of their likelihoods under a uniform prior over regions (uniform so
-that the map's own label beliefs, fused later, are not counted twice):
-
-* a description "f REL l": P(said | f = r) ∝ A(r) = Σ_l π_landmark(l) · A(r, l)
-  (the speaker picks relations that fit), with A from ``mapping.language.relations``;
-  with the robot as landmark, A(r) = A_robot(r) and the robot's own region is excluded
-  (of the region you are in you say "this is", not "behind you");
-* "this is X": P(said | f = r) = 1 for the robot's region, ``egocentric_slip`` for any
-  other (a person rarely misplaces themselves, but the segmenter may split a room; the
-  slip keeps two conflicting namings from zeroing the posterior);
-* "is f the place over there?" (the robot points at region t): A(r) = [r = t];
-* an answer to "is f REL l?": P(yes | f = r) = ε + (1 - 2ε) A(r), ε = ``answer_noise``:
-  A is read as the chance a person agrees, and any answer is wrong with rate ε.
-
-Landmarks are grounded the same way: a known name by that referent's posterior, a label
-by P(label | region) normalised over regions (from the view fused with egocentric
-evidence only, which does not depend on other groundings). A label landmark ("left of
-the classroom") means any classroom, not one mentioned before: there is no anaphora.
-A constraint whose landmark is unknown (a name never located, a name being grounded
-in a cycle of references) is skipped; a referent with no usable constraint, or whose
-constraints no region satisfies, is ungrounded (None): it adds no evidence until the
-map or the dialogue lets it be grounded.
-
-Robot poses of past sentences are kept in the frame of the region the robot was in
-(``Anchor``: its position and, when the view gives one, its heading), so when a loop
-closure moves or turns that region the pose moves and turns with it. A view without
-region headings only carries translations over: a loop closure that turns the map then
-leaves robot-relative sentences ("behind you") pointing the old way. If the region
-disappears (merged), the pose is taken as it was, in the nearest region.
+A ``Referent`` is one place talked about (a name, or a place given only by its label);
+each sentence or answer about it is a ``Constraint``, and its posterior is the normalised
+product of their likelihoods under a uniform prior over regions. Robot poses of past
+sentences are ``Anchor``s, kept in the frame of the region the robot was in. The
+likelihoods and why: docs/design.md §7.3.
 """
 
 from __future__ import annotations

@@ -1,34 +1,10 @@
 """Where a map goes wrong on a simulated tour: one row per stop and failures by cause.
 
-``stop_rows`` lines up, per stop, the truth (place, region, label, the objects in view
-from the place) with what the map made of it (its region in the most probable particle,
-its label distribution) and what the stop sensed (objects seen, the spurious ones among
-them, true and false measurements); ``write_rows`` writes them as CSV, a labels.csv
-with the truth beside it.
-
-``failures`` counts, per cause, the stops labelled wrong and the segmentation's and
-topology's mistakes. A stop labelled wrong is given the first cause that applies:
-
-1. ``flat``: its label distribution is flat (a region without evidence);
-2. ``hallway in room region`` / ``room in other region``: most stops of its map region
-   are of another true label: the stop was absorbed (a boundary the map did not find);
-3. ``region holds other kinds``: most of its region's stops are of its own kind, yet
-   the region is labelled wrong, and it holds stops of another kind (whose objects
-   count as the region's);
-4. ``spurious object in region``: likewise with no stop of another kind, and one of the
-   region's stops saw a spurious object;
-5. ``misleading views``: likewise, and neither: the objects its stops saw argue for
-   another label (an office whose cabinet no stop saw).
-
-Wrong labels are also counted by confusion: ``hallway labelled room``, ``room labelled
-hallway``, ``room labelled another room kind`` and ``labelled unknown``.
-
-Segmentation: ``split pieces`` (per true region, the map regions beyond the first its
-stops fall into; hallway and rooms apart), ``merged regions`` (per map region, the true
-regions beyond the first it holds); topology: ``unjoined revisits`` (a stop at a place
-visited before that the MAP topology joins to none of its earlier stops; with or
-without a true measurement to them); false merges are the pairs
-``mapping.region_metrics.same_place_pairs`` finds joined at different places.
+``stop_rows`` lines up, per stop, the truth, what the map made of it and what the stop
+sensed; ``write_rows`` writes them as CSV. ``failures`` gives each stop labelled wrong the
+first cause that applies (``CAUSES``, in order), counts wrong labels by confusion, and
+counts the segmentation's split pieces and merged regions and the topology's unjoined
+revisits (docs/region-test-ground.md, "Failure causes").
 """
 
 from __future__ import annotations

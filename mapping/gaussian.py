@@ -1,29 +1,11 @@
 """The Gaussian over a state's poses as the filter reads it: a linear system, updated
 exactly one factor at a time, re-anchored on iSAM2 now and then (``mapping.solver``).
 
-A ``PoseGaussian`` is the linearisation point (x, y, θ per node), the solution δ of the
-linear system (the estimate is the point retracted by δ, as iSAM2's is), every node's
-marginal covariance, the covariance columns (``mapping.covariance``) and the whitened
-Jacobian of every factor. It is immutable: each update makes a new one, so states that
-share a history share its Gaussians.
-
-* a new node y joined by odometry to x: in the linear system y = F x + noise, so the
-  old nodes' marginals and δ stay and y gets F Σ_x Fᵀ + Q and F δ_x + H_y^{-1} r, where
-  [H_x, H_y] and r are the factor's whitened Jacobian and right-hand side;
-* a loop closure: the rank-3 Kalman update of every marginal and every δ from the
-  columns of its two nodes (``ClosureUpdate``);
-* ``synced``: the linearisation point and δ of an iSAM2 that holds the same factors,
-  which relinearises where the solution moved (the covariance is kept).
-
-Each factor is linearised once, at the point current when it arrives: at a new node's
-initial estimate, at the closure's nodes' current points. The covariance is therefore
-that of the first-estimate Jacobians (the FEJ approximation of filtering SLAM), not
-relinearised with the mean; it is exact for those Jacobians, positive definite by
-construction, and costs O(nodes) per update instead of a Bayes-tree pass (about 80 ms
-at 1000 nodes) every time iSAM2 relinearises. The filter uses it for proposals
-(where any information is allowed) and for the measurement gate's innovation, where
-the linearisation error is that of the relative pose of two nodes whose Jacobians
-changed only by the change of their relative heading.
+A ``PoseGaussian`` (immutable) is the linearisation point, the solution δ, every node's
+marginal covariance, the covariance columns (``mapping.covariance``) and every factor's
+whitened Jacobian. A new node is one exact Gaussian step, a loop closure the rank-3
+Kalman update (``ClosureUpdate``), ``synced`` takes an iSAM2's point and δ. The updates
+and the first-estimate Jacobians: docs/design.md §6.9.
 """
 
 from __future__ import annotations

@@ -1,30 +1,10 @@
 """A seeded simulated tour of a furnished floor, with ground truth, to test the map on.
 
-The floor: a rectangular hallway ring with stops every ``spacing`` metres and rooms
-(offices and classrooms) opening off some hallway stops, each room one or two stops
-deep. Rooms are furnished with the default ontology's object concepts; hallway stops
-have signs, extinguishers, switchboxes and the doors of their rooms.
-
-A place's true label is its most specific place concept. The default rooms are offices
-and classrooms, whose labels are region labels of the default ontology (``credal.labels``:
-its leaf place concepts). A plain room (a chair, a table, a door: ``rooms`` may ask for
-"Room") is only a Room, an inner concept that is no map label because the engine cannot
-tell "a room of no more specific kind" apart; such a tour's ``labels`` add "Room", a
-ground truth no map over the region labels can output, so the default mix has none.
-
-The robot laps the ring ``laps`` times and enters rooms on the way, coming back out to
-the hallway stop it entered from, so places are revisited at short range (leaving a
-room) and after a whole lap of odometry drift. Per stop it yields a ``Frame``: drifting
-odometry (noise growing with distance plus a heading bias), the objects detected (each
-instance seen with probability ``seen_rate``, occasional spurious detections),
-relative-pose measurements to earlier visits of the same place (the latest one always,
-so every revisit can be recognised; each older one with probability ``match_rate``),
-false matches to other places of the same kind (perceptual aliasing: with probability
-``false_match_rate`` per stop, possibly another stop of the same room), and the truth
-(region, label, place, true pose).
-
-``render_frame`` is the hook for rendered images (perception's scene generator): given
-the place's label and the detected objects it returns encoded image bytes.
+A rectangular hallway ring with rooms (offices and classrooms) one or two stops deep off
+it, lapped ``laps`` times. Per stop a ``Frame``: drifting odometry, the objects detected
+(missed and spurious ones), relative measurements to earlier visits of the same place,
+false matches to places of the same kind, and the truth. ``render_frame`` is the hook for
+rendered images. The tour's model: docs/design.md §6.14.
 """
 
 from __future__ import annotations

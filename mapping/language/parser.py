@@ -1,27 +1,9 @@
 """The grammar of descriptions, and the parser that turns a sentence into a ``Sentence``.
 
-Accepted forms (case-insensitive, an optional final "." or "!"; NP is a noun phrase:
-an optional "the"/"a"/"an" and one or more words, apostrophes and hyphens allowed):
-
-Egocentric (the robot's current region is NP)
-    this is NP · here is NP · here's NP · NP is here ·
-    we are / I am / you are / we're / I'm / you're  in|at  NP
-
-Allocentric (NP stands in a relation to a landmark L)
-    NP is REL L · there is NP REL L · there's NP REL L
-    REL: near [to] · next to · close to · by · beside        -> near
-         far from · far away from                             -> far
-         behind                                               -> behind
-         in front of · ahead of                               -> in front of
-         [to|on the] left of · [to|on the] right of           -> left / right of L
-    L:   you · me · us · here (the robot), or an NP
-    Robot-only forms: to|on your|my|our left|right · down the [...] hall|hallway|corridor|
-    passage|passageway (farther along the robot's heading; "down the stairs" is rejected)
-
-The grammar's small words (is, the, of, near, left, ...) are keywords, so they cannot
-be part of a name: "the Department of Physics" is rejected rather than misread. That
-is the rule throughout: a sentence is read exactly or rejected with the column where
-reading failed (``DescriptionError``), never guessed at.
+Egocentric forms ("this is NP", "we are in NP"), allocentric ones ("NP is REL L",
+"there is NP REL L") and robot-only ones ("NP is to your left", "NP is down the hall").
+A sentence is read exactly or rejected with the column where reading failed
+(``DescriptionError``), never guessed at. Every form: docs/design.md §7.1.
 """
 
 from __future__ import annotations

@@ -1,27 +1,9 @@
 """Yes/no questions about referents: templates, expected information gain, cost.
 
-Templates, for a referent F ("the kitchen"), asked from where the robot is now:
-"Is this F?" · "Is F near me?" · "Is F in front of me?" · "Is F behind me?" ·
-"Is F to my left?" · "Is F to my right?" · "Is F the place 6 m to my left?" (the robot
-points at a region; one per region but its own) · "Is F near L?" for each other named
-place L and each label ("the office").
-
-For a referent with grounding posterior π over regions, a question q with
-P(yes | r) = ε + (1 - 2ε) A_q(r) (the answer model of ``mapping.language.grounding``)
-is worth its expected entropy reduction, the mutual information of answer and region:
-
-    gain(q) = H(π) - P(yes) H(π | yes) - P(no) H(π | no)      (bits)
-
-Asking bothers the person, so the score is gain minus a cost in bits:
-
-    cost = recency_cost · exp(-(now - time of the last question) / recency_time)
-         + repeat_cost · (questions already asked about this referent)
-
-The first term discourages a burst of questions and fades with time; the second spreads
-questions over referents rather than grilling one. No question is asked when the best
-score is below ``minimum_score``, and a question already asked about a referent from the
-same region is not asked again (its answer is in; repeating it would only probe the
-answer noise).
+A question about a referent is worth the mutual information of its answer and the
+referent's region, minus the cost of bothering the person (recent questions, questions
+already asked about that referent). The templates, the gain and the cost:
+docs/design.md §7.6.
 """
 
 from __future__ import annotations

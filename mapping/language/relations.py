@@ -1,26 +1,10 @@
 """Applicability of spatial relations to region positions: numbers in [0, 1].
 
 ``A(f)`` (robot as landmark) or ``A(f, l)`` (a region as landmark) says how well "f is
-REL l" fits the map; descriptions use it as a likelihood up to a constant, answers as the
-probability that a person would say yes (``mapping.language.grounding``). With d the
-distance from the reference point to the figure and β the bearing of the figure from it:
-
-* near:  exp(-d² / 2σ_near²)
-* far:   1 - exp(-d² / 2σ_far²)
-* direction REL with reference bearing φ:  exp(κ (cos(β - φ) - 1)) · exp(-d² / 2σ_range²),
-  an unnormalised von Mises on the bearing (1 straight along φ, e^{-2κ} opposite) times a
-  range term: people name what is in sight, not what is across the building;
-* down the hall:  exp(κ_down (cos(β - θ) - 1)) · (1 - exp(-d² / 2σ_down²)): along the
-  robot's heading θ, and not right here (farther along).
-
-Reference frames. With the robot as landmark ("behind you") the origin is the robot and
-φ is its heading θ plus 0 (front), π (behind), +π/2 (left), -π/2 (right). With a region
-as landmark ("left of the classroom") the frame is the landmark seen from the robot (the
-relative frame people use with objects that have no front): the origin is the landmark,
-the viewing bearing ψ is from the robot to the landmark (θ when the robot stands on it),
-and φ = ψ + π (in front of: between the robot and the landmark), ψ (behind), ψ + π/2
-(left), ψ - π/2 (right). A figure at the reference point itself has no direction (0),
-and no region is in a relation to itself (A(l, l) = 0).
+REL l" fits the map: near and far by distance, directions by an unnormalised von Mises on
+the bearing times a range term, "down the hall" along the robot's heading. Descriptions
+use it as a likelihood, answers as the chance a person says yes. The formulas and the
+reference frames: docs/design.md §7.4.
 """
 
 from __future__ import annotations

@@ -1,25 +1,10 @@
 """A state's pose solver: the linear Gaussian the filter reads, and the iSAM2 that
 relinearises it every ``SYNC_EVERY`` nodes.
 
-Between syncs every update is one exact step of the linear system
-(``mapping.gaussian``): tens of microseconds where an ``ISAM2.update`` with a loop
-closure on a looped 1000-node map costs 4-12 ms, and a state the filter drops again (as
-most that a closure makes are) never pays for iSAM2 at all. At the update that adds a
-node whose index is a multiple of ``SYNC_EVERY``, the state's iSAM2 is copied
-(``ISAM2(other)``) and given every update since the last sync in one ``update``; the
-Gaussian takes iSAM2's linearisation point and solution, relinearised where they moved
-by more than iSAM2's threshold.
-
-A sync that iSAM2 refuses (its Cholesky factorisation finds the system indeterminate,
-as after a 10 km jump in odometry next to centimetre noise) leaves the solver linear:
-the Gaussian goes on without relinearising, and the next sync tries again with every
-update since. The exact linear updates do not fail on such systems, so one absurd
-observation does not make every later one fail.
-
-A ``PoseSolver`` is immutable, and its iSAM2 is never changed once made: states that
-share a history share the solver, and when they part each goes on with its own. Which
-updates go into which batch follows from the update list alone (the node indices), so
-``replayed`` gives bit for bit the solver a state reached (what snapshots use).
+Between syncs every update is one exact step of ``mapping.gaussian``; at a sync the
+state's iSAM2 is copied and given every update since in one batch, and the Gaussian takes
+its point and solution. A ``PoseSolver`` is immutable, and ``replayed`` rebuilds it bit
+for bit from its update list. Why, and what a refused sync does: docs/design.md §6.10.
 """
 
 from __future__ import annotations

@@ -1,26 +1,9 @@
 """Answers of read requests, reused until the map or the ontology they came from changes.
 
-A region query or ``/maps/{id}/regions`` is a pure function of the map's state and the
-ontology version, and computing it (the posterior over all particles, then grounding and
-credal inference) costs milliseconds, while serving a stored answer costs microseconds.
-An entry is keyed by (map id, normalised request) and stamped with what its answer was
-computed from; it is served only while that stamp is still true:
-
-* the ontology version in force (versions only grow, a new one is a new number);
-* the map's incarnation: its creation time in the store, and the ``TopologicalMap``
-  object it was computed on (compared by identity: a map that was dropped and replayed,
-  after a failed observation or a restart, is a new object);
-* the map's state: its node count (an observation adds a node before it touches the
-  particles, so an observation in flight already fails the stamp) and its language
-  evidence (every description or answer installs a new tuple; equal evidence is an equal
-  state, because language evidence replaces the pseudo-counts, it does not add to them).
-
-An entry keeps its ``LiveMap`` (and so the stamped objects) alive, so identities in a
-stamp cannot be reused by new objects while the entry exists. The stamp is read without
-the map's lock: a stale read can only fail to match, and a match means the state the
-answer was computed from is still the current one. The one thing the stamp cannot see
-is a map deleted and created again with the same id within the same millisecond
-(its creation time is the same); a revision counter on ``LiveMap`` would close that.
+``AnswerCache`` keeps an answer by (map id, normalised request) with a ``Stamp`` of what
+it was computed from (the ontology version, the map's incarnation, its node count and
+language evidence) and serves it only while the stamp still holds; a miss runs in a
+worker thread. Why the stamp suffices: docs/design.md §8.6.
 """
 
 from __future__ import annotations

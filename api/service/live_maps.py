@@ -1,27 +1,10 @@
 """The maps the service serves: each one a ``TopologicalMap`` rebuilt from its log.
 
-A map's state of record is its observation log. An observation is applied to the
-live map and then committed, before the answer; if either step fails the live map is
-dropped and rebuilt from the log, so the log and the map never disagree and a refused
-observation writes nothing. After a restart a map is rebuilt on first use by replaying
-its log (the map is deterministic given its seed), and a checkpoint digest of the map's
-JSON, recorded every ``checkpoint_every`` observations, proves the replay reached the
-same state; a mismatch is logged loudly.
-
-Replaying a whole log costs time quadratic in its length, so at every checkpoint the
-map is also snapshotted (``TopologicalMap.snapshot`` with ``MapLanguage.state``), just
-after the observation is committed. A restart restores the newest snapshot that passes
-its checks (it reads, its map JSON has the checkpoint digest recorded with it, its last
-observation has the ontology version the log gives, its language replays) and replays
-only the log after it; a snapshot that fails is logged and skipped, down to a full
-replay, since the snapshot only ever accelerates what the log determines.
-
-What people say to a map (descriptions, answers, and the questions it asked) is logged
-next to the observations with the number of observations before it
-(``LanguageEvent.after``), and replay puts every event back at that point, so a restart
-regrounds the same sentences on the same regions (``api.service.map_language``).
-
-A map's labels and priors are the ontology's exclusive region labels (``credal.labels``).
+``MapRegistry`` applies an observation to the live map, then commits it to the log
+before the answer; if either fails the live map is dropped and rebuilt from the log.
+Every ``checkpoint_every`` observations it records a checkpoint digest and a snapshot,
+and a restart restores the newest snapshot that passes its checks and replays the rest;
+language events are replayed at the point they were made. Why: docs/design.md §8.2-8.4.
 """
 
 from __future__ import annotations

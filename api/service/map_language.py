@@ -1,23 +1,11 @@
 """What was said to one map: its ``LanguageModel``, the descriptions, the question asked.
 
-The language model owns everything people said, the map owns regions (``mapping.language``).
-This class keeps the two in step: every change (a description, an answer, an observation
-that moved the regions) regrounds all that was said on the map's current view and
-replaces the map's language pseudo-counts with the model's complete evidence
-(``TopologicalMap.set_language_evidence``), so the counts never describe a stale map.
-
-Asking a question changes the model too (the cost of bothering the person depends on
-when and how often it asked), so asking is a write: the service logs each question asked,
-with the time it used, and a replay asks it again at the same point: answers then find the
-same ids. Reading the question worth asking (``suggest``) changes nothing.
-Errors are the service's 4xx: nothing changes when one is raised.
-
-The model's state (referents, the robot's pose in its region when each thing was said,
-open questions) is not serialisable as such, so ``state()`` keeps its inputs instead:
-every model call that changed it, with the ``MapView`` it was made on
-(``api.service.view_json``). ``replayed`` calls the model again with the same inputs, which
-rebuilds the same state without the map states the views came from: a map snapshot
-needs no replay of the language before it.
+``MapLanguage`` keeps the model and the map in step: every change regrounds all that was
+said on the map's current view and replaces the map's language pseudo-counts. Asking a
+question is a write (logged with its time); reading the question worth asking changes
+nothing. ``state()`` keeps the model's inputs (every call that changed it, with its
+``MapView``) and ``replayed`` rebuilds the model from them. Why: docs/design.md §7.5-7.6,
+§8.4.
 """
 
 from __future__ import annotations

@@ -1,25 +1,10 @@
 """Compile an ontology over a place and its evidence classes into a ``Template``.
 
-Individuals are the place ``x`` and one representative ``o<k>`` per evidence class k.
-A node C(a) is built only when a place concept or an evidence node needs it, memoised by
-(concept expression, individual), so shared sub-expressions (the ``Object ⊓ Connector``
-above Door, the contains(x, o) of every ∃contains) are one node.
-
-Lifting. A representative stands for |K| exchangeable copies. For (∃r.C)(a) the
-successors b of a are: x; a itself (the self pair); the |K|-1 other members of a's own
-class (one pair node "o<k>'" read with multiplicity |K|-1); and the members of every
-other class L (read with multiplicity |L|). The filler C(b) of class L feeds one AND per
-source copy, so its edge has fanout |K| (|K|-1 inside one class). With every class of
-size one this is exactly the plain copy-per-object network.
-
-Simplification (``simplify=True``) folds what compilation already knows: ⊤, ⊥, type
-exclusions and hard evidence become constants that gates absorb. Evidence nodes keep
-their parents, so their information still flows upwards. Conditioning cuts an observed
-node's influence on its children in the exact posterior, and in L2U an observed node's
-messages do not depend on its children either, so both engines give the same numbers
-on the simplified and on the plain network; the simplified one is just smaller.
-Finally only the ancestors of query and evidence nodes that are connected to a query
-are kept.
+Individuals are the place ``x`` and one representative ``o<k>`` per evidence class;
+nodes are built on demand and memoised by (concept expression, individual), lifted
+edges carry multiplicities and fanouts, and ``simplify=True`` folds what compilation
+already knows into constants. The nodes, lifting and simplification: docs/design.md
+§2.2, §2.6, §2.7.
 """
 
 from __future__ import annotations

@@ -1,24 +1,9 @@
 """UAI ``INTERVAL`` files: binary credal networks with interval CPTs.
 
-The format (shared by Merlin, CREMA and the mmap2u benchmarks), as verified on the
-public benchmark files; line breaks carry no meaning::
-
-    INTERVAL
-    <number of variables n>
-    <n cardinalities, all 2>
-    <number of factors, one CPT per variable>
-    <per factor: scope size, then the variable ids, the child last>
-    <per factor: the entry count 2^scope, then one "lower upper" pair per
-     assignment of the scope, row-major with the last variable (the child)
-     fastest: pairs come as P(X=0|u), P(X=1|u) for u = 0, 1, ...>
-
-Each row's two intervals must describe the same credal set, so they must complement:
-lower0 = 1 - upper1 and upper0 = 1 - lower1. Files that break a rule are rejected with
-the line and the factor or variable at fault; nothing is guessed or repaired.
-
-Our network type adds parents before children, so the reader orders variables
-topologically and names each node by its UAI variable index ("0", "1", ...): results
-can then be keyed by the file's numbering.
+The reader checks every rule of the format (binary variables, one CPT per variable with
+the child last, complementing P(X=0 | u) and P(X=1 | u) intervals) and refuses a file that
+breaks one with the line and the factor or variable at fault; nodes are named by their
+UAI index. The layout and the rules: docs/design.md §3.11.
 """
 
 from __future__ import annotations

@@ -1,24 +1,10 @@
 """The families of buildings: each its own floor plan and walk, drawn per seed.
 
-Sizes, room kinds and depths, which rooms are entered and the walk's direction are
-drawn from the seed, so two seeds of a family are two buildings of one kind.
-
-* ``twin_corridors``: two parallel corridors joined at both ends by connectors, rooms
-  on both sides of both corridors; two laps, the second in either direction;
-* ``long_corridor``: one long corridor with rooms on both sides, walked to its end and
-  back, with twice the default heading drift: every revisit of the way back comes after
-  a long walk;
-* ``identical_offices``: a row of offices with the very same furniture (one draw, each
-  room its own views of it) and the same depth, walked out, back and out again: only
-  geometry tells the offices apart, and false matches go to look-alikes;
-* ``lobby_wings``: a lobby (a 2 x 2 open hallway area) with three wings: a straight
-  one, a short one and an L-shaped one, each walked out and back from the lobby, one of
-  them twice;
-* ``suites_open_plan``: classrooms and offices alternating along a corridor, some with
-  an inner room of the other kind reached only through them (a room-to-room change
-  with no corridor stop between), and an open-plan office walked in a serpentine.
-
-``HELD_OUT_FAMILY`` is kept out of all tuning: report it apart.
+``twin_corridors``, ``long_corridor``, ``identical_offices``, ``lobby_wings`` and
+``suites_open_plan``; sizes, room kinds and depths, which rooms are entered and the
+walk's direction come from the seed, so two seeds of a family are two buildings of one
+kind. ``HELD_OUT_FAMILY`` is kept out of all tuning: report it apart. Each family:
+docs/region-test-ground.md.
 """
 
 from __future__ import annotations

@@ -1,20 +1,10 @@
 """Binary credal networks: interval CPT nodes and deterministic gates.
 
-A node is a binary variable. A ``CPT`` node has one probability interval per
-configuration of its parents, P(X=1 | u) ∈ [lower[u], upper[u]], each row chosen
-independently of the others (a separately specified credal set; strong
-independence between nodes). Rows are indexed row-major over the parents in the
-order given, the last parent varying fastest, as in the UAI format.
-
-``AND``/``OR``/``NOT`` nodes are deterministic gates; their messages have closed
-forms, so an n-ary gate is never enumerated over its 2^n parent states.
-
-Lifting: individuals with identical evidence are interchangeable, so grounding
-keeps one copy and records counts on edges instead of copying nodes:
-``Parent.multiplicity`` is how many independent copies of the parent a gate reads
-(an ∃ over 1000 identical objects is one parent with multiplicity 1000), and
-``Parent.fanout`` is how many copies of the child each copy of the parent feeds
-(its λ message counts that many times). Only gates read multiplicities > 1.
+A ``CPT`` node has one interval P(X=1 | u) ∈ [lower[u], upper[u]] per parent
+configuration, rows row-major with the last parent fastest (as in UAI files), each row
+chosen independently; ``AND``/``OR``/``NOT`` are gates. Lifted edges carry
+``Parent.multiplicity`` and ``Parent.fanout``. The semantics and lifting:
+docs/design.md §1.5, §2.6, §3.
 """
 
 from __future__ import annotations

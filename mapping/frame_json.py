@@ -1,20 +1,10 @@
 """Frames as JSON objects: the one encoding of the dataset folder format, the bag topics
 and the map snapshots (``mapping.snapshot``).
 
-A frame record (``frames.jsonl`` line, or the std_msgs/String detections message of a
-bag) is::
-
-    {"index": 12, "timestamp": 41.5, "odometry": [x, y, theta],
-     "objects": {"Chair": 2, "Door": 1},
-     "relative": [{"target": 3, "pose": [x, y, theta], "sigmas": [sx, sy, stheta]}],
-     "image": "images/000012.png",
-     "truth": {"region": 2, "label": "Office", "place": 7, "pose": [x, y, theta]}}
-
-``relative``, ``image`` and ``truth`` are optional (``truth.pose`` too). In a bag the
-odometry comes from nav_msgs/Odometry and the image from an image topic instead, so
-those keys are absent there. Only an image path is written as ``image``: where image
-bytes travel (a dataset's image files, a bag's image topic, a snapshot's base64) is the
-writer's choice.
+A frame record has ``index``, ``timestamp``, ``odometry``, ``objects`` and optionally
+``relative``, ``image`` (a path only: where image bytes travel is the writer's choice)
+and ``truth``; in a bag, odometry and image come from their own topics. The record:
+docs/datasets.md, "frames.jsonl".
 """
 
 from __future__ import annotations

@@ -1,22 +1,11 @@
 """How well a map's regions and places match the truth: the measures of the regions
 benchmark, on top of ``mapping.metrics``.
 
-* label accuracy overall and per true label: the share of stops whose most probable
-  label is the true one; a stop whose label distribution is flat (a region without
-  evidence) is ``unknown`` and never right;
-* adjusted Rand index of the map's regions against the true regions, over stops: the
-  pair-counting agreement corrected for chance (1 for identical partitions, about 0 for
-  independent ones, negative for worse than chance);
-* best-match Jaccard (``mapping.metrics.region_jaccard``);
-* same-place pairs: of the pairs of stops at one true place, how many the map's MAP
-  topology joins (recall), and of the pairs it joins, how many are at one place
-  (precision); kept as counts so that tours pool;
-* mass on the true topology, and on the reachable topology: the true partition as far
-  as the recorded measurements can reveal it (the stops joined by true measurements,
-  transitively). A revisit without a measurement can never be joined by a map whose
-  validator reads the recorded measurements, so where some revisits have none the true
-  topology is out of reach and the reachable one is the best such a map can find;
-* the number of regions predicted and true.
+Label accuracy overall and per true label (a flat distribution is ``unknown``, never
+right), the adjusted Rand index and best-match Jaccard of the regions, same-place pair
+precision and recall (as counts, so that tours pool), mass on the true and on the
+reachable topology, and region counts. Each measure: docs/region-test-ground.md,
+"Measures".
 """
 
 from __future__ import annotations

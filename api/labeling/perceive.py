@@ -2,21 +2,10 @@
 
 A ``FrameTask`` is what a worker needs about one frame (its recorded objects and, when
 there are templates, its encoded image); ``FramePerceiver`` turns a batch of tasks into
-``FrameResult``s. Tasks and perceiver are plain picklable data so that the same code
-runs in-process, in a Dask worker thread or in a Dask worker on another machine: the
-image travels as bytes, so no shared file system is assumed.
-
-A frame that cannot be used (an image that does not decode, an object concept the
-ontology does not know) gives a result with ``error`` set instead of raising, so one
-bad frame never loses the batch it came in.
-
-Classification goes through the process-wide cached classifier of ``credal.classify``,
-which reuses and rewrites compiled groundings in place; Dask worker threads of one
-process therefore classify under ``_CLASSIFY_LOCK`` (detection, in OpenCV without the
-GIL, still runs in parallel).
-
-Detection is the same in every worker, thread or process: perception seeds FLANN's
-random kd-trees itself when it builds an index.
+``FrameResult``s. Both are plain picklable data, so the same code runs in-process or in
+any Dask worker. A frame that cannot be used gives a result with ``error`` set, so one
+bad frame never loses its batch. Classification runs under a lock, detection in
+parallel (docs/design.md §8.8).
 """
 
 from __future__ import annotations

@@ -1,19 +1,9 @@
 """``label_dataset``: a recorded tour in, labels, a map and a report out.
 
-Stages, in order:
-
-1. frames (the distributable part): read each frame, detect its objects in its image
-   when there are templates (else use the objects recorded with it), classify it;
-   batches go to the executor, results to the journal as they come (resumable);
-2. tour: the frames with a usable result become the map's nodes, renumbered 0, 1, ...
-   (relative measurements to skipped frames are dropped);
-3. filter (sequential): the topological particle map over the nodes;
-4. areas: label continuity over the nodes' best labels (``perception.continuity``);
-5. metric maps: each area's pose graph alone (through the executor) and the whole one;
-6. outputs: labels.csv, skipped.csv, map.json, map.png, timings.json, report.html and,
-   with ground truth, accuracy.json.
-
-Every output but timings.json depends on the data only, not on where stage 1 ran.
+Stages, in order: frames (detected or recorded objects, classified; batches through the
+executor, results journalled), tour, filter, areas, metric maps, outputs. Every output
+but timings.json depends on the data only, not on where the frames ran. The stages:
+docs/design.md §8.8 and docs/architecture.md.
 """
 
 from __future__ import annotations

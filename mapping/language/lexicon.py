@@ -1,22 +1,9 @@
 """From noun phrases to the ontology's place concepts, or to colloquial names.
 
-A phrase is read in this order (all comparisons lowercase):
-
-1. the whole phrase is a label or a synonym -> that label, no name
-   ("the corridor" -> Hallway, "a lecture hall" -> Classroom);
-2. its last word (the English head noun) is a label or a synonym -> that label and the
-   whole phrase as a colloquial name ("Jun's office" -> Office named "jun's office",
-   "the conference room" -> Room named "conference room");
-3. otherwise the whole phrase is a colloquial name with no label ("Jun's lab",
-   "the kitchen" when Kitchen is not a concept). Names identify one place, so every
-   sentence about the same name is about the same region.
-
-The synonym table (``DEFAULT_SYNONYMS``) only maps words whose meaning is the concept's:
-a hall or corridor is a Hallway; a lecture or seminar room is a Classroom; a study is an
-Office. "lab" is deliberately absent: a lab may hold desks and monitors like an Office
-or benches and machines the ontology has no concept for, so reading it as Office would
-be a guess; it stays a name. Entries whose target is not among the labels are ignored,
-so the same table serves any label set.
+``Lexicon`` reads a phrase as a label when the whole phrase or its head noun is a label
+or a synonym (``DEFAULT_SYNONYMS``), the phrase then also a name when only its head
+noun was ("Jun's office"); any other phrase is a name with no label ("Jun's lab"). The
+order and the synonym table: docs/design.md §7.2.
 """
 
 from __future__ import annotations

@@ -1,19 +1,10 @@
 """``LanguageModel``: descriptions and answers in, label evidence and questions out.
 
 The model owns everything people said; the map owns regions. Every call takes the
-current ``MapView`` and regrounds from scratch, so the evidence always matches the map:
-
-* ``describe(text, view)`` reads a sentence and returns the evidence of the place it is
-  about (``description_weight`` pseudo-counts of its label, spread over regions by its
-  grounding posterior; none for a place known only by a name);
-* ``reground(view)`` and ``answer(...)`` return the *complete* evidence of all that was
-  said, to replace (not add to) the language counts the map holds; call ``reground``
-  whenever the map changes (a loop closure moves or merges regions);
-* ``best_question(view, now)`` returns the question worth asking now, or None.
-
-Every method validates its input before changing anything: a bad sentence
-(``DescriptionError``), view (``ViewError``) or answer (``QuestionError``) leaves the
-model as it was.
+current ``MapView`` and regrounds from scratch: ``describe`` reads a sentence,
+``reground`` and ``answer`` return the complete evidence of all that was said (to
+replace the map's language counts), ``best_question`` the question worth asking now.
+A bad sentence, view or answer raises and leaves the model as it was (docs/design.md §7).
 """
 
 from __future__ import annotations

@@ -1,20 +1,11 @@
 """A floor plan under construction: corridor places, rooms off them, and walks through it.
 
-Places are where the robot stops (``mapping.simulator.Place``: id, region, label,
-position, and the objects in view from there). All corridors of a building form one
-region (region 0, label Hallway): one corridor system is one area, however it bends.
-Each room is a region of its own, entered through a door from a host place (a corridor
-place, or a place of another room), one to three stops deep; an open-plan area is one
-region of several places in a grid.
-
-A room's furniture is drawn once from the furnishing table (``furnishing``), and each
-instance is in view from each of the room's places with probability ``view_rate`` (from
-at least one): a stop deep in a room does not see the door, one near the door may miss
-the board. The door is in view from the room's first place and from its host. An
-open-plan area is furnished per place (each desk cluster its own draw). A room that
-would come closer than ``MIN_SEPARATION`` to an existing place is made shallower, or
-left out: distinct places stay far enough apart that a relative-pose match within the
-sensing radius (1.5 m) can only be a revisit.
+Places are where the robot stops (``mapping.simulator.Place``). All corridors form one
+region (Hallway); each room is a region of its own, entered through a door from a host
+place and one to three stops deep; an open-plan area is one region of several places.
+A room's furniture is drawn once and each instance is in view from each of its places
+with probability ``view_rate``; places stay ``MIN_SEPARATION`` apart. Why:
+docs/region-test-ground.md, "Buildings" and "Furnishing".
 """
 
 from __future__ import annotations

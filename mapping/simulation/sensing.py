@@ -1,22 +1,10 @@
 """What the robot senses along a route: ``Frame`` records with ground truth.
 
-Per stop (``SensingModel``, defaults as hard as the tours the map was measured on):
-
-* the true pose: the place's position jittered by ``stop_jitter`` (the robot never
-  stops twice on the same spot), facing the way it came;
-* odometry: the ring simulator's noise model (``mapping.simulator``: a Gaussian per
-  motion growing with its length, plus a heading bias per metre, ``heading_drift``),
-  so revisits after a long walk come with large drift;
-* objects: each instance in view from the place is detected with probability
-  ``detection_rate``; a stop is blind (nothing seen, a blurred or dark frame) with
-  probability ``blind_rate``; otherwise it has one spurious object of any concept with
-  probability ``spurious_rate``;
-* relative-pose measurements: to each earlier stop (two or more stops back) of the same
-  place within ``match_radius`` of the true position, with probability ``match_rate``
-  each, so some revisits have none; and with probability ``false_match_rate`` a false
-  match: a measured pose near the identity to an earlier stop of another place, of the
-  same label when there is one (perceptual aliasing: look-alike offices);
-* the truth: region, label, place and true pose.
+Per stop (``SensingModel``): the true pose (the place jittered, facing the way it came),
+drifting odometry (the ring simulator's noise model), the objects in view detected or
+missed, blind stops and spurious objects, relative-pose measurements to earlier stops of
+the same place and false matches to look-alikes, and the truth. The rates:
+docs/region-test-ground.md, "Sensing".
 """
 
 from __future__ import annotations

@@ -1,16 +1,10 @@
 """Classify a place from the objects seen in it: interval probabilities per place concept.
 
-``classify`` grounds the ontology over the place x and its objects (``credal.grounding``),
-runs an inference engine and reads the bounds of every place concept at x. Repeated
-calls are cheap: a ``Classifier`` per (ontology, options) keeps the compiled grounding
-template of every evidence shape (so new counts or likelihoods only rewrite edge counts
-and evidence) with its compiled L2U engine (so new counts only swap the engine's count
-arrays), and the results of recent identical calls (a robot sees the same objects in
-consecutive frames).
-
-``classify_concepts`` does the same for arbitrary concept expressions (a query such as
-``Room and not Office``, the exclusive region labels of ``credal.labels``): each becomes
-a fresh place concept of a cached extension of the ontology (``with_query_concepts``).
+``classify`` grounds the ontology over the place and its objects, runs an engine and
+reads the bounds of every place concept. A ``Classifier`` per (ontology, options) keeps
+a compiled template and L2U engine per evidence shape and the results of recent calls;
+``classify_concepts`` asks about any concept expressions through a cached extension of
+the ontology. Why: docs/design.md §2.8-2.9.
 """
 
 from __future__ import annotations

@@ -1,17 +1,10 @@
 """Covariance columns of a state's poses: one sparse factorisation, then exact updates.
 
-The filter needs, per proposal it validates, the joint covariance of two poses a and b:
-the (a, b) rows of the covariance columns Σ e_a and Σ e_b, Σ = Λ^{-1}. A column is one
-solve with a factorisation of the information matrix Λ = AᵀA of the state's linear
-system (``mapping.gaussian``: each factor's whitened Jacobian A_i, so Λ = Σ A_iᵀ A_i).
-Factorising (``mapping.cholesky``) costs about 10 ms at 1000 nodes with many loop closures
-(fill-in), a column solve then about 0.8 ms. One more factor does not need a new
-factorisation: a new node (``after_new_node``) or a loop closure (``ClosureUpdate``)
-updates the columns exactly, so a state factorises only once its columns are
-``MAX_COLUMN_UPDATES`` updates from their factorisation, to keep the chain of updates a
-column goes through short; and only at a new node (``mapping.gaussian``), which every
-particle of a state shares, so the states its loop closures lead to share its
-factorisation and the columns it solved.
+A column Σ e_a is one solve with a factorisation of the information matrix
+(``mapping.cholesky``); a new node (``after_new_node``) or a loop closure
+(``ClosureUpdate``) updates the columns exactly, and a state factorises afresh only once
+its columns are ``MAX_COLUMN_UPDATES`` updates from their factorisation, at a new node.
+Why: docs/design.md §6.11.
 """
 
 from __future__ import annotations

@@ -1,16 +1,9 @@
 """How good a map is against ground truth, and a scored run of a tour.
 
-* mass on the true topology: posterior probability of the exact true partition of the
-  stops into places;
-* topological accuracy: share of stops whose place in the MAP topology is exactly their
-  true place (the same set of stops);
-* region Jaccard: per true region, the best |A ∩ B| / |A ∪ B| over the map's regions,
-  averaged with each stop counting once (weights = true region sizes);
-* label accuracy: share of stops whose most probable label is their true label;
-* ATE: RMS position error of the map's poses after the rigid (rotation + translation)
-  alignment to the true poses that minimises it.
-
-``score_tour`` runs a map over the frames and measures all of these; with
+Mass on the true topology, topological accuracy (stops whose place in the most probable
+topology is exactly their true place), region Jaccard (per true region the best match,
+weighted by its size), label accuracy and ATE (RMS position error after the best rigid
+alignment). ``score_tour`` runs a map over the frames and measures all of these; with
 ``semantic=False`` it is the baseline without semantic proposals.
 """
 

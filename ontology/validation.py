@@ -1,18 +1,10 @@
 """Validation of CRALC axioms: everything that must hold before an ontology can be grounded.
 
-``validate`` collects every problem rather than stopping at the first, so a person editing
-a file sees all of them at once, each at its ``file:line:col``. The rules:
-
-- every name is declared once, as a concept or as a role, and is a legal text-format name;
-- every used concept/role name is declared (with a "did you mean" for typos);
-- every interval satisfies 0 <= a <= b <= 1;
-- each concept has exactly one probabilistic shape: a prior P(C) (a primitive); an
-  inclusion C sub D with at most P(C | D); conditionals P(C | D) and optionally
-  P(C | not D); or a definition (deterministic, so nothing else);
-- each role has exactly one assessment P(r);
-- the "uses" graph (definition bodies, superconcepts, conditions -> the concept they
-  describe) is acyclic, each cycle reported once, named;
-- type declarations have unique names and list declared concepts.
+``validate`` collects every problem rather than stopping at the first, each at its
+``file:line:col``: names declared once and legal, every used name declared (with a "did
+you mean"), intervals inside [0, 1], one probabilistic shape per concept and one
+assessment per role, acyclic definitions, well-formed types. The rules:
+docs/ontology-language.md, "Rules a file must satisfy"; why: docs/design.md §1.3-1.4.
 """
 
 from __future__ import annotations

@@ -1,18 +1,8 @@
 """Hough voting of matches for a template's pose, before RANSAC (Lowe 2004, section 7.3).
 
-Every match of a frame keypoint to a template keypoint predicts, from the two
-keypoints' scales and orientations, where the template's centre lies in the frame, at
-what scale and rotation. Matches of one instance agree on that pose; wrong matches
-scatter. Voting in coarse pose bins therefore groups each instance's matches, and
-RANSAC run on a group sees mostly inliers, even for a small instance with a dozen
-correct matches among hundreds of wrong ones, where RANSAC on all matches would
-need millions of samples.
-
-Bins: a factor 2 in scale, 30 degrees in rotation, and a quarter of the predicted
-template size in location (Lowe's choices). Each match votes for the two nearest bins
-in every dimension (16 votes) so that no cluster is split by a bin boundary; the
-location grid of a scale bin uses that bin's scale, so all matches voting in it share
-one grid.
+Every match predicts the template's centre, scale and rotation in the frame; votes in
+coarse pose bins (two nearest bins per dimension) group each instance's matches, so that
+RANSAC on a group sees mostly inliers. The bins and why: docs/design.md §4.2.
 """
 
 from __future__ import annotations

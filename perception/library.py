@@ -1,16 +1,9 @@
 """A template library: one sub-folder per object concept, each holding template images.
 
-::
-
-    templates/
-        Chair/  chair-front.png  chair-side.jpg
-        Monitor/  monitor.png
-        .sift-cache/   (features, written on first load)
-
-Each template's SIFT features are computed once and cached (see ``perception.cache``);
-loading an unchanged library again decodes no image at all. Folder names must be
-concepts the ontology declares, so a typo fails loudly at load time instead of
-silently producing evidence for a concept nobody reasons about.
+``templates/Chair/*.png``, ``templates/Monitor/*.jpg``, ... and ``templates/.sift-cache/``
+(features, written on first load: an unchanged library loads without decoding an image,
+``perception.cache``). Folder names must be concepts the ontology declares
+(docs/design.md §4.1).
 """
 
 from __future__ import annotations

@@ -1,17 +1,8 @@
 """From detections to what classification consumes: counts and ``ObjectEvidence``.
 
-A detection's confidence c in [0, 1] becomes a likelihood-ratio interval
-
-    P(detection | label) / P(detection | not label)  in  [lower(c), upper(c)]
-
-    upper(c) = 1 / (1 - c)          (1 at c = 0, 2 at c = 1/2, unbounded as c -> 1)
-    lower(c) = (1 + upper(c)) / 2   (halfway between "no information" and upper)
-
-and, from ``sure_confidence`` on, hard evidence (``likelihood=None``: the object is
-certainly of its concept). Both ends grow with c and both tend to 1 as c -> 0, so a
-doubtful detection is weak evidence and moves the result little; the interval is
-wide because the confidence is a heuristic score of the matching, not a calibrated
-probability, and a credal network can carry that imprecision honestly.
+A detection with confidence c below ``sure_confidence`` is soft evidence with the
+likelihood-ratio interval [(1 + u) / 2, u], u = 1 / (1 - c); from it on, hard evidence
+(``likelihood=None``). Why this interval: docs/design.md §4.4.
 """
 
 from __future__ import annotations

@@ -3,14 +3,8 @@
     credalmap label DATASET --out DIR [--templates DIR] [--ontology FILE]
                     [--workers N | --scheduler ADDRESS] [--batch-size N] [--seed N]
 
-DATASET is a dataset folder (meta.json + frames.jsonl) or a ROS bag (.bag, a ROS2 bag
-folder, or its .db3/.mcap file). With ``--templates`` objects are detected in each
-frame's image; otherwise the detections recorded with the frames are used. DIR receives
-labels.csv, map.json, map.png, report.html, timings.json, skipped.csv (and
-accuracy.json when the data has ground truth); its frames.jsonl journal makes an
-interrupted run resume where it stopped. ``--workers N`` starts a Dask LocalCluster of N
-workers, ``--scheduler tcp://host:port`` uses a running one; the outputs are the same
-either way. Errors go to stderr with exit status 1 (2 for bad arguments).
+Errors go to stderr with exit status 1 (2 for bad arguments). Inputs and outputs:
+docs/datasets.md.
 """
 
 from __future__ import annotations

@@ -1,16 +1,9 @@
 """Metric maps: the pose graph of each area optimised on its own, and of the whole tour.
 
-An area (a stretch of frames of one label, ``perception.continuity``) is small and
-only loosely tied to the rest, so its metric map can be optimised alone, and all areas
-in parallel; the whole graph couples everything through its loop closures. Optimising
-both and timing them side by side shows what the split buys (the seed's Table 2).
-
-A ``PoseGraphProblem`` is plain data so that it can be shipped to a worker process;
-``optimise`` builds the gtsam graph there: a prior on the first node at its odometry
-reading, odometry factors between consecutive nodes (noise as the particle filter
-assumes) and the accepted loop closures, then runs Levenberg-Marquardt from the
-dead-reckoning initial guess. Each process first solves a two-pose graph once
-(``_warm_up``), so that gtsam's first-use cost does not make one area look slow.
+A ``PoseGraphProblem`` is plain data, shipped to a worker; ``optimise`` builds the gtsam
+graph there (a prior on the first node, odometry factors, the accepted loop closures)
+and runs Levenberg-Marquardt from dead reckoning. Why areas alone, and the warm-up:
+docs/design.md §8.8.
 """
 
 from __future__ import annotations

@@ -1,16 +1,9 @@
 """The CPT of an undefined concept name, read from its (probabilistic) inclusions.
 
-A concept name that is not defined becomes an interval CPT node with at most one parent
-(its conditioning concept, compiled into a gate when complex):
-
-- ``B ⊑ A`` with ``P(B | A) ∈ [a1, a2]``: parent A; row A=0 is [0, 0] (every B is an A),
-  row A=1 is [a1, a2], or [0, 1] when no interval is given;
-- ``P(B | D) ∈ [d1, d2]`` without an inclusion: parent D; row D=1 is [d1, d2], row D=0 is
-  the interval of ``P(B | ¬D)`` when the ontology gives it, else [0, 1];
-- ``P(B) ∈ [p1, p2]`` alone: a root.
-
-Any other mix (a prior next to a conditional, two unrelated conditions) has no CPT of this
-form; it is refused with the axioms it came from rather than guessed.
+An undefined concept becomes an interval CPT node with at most one parent, its
+conditioning concept: an inclusion, a conditional with an optional P(B | ¬D), or a prior
+alone (a root). Any other mix is refused with the axioms it came from. The rows:
+docs/design.md §2.3.
 """
 
 from __future__ import annotations

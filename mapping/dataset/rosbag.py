@@ -1,17 +1,9 @@
 """Reader and writer of tours as ROS bags (ROS1 .bag, ROS2 sqlite3 and MCAP) via ``rosbags``.
 
-Topics (names configurable with ``Topics``):
-
-* odometry: nav_msgs/Odometry, the robot's odometry pose (yaw from the quaternion);
-* image (optional): sensor_msgs/CompressedImage, or sensor_msgs/Image when
-  ``Topics.raw_images`` (raw images are handed on PNG-encoded);
-* detections: std_msgs/String holding one frame record as JSON
-  (``mapping.frame_json``, without odometry and image).
-
-A frame is one detections message. Its odometry is the latest odometry message at or
-before the detections' time, its image the image message with exactly that time (a
-detector stamps its output with its input's stamp). Messages sharing a time are
-gathered before the frame is made, whatever order the bag stores them in.
+Topics (``Topics``): nav_msgs/Odometry, an optional sensor_msgs/CompressedImage (or Image)
+and std_msgs/String detections holding one frame record as JSON (``mapping.frame_json``).
+A frame is one detections message, with the latest odometry at or before its time and the
+image of exactly its time. The topics and the pairing: docs/datasets.md, "ROS bags".
 """
 
 from __future__ import annotations

@@ -1,16 +1,10 @@
 """A simulated floor and a scripted person who describes it and answers questions.
 
-For tests and benchmarks: ``simulated_layout`` takes the floor plan of
-``mapping.simulator`` (a hallway ring, rooms off it), makes one region per room and one
-for the hallway (positions: centroids of their places), and gives each region a noisy
-"without language" label distribution, Dirichlet(1 + confidence · onehot(true label)),
-like a credal prior from few objects: often right, sometimes confused.
-
-The ``Speaker`` knows the truth and judges relations with crisp rules of its own, not
-the model's soft ones (so tests do not check the model against itself): a region is in
-front of / behind / left of / right of the robot when its bearing is within 45° of that
-direction, near when closer than ``near_distance``. It names each room "<owner>'s
-<label word>", so its sentences carry the room's label and a name to ask about.
+For tests and benchmarks: ``simulated_layout`` makes a region per room of
+``mapping.simulator``'s floor plan (and one for the hallway) with a noisy label
+distribution; the ``Speaker`` knows the truth, judges relations with crisp rules of its
+own (so tests do not check the model against itself) and names each room
+"<owner>'s <label word>" (docs/benchmarks.md, "language").
 """
 
 from __future__ import annotations

@@ -1,18 +1,10 @@
 """What the places of a simulated building contain: a furnishing table, given as data.
 
-A table maps each kind of place (its true label: Office, Classroom, Hallway) to a
-``Furnishing``: for every object concept, the probabilities of 0, 1, 2, ... instances,
-drawn independently. The table is plain data (numbers per label and concept), so that
-another source, such as an ontology's intervals turned into count distributions, can
-supply it; the generators only ever read it through ``furnish``.
-
-Doors are no furniture: the floor plan puts one at every entrance (``floorplan``).
-
-``DEFAULT_FURNISHING`` furnishes each kind of place as the bundled ontology defines it
-(an office has a desk, a cabinet and a monitor; a classroom a board and no office
-equipment; a corridor signs, extinguishers and switchboxes and nothing of a room's), so
-a room seen whole is what its label says; what makes the tours hard is that no stop
-sees a room whole (``sensing``).
+A table maps each kind of place (its true label) to a ``Furnishing``: for every object
+concept, the probabilities of 0, 1, 2, ... instances, drawn independently; generators
+read it only through ``furnish``. Doors are no furniture (``floorplan`` puts them).
+``DEFAULT_FURNISHING`` furnishes each kind as the bundled ontology defines it
+(docs/region-test-ground.md, "Furnishing").
 """
 
 from __future__ import annotations

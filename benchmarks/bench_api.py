@@ -1,27 +1,10 @@
 """Load on the REST service over loopback: requests/s and p50/p99 latency per request kind.
 
-A real ``credalmap serve`` (uvicorn, the store on disk, the bundled sample map) runs in a
-subprocess on a free port, as ``make run`` runs it. The load generator is ``wrk`` when it
-is installed (a C client, so the numbers are the server's, not the client's), else an
-asyncio client on ``httpx`` with keep-alive connections, which on a 2-core machine shares
-the CPU with the server and is the bottleneck itself well below 1000 req/s.
-
-Cases, ``DURATION_S`` each, after a ``WARM_UP_S`` warm-up of the cached query (a server's
-first seconds pay a full garbage collection of all it loaded at start, ~0.1 s: shown,
-not counted against the target):
-
-* a cached region query, ``GET /query?q=P(Office|region 3)``, repeated;
-* ``GET /maps/sample/regions``, repeated;
-* observation ingestion, ``POST /maps/sample/observations``: each one updates the particle
-  map and is committed to SQLite (``synchronous=FULL``, an fsync) before the answer, so
-  its rate is bounded by the filter and the disk, not by HTTP. One connection: a robot
-  reports its stops in order, and the map's lock serialises them anyway. The stops walk
-  on along a corridor from where the sample tour ends;
-* both at once: every observation invalidates the cached answer, and a query that misses
-  waits for the map's lock while an observation updates the particles.
-
-Targets for the cached query on this 2-core machine: >= 1000 req/s and p99 <= 20 ms. The
-machine is shared, so each row shows the 1-minute load average when its phase ended.
+A real ``credalmap serve`` with the sample map, loaded by ``wrk`` when installed (else an
+asyncio ``httpx`` client): a cached region query, ``GET /maps/sample/regions``,
+observation ingestion, and both at once, ``DURATION_S`` each after a ``WARM_UP_S``
+warm-up. Targets for the cached query: >= 1000 req/s and p99 <= 20 ms. The cases and why:
+docs/benchmarks.md, "api".
 """
 
 from __future__ import annotations

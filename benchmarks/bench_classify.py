@@ -1,17 +1,10 @@
 """Place classification on the bundled ontology: time per ``classify`` call by object count.
 
-Table 1, per number of objects (an office mix: chairs, tables, monitors, cabinets, doors
-in equal shares): nodes of the lifted network; compile time of the grounding template
-alone; cold time (a fresh ``Classifier``: compiling the template, then one query;
-median of a few); median and p90 of warm calls with new counts each time (template
-reused, counts rewritten, engine run; no result is remembered between them), in wall
-time, and their median in CPU time of this process (on a machine shared with other jobs
-the CPU time is the single-core cost); the median of a repeated identical call (answered
-from the remembered results); the engine, its sweeps and whether it converged.
-Table 2: exact against L2U on a small loopy grounding (a two-place ontology that fits
-the exact engine): both intervals and the largest gap. They differ because L2U treats
-the parents of a loop as independent; nothing here asserts that they agree.
-Everything runs in this process on one core; timings include grounding and inference.
+Table 1, per number of objects (an office mix): nodes of the lifted network, template
+compile time, a cold call, warm calls with new counts (median and p90 wall, median CPU),
+a repeated identical call, sweeps and convergence. Table 2: exact against L2U on a small
+loopy grounding and their largest gap (they differ: L2U treats a loop's parents as
+independent). docs/benchmarks.md, "classify".
 """
 
 from __future__ import annotations

@@ -2,27 +2,10 @@
 
     .venv/bin/python -m benchmarks.bench_detect [--scenes 40] [--empty 20] [--seed 7]
 
-Prints four tables:
-
-1. speed of the default detector, 10 templates, 640x480 frames: CPU time per frame
-   (``time.process_time``: the machine is shared, wall-clock time would measure the
-   other processes too; it is printed as well) and frames per second, SIFT included,
-   scene generation not;
-2. how that time grows with the number of templates (1, 5, 10, 20), on the same
-   frames (the detectors take turns on each frame), and the accuracy of each
-   template set on scenes of its own;
-3. precision and recall (instances, outline IoU >= 0.5) by warp strength: bins of
-   instance scale, perspective and occlusion;
-4. the speed/recall trade-off of a few settings: the default (keypoints found on the
-   half-size frame), its neighbours, ``perception.detector.ACCURATE`` (keypoints found
-   on the doubled frame) and the detector as it was before (plain SIFT on frames and
-   templates, 12 inliers).
-
-The process is pinned to one core and OpenCV to one thread, so "frames per second"
-is the rate of one core. The scenes are the generator's default ones drawn at
-640x480, with instance scales 0.3-1.0 of the 256-pixel templates: the smallest
-instance (77 pixels) is as small in pixels as in the 960x720 scenes of
-``tests/test_perception_accuracy.py``.
+Four tables: the default detector's CPU time per frame and frames per second; how it
+grows with 1, 5, 10, 20 templates; precision and recall by instance scale, perspective
+and occlusion; the speed/recall trade-off of the default, its neighbours, ``ACCURATE``
+and plain SIFT on frames and templates (docs/benchmarks.md, "detect").
 """
 
 from __future__ import annotations

@@ -1,12 +1,10 @@
 """``credalmap label`` throughput: frames per second end to end, in-process and on a Dask
-LocalCluster of 1 and 2 worker processes, on the sample tour with rendered frames
-(objects detected with SIFT in every frame, then classified, mapped and reported).
+LocalCluster of 1 and 2 worker processes, on the sample tour with rendered frames.
 
-"end to end" is the wall time of the whole run (cluster start, filter, metric maps and
-outputs included) over the frames; "frame stage" is the distributable part alone. The
-per-area and whole-graph pose-graph optimisation times of the in-process run are
-printed too (the seed's Table 2). On a machine with fewer free cores than workers the
-2-worker figure measures contention, not scaling: the core count is printed with it.
+"end to end" is the wall time of the whole run over the frames, "frame stage" the
+distributable part alone; the per-area and whole pose-graph optimisation times are
+printed too. On fewer free cores than workers the 2-worker figure measures contention
+(docs/benchmarks.md, "label").
 """
 
 from __future__ import annotations

@@ -1,16 +1,10 @@
 """Language on simulated floors: label accuracy without/with language, entropy per answer.
 
-Seeded layouts from ``mapping.simulator``'s floor plan, noisy "without language" label
-distributions, and a scripted person (``mapping.language.speaker``) who describes every
-room once (30% egocentric, standing in it; the rest allocentric, from a hallway stop in
-sight) and answers the robot's questions truthfully by crisp rules of its own.
-
-Table 1: label accuracy over all regions, without language, with descriptions only, and
-with descriptions plus up to 3 answers each; then allocentric descriptions only.
-Table 2: mean grounding entropy (bits) of the allocentric descriptions before and after
-1, 2, 3 answers, and the mean probability of the true room.
-Table 3: the dialogue on a map whose regions are off by DRIFT metres, scored on the stale
-groundings and after re-grounding on the true positions (a loop closure).
+Seeded layouts, noisy label distributions and a scripted person
+(``mapping.language.speaker``). Table 1: label accuracy without language, with
+descriptions, with up to 3 answers each, with allocentric descriptions only. Table 2:
+grounding entropy after 0-3 answers. Table 3: the dialogue on a map off by ``DRIFT``
+metres, stale and regrounded (docs/benchmarks.md, "language").
 """
 
 from __future__ import annotations

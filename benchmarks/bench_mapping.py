@@ -1,51 +1,10 @@
 """The topological particle map on seeded simulated tours: full filter against the baseline.
 
-For each scenario and prior source, per seeded tour and averaged: posterior mass on the
-true topology (exact partition of the stops into places), topological accuracy (share
-of stops whose MAP place is exactly right), region Jaccard, label accuracy, ATE of the
-MAP particle and of raw odometry (metres), and milliseconds per step. "full" is the
-filter with spatial and semantic proposals, "baseline" the same filter without semantic
-proposals (semantic_weight = 0). Both see the same tours with the same filter seed.
-
-Scenarios: ``default`` (15 m x 9 m hallway ring, six rooms, two laps), ``hard`` (more
-heading drift, three times the false matches, one proposal per step less) and ``drift``
-(three times the heading drift and the false matches, two proposals per step: lap
-closures sit near the gate and a step's few proposals decide whether they are found).
-Replay (``replay``): what the service pays to rebuild a map of 100 observations (20
-particles, table prior, ``regions()`` after each observation as the service answers),
-against restoring a snapshot of it (``TopologicalMap.snapshot``/``restore``).
-
-Scale (``scale``): milliseconds per step (wall and CPU time of the process, as the
-machine may be shared) at 10 and 100 particles around node 100 and node 1000 of a long
-simulated tour (target from the issue: 100 particles x 1000 nodes <= 50 ms mean on one
-core), and memory per particle. Builds of the map up to the timed window (whose steps
-are then timed with the full settings, proposals on):
-
-* ``full``: the N-particle filter itself up to the window, with as many distinct states
-  as it really keeps: the honest figure (about 30 s to build 1000 nodes at 100
-  particles, with a progress bar);
-* ``closed``: one particle ran the full filter, and the map was snapshotted, its particle
-  copied N times in the snapshot JSON (identical particles, as right after a
-  resampling) and restored: its loops closed all along, but the copies start in one
-  state;
-* ``fast``: the same copies of one particle that ran without proposals (odometry and
-  regions only), so the graph has no loop closures before the window: every stop is a
-  place of its own, drift is large and the particles part at once; the figure of the
-  first versions.
-
-A cell stops early when its window exceeds a time budget, and says so. Memory per
-particle: "KB/copy" is the heap growth (Python and gtsam's native memory, glibc
-``mallinfo2``) per independent ``Particle.copy()`` (its own iSAM2 and regions), what
-resampling used to make; it no longer does
-(copies share their state, ``mapping.particle``), so "KB/particle" is what the filter
-really holds: the heap the map frees when it is dropped after the window (its states,
-their shared solvers and covariance columns, the frames), over the particle count. The
-process RSS is printed too.
-
-Prior sources: the hand-written interval table (``mapping.table_prior``, labels Office,
-Classroom, Hallway, Room) and the real credal classifier on the bundled ontology (labels
-Office, Classroom, Hallway, as its Room overlaps Office and Classroom; rooms in those
-tours are offices and classrooms only).
+Quality per scenario (``default``, ``hard``, ``drift``) and prior source, the full filter
+against the spatial-only baseline on the same tours; replay against restoring a snapshot
+(``replay``); milliseconds per step and memory per particle at 10 and 100 particles
+around node 100 and node 1000, on three builds of the map (``full``, ``closed``,
+``fast``; ``scale``). What each column means: docs/benchmarks.md, "mapping".
 """
 
 from __future__ import annotations

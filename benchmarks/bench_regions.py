@@ -1,36 +1,11 @@
 """Region labels and segmentation on tours of buildings the map was not made on.
 
-Every family of ``mapping.simulation`` (twin corridors, a long corridor walked out and
-back, identical offices, a lobby with wings, and, held out of all tuning, suites and an
-open-plan office) on fixed seeds: the tuning seeds, which a change to the map may be
-judged on while it is made, and the held-out seeds, which it may not; the held-out
-family is reported apart whatever the seed. The bundled sample tour (the ring
-simulator's seed 0) has its row too.
-
-Each tour runs ``TopologicalMap`` as the sample map does: the bundled ontology's region
-labels, the credal classifier of the ontology as prior source (``label_intervals``),
-the recorded relative measurements as validator, 20 particles, filter seed 0.
-
-Columns (``mapping.region_metrics``), means over the group's tours unless pooled:
-``label`` label accuracy, ``worst`` the lowest tour's; ``Office``, ``Classroom``,
-``Hallway`` accuracy per true label, pooled over stops; ``ARI`` adjusted Rand index and
-``Jacc`` best-match Jaccard of the map's regions; ``pairP``/``pairR`` same-place pair
-precision and recall, pooled over pairs (``false`` the pairs joined at different places,
-summed); ``mass`` and ``reach`` the posterior mass on the true topology and on the
-reachable one (the true partition as far as the recorded measurements reveal it: with
-revisits left unmeasured the true topology is out of reach); ``regions`` the mean
-numbers of map regions / true regions.
-
-The second table is the same tours' buildings and routes with every revisit measured
-(match rate 1, so every revisit within 1.5 m has a measurement to every earlier visit),
-where segmentation is judged without missed loops. The third compares the full filter
-on those tours with the spatial-only baseline (no semantic loop-closure proposals,
-``semantic_weight`` 0): mass on the true and reachable topology, pair recall, label
-accuracy. The fourth counts failures by cause per family
-(``mapping.simulation.diagnosis``) on the recorded tours, all seeds pooled.
-
-``python -m benchmarks.bench_regions --dump DIR`` also writes one CSV per tour (the
-stop rows of ``mapping.simulation.diagnosis``).
+Every family of ``mapping.simulation`` on its tuning and held-out seeds (the held-out
+family apart) and the sample tour, with the sample map's settings: the measures of
+``mapping.region_metrics``, the same routes with every revisit measured, the full filter
+against the spatial-only baseline there, and failures by cause
+(``mapping.simulation.diagnosis``; ``--dump DIR`` writes the stop rows). The columns:
+docs/benchmarks.md, "regions".
 """
 
 from __future__ import annotations

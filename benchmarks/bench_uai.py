@@ -1,18 +1,10 @@
 """L2U against pyAgrum's CNLoopyPropagation on the public UAI INTERVAL credal benchmarks.
 
-Table 1 (no evidence): our compile time and query time (median of repeats; compile is
-paid once per network and excluded from the query time), pyAgrum's makeInference time
-(median; building its CredalNet excluded likewise),
-the speed ratio ours / pyAgrum (below 1: we are faster) and the largest difference of
-any bound; then the geometric mean of the ratios. Both run on one core: pyAgrum is told
-``setNumberOfThreads(1)`` (its OpenMP threads otherwise fight for the two cores and its
-times swing by 100x).
-Table 2: our query time, sweeps and convergence with random hard evidence on 10% of
-the variables (seeded; values drawn so that every member of the credal set gives the
-evidence positive probability).
-
-Files the reader rejects are listed with the reason and skipped. pyAgrum is a
-benchmark-only extra (``pip install pyagrum``), never imported by the package.
+Table 1 (no evidence): compile and query times, pyAgrum's, their ratio and the largest
+difference of any bound, then the geometric mean of the ratios, both on one core. Table 2:
+query time, sweeps and convergence with random hard evidence on 10% of the variables.
+pyAgrum is a benchmark-only extra, never imported by the package (docs/benchmarks.md,
+"uai").
 """
 
 from __future__ import annotations

@@ -1,14 +1,9 @@
 """Posterior queries, marginalised over the weighted particles.
 
-Region ids are particle-local (merges renumber differently in different particles), so
-questions about a region are asked through its nodes: P(label | region R) averages, over
-particles and over R's nodes, the label distribution of the region each particle puts
-the node in. ``regions`` are read from the most probable particle.
-
-The queries are vectorised over nodes (``node_label_distributions``: one (n, K) table
-per particle, indexed by its node-to-region list), and the functions that need the
-particles' topologies accept them precomputed, so one query over the whole map computes
-each particle's topology once.
+Region ids are particle-local, so a region is asked about through its nodes
+(``node_label_distributions``: one (n, K) table per particle); ``regions`` are read from
+the most probable particle, and functions that need the particles' topologies accept them
+precomputed. Why: docs/design.md §6.12.
 """
 
 from __future__ import annotations

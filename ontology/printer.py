@@ -1,14 +1,10 @@
 """The canonical printer of the CRALC text format's concepts, intervals and axioms (the
 parser, and ``dumps`` of a whole ontology, live in ``ontology.text``).
 
-Output is plain ASCII and deterministic. Parentheses appear only where precedence needs
-them, except that a conjunction directly inside a conjunction (or a disjunction inside a
-disjunction) keeps them: the tree ``And(A, And(B, C))`` must not come back flattened as
-``And(A, B, C)``. Floats are printed with ``repr``, the shortest text that reads back as
-the same float.
-
-This module has no dependency on lark, so validation can print concepts in its messages
-without loading the parser.
+Plain ASCII, deterministic; parentheses only where precedence needs them, and around a
+conjunction directly inside a conjunction (or a disjunction inside a disjunction), so
+the tree comes back as it was; floats by ``repr``. No dependency on lark, so validation
+can print concepts without loading the parser.
 """
 
 from __future__ import annotations

@@ -1,14 +1,9 @@
 """Matching two frames with the detector's SIFT pipeline, for loop-closure checks.
 
-When a data set has no relative-pose measurement between two places, the mapping layer
-can still ask whether two frames show the same scene: enough RANSAC inliers say yes,
-and the 2-D similarity (shift, rotation, scale) fitted to those inliers says how the
-view moved in the image. Frames of a 3-D scene are not related by one exact
-homography, so unlike template detection there is no outline sanity check; the
-inlier count alone decides.
-
-``relative_transform_matcher`` reads such a match as the robot's motion, for a camera
-looking straight up or down: the image matcher the map's loop-closure validator takes.
+``relative_transform`` fits a 2-D similarity to the RANSAC inliers of two frames (the
+inlier count alone decides a match: no outline check); ``relative_transform_matcher``
+reads it as the robot's motion for a camera looking straight up or down, the image
+matcher the map's loop-closure validator takes (docs/design.md §4.6).
 """
 
 from __future__ import annotations

@@ -2,14 +2,10 @@
 
     credalmap classify --objects Chair=3,Table=1,Monitor=1,Cabinet=1,Door=1 [--json]
 
-The place is grounded with the bundled indoor ontology (or ``--ontology FILE``) and every
-place concept gets [lower, upper] bounds of its probability. With ``--json`` stdout
-carries exactly one JSON object ``{"Office": {"lower": L, "upper": U}, ...}``; otherwise a
-table followed by the engine and whether it converged. Errors (an unreadable ontology, a
-malformed ``--objects``, an unknown object concept) go to stderr with exit status 1.
-
-Where the objects come from is decided by ``objects_from_args`` alone, so another source
-of detections (e.g. images) only needs an argument and a branch there.
+With ``--json`` stdout carries exactly one JSON object ``{"Office": {"lower": L,
+"upper": U}, ...}``; otherwise a table, then the engine and whether it converged. Errors
+go to stderr with exit status 1. Where the objects come from is decided by
+``objects_from_args`` alone (docs/command-line.md).
 """
 
 from __future__ import annotations

@@ -1,15 +1,9 @@
 """`credalmap detect --templates DIR IMAGE... [--json]`: find template objects in images.
 
-For each image, prints its detections (concept, inlier count, confidence, the template
-outline projected into the image), or with ``--json`` one list of
-``{"image": path, "detections": [{"concept", "box": [[x, y] x 4], "inliers",
-"confidence"}]}`` entries, where a bad image has ``"error": message`` instead of
-detections. Template folder names must be concepts of the ontology (``--ontology FILE``,
-default: the bundled indoor ontology). ``--accurate`` trades speed for recall on small
-objects (``perception.detector.ACCURATE``).
-
-Exit status: 0 when every image was read, 1 when some image could not be (the others
-are still reported), 2 when the ontology or the template library is unusable.
+Prints each image's detections (concept, inliers, confidence, outline), or one JSON
+list with an ``error`` for an image that cannot be read. Exit status: 0 when every image
+was read, 1 when some could not be (the others are still reported), 2 when the ontology
+or the template library is unusable. Options and output: docs/command-line.md.
 """
 
 from __future__ import annotations

@@ -1,15 +1,9 @@
 """Opening a recorded tour by its path: a dataset folder or a ROS bag.
 
-The kind is decided by the path alone: a folder holding ``meta.json`` is a dataset
-folder; a ``.bag`` file, a ``.db3``/``.mcap`` file of a ROS2 bag or a ROS2 bag folder
-(``metadata.yaml``) is a bag. Items come out one at a time, in order: a ``Frame``, or a
-``Skipped`` for a record that cannot be read. Skipping instead of failing is the point of
-this module: one bad line in hours of recording must not cost the rest.
-
-Both are read record by record (``mapping.dataset.iter_records``,
-``iter_bag_records``), which report bad records instead of stopping at the first one as
-``iter_frames`` does. Only a bag message that cannot even be deserialised ends the bag:
-it is reported as skipped and the frames before it are labelled.
+The kind is decided by the path alone (a folder with ``meta.json``; a ``.bag``, a
+``.db3``/``.mcap`` file or a ROS2 bag folder). Items come out in order: a ``Frame``, or a
+``Skipped`` for a record that cannot be read, so one bad record never costs the rest;
+only a bag message that cannot be deserialised ends the bag (docs/design.md §8.8).
 """
 
 from __future__ import annotations

@@ -1,15 +1,9 @@
 """Reader and writer of the dataset folder format.
 
-A folder holds::
-
-    meta.json       {"format": "credalmap-tour", "version": 1,
-                     "labels": ["Office", "Classroom", "Hallway", "Room"]}
-    frames.jsonl    one frame record per line, in order (``mapping.frame_json``)
-    images/         optional image files, named by the records' "image" paths
-
-``labels`` in meta.json is optional. Frames are read lazily (``iter_frames``), so a long
-recording streams. The true topology is not stored separately: it follows from the
-frames' ``truth.place`` (``mapping.metrics.true_topology``).
+A folder holds ``meta.json`` (format, version, optional labels), ``frames.jsonl`` (one
+frame record per line, ``mapping.frame_json``) and optional ``images/``. Frames are read
+lazily (``iter_frames``), so a long recording streams; ``iter_records`` reports bad
+records instead of stopping. The format: docs/datasets.md.
 """
 
 from __future__ import annotations

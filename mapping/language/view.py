@@ -1,14 +1,9 @@
 """The region view: all the language model needs to know about a map.
 
-The model never reads particles: it sees, for each region, an id, a 2-D position (the
-centroid of its places) and a label distribution, plus where the robot is. Any map (the
-particle map's most probable particle, a hand-made layout in a test, a UI snapshot) can
-be turned into a ``MapView``; ``view_of_map`` does it for ``mapping.TopologicalMap``.
-
-``strength`` is how many pseudo-counts the region's distribution is worth when language
-evidence is added to it (``fuse``). ``RegionSummary`` does not expose the Dirichlet's
-total, so the default is the IDM strength of ``mapping.dirichlet``: what a vague credal
-prior is worth.
+A ``MapView`` gives each region an id, a position (the centroid of its places), a label
+distribution and the pseudo-counts it is worth (``strength``, by default the IDM
+strength of a vague credal prior), plus where the robot is; ``view_of_map`` makes one
+for ``mapping.TopologicalMap``, ``fuse`` adds language evidence to it (docs/design.md §7).
 """
 
 from __future__ import annotations

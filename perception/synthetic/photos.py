@@ -1,15 +1,9 @@
 """Real photographs that ship inside installed wheels, so test data needs no download.
 
-Sources: scikit-image's bundled sample images (``skimage.data`` functions whose file is
-part of the wheel; the others would need ``pooch`` and the network, so each use checks
-the file is present first) and the five Balbianello photographs in gtsam's ``Data``
-folder. The photos are sorted into three disjoint roles, so that no template can
-legitimately be "seen" in a background or a distractor:
-
-* template groups: distinct textured crops, one group per concept (crops of one photo
-  stay in one group, so two concepts never share a photo);
-* distractor crops: textured crops of photos that are never templates;
-* backgrounds: the Balbianello views and ground textures.
+scikit-image's bundled sample images (each use checks the file is in the wheel) and the
+five Balbianello photographs in gtsam's ``Data`` folder, sorted into three disjoint roles
+(template groups, distractor crops, backgrounds) so that no template can legitimately be
+seen in a background (docs/design.md §4.8).
 """
 
 from __future__ import annotations

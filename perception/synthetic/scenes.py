@@ -1,15 +1,10 @@
 """Seeded synthetic scenes made from real photos, with exact ground truth.
 
-A ``TemplateSet`` gives each concept 1-2 photo crops (its templates) and keeps the
-photos no concept uses as distractors. A ``Scene`` pastes template instances onto a
-background photo, each with a random perspective warp, scale, rotation, brightness and
-contrast change and blur, adds distractor crops that are no template, partly covers
-some instances with textured strips, then adds sensor noise. The ground truth of
-each instance is the template outline pushed through the very homography used to
-paste it, and the fraction of its pixels that stayed visible.
-
-Everything is a function of the seed (NumPy's ``default_rng``; OpenCV's warps and
-blurs are deterministic), so a failing scene can be regenerated from its number.
+A ``TemplateSet`` gives each concept 1-2 photo crops and keeps the rest as distractors; a
+``Scene`` pastes warped, rescaled, rotated, relit and blurred template instances onto a
+background, adds distractors, occluding strips and noise, and keeps each instance's
+outline (through the pasting homography) and visible fraction. Everything is a function
+of the seed (docs/design.md §4.8).
 """
 
 from __future__ import annotations

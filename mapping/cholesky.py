@@ -1,12 +1,9 @@
 """Sparse Cholesky factorisation of an information matrix, by CHOLMOD (through cvxopt).
 
 The covariance columns (``mapping.covariance``) are solves with the information matrix
-of a looped pose graph, whose factor fills in heavily (a place revisited on every lap
-ties all its visits together). CHOLMOD's supernodal Cholesky with its AMD ordering
-factorises the 1000-node benchmark map in about 8 ms, where SuperLU (scipy's only
-sparse direct solver) takes 35 ms with the same fill, and solves a column about a
-third faster: a symmetric positive definite matrix needs no pivoting, and a
-supernodal factor runs on dense BLAS blocks.
+of a looped pose graph, whose factor fills in heavily; CHOLMOD's supernodal Cholesky with
+its AMD ordering is several times faster there than scipy's SuperLU (docs/design.md
+§6.11).
 """
 
 from __future__ import annotations

@@ -1,12 +1,9 @@
 """Loop-closure validators: does the new frame really see the place of an older frame?
 
-A validator gets the new frame and an older one and returns the measured relative pose
-(the new frame in the older frame's coordinates) or None. The filter only asks about the
-pairs its proposals pick, because real validators (image or scan matching) are costly.
-
-``measurement_in_data`` reads the relative-pose measurements recorded with the frame;
-``ImageMatchValidator`` adapts an image matcher returning (x, y, theta) or None
-(``perception.relative.relative_transform_matcher`` makes one from SIFT frame matching).
+A validator returns the new frame's measured pose in the older frame's coordinates, or
+None. ``measurement_in_data`` reads the measurements recorded with the frame;
+``ImageMatchValidator`` adapts an image matcher (``perception.relative``). Which pairs
+are asked about: docs/design.md §6.4.
 """
 
 from __future__ import annotations

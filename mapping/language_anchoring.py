@@ -1,13 +1,9 @@
 """Language evidence anchored to nodes, so that it survives particles and region merges.
 
-The language model speaks about the regions ``TopologicalMap.regions()`` reports: the
-most probable particle's, whose ids mean nothing in the other particles and change when
-regions merge. So each ``LabelEvidence`` item is anchored to the nodes of its region at
-the time it is given (``anchor``). In a particle, an item's ``weight`` pseudo-counts go
-to the regions holding its anchor nodes, shared in proportion to how many anchor nodes
-each holds (``language_counts``): all of it to one region when the particle agrees with
-the most probable one, and, because the share is additive, a merge of two regions simply
-adds their language parts (``mapping.regions``).
+Each ``LabelEvidence`` item is anchored to the nodes of its region when it is given
+(``anchor``); in a particle its ``weight`` pseudo-counts go to the regions holding those
+nodes, in proportion to how many each holds (``language_counts``), so a merge of two
+regions adds their language parts. Why: docs/design.md §7.7.
 """
 
 from __future__ import annotations

@@ -1,13 +1,9 @@
 """OWL 2 files of CRALC ontologies: RDF/XML (``.owl``, ``.rdf``), Turtle (``.ttl``), N-Triples.
 
-The mapping itself (docs/owl-annotations.md) lives in ``ontology.owl_export`` (``to_graph``)
-and ``ontology.owl_import`` (``from_graph``); this module moves graphs to and from files.
-RDF/XML is written by owlready2, the library that OWL-minded Python users load it with, so
-what we ship is what it reads; everything is parsed with rdflib, because owlready2 cannot
-read Turtle and reports no positions for bad RDF.
-
-rdflib and owlready2 are imported here and in the owl_* modules only, never by
-``ontology/__init__.py``: reading a ``.cralc`` file must not pay for them.
+The mapping lives in ``ontology.owl_export`` (``to_graph``) and ``ontology.owl_import``
+(``from_graph``); this module moves graphs to and from files: RDF/XML written by
+owlready2, everything parsed with rdflib. rdflib and owlready2 are imported here and in
+the owl_* modules only, never by ``ontology/__init__.py`` (docs/design.md §1.8).
 """
 
 from __future__ import annotations

@@ -1,11 +1,8 @@
 """An on-disk cache of template features, keyed by what determines them.
 
 The key is a SHA-256 of the image bytes, the SIFT parameters and the cache format
-version, so an edited template, a changed parameter or a new format all miss the
-cache by construction: no timestamps, no invalidation logic. A cache entry that
-cannot be read back (truncated write, disk error, foreign file) is treated as a
-miss and rewritten. Failing to write is not an error either: the cache only saves
-time, it never changes a result.
+version, so a change misses by construction; an unreadable entry is a miss, and a failed
+write is no error: the cache only saves time (docs/design.md §4.1).
 """
 
 from __future__ import annotations

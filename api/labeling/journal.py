@@ -1,14 +1,9 @@
 """The per-frame results of a run, appended to a file in the output folder as they come.
 
-One JSON object per line: first a header with the run's fingerprint (what was labelled
-with what), then one ``FrameResult`` per line. Each batch is written, flushed and
-fsynced before the run goes on, so a run killed at any moment leaves every finished
-batch on disk, and at worst a half-written last line. Opening the journal again keeps
-the complete lines, cuts the file after the last of them and hands back the results,
-so the next run only processes the frames that are missing.
-
-A journal written for other inputs (another dataset, ontology or template library)
-is refused rather than mixed in: its fingerprint differs.
+One JSON object per line: a header with the run's fingerprint, then one ``FrameResult``
+per line, each batch written, flushed and fsynced before the run goes on. Opening it again
+keeps the complete lines, cuts a half-written last one and hands back the results; a
+journal of other inputs is refused (docs/design.md §8.8).
 """
 
 from __future__ import annotations

@@ -1,13 +1,9 @@
 """Answering a parsed query: which evidence it conditions on, and the interval of its concept.
 
-``P(C | objects ...)`` classifies the given counts. ``P(C | region N)`` classifies the
-objects of region N of the map (the largest count of each label seen at one of its
-poses) and adds the map's posterior probability of C when C is one of the map's labels.
-``P(C | pose K)`` does the same for the region pose K belongs to, with the posterior of
-that pose (which marginalises over which region it is in across particles).
-
-An answer comes with the stamp of the map state it read (``api.service.cache``), so the
-router can serve it again until the map or the ontology changes.
+``P(C | objects ...)`` classifies the counts; ``P(C | region N)`` the region's objects,
+with the map's posterior of C when C is a label; ``P(C | pose K)`` the same for the
+region of pose K, with that pose's posterior. An answer comes with the stamp of the map
+state it read (``api.service.cache``). The answer fields: docs/service.md, "Queries".
 """
 
 from __future__ import annotations

@@ -3,12 +3,9 @@
     query     := "P" "(" concept "|" condition ")" [ "map" MAP_ID ]
     condition := "region" INT | "pose" INT | "objects" LABEL "=" INT ("," LABEL "=" INT)*
 
-``concept`` is any concept expression of the ontology language, parsed by
-``ontology.parse_concept``, so a query can ask about ``Office`` or about
-``Room ⊓ ¬∃contains.Board`` with the same syntax the ontology files use. The concept
-ends at the last ``|`` that is followed by a condition keyword, which is unambiguous
-because no concept expression contains one. Every syntax error carries the 1-based
-column of the query text where it was found.
+``concept`` is any concept expression of the ontology language (``ontology.parse_concept``);
+it ends at the last ``|`` followed by a condition keyword, which no concept expression
+contains. Every syntax error carries the 1-based column where it was found.
 """
 
 from __future__ import annotations

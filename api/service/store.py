@@ -1,14 +1,10 @@
 """The embedded store (SQLite, WAL): ontology versions, maps, observation logs, checkpoints,
 map snapshots.
 
-A map's state of record is its observation log, replayed deterministically on restart,
-so what was accepted is exactly what is kept. Snapshots of the map after its first
-``observations`` observations are only an accelerator: a restart restores the latest
-valid one and replays the log after it; the newest ``SNAPSHOTS_KEPT`` are kept. Each write
-is one transaction committed (``synchronous=FULL``) before the service answers, and a
-request that is refused writes nothing. One connection is shared by the worker threads
-behind a lock: SQLite serialises writers anyway, and the lock keeps each multi-statement
-operation atomic.
+A map's observation log is its state of record; snapshots (the newest ``SNAPSHOTS_KEPT``
+per map) only accelerate its replay. Each write is one transaction committed
+(``synchronous=FULL``) before the service answers; one connection is shared by the
+worker threads behind a lock. Why: docs/design.md §8.2-8.4.
 """
 
 from __future__ import annotations

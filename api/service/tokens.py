@@ -1,13 +1,9 @@
 """Bearer tokens: one write token for the service, optional read tokens per private map.
 
-The write token comes from ``$CREDALMAP_TOKEN``, else from the token file
-(``--token-file`` / ``$CREDALMAP_TOKEN_FILE``, default ``<data dir>/write-token``); when
-neither exists one is generated on first start and written with mode 0600, so a fresh
-install is never open for writing. Map read tokens are stored only as SHA-256 digests:
-a copy of the database does not give read access to private maps.
-
-How a token reaches the service (an ``Authorization`` header) is ``api.web.deps``'s
-business; this module decides what a token grants.
+The write token comes from ``$CREDALMAP_TOKEN``, else the token file (default
+``<data dir>/write-token``), generated with mode 0600 on first start; map read tokens
+are stored only as SHA-256 digests. This module decides what a token grants; how it
+arrives is ``api.web.deps``'s business (docs/design.md §8.7).
 """
 
 from __future__ import annotations

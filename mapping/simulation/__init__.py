@@ -1,13 +1,9 @@
 """Seeded tours of buildings unlike the ring of ``mapping.simulator``, with ground truth.
 
-Each family (``families``) draws its own kind of floor plan per seed (``floorplan``),
-furnishes it from a furnishing table given as data (``furnishing``) and walks it with a
-sensing model of missed, spurious and blind detections, drifting odometry and sparse,
-sometimes false, relative-pose matches (``sensing``). ``simulate`` gives a
-``mapping.simulator.Tour`` (labels, places, frames with truth), the shape the ring
-simulator's tours have; ``mapping.dataset.write_folder(folder, tour.frames,
-tour.labels)`` writes it as a dataset that ``credalmap label`` reads
-(``python -m mapping.simulation FAMILY SEED FOLDER`` does so).
+Each family (``families``) draws a floor plan per seed (``floorplan``), furnishes it from
+a table given as data (``furnishing``) and walks it with a sensing model (``sensing``).
+``simulate`` gives a ``mapping.simulator.Tour``; ``python -m mapping.simulation FAMILY
+SEED FOLDER`` writes one as a dataset folder (docs/region-test-ground.md).
 """
 
 from __future__ import annotations

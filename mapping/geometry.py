@@ -68,7 +68,7 @@ def expected_spatial_kernel(
 ) -> np.ndarray:
     """E[1 / (1 + γ d²)] for d = |δ|, δ ~ N(offset_j, Σ_j), one value per candidate j.
 
-    d is the norm of a 2-D Gaussian (the folded Gaussian of docs/design.md, in two
+    d is the norm of a 2-D Gaussian (the folded Gaussian of docs/design.md §6.3, in two
     dimensions), whose law has no convenient closed form; the expectation is a Monte
     Carlo average over the fixed ``standard_normals`` (M x 2), shared by all candidates
     so that their ranking is not blurred by independent sampling noise.

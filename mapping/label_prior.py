@@ -4,7 +4,7 @@ The map never builds intervals itself: a ``prior_of(objects)`` callable is injec
 service passes the credal classifier). Objects are counts per concept (sure detections)
 or a list of ``ObjectEvidence`` (detections with likelihood bounds, soft evidence); the
 prior source is asked with counts whenever every detection is sure, so counts-only input
-asks exactly what it always did. Grounding and inference are costly and every
+asks exactly what sure detections ask. Grounding and inference are costly and every
 particle asks about the same few object sets, so answers are cached by the objects and
 their likelihoods. The cache is part of a map's state: the first answer for an object set is the
 one the map keeps using even if the source would answer differently later (a new

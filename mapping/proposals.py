@@ -20,7 +20,7 @@ look-alike room) cannot take the budget from the spatially likely closure, and t
 semantic part moves the rest only among candidates the poses allow.
 
 Why not a semantic part of its own: proposing a region by label similarity alone, anywhere
-on the map, and a node inside it by the kernel (the earlier design) spends β of the
+on the map, and a node inside it by the kernel, spends β of the
 budget far from the robot, mostly on small regions (a lone room stop takes a whole
 region's share), where all a validator can return is perceptual aliasing. On the states
 of the ``hard`` benchmark tours (0-5) the chance that a step's proposals include a revisit

@@ -22,7 +22,7 @@ pass for a sure one; stops are not independent views of the same instances. Doub
 weakens what each instance says: when the objects all argue for one label, the region's
 label distribution ends closer to uniform than with sure detections; doubting the one
 object that tells two labels apart (an office's cabinet) leans to the other label
-instead, as the classifier does. Counts-only input behaves exactly as before.
+instead, as the classifier does. Counts-only input behaves as sure detections do.
 
 A new node stays in the current region (the previous node's) unless
 

@@ -93,9 +93,9 @@ def test_proposals_hit_true_revisits_more_often_than_spatial_ones(monkeypatch) -
 
 
 def test_the_full_filter_is_not_worse_than_the_baseline_on_a_drifting_tour() -> None:
-    """Tour 3 under strong drift with two proposals a step: the earlier proposal (a
-    semantic part choosing regions anywhere on the map) lost the true topology with
-    every filter seed here while the spatial baseline kept it with two of three."""
+    """Tour 3 under strong drift with two proposals a step: a proposal whose semantic
+    part chooses regions anywhere on the map loses the true topology with every filter
+    seed here, while the spatial baseline keeps it with two of three."""
     tour = simulate_tour(3, DRIFT)
 
     def mean_mass(settings: FilterSettings) -> float:

@@ -137,7 +137,7 @@ def test_the_priors_answers_travel_with_the_snapshot(tour, halfway) -> None:
 def test_a_version_1_snapshot_still_restores(tour, halfway) -> None:
     document = json.loads(halfway[0].snapshot())
     document["version"] = 1
-    for particle in document["particles"]:  # version 1 cached marginals, now ignored
+    for particle in document["particles"]:  # version 1 holds marginals, ignored
         particle["covariances"] = [[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]]
     restored = TopologicalMap.restore(json.dumps(document).encode(), tour.labels, table_prior)
     assert restored.to_json() == halfway[0].to_json()

@@ -70,7 +70,7 @@ class FrameResult:
                                   "intervals": {c: list(b) for c, b in self.intervals.items()},
                                   "labels": {c: list(b) for c, b in self.labels.items()},
                                   "detected": self.detected}
-        if self.detections is not None:  # absent in journals written before they were kept
+        if self.detections is not None:  # only when some detection was doubtful
             record["detections"] = [[d.label, None if d.likelihood is None
                                      else list(d.likelihood)] for d in self.detections]
         if self.error is not None:

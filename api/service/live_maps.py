@@ -332,7 +332,7 @@ class MapRegistry:
                 self._replay_event(live, event)
             try:
                 self._apply(live, entry.payload, entry.image, entry.ontology_version)
-            except BadRequest:  # a label_text logged before descriptions were read
+            except BadRequest:  # a logged label_text the grammar cannot read
                 log.warning("map %r: observation %d: its label_text was not taken on "
                             "replay", live.record.id, entry.seq, exc_info=True)
             if checkpoint and entry.seq == checkpoint[0] and state_digest(live) != checkpoint[1]:

@@ -34,7 +34,7 @@ STATE_VERSION = 1
 
 class LanguageStateError(ValueError):
     """A language state that cannot be replayed: malformed, another version, or calls the
-    model no longer answers the same way. The message says which call and why."""
+    model answers differently than recorded. The message says which call and why."""
 
 
 @dataclass(frozen=True)

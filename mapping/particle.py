@@ -49,12 +49,8 @@ class Region:
     """A group of nodes believed to be one room or hallway.
 
     ``alpha`` is the credal part of the Dirichlet over labels: the IDM prior share s/K
-    plus, for every node, the pseudo-counts its objects' credal prior adds
-    (``LabelPrior.evidence``). Each
-    stop is one soft observation of the region's label, so one spurious chair among ten
-    hallway stops is outvoted, where classifying the union of the region's objects would
-    let it rule out Hallway (the ontology says hallways contain no interior objects).
-    Revisits of one place count again: stops are treated as independent observations.
+    plus the pseudo-counts of the classification of the region's objects, all of its
+    stops' objects classified as one place (``LabelPrior.evidence``; docs/design.md §5.5).
 
     ``objects`` holds, per concept, the largest count seen at any one node of the region:
     without object identities, the largest simultaneous count is the best guess of how

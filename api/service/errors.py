@@ -1,7 +1,7 @@
 """Errors the service turns into 4xx answers: each says what was wrong and where.
 
 Routers raise these instead of ``HTTPException`` so that every refusal has the same JSON
-shape, ``{"error": ..., "detail": ...}``, and the OpenAPI schema can document it once.
+shape, ``{"error": ..., "details": [...]}``, and the OpenAPI schema can document it once.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ import gtsam
 import numpy as np
 
 GAMMA = 0.2
-"""γ of the spatial proposal p ∝ 1 / (1 + γ d²) (docs/design.md section 6)."""
+"""γ of the spatial proposal p ∝ 1 / (1 + γ d²) (docs/design.md §6.3)."""
 
 
 def relative_jacobian(relative: gtsam.Pose2) -> np.ndarray:

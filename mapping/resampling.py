@@ -17,7 +17,7 @@ def effective_sample_size(weights: np.ndarray) -> float:
 
 
 def needs_resampling(weights: np.ndarray) -> bool:
-    """Resample when N_eff < N / 2 (docs/design.md section 6)."""
+    """Resample when N_eff < N / 2 (docs/design.md §6.6)."""
     return effective_sample_size(weights) < len(weights) / 2.0
 
 

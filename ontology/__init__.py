@@ -13,7 +13,7 @@ from ontology.errors import OntologyError, OntologyFormatError
 from ontology.model import Ontology
 from ontology.text import dumps, parse, parse_concept, read, write
 
-#: The bundled indoor spatial ontology (docs/design.md section 1), in the text format.
+#: The bundled indoor spatial ontology (docs/design.md §1.7), in the text format.
 DEFAULT_ONTOLOGY_PATH = Path(__file__).parent / "data" / "indoor.cralc"
 
 

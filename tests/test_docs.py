@@ -286,3 +286,21 @@ def test_the_readme_links_every_docs_page() -> None:
     linked = {target.partition("#")[0] for target in LINK.findall(readme)}
     for page in sorted(DOCS.glob("*.md")):
         assert f"docs/{page.name}" in linked, f"README.md does not link docs/{page.name}"
+
+
+SECTION_REFERENCE = re.compile(r"design\.md\s+((?:§\d+(?:\.\d+)?(?:-\d+(?:\.\d+)?)?(?:,\s*)?)+)")
+
+
+def test_every_design_section_cited_exists() -> None:
+    """``docs/design.md §6.7`` anywhere in the tree names a section design.md has."""
+    anchors = anchors_of(DOCS / "design.md")
+    cited = {}
+    for path in repository_files():
+        content = path.read_text(encoding="utf-8", errors="replace")
+        for group in SECTION_REFERENCE.findall(content):
+            for number in re.findall(r"\d+(?:\.\d+)?", group):
+                cited.setdefault("s" + number.replace(".", "-"), path.relative_to(ROOT))
+    assert len(cited) > 30
+    missing = {f"§{anchor[1:].replace('-', '.')}": str(where)
+               for anchor, where in cited.items() if anchor not in anchors}
+    assert not missing, f"sections cited that docs/design.md does not have: {missing}"

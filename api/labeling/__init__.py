@@ -1,4 +1,4 @@
-"""Offline labeling of recorded tours: ``credalmap label`` (docs/design.md section 8).
+"""Offline labeling of recorded tours: ``credalmap label`` (docs/design.md §8.8).
 
 A dataset folder or ROS bag goes through perception (or its recorded detections),
 credal classification, area segmentation by label continuity and the topological

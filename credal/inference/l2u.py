@@ -85,10 +85,7 @@ class L2U:
         resolved = (evidence or Evidence()).resolved(self.network)
         plan = self._plan
         if not resolved.hard and not resolved.soft:
-            pi = _kernels().prior(
-                plan.kernel, plan.in_start, plan.edge_parent, plan.multiplicity,
-                plan.row_start, plan.lower, plan.upper,
-            )  # fmt: skip
+            pi = _kernels().prior(*plan.arrays)
             return Result(self.network, pi[:, 0], pi[:, 1], self.name, True, 1, 0.0)
         observed = np.full(plan.size, FREE, dtype=np.int8)
         observed[list(resolved.hard)] = list(resolved.hard.values())
@@ -97,10 +94,8 @@ class L2U:
             with np.errstate(divide="ignore"):  # a ratio bound of 0 is log 0 = -inf
                 soft[list(resolved.soft)] = np.log(list(resolved.soft.values()))
         bounds, sweeps, change = _kernels().propagate(
-            plan.kernel, plan.in_start, plan.edge_parent, plan.multiplicity, plan.fanout,
-            plan.out_start, plan.out_edges, plan.row_start, plan.lower, plan.upper,
-            observed, soft, float(self.tolerance), int(self.max_sweeps), MIN_SWEEPS,
-        )  # fmt: skip
+            *plan.arrays, observed, soft, float(self.tolerance), int(self.max_sweeps), MIN_SWEEPS
+        )
         undefined = np.flatnonzero(np.isnan(bounds).any(axis=1))
         if undefined.size or np.isnan(change):
             where = f"node {self.network.nodes[undefined[0]].name!r}: " if undefined.size else ""

@@ -14,7 +14,7 @@ engine. Edge counts (lifting) only live in ``multiplicity`` and ``fanout``, so
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -48,6 +48,11 @@ class Plan:
     row_start: np.ndarray  # (n+1,) int64
     lower: np.ndarray  # (rows,) float: lower bounds of P(X=1 | u), all CPT nodes
     upper: np.ndarray  # (rows,) float
+
+    @property
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The arrays in the order the kernels take them (the fields' order)."""
+        return tuple(getattr(self, f.name) for f in fields(self))
 
     @property
     def size(self) -> int:

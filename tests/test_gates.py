@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 
-from credal.inference import L2U, Exact, gate_kernel
+from credal.inference import L2U, Exact
 from credal.network import CredalNetwork, Evidence, Kind, Parent
 
 
@@ -94,13 +94,8 @@ def _expanded_evidence(evidence: Evidence, expanded: CredalNetwork) -> Evidence:
     )
 
 
-@pytest.mark.parametrize("matrix_up_to", [gate_kernel.MATRIX_UP_TO, 0])
 @pytest.mark.parametrize("kind", [Kind.OR, Kind.AND])
-def test_multiplicity_equals_exact_on_the_expanded_network(
-    kind: Kind, matrix_up_to: int, monkeypatch
-) -> None:
-    # Both ways of summing the other copies: the weight matrix, and prefix/suffix sums.
-    monkeypatch.setattr(gate_kernel, "MATRIX_UP_TO", matrix_up_to)
+def test_multiplicity_equals_exact_on_the_expanded_network(kind: Kind) -> None:
     rng = np.random.default_rng(2)
     for multiplicities in ([3], [2, 1], [1, 2], [2, 2]):
         lifted, expanded, names = _copies_into_gate(rng, kind, multiplicities)

@@ -7,8 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from credal.inference import L2U, Exact, ImpossibleEvidenceError, InferenceError, infer, l2u
-from credal.inference.cpt_kernel import NODES_LAST_FROM, at_vertices
+from credal.inference import L2U, Exact, ImpossibleEvidenceError, InferenceError, infer, kernels
 from credal.inference.dispatch import exact_is_cheap
 from credal.network import CredalNetwork, Evidence, Kind, NetworkError, Parent
 from tests.credal_random import random_evidence, random_loopy, random_polytree
@@ -106,19 +105,23 @@ def test_many_parents_take_the_transform_path_and_stay_exact(parents: int) -> No
 def test_vertex_transform_equals_explicit_vertex_enumeration() -> None:
     rng = np.random.default_rng(8)
     k = 3
-    table = rng.random((2, 1, 2**k))
-    lower = rng.random((2, k))
+    tables = rng.random((4, 2**k))
+    lower = rng.random(k)
     upper = np.minimum(1.0, lower + 0.3)
-    values = at_vertices(table, np.stack((lower, upper), axis=-1))
-    for g in range(2):
-        for vertex, picks in enumerate(itertools.product((0, 1), repeat=k)):
-            pi = [upper[g, i] if pick else lower[g, i] for i, pick in enumerate(picks)]
+    work = np.zeros((6, 2**k))
+    work[:4] = tables
+    work[kernels.LOWS, :k] = lower
+    work[kernels.HIGHS, :k] = upper
+    kernels._transform(work, 4, 2**k, k)
+    for vertex, picks in enumerate(itertools.product((0, 1), repeat=k)):
+        pi = [upper[i] if pick else lower[i] for i, pick in enumerate(picks)]
+        for row in range(4):
             want = sum(
-                table[g, 0, row]
-                * np.prod([p if bit else 1 - p for p, bit in zip(pi, u, strict=True)])
-                for row, u in enumerate(itertools.product((0, 1), repeat=k))
+                tables[row, u]
+                * np.prod([p if bit else 1 - p for p, bit in zip(pi, bits, strict=True)])
+                for u, bits in enumerate(itertools.product((0, 1), repeat=k))
             )
-            assert values[g, 0, vertex] == pytest.approx(want, abs=1e-14)
+            assert work[row, vertex] == pytest.approx(want, abs=1e-14)
 
 
 def test_random_small_loopy_networks_converge() -> None:
@@ -220,10 +223,10 @@ def union(networks: list[CredalNetwork]) -> tuple[CredalNetwork, list[int]]:
     return combined, offsets
 
 
-def test_large_groups_take_the_nodes_last_transform_and_stay_exact() -> None:
-    # 400 small polytrees side by side: each node shape forms a group of hundreds of
-    # nodes, so the vertex transforms of π and λ run on tables beyond NODES_LAST_FROM;
-    # each component is checked against the exact oracle on its own.
+def test_many_components_side_by_side_stay_exact() -> None:
+    # 400 small polytrees side by side, in one engine: each settles after a different
+    # number of sweeps, and the engine skips the updates of the settled ones; each
+    # component is checked against the exact oracle on its own.
     rng = np.random.default_rng(11)
     parts_, evidences, exacts = [], [], []
     while len(parts_) < 400:
@@ -236,9 +239,6 @@ def test_large_groups_take_the_nodes_last_transform_and_stay_exact() -> None:
             exacts.append(exact)
     combined, offsets = union(parts_)
     engine = L2U(combined)
-    cpt_groups = [g for g in engine._plan.groups if g.slot_rows is not None]
-    assert max(g.rows.size for g in cpt_groups) >= NODES_LAST_FROM
-    assert max(g.slot_rows.size for g in cpt_groups) >= NODES_LAST_FROM
     hard = {i + o: v for e, o in zip(evidences, offsets, strict=True) for i, v in e.hard.items()}
     soft = {i + o: r for e, o in zip(evidences, offsets, strict=True) for i, r in e.soft.items()}
     result = engine.query(Evidence(hard, soft))
@@ -284,25 +284,6 @@ def test_long_precise_chain_matches_forward_backward() -> None:
     assert result.converged
     np.testing.assert_allclose(result.lower, want, atol=1e-9, rtol=0)
     np.testing.assert_allclose(result.upper, want, atol=1e-9, rtol=0)
-
-
-def test_flooding_reaches_the_level_schedules_fixed_point(monkeypatch) -> None:
-    # Both schedules iterate the same message equations; on loopy networks that settle
-    # they must agree to within the tolerance, whichever did the sweeps.
-    rng = np.random.default_rng(13)
-    cases = []
-    while len(cases) < 15:
-        network = random_loopy(rng, int(rng.integers(8, 16)), 3, 0.3)
-        evidence = random_evidence(rng, network, int(rng.integers(1, 4)), 1)
-        try:
-            cases.append((network, evidence, L2U(network).query(evidence)))
-        except ImpossibleEvidenceError:
-            continue
-    monkeypatch.setattr(l2u, "_flooding_pays", lambda changes: False)  # level sweeps only
-    for network, evidence, hybrid in cases:
-        levels = L2U(network).query(evidence)
-        assert hybrid.converged and levels.converged
-        assert_bounds_equal(hybrid, levels, tol=1e-8)
 
 
 def test_with_counts_reuses_the_plan_and_equals_a_fresh_compile() -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ SHARED = Path(os.environ.get("CREDALMAP_SHARED", Path(__file__).resolve().parent
 BENCHMARKS = SHARED / "credal-benchmarks" / "uai"
 
 VALID = [
-    "alarm", "hailfinder", "largefam", "link", "mastermind1", "mastermind2", "mastermind3",
+    "alarm", "cpcs54", "hailfinder", "largefam", "link", "mastermind1", "mastermind2", "mastermind3",
     "mildew", "munin", "pedigree1", "pedigree7", "pedigree9", "win95pts", "xandes",
     "xdiabetes", "zbarley", "zpigs", "zwater",
 ]  # fmt: skip
@@ -25,7 +26,6 @@ INVALID = [
     ("child", 15, "variable 10 has two CPTs: factor 7 (line 12) and factor 10"),
     ("cpcs179", 3, "variable 1 has cardinality 4"),
     ("cpcs360", 3, "variable 76 has cardinality 0"),
-    ("cpcs54", 98, "factor 7 (the CPT of variable 7), row given 20=0: P(X=0) in [0.475, 0.775]"),
     ("hepar2", 16, "variable 6 has two CPTs: factor 6 (line 11) and factor 11"),
     ("insurance", 19, "variable 14 has two CPTs: factor 6 (line 11) and factor 14"),
     ("pathfinder", 113, "variable 103 has two CPTs: factor 103 (line 108) and factor 108"),
@@ -87,8 +87,8 @@ def _replace(old: str, new: str) -> str:
         (_replace("2 1 2\n", "2 1 7\n"), 7, "names variable 7, but the variables are 0..2"),
         (_replace("1 1\n", "2 0 1\n"), 5, "through variables 0 -> 1 -> 2 -> 0"),
         (_replace("1.0\n2\n", "1.0\n4\n"), 14, "factor 1 (the CPT of variable 1) has 4 entries"),
-        (_replace("0.7 0.8", "0.7 0.85"), 11, "row given 2=0, 1=1: P(X=0) in [0.7, 0.85]"),
-        (_replace("0.35 0.45", "0.35 0.4"), 18, "row given 1=1"),
+        (_replace("0.7 0.8", "0.85 0.9"), 11, "row given 2=0, 1=1: P(X=0) in [0.85, 0.9]"),
+        (_replace("0.35 0.45", "0.25 0.3"), 18, "row given 1=1: P(X=0) in [0.25, 0.3] and"),
         (_replace("0.0 0.25", "-0.1 0.25"), 13, "[-0.1, 0.25] for P(X=0) is not within"),
         (_replace("0.4 0.6   0.4", "0.6 0.4   0.4"), 12, "[0.6, 0.4] for P(X=0) is not within"),
         (_replace("0.3 0.5", "0.3 abc"), 15, "found 'abc'"),
@@ -107,6 +107,81 @@ def test_malformed_small_files_name_line_and_culprit(text: str, line: int, words
     assert str(error).startswith(f"small.uai:{line}")
 
 
+def test_rows_that_do_not_complement_but_meet_are_tightened_with_a_warning() -> None:
+    # Variable 2's row given 1=1: P(X=0) in [0.35, 0.4] and P(X=1) in [0.55, 0.65] leave
+    # P(X=1) in [0.6, 0.65]; the child's row given 2=0, 1=1: P(X=0) in [0.7, 0.85] and
+    # P(X=1) in [0.2, 0.3] leave P(X=1) in [0.2, 0.3].
+    text = SMALL.replace("0.35 0.45", "0.35 0.4").replace("0.7 0.8", "0.7 0.85")
+    with pytest.warns(uai.UAIFormatWarning) as caught:
+        network = uai.loads(text, source="small.uai")
+    messages = sorted(str(w.message) for w in caught)
+    assert len(messages) == 2
+    assert messages[0].startswith("small.uai:11: factor 0 (the CPT of variable 0), row given 2=0, 1=1")
+    assert messages[0].endswith("P(X=1) in [0.2, 0.3]")
+    assert messages[1].startswith("small.uai:18: factor 2 (the CPT of variable 2), row given 1=1")
+    assert messages[1].endswith("P(X=1) in [0.6, 0.65]")
+    middle = network.nodes[network.index("2")]
+    np.testing.assert_allclose(middle.lower, [0.1, 0.6])
+    np.testing.assert_allclose(middle.upper, [0.2, 0.65])
+    child = network.nodes[network.index("0")]
+    np.testing.assert_allclose(child.lower, [0.05, 0.2, 0.4, 0.75])
+    np.testing.assert_allclose(child.upper, [0.1, 0.3, 0.6, 1.0])
+
+
+def test_a_refused_file_warns_of_nothing() -> None:
+    text = SMALL.replace("0.35 0.45", "0.35 0.4") + "0.5\n"  # a tightened row, then junk
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(UAIFormatError, match="unexpected '0.5'"):
+            uai.loads(text)
+
+
+# Variable 0's CPT given parents 2, 1 (scope 2 1 0), with its table written in the order
+# of ascending ids (0, 1, 2: the child slowest, then 1, then 2): read in scope order no
+# row complements, read in ascending order every row does.
+ASCENDING = """INTERVAL
+3
+2 2 2
+3
+3 2 1 0
+1 1
+2 1 2
+8
+0.9 0.95  0.4 0.6  0.7 0.8  0.0 0.25
+0.05 0.1  0.4 0.6  0.2 0.3  0.75 1.0
+2
+0.3 0.5   0.5 0.7
+4
+0.8 0.9   0.1 0.2
+0.35 0.45 0.55 0.65
+"""
+
+
+def test_a_table_in_ascending_variable_order_is_read_so_with_a_warning() -> None:
+    with pytest.warns(uai.UAIFormatWarning) as caught:
+        network = uai.loads(ASCENDING, source="sorted.uai")
+    assert [str(w.message) for w in caught] == [
+        "sorted.uai:8: factor 0 (the CPT of variable 0): the table does not fit its scope "
+        "order [2, 1, 0] but fits the ascending order of the variable ids [0, 1, 2] in every "
+        "row, so it is read in that order"
+    ]
+    expected = uai.loads(SMALL)  # the same CPT, written in scope order
+    for name in ("0", "1", "2"):
+        got, want = network.nodes[network.index(name)], expected.nodes[expected.index(name)]
+        np.testing.assert_array_equal(got.lower, want.lower)
+        np.testing.assert_array_equal(got.upper, want.upper)
+
+
+@needs_benchmarks
+def test_cpcs54_is_read_with_its_five_ascending_tables_named() -> None:
+    with pytest.warns(uai.UAIFormatWarning) as caught:
+        network = uai.read(BENCHMARKS / "cpcs54.uai")
+    assert len(network) == 54
+    named = [w.message.message.split(":")[0] for w in caught]
+    assert named == [f"factor {f} (the CPT of variable {f})" for f in (7, 10, 12, 13, 16)]
+    assert all("ascending order" in str(w.message) for w in caught)
+
+
 def test_cycle_through_three_variables_is_reported_as_arcs() -> None:
     text = (
         "INTERVAL\n3\n2 2 2\n3\n2 2 0\n2 0 1\n2 1 2\n" + "\n4\n0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5" * 3
@@ -116,6 +191,7 @@ def test_cycle_through_three_variables_is_reported_as_arcs() -> None:
 
 
 @needs_benchmarks
+@pytest.mark.filterwarnings("ignore::credal.readwrite.uai.UAIFormatWarning")  # cpcs54's tables
 @pytest.mark.parametrize("name", VALID)
 def test_every_valid_benchmark_reads_with_its_declared_structure(name: str) -> None:
     path = BENCHMARKS / f"{name}.uai"
@@ -228,6 +304,7 @@ def test_gate_with_too_many_parents_is_refused() -> None:
 
 
 @needs_benchmarks
+@pytest.mark.filterwarnings("ignore::credal.readwrite.uai.UAIFormatWarning")  # cpcs54's tables
 @pytest.mark.parametrize("name", VALID)
 def test_l2u_converges_on_every_valid_benchmark_with_evidence(name: str) -> None:
     from benchmarks.bench_uai import sampled_evidence

@@ -12,9 +12,17 @@ public benchmark files; line breaks carry no meaning::
      assignment of the scope, row-major with the last variable (the child)
      fastest: pairs come as P(X=0|u), P(X=1|u) for u = 0, 1, ...>
 
-Each row's two intervals must describe the same credal set, so they must complement:
-lower0 = 1 - upper1 and upper0 = 1 - lower1. Files that break a rule are rejected with
-the line and the factor or variable at fault; nothing is guessed or repaired.
+Each row's two intervals should describe the same credal set, so they should complement:
+lower0 = 1 - upper1 and upper0 = 1 - lower1. Two kinds of file break that rule and are
+still read, each with a ``UAIFormatWarning`` that names the factor (and row):
+- a factor whose table follows the ascending order of its variable ids instead of its
+  scope order (some writers sort scopes): when the scope-order reading breaks the rule
+  and the ascending-order reading keeps it in every row, the table is read that way;
+- a row whose intervals do not complement but meet: P(X=1) in [lower1, upper1] and
+  1 - P(X=1) in [lower0, upper0] still define a credal set, P(X=1) in
+  [max(lower1, 1 - upper0), min(upper1, 1 - lower0)], and the row is tightened to it.
+Only a row whose two intervals have no point in common is an error. Every other broken
+rule rejects the file with the line and the factor or variable at fault.
 
 Our network type adds parents before children, so the reader orders variables
 topologically and names each node by its UAI variable index ("0", "1", ...): results
@@ -25,6 +33,7 @@ from __future__ import annotations
 
 import heapq
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,6 +48,16 @@ from ontology.atomic import replace_atomically
 HEADER = "INTERVAL"
 COMPLEMENT_TOLERANCE = 1e-6
 """How far P(X=0) and P(X=1) bounds may miss complementing: printed decimals round."""
+
+
+class UAIFormatWarning(UserWarning):
+    """A UAI INTERVAL file read with a repair: ``source:line: message`` says where and how."""
+
+    def __init__(self, source: str, line: int, message: str) -> None:
+        self.source = source
+        self.line = line
+        self.message = message
+        super().__init__(f"{source}:{line}: {message}")
 
 
 @dataclass(frozen=True)
@@ -61,18 +80,34 @@ def read(path: str | os.PathLike[str]) -> CredalNetwork:
         text = path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as error:
         raise UAIFormatError(str(path), 1, "not a text file (invalid UTF-8)") from error
-    return loads(text, source=str(path))
+    network, repairs = _parse(text, str(path))
+    _warn(repairs)
+    return network
 
 
 def loads(text: str, source: str = "<string>") -> CredalNetwork:
     """Parse the text of a UAI INTERVAL file; ``source`` names it in error messages."""
+    network, repairs = _parse(text, source)
+    _warn(repairs)
+    return network
+
+
+def _warn(repairs: list[UAIFormatWarning]) -> None:
+    """Each repair as a warning attributed to the caller of ``read`` or ``loads``, once the
+    whole file has been read (a file that is refused warns of nothing)."""
+    for repair in repairs:
+        warnings.warn(repair, stacklevel=3)
+
+
+def _parse(text: str, source: str) -> tuple[CredalNetwork, list[UAIFormatWarning]]:
     stream = TokenStream(text, source, UAIFormatError)
     _read_header(stream)
     count, _ = stream.integer("the number of variables", minimum=1)
     _read_cardinalities(stream, count)
     factors = _read_scopes(stream, count)
     order = _topological_order(stream, factors)
-    tables = {factor.child: _read_table(stream, factor) for factor in factors}
+    repairs: list[UAIFormatWarning] = []
+    tables = {factor.child: _read_table(stream, factor, repairs) for factor in factors}
     stream.expect_end("the last factor table")
 
     by_child = {factor.child: factor for factor in factors}
@@ -81,7 +116,7 @@ def loads(text: str, source: str = "<string>") -> CredalNetwork:
         lower, upper = tables[variable]
         parents = [network.index(str(p)) for p in by_child[variable].parents]
         network.add_cpt(str(variable), parents, lower, upper)
-    return network
+    return network, repairs
 
 
 def _read_header(stream: TokenStream) -> None:
@@ -188,45 +223,96 @@ def _find_cycle(by_child: dict[int, _Factor], stuck: set[int]) -> list[int]:
     return cycle[::-1]
 
 
-def _read_table(stream: TokenStream, factor: _Factor) -> tuple[np.ndarray, np.ndarray]:
-    """The factor's rows as bounds of P(child=1 | parents), checked row by row."""
+def _read_table(
+    stream: TokenStream, factor: _Factor, repairs: list[UAIFormatWarning]
+) -> tuple[np.ndarray, np.ndarray]:
+    """The factor's rows as bounds of P(child=1 | parents), checked row by row; a table
+    read in ascending order or a row tightened is appended to ``repairs``."""
     expected = 2 ** (len(factor.parents) + 1)
-    entries, token = stream.integer(f"the entry count of {factor.describe()}")
+    entries, count_token = stream.integer(f"the entry count of {factor.describe()}")
     if entries != expected:
         raise stream.error(
-            token,
+            count_token,
             f"{factor.describe()} has {entries} entries; its scope of "
             f"{len(factor.parents) + 1} binary variables needs {expected}",
         )
     values = np.empty((expected, 2))
-    first_tokens: list[Token] = []
+    tokens: list[Token] = []
     for entry in range(expected):
         what = f"entry {entry} of {factor.describe()}"
         values[entry, 0], first = stream.number(f"the lower bound of {what}")
         values[entry, 1], _ = stream.number(f"the upper bound of {what}")
-        first_tokens.append(first)
-    pairs = values.reshape(-1, 2, 2)  # [row u, child state x, (lower, upper)]
+        tokens.append(first)
     states = parent_states(len(factor.parents))
-    for row, ((lo0, hi0), (lo1, hi1)) in enumerate(pairs):
-        for state, lo, hi in ((0, lo0, hi0), (1, lo1, hi1)):
-            if not 0.0 <= lo <= hi <= 1.0:
-                raise stream.error(
-                    first_tokens[2 * row + state],
-                    f"{factor.describe()}, {_describe_row(factor, states[row])}: interval "
-                    f"[{lo}, {hi}] for P(X={state}) is not within 0 <= lower <= upper <= 1",
-                )
-        if (
-            abs(lo0 - (1.0 - hi1)) > COMPLEMENT_TOLERANCE
-            or abs(hi0 - (1.0 - lo1)) > COMPLEMENT_TOLERANCE
-        ):
+    for entry, (lo, hi) in enumerate(values):
+        if not 0.0 <= lo <= hi <= 1.0:
+            row, state = divmod(entry, 2)
             raise stream.error(
-                first_tokens[2 * row],
-                f"{factor.describe()}, {_describe_row(factor, states[row])}: "
-                f"P(X=0) in [{lo0}, {hi0}] and P(X=1) in [{lo1}, {hi1}] do not complement "
-                f"(need lower0 = 1 - upper1 and upper0 = 1 - lower1 within "
-                f"{COMPLEMENT_TOLERANCE})",
+                tokens[entry],
+                f"{factor.describe()}, {_describe_row(factor, states[row])}: interval "
+                f"[{lo}, {hi}] for P(X={state}) is not within 0 <= lower <= upper <= 1",
             )
-    return pairs[:, 1, 0].copy(), pairs[:, 1, 1].copy()
+    pairs = values.reshape(-1, 2, 2)  # [row u, child state x, (lower, upper)]
+    if not _complements(pairs).all():
+        ascending = values[_ascending_layout(factor)].reshape(-1, 2, 2)
+        if _complements(ascending).all():
+            repairs.append(
+                UAIFormatWarning(
+                    stream.source,
+                    count_token.line,
+                    f"{factor.describe()}: the table does not fit its scope order "
+                    f"{_scope(factor)} but fits the ascending order of the variable ids "
+                    f"{sorted(_scope(factor))} in every row, so it is read in that order",
+                )
+            )
+            pairs = ascending
+    lower, upper = pairs[:, 1, 0].copy(), pairs[:, 1, 1].copy()
+    for row in np.flatnonzero(~_complements(pairs)):
+        (lo0, hi0), (lo1, hi1) = pairs[row]
+        where = f"{factor.describe()}, {_describe_row(factor, states[row])}"
+        given = f"P(X=0) in [{lo0}, {hi0}] and P(X=1) in [{lo1}, {hi1}]"
+        low, high = max(lo1, 1.0 - hi0), min(hi1, 1.0 - lo0)
+        if low > high + COMPLEMENT_TOLERANCE:
+            raise stream.error(
+                tokens[2 * row],
+                f"{where}: {given} have no probability in common (P(X=1) would need to lie "
+                f"in [{lo1}, {hi1}] and in [{1.0 - hi0:.6g}, {1.0 - lo0:.6g}]): the row "
+                "defines no distribution",
+            )
+        if low > high:  # they meet within the rounding tolerance: at one point
+            low = high = (low + high) / 2
+        lower[row], upper[row] = low, high
+        repairs.append(
+            UAIFormatWarning(
+                stream.source,
+                tokens[2 * row].line,
+                f"{where}: {given} do not complement; the row is read as the credal set "
+                f"they define, P(X=1) in [{lower[row]:.6g}, {upper[row]:.6g}]",
+            )
+        )
+    return lower, upper
+
+
+def _complements(pairs: np.ndarray) -> np.ndarray:
+    """Per row of (row, state, bound) pairs: whether P(X=0) and P(X=1) complement."""
+    (lo0, hi0), (lo1, hi1) = pairs[:, 0].T, pairs[:, 1].T
+    return (np.abs(lo0 - (1.0 - hi1)) <= COMPLEMENT_TOLERANCE) & (
+        np.abs(hi0 - (1.0 - lo1)) <= COMPLEMENT_TOLERANCE
+    )
+
+
+def _scope(factor: _Factor) -> list[int]:
+    return [*factor.parents, factor.child]
+
+
+def _ascending_layout(factor: _Factor) -> np.ndarray:
+    """For each entry in scope order, its position in a table laid out over the scope's
+    variables in ascending id order (the last fastest)."""
+    scope = _scope(factor)
+    bits = parent_states(len(scope))  # scope order, the last variable fastest
+    place = {variable: rank for rank, variable in enumerate(sorted(scope))}
+    weights = np.array([2 ** (len(scope) - 1 - place[v]) for v in scope])
+    return bits @ weights
 
 
 def _describe_row(factor: _Factor, state: np.ndarray) -> str:

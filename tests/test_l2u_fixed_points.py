@@ -37,7 +37,8 @@ def decoded(case: dict) -> tuple[CredalNetwork, Evidence]:
 
 def test_the_fixture_covers_gates_lifting_and_edge_case_evidence() -> None:
     kinds = {node["kind"] for case in CASES for node in case["nodes"]}
-    counts = {tuple(edge[1:]) for case in CASES for node in case["nodes"] for edge in node["parents"]}
+    edges = [edge for case in CASES for node in case["nodes"] for edge in node["parents"]]
+    counts = {tuple(edge[1:]) for edge in edges}
     ratios = [r for case in CASES for pair in case["soft"].values() for r in pair]
     assert kinds == {"cpt", "and", "or", "not"}
     assert any(m > 1 for m, _ in counts) and any(f > 1 for _, f in counts)

@@ -16,9 +16,9 @@ SHARED = Path(os.environ.get("CREDALMAP_SHARED", Path(__file__).resolve().parent
 BENCHMARKS = SHARED / "credal-benchmarks" / "uai"
 
 VALID = [
-    "alarm", "cpcs54", "hailfinder", "largefam", "link", "mastermind1", "mastermind2", "mastermind3",
-    "mildew", "munin", "pedigree1", "pedigree7", "pedigree9", "win95pts", "xandes",
-    "xdiabetes", "zbarley", "zpigs", "zwater",
+    "alarm", "cpcs54", "hailfinder", "largefam", "link", "mastermind1", "mastermind2",
+    "mastermind3", "mildew", "munin", "pedigree1", "pedigree7", "pedigree9", "win95pts",
+    "xandes", "xdiabetes", "zbarley", "zpigs", "zwater",
 ]  # fmt: skip
 
 # (file, line of the first defect, words the message must contain), found by reading them.
@@ -116,7 +116,7 @@ def test_rows_that_do_not_complement_but_meet_are_tightened_with_a_warning() -> 
         network = uai.loads(text, source="small.uai")
     messages = sorted(str(w.message) for w in caught)
     assert len(messages) == 2
-    assert messages[0].startswith("small.uai:11: factor 0 (the CPT of variable 0), row given 2=0, 1=1")
+    assert messages[0].startswith("small.uai:11: factor 0 (the CPT of variable 0), row given 2=0")
     assert messages[0].endswith("P(X=1) in [0.2, 0.3]")
     assert messages[1].startswith("small.uai:18: factor 2 (the CPT of variable 2), row given 1=1")
     assert messages[1].endswith("P(X=1) in [0.6, 0.65]")

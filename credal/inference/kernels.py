@@ -276,7 +276,8 @@ def _backward_pass(kernel, in_start, edge_parent, multiplicity, fanout, out_star
                     p = pi_msg[first + i, end]
                     term = math.log1p(-p) if kind_or else math.log(p)
                     gate_work[i, end] = term
-                    gate_work[i, 2 + end] = gate_work[i + 1, 2 + end] + multiplicity[first + i] * term
+                    weighted = multiplicity[first + i] * term
+                    gate_work[i, 2 + end] = gate_work[i + 1, 2 + end] + weighted
         prefix_low = 0.0
         prefix_high = 0.0
         for slot in range(count):

@@ -14,10 +14,12 @@ median CPU time of repeated runs (both on one core: pyAgrum is told
   against ``makeInference`` on an engine over an already built CredalNet with the
   evidence already set (creating that engine, setting the evidence and reading the
   marginals are left out on pyAgrum's side only);
-- end to end, from the network in memory to the bounds of every node: our compile and
-  query against building pyAgrum's CredalNet (two BayesNets, ``intervalToCredal``,
-  ``computeBinaryCPTMinMax``), its engine, the evidence, ``makeInference`` and reading
-  every node's ``marginalMin`` and ``marginalMax``.
+- end to end, from the network in memory, each in its own form, to the bounds of every
+  node: our compile and query against building pyAgrum's CredalNet from its two
+  BayesNets of lower and upper probabilities (``intervalToCredal``,
+  ``computeBinaryCPTMinMax``: the documented way for intervals), its engine, the
+  evidence, ``makeInference`` and reading every node's ``marginalMin`` and
+  ``marginalMax`` (building those BayesNets from our network is left out).
 A ratio is ours / pyAgrum (below 1: we are faster); each column ends with the geometric
 mean of its ratios. The compiled kernels' start-up (importing numba and loading their
 machine code from its cache, or compiling it on a machine's first run) is paid once per
@@ -76,9 +78,9 @@ def cpu_seconds(action: Callable[[], Any], prepare: Callable[[], Any] | None = N
     return statistics.median(times)
 
 
-def agrum_credal_net(network: CredalNetwork) -> Any:
-    """pyAgrum's CredalNet of the network: a BN of lower and one of upper probabilities
-    (each CPT filled in one call, the fastest way pyAgrum offers)."""
+def agrum_bayes_nets(network: CredalNetwork) -> tuple[Any, Any]:
+    """The network in pyAgrum's form: a BayesNet of lower and one of upper probabilities
+    (each CPT filled in one call)."""
     import pyagrum as gum
 
     def bayes_net(state_bounds: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> Any:
@@ -100,10 +102,17 @@ def agrum_credal_net(network: CredalNetwork) -> Any:
         return bn
 
     # Per state x, bn_min holds the lower and bn_max the upper bound of P(X=x | u).
-    credal = gum.CredalNet(
+    return (
         bayes_net(lambda lo, hi: np.stack((1.0 - hi, lo), axis=-1)),
         bayes_net(lambda lo, hi: np.stack((1.0 - lo, hi), axis=-1)),
     )
+
+
+def agrum_credal_net(bayes_nets: tuple[Any, Any]) -> Any:
+    """pyAgrum's CredalNet of the two BayesNets, the documented way for intervals."""
+    import pyagrum as gum
+
+    credal = gum.CredalNet(*bayes_nets)
     credal.intervalToCredal()
     credal.computeBinaryCPTMinMax()
     return credal
@@ -129,16 +138,17 @@ def agrum_marginals(engine: Any, names: list[str]) -> tuple[np.ndarray, np.ndarr
 @dataclass(frozen=True)
 class AgrumQuestion:
     """The same question for pyAgrum: its network (with a virtual child per soft
-    observation) and its hard evidence by node name."""
+    observation) as its two BayesNets, and its hard evidence by node name."""
 
-    network: CredalNetwork
+    names: list[str]
+    bayes_nets: tuple[Any, Any]
     observed: dict[str, int]
 
     def answer(self) -> tuple[np.ndarray, np.ndarray]:
         """End to end: CredalNet, engine, evidence, inference, every node's bounds."""
-        engine = agrum_engine(agrum_credal_net(self.network), self.observed)
+        engine = agrum_engine(agrum_credal_net(self.bayes_nets), self.observed)
         engine.makeInference()
-        return agrum_marginals(engine, self.network.names())
+        return agrum_marginals(engine, self.names)
 
 
 def agrum_question(network: CredalNetwork, evidence: Evidence) -> AgrumQuestion:
@@ -147,7 +157,7 @@ def agrum_question(network: CredalNetwork, evidence: Evidence) -> AgrumQuestion:
     names = network.names()
     observed = {names[int(node)]: int(value) for node, value in evidence.hard.items()}
     if not evidence.soft:
-        return AgrumQuestion(network, observed)
+        return AgrumQuestion(names, agrum_bayes_nets(network), observed)
     extended = CredalNetwork()
     for node in network.nodes:
         extended.add_cpt(node.name, node.parent_indices, node.lower, node.upper)
@@ -156,7 +166,7 @@ def agrum_question(network: CredalNetwork, evidence: Evidence) -> AgrumQuestion:
         name = f"soft evidence on {names[int(node)]}"
         extended.add_cpt(name, [int(node)], [c, c * a], [c, c * b])
         observed[name] = 1
-    return AgrumQuestion(extended, observed)
+    return AgrumQuestion(extended.names(), agrum_bayes_nets(extended), observed)
 
 
 def root_error(network: CredalNetwork, lower: np.ndarray, upper: np.ndarray) -> float:
@@ -267,7 +277,7 @@ def measure(name: str, network: CredalNetwork, evidence: Evidence) -> Row:
     ours_query = cpu_seconds(lambda: engine.query(evidence))
     ours_total = cpu_seconds(lambda: L2U(network).query(evidence))
     question = agrum_question(network, evidence)
-    credal = agrum_credal_net(question.network)
+    credal = agrum_credal_net(question.bayes_nets)
     agrum_query = cpu_seconds(
         lambda built: built.makeInference(), lambda: agrum_engine(credal, question.observed)
     )

@@ -251,8 +251,7 @@ def test_many_components_side_by_side_stay_exact() -> None:
 
 def test_long_precise_chain_matches_forward_backward() -> None:
     # A 60-node chain with precise CPTs is a Bayesian network: the marginals given evidence
-    # at both ends and in the middle follow from the forward-backward recursion. Flooding
-    # needs about one sweep per link to carry the evidence along.
+    # at both ends and in the middle follow from the forward-backward recursion.
     rng = np.random.default_rng(12)
     size = 60
     prior = 0.3

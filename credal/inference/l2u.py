@@ -11,8 +11,9 @@ is a forward pass over the nodes in topological order (π, and π messages to th
 children) and a backward pass in reverse order (Λ, and λ messages to the parents), each
 update reading the newest messages: a polytree's λ messages are all in place after one
 sweep, and loopy networks settle in a few sweeps. Where a loopy network has several
-fixed points (deterministic rows), which one is reached depends on the schedule; this
-one is kept because the engine's answers are those of this schedule.
+fixed points (deterministic rows), which one is reached can depend on the schedule;
+``tests/data/l2u_fixed_points.json`` holds the engine to the fixed points that an
+independent, vectorised implementation of these equations reached.
 
 The sweeps run compiled (``kernels``, numba): the loops over nodes and parent vertices
 are machine code, so a query costs microseconds on the UAI benchmarks' small networks.

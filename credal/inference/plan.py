@@ -66,10 +66,11 @@ class Plan:
         """The same plan with new edge counts, (E,) each in edge order; no flattening."""
         if multiplicity.shape != (self.edges,) or fanout.shape != (self.edges,):
             raise ValueError(f"edge counts must have shape ({self.edges},)")
+        # fresh writable float arrays: numba compiles the kernels anew for any other type
         return replace(
             self,
-            multiplicity=np.ascontiguousarray(multiplicity, dtype=float),
-            fanout=np.ascontiguousarray(fanout, dtype=float),
+            multiplicity=np.array(multiplicity, dtype=float),
+            fanout=np.array(fanout, dtype=float),
         )
 
 

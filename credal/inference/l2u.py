@@ -9,14 +9,14 @@ With evidence, sweeps repeat until the largest change of any edge message in one
 is reached (and at least two sweeps ran); the result says whether it converged. A sweep
 is a forward pass over the nodes in topological order (π, and π messages to the
 children) and a backward pass in reverse order (Λ, and λ messages to the parents), each
-update reading the newest messages: a polytree's λ messages are all in place after one
-sweep, and loopy networks settle in a few sweeps. Where a loopy network has several
+update reading the newest messages, so news travels the whole depth of the network in
+one sweep and the UAI benchmarks settle in 3 to 40 sweeps. Where a loopy network has several
 fixed points (deterministic rows), which one is reached can depend on the schedule;
 ``tests/data/l2u_fixed_points.json`` holds the engine to the fixed points that an
 independent, vectorised implementation of these equations reached.
 
 The sweeps run compiled (``kernels``, numba): the loops over nodes and parent vertices
-are machine code, so a query costs microseconds on the UAI benchmarks' small networks.
+are machine code: a query with evidence costs 0.05 to 10 ms on the UAI benchmarks.
 The kernels are imported on first use: numba itself takes a few tenths of a second to
 import, which commands that never infer should not pay.
 """

@@ -266,6 +266,19 @@ def _read_table(
                 )
             )
             pairs = ascending
+    return _tightened(stream, factor, pairs, tokens, repairs)
+
+
+def _tightened(
+    stream: TokenStream,
+    factor: _Factor,
+    pairs: np.ndarray,
+    tokens: list[Token],
+    repairs: list[UAIFormatWarning],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of P(X=1) per row; a row whose intervals do not complement is tightened to
+    the credal set they define (a repair), or refused when they have no point in common."""
+    states = parent_states(len(factor.parents))
     lower, upper = pairs[:, 1, 0].copy(), pairs[:, 1, 1].copy()
     for row in np.flatnonzero(~_complements(pairs)):
         (lo0, hi0), (lo1, hi1) = pairs[row]

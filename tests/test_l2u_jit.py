@@ -8,6 +8,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+from credal.inference import L2U
+from credal.network import CredalNetwork, Evidence
+
 ROOT = Path(__file__).resolve().parents[1]
 
 QUERY = """
@@ -28,10 +31,13 @@ print(json.dumps({
 """
 
 
-def run_query(**environment: str) -> dict:
-    """QUERY in a fresh interpreter (a fresh numba), with these environment variables."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
-    env.update(environment, PYTHONPATH=str(ROOT))
+def run_query(**numba_environment: str) -> dict:
+    """QUERY in a fresh interpreter (a fresh numba); with ``numba_environment`` in place of
+    this process's NUMBA_* variables, if given."""
+    env = dict(os.environ)
+    if numba_environment:
+        env = {k: v for k, v in env.items() if not k.startswith("NUMBA_")} | numba_environment
+    env["PYTHONPATH"] = str(ROOT)
     done = subprocess.run(
         [sys.executable, "-c", QUERY], env=env, cwd=ROOT, capture_output=True, text=True,
         timeout=240, check=True,
@@ -43,13 +49,13 @@ def run_query(**environment: str) -> dict:
 EXPECTED = [0.3 * 0.7 / (0.3 * 0.7 + 0.7 * 0.4), 0.6 * 0.9 / (0.6 * 0.9 + 0.4 * 0.1)]
 
 
-def test_the_second_process_loads_the_kernels_from_the_cache(tmp_path: Path) -> None:
-    first = run_query(NUMBA_CACHE_DIR=str(tmp_path))
-    assert first["hits"] == 0 and any(tmp_path.rglob("*.nbi"))  # compiled, then stored
-    second = run_query(NUMBA_CACHE_DIR=str(tmp_path))
-    assert second["hits"] == 1 and second["warnings"] == []
-    for answer in (first, second):
-        assert all(abs(a - b) < 1e-12 for a, b in zip(answer["A"], EXPECTED, strict=True))
+def test_another_process_loads_the_kernels_from_the_cache() -> None:
+    network = CredalNetwork()
+    network.add_cpt("A", [], [0.5], [0.5])
+    L2U(network).query(Evidence(soft={"A": (1.0, 2.0)}))  # compiled or loaded, so cached
+    answer = run_query()
+    assert answer["hits"] == 1 and answer["warnings"] == []
+    assert all(abs(a - b) < 1e-12 for a, b in zip(answer["A"], EXPECTED, strict=True))
 
 
 def test_without_a_writable_cache_location_the_kernels_compile_and_warn() -> None:

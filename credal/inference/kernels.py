@@ -5,11 +5,11 @@ topological order): a forward pass computes each node's π from its incoming π 
 and sends its own, a backward pass in reverse order computes each node's Λ from its
 children's λ messages and sends λ messages to its parents. Every update reads the newest
 messages (Gauss-Seidel), so one forward pass is the prior and news travels the whole
-depth of the network in one sweep. An update whose inputs did not change since it last ran would write the same
-messages again, so it is skipped: only a message that changed makes its endpoints'
-updates due (``pi_due``, ``forward_due``, ``backward_due``), which leaves every sweep's
-result exactly as it was and saves the work where the evidence has settled. The arrays
-are ``plan.Plan``'s.
+depth of the network in one sweep. An update whose inputs did not change since it last
+ran would write the same messages again, so it is skipped: only a message that changed
+makes its endpoints' updates due (``pi_due``, ``forward_due``, ``backward_due``), which
+leaves every sweep's result exactly as it was and saves the work where the evidence has
+settled. The arrays are ``plan.Plan``'s.
 
 Messages and their extremes:
 - CPT nodes (NOT nodes too, as the one-parent CPT with exact rows 1 and 0): both

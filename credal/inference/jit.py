@@ -27,24 +27,13 @@ class UncachedKernelWarning(RuntimeWarning):
 
 def compiled(function: Callable[..., Any]) -> Any:
     """``function`` compiled by numba on first call, its machine code cached on disk."""
-    return _njit(function, {})
-
-
-def inlined(function: Callable[..., Any]) -> Any:
-    """A helper of compiled functions, inlined into each caller by numba: a call passes
-    every array as a struct and counts its references, which costs more than the work of
-    most helpers."""
-    return _njit(function, {"inline": "always"})
-
-
-def _njit(function: Callable[..., Any], options: dict[str, Any]) -> Any:
     try:
-        return numba.njit(cache=True, **OPTIONS, **options)(function)
+        return numba.njit(cache=True, **OPTIONS)(function)
     except RuntimeError as error:  # numba: "cannot cache function ...: no locator available"
         warnings.warn(
-            f"{error}; the L2U kernels are compiled anew in every process (a few seconds): "
+            f"{error}; the L2U kernels are compiled anew in every process (about ten seconds): "
             "set NUMBA_CACHE_DIR to a writable folder",
             UncachedKernelWarning,
             stacklevel=2,
         )
-        return numba.njit(cache=False, **OPTIONS, **options)(function)
+        return numba.njit(cache=False, **OPTIONS)(function)

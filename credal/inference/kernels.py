@@ -38,7 +38,7 @@ Why the passes are long functions: numba counts the references of every array ha
 a compiled call, with an atomic instruction each way, and in these loops that costs more
 than the arithmetic (tens of nanoseconds per array per call). So arrays cross a call only
 once per pass (and one scratch array once per vertex transform); per-node work is
-written out inside the pass, and the small helpers take and return numbers only.
+written out inside the pass, and the small functions take and return numbers only.
 """
 
 from __future__ import annotations

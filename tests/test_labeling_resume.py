@@ -44,6 +44,16 @@ def rendered(tmp_path_factory):
     return sample
 
 
+@pytest.fixture(scope="module")
+def reference(rendered, tmp_path_factory) -> Path:
+    """An uninterrupted run, on two Dask worker threads."""
+    out = tmp_path_factory.mktemp("reference")
+    label_dataset(LabelingOptions(rendered.folder, out, templates=rendered.templates,
+                                  workers=2, dask_processes=False, batch_size=2),
+                  io.StringIO())
+    return out
+
+
 def cli(*args: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-c", CLI, *args], cwd=ROOT, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -54,24 +64,25 @@ def journal_lines(out: Path) -> int:
     return path.read_bytes().count(b"\n") if path.exists() else 0
 
 
-def test_a_killed_run_resumes_and_gives_the_uninterrupted_outputs(rendered, tmp_path):
-    reference = tmp_path / "reference"
-    label_dataset(LabelingOptions(rendered.folder, reference, templates=rendered.templates,
-                                  workers=2, dask_processes=False, batch_size=2),
-                  io.StringIO())
-    out = tmp_path / "out"
+def interrupted(rendered, out: Path, sent: signal.Signals
+                ) -> tuple[subprocess.Popen, tuple[str, ...], str]:
+    """A run of ``credalmap label`` stopped by ``sent`` during its frame stage; the args
+    to run it again, and its stderr."""
     args = (str(rendered.folder), "--out", str(out), "--templates", str(rendered.templates),
             "--batch-size", "1")
     first = cli(*args)
     deadline = time.monotonic() + 120
     while journal_lines(out) < 3 and first.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
-    os.kill(first.pid, signal.SIGKILL)
-    first.communicate()
-    done_before = journal_lines(out) - 1
-    assert 2 <= done_before < FRAMES, "the run was not killed during its frame stage"
-    assert not (out / "labels.csv").exists()
+    os.kill(first.pid, sent)
+    _, stderr = first.communicate(timeout=120)
+    return first, args, stderr
 
+
+def resumes_to_the_reference(args, out: Path, reference: Path) -> None:
+    done_before = journal_lines(out) - 1
+    assert 2 <= done_before < FRAMES, "the run was not stopped during its frame stage"
+    assert not (out / "labels.csv").exists()
     second = cli(*args)
     stdout, stderr = second.communicate(timeout=300)
     assert second.returncode == 0, stderr
@@ -79,6 +90,23 @@ def test_a_killed_run_resumes_and_gives_the_uninterrupted_outputs(rendered, tmp_
     for name in ("labels.csv", "map.json"):
         assert (out / name).read_bytes() == (reference / name).read_bytes()
     assert journal_lines(out) == FRAMES + 1
+
+
+def test_a_killed_run_resumes_and_gives_the_uninterrupted_outputs(rendered, reference,
+                                                                  tmp_path):
+    out = tmp_path / "out"
+    _, args, _ = interrupted(rendered, out, signal.SIGKILL)
+    resumes_to_the_reference(args, out, reference)
+
+
+def test_ctrl_c_exits_130_with_the_journal_flushed_and_the_run_resumes(rendered, reference,
+                                                                      tmp_path):
+    out = tmp_path / "out"
+    first, args, stderr = interrupted(rendered, out, signal.SIGINT)
+    assert first.returncode == 130, stderr
+    assert stderr.strip() == "credalmap label: interrupted; run again to resume"
+    assert (out / "frames.jsonl").read_bytes().endswith(b"\n")  # no half-written line
+    resumes_to_the_reference(args, out, reference)
 
 
 def test_cli_errors_go_to_stderr_with_status_1(tmp_path):

@@ -45,6 +45,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from api.cli import INTERRUPTED
     from api.labeling import LabelingError, LabelingOptions, label_dataset
 
     options = LabelingOptions(
@@ -57,9 +58,9 @@ def run(args: argparse.Namespace) -> int:
     except (LabelingError, OSError) as error:
         print(f"credalmap label: {error}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:  # the journal holds every batch finished before it
         print("credalmap label: interrupted; run again to resume", file=sys.stderr)
-        return 1
+        return INTERRUPTED
     return 0
 
 

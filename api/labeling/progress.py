@@ -2,7 +2,9 @@
 
 A bar full of carriage returns is noise in a CI log or a file, so when the stream is
 not a terminal the same information (done/total, rate, ETA) is printed as one line
-every ``LOG_EVERY_SECONDS`` and at the end.
+every ``LOG_EVERY_SECONDS`` and at the end. When the total is not known in advance (a
+bag whose images and detections records pair up only as they are read) the count is
+shown without a total, percentage or ETA.
 """
 
 from __future__ import annotations
@@ -15,9 +17,11 @@ LOG_EVERY_SECONDS = 5.0
 
 
 class Progress:
-    """Counts frames done out of ``total``; ``initial`` were done by an earlier run."""
+    """Counts frames done out of ``total`` (None: unknown); ``initial`` were done by an
+    earlier run."""
 
-    def __init__(self, total: int, initial: int = 0, stream: TextIO | None = None) -> None:
+    def __init__(self, total: int | None, initial: int = 0, stream: TextIO | None = None
+                 ) -> None:
         self.stream = stream or sys.stdout
         self.total = total
         self.done = initial
@@ -52,7 +56,11 @@ class Progress:
         self._logged = self.done
         elapsed = max(now - self._start, 1e-9)
         rate = (self.done - self._initial) / elapsed
-        remaining = self.total - self.done
+        if self.total is None:
+            print(f"label: {self.done} frames, {rate:.2f} frames/s", file=self.stream,
+                  flush=True)
+            return
+        remaining = max(self.total - self.done, 0)
         eta = f"{remaining / rate:.0f} s" if rate > 0 else "unknown"
         percent = 100.0 * self.done / self.total if self.total else 100.0
         print(f"label: {self.done}/{self.total} frames ({percent:.0f}%), "

@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 
 from mapping.dataset import (
+    BagReading,
+    BagTopicsError,
     DatasetError,
     Topics,
     iter_bag_frames,
@@ -83,28 +85,39 @@ def test_folder_without_meta_is_refused(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("kind", ["ros1", "sqlite3", "mcap"])
-@pytest.mark.parametrize("raw_images", [False, True])
-def test_bag_round_trip(tour, tmp_path: Path, kind: str, raw_images: bool) -> None:
+@pytest.mark.parametrize("image_type", ["compressed", "raw"])
+def test_bag_round_trip(tour, tmp_path: Path, kind: str, image_type: str) -> None:
     topics = Topics(odometry="/robot/odom", detections="/robot/objects",
-                    image="/robot/camera", raw_images=raw_images)
+                    image="/robot/camera", image_type=image_type)
     path = tmp_path / ("tour.bag" if kind == "ros1" else "tour")
     write_bag(path, tour.frames, kind, topics)
-    back = list(iter_bag_frames(path, topics))
+    back = list(iter_bag_frames(path, BagReading(topics)))
     assert len(back) == len(tour.frames)
+    # compressed bytes come back as they are; raw pixels as the grey image detection sees
+    colour = cv2.imdecode(np.frombuffer(IMAGE, np.uint8), cv2.IMREAD_COLOR)
+    expected = colour if image_type == "compressed" else cv2.cvtColor(colour,
+                                                                      cv2.COLOR_BGR2GRAY)
     for original, read in zip(tour.frames, back, strict=True):
         np.testing.assert_allclose(read.odometry, original.odometry, atol=1e-12)
-        pixels = cv2.imdecode(np.frombuffer(read.image, np.uint8), cv2.IMREAD_COLOR)
-        np.testing.assert_array_equal(pixels, cv2.imdecode(np.frombuffer(IMAGE, np.uint8),
-                                                           cv2.IMREAD_COLOR))
+        pixels = cv2.imdecode(np.frombuffer(read.image, np.uint8), cv2.IMREAD_UNCHANGED)
+        np.testing.assert_array_equal(pixels, expected)
         # everything else is exact: the odometry went through a quaternion
         assert replace(read, image=None, odometry=original.odometry) == replace(original,
                                                                                image=None)
 
 
-def test_bag_without_the_detections_topic_is_refused(tour, tmp_path: Path) -> None:
+def test_a_bag_without_the_named_topics_is_refused_with_its_topics_listed(
+        tour, tmp_path: Path) -> None:
     write_bag(tmp_path / "t.bag", tour.frames[:2], "ros1")
-    with pytest.raises(DatasetError, match="no '/objects' topic"):
-        list(iter_bag_frames(tmp_path / "t.bag", Topics(detections="/objects")))
+    topics = Topics(odometry="/pose", image="/camera")
+    with pytest.raises(BagTopicsError) as refused:
+        list(iter_bag_frames(tmp_path / "t.bag", BagReading(topics)))
+    assert refused.value.problems == ("no odometry topic '/pose'", "no image topic '/camera'")
+    listing = refused.value.listing.splitlines()
+    assert [line.split() for line in listing] == [
+        ["/camera/image/compressed", "sensor_msgs/msg/CompressedImage", "2", "messages"],
+        ["/detections", "std_msgs/msg/String", "2", "messages"],
+        ["/odom", "nav_msgs/msg/Odometry", "2", "messages"]]
 
 
 def test_missing_bag_is_a_dataset_error(tmp_path: Path) -> None:

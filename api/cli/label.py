@@ -2,6 +2,8 @@
 
     credalmap label DATASET --out DIR [--templates DIR] [--ontology FILE]
                     [--workers N | --scheduler ADDRESS] [--batch-size N] [--seed N]
+                    [--odom-topic T] [--image-topic T] [--image-type raw|compressed]
+                    [--detections-topic T] [--slop SECONDS]
 
 Errors go to stderr with exit status 1 (2 for bad arguments). Inputs and outputs:
 docs/datasets.md.
@@ -12,6 +14,8 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+
+from mapping.dataset import DEFAULT_IMAGE_TOPICS, DEFAULT_SLOP, Topics
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -41,6 +45,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="frames per task (default 8)")
     parser.add_argument("--seed", metavar="N", type=int, default=0,
                         help="seed of the particle filter (default 0)")
+    bag = parser.add_argument_group("ROS bags", "which topics make the tour, and how their "
+                                    "messages pair up (docs/datasets.md)")
+    bag.add_argument("--odom-topic", metavar="TOPIC", default=Topics.odometry,
+                     help="nav_msgs/Odometry, geometry_msgs/PoseStamped or "
+                          f"PoseWithCovarianceStamped (default {Topics.odometry})")
+    bag.add_argument("--image-topic", metavar="TOPIC",
+                     help="sensor_msgs/Image or CompressedImage (default: the first of "
+                          f"{', '.join(DEFAULT_IMAGE_TOPICS)} the bag has)")
+    bag.add_argument("--image-type", choices=("raw", "compressed"),
+                     help="read sensor_msgs/Image (raw) or CompressedImage (compressed) "
+                          "images; default: the image topic's own type")
+    bag.add_argument("--detections-topic", metavar="TOPIC", default=Topics.detections,
+                     help="std_msgs/String, one JSON frame record each "
+                          f"(default {Topics.detections})")
+    bag.add_argument("--slop", metavar="SECONDS", type=float, default=DEFAULT_SLOP,
+                     help="largest time between an image and the record or odometry it "
+                          f"is paired with (default {DEFAULT_SLOP:g})")
     parser.set_defaults(run=run)
 
 
@@ -52,6 +73,9 @@ def run(args: argparse.Namespace) -> int:
         dataset=Path(args.dataset), out=args.out, templates=args.templates,
         ontology=args.ontology, workers=args.workers, scheduler=args.scheduler,
         batch_size=args.batch_size, seed=args.seed,
+        topics=Topics(odometry=args.odom_topic, detections=args.detections_topic,
+                      image=args.image_topic, image_type=args.image_type),
+        slop=args.slop,
     )
     try:
         label_dataset(options)

@@ -44,6 +44,12 @@ def number(value: float) -> str:
     return f"{value:.{DIGITS}g}"
 
 
+def seconds(value: float) -> str:
+    """A time stamp to the microsecond, without trailing zeros: a bag's stamps are
+    seconds since 1970, where significant digits would keep only the year."""
+    return f"{value:.6f}".rstrip("0").rstrip(".")
+
+
 def write_labels(path: Path, rows: Sequence[LabelRow], concepts: Sequence[str],
                  labels: Sequence[str]) -> None:
     header = ["frame", "time", "area", "region", "label"]
@@ -57,7 +63,7 @@ def write_labels(path: Path, rows: Sequence[LabelRow], concepts: Sequence[str],
             means = [number(row.label_mean[label]) for label in labels]
             area = "" if row.area is None else str(row.area)
             label = max(labels, key=row.label_mean.__getitem__)
-            writer.writerow([row.frame, number(row.time), area, row.region, label, *bounds,
+            writer.writerow([row.frame, seconds(row.time), area, row.region, label, *bounds,
                              *means])
 
 

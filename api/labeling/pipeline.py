@@ -26,8 +26,9 @@ from api.labeling.executors import Executor, make_executor
 from api.labeling.journal import JOURNAL_NAME, Journal
 from api.labeling.perceive import FramePerceiver, FrameResult, FrameTask, perceive_batch
 from api.labeling.progress import Progress
-from api.labeling.source import Dataset, Item, Skipped, open_dataset
+from api.labeling.source import Dataset, Item, Pairing, Skipped, open_dataset
 from credal.labels import label_intervals, region_labels
+from mapping.dataset import DEFAULT_SLOP, BagReading, Topics
 from mapping.dirichlet import interval_point
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
@@ -37,18 +38,22 @@ from ontology.model import Ontology
 from perception.continuity import Area, areas
 from perception.library import TemplateLibrary
 
-FINGERPRINT_VERSION = b"credalmap-label-3"  # 3: frame results keep doubtful likelihoods
+FINGERPRINT_VERSION = b"credalmap-label-4"
 
 
 @dataclass(frozen=True)
 class LabelingOptions:
     """What to label with what, and where to run it (``workers``: a Dask LocalCluster of
-    that many workers; ``scheduler``: an existing Dask scheduler; neither: in-process)."""
+    that many workers; ``scheduler``: an existing Dask scheduler; neither: in-process).
+    A bag is read from ``topics``, its images paired with records and odometry within
+    ``slop`` seconds (docs/datasets.md)."""
 
     dataset: Path
     out: Path
     templates: Path | None = None
     ontology: Path | None = None
+    topics: Topics = field(default_factory=Topics)
+    slop: float = DEFAULT_SLOP
     workers: int | None = None
     scheduler: str | None = None
     dask_processes: bool = True
@@ -69,20 +74,31 @@ class LabelingSummary:
 
 @dataclass(frozen=True)
 class Tour:
-    """The map's nodes (renumbered frames), the dataset index and the result of each."""
+    """The map's nodes (renumbered frames), the dataset index and the result of each,
+    the skipped records and how a bag's images paired."""
 
     nodes: list[Frame]
     sources: list[int]
     results: list[FrameResult]
     skipped: list[Skipped]
+    pairing: Pairing | None = None
 
 
-def label_dataset(options: LabelingOptions, stream: TextIO | None = None) -> LabelingSummary:
-    """Run every stage (module docstring); ``LabelingError`` for unusable input."""
+def label_dataset(options: LabelingOptions, stream: TextIO | None = None,
+                  warnings: TextIO | None = None) -> LabelingSummary:
+    """Run every stage (module docstring); ``LabelingError`` for unusable input. Progress
+    and the summary go to ``stream`` (stdout), warnings to ``warnings`` (stderr)."""
     stream = stream or sys.stdout
+    warnings = warnings or sys.stderr
     if options.batch_size < 1:
         raise LabelingError(f"batch size must be at least 1, got {options.batch_size}")
-    dataset = open_dataset(options.dataset)
+    try:
+        reading = BagReading(options.topics, options.slop, options.templates is None)
+    except ValueError as error:
+        raise LabelingError(f"--slop: {error}") from error
+    dataset = open_dataset(options.dataset, reading)
+    for note in dataset.layout.notes if dataset.layout is not None else ():
+        print(f"label: warning: {dataset.path}: {note} (--image-topic)", file=warnings)
     ontology = load_ontology(options.ontology)
     library = load_library(options.templates, ontology)
     try:
@@ -97,15 +113,19 @@ def label_dataset(options: LabelingOptions, stream: TextIO | None = None) -> Lab
         executor = make_executor(options.workers, options.scheduler, options.dask_processes)
         stack.callback(executor.close)
         done_before = len(journal.results)
-        print(f"label: {dataset.path} ({dataset.kind}, {dataset.records} records, "
-              f"{done_before} done before) on {executor.description}",
-              file=stream, flush=True)
+        expected = ("images and records paired as read" if dataset.records is None
+                    else f"{dataset.records} records")
+        print(f"label: {dataset.path} ({dataset.kind}, {expected}, {done_before} done "
+              f"before) on {executor.description}", file=stream, flush=True)
         start = time.perf_counter()
+        pairing = Pairing() if dataset.kind == "bag" else None
         items = perceive_frames(dataset, FramePerceiver(ontology, library), journal, executor,
-                                options.batch_size, stream)
+                                options.batch_size, stream, pairing)
         seconds["frames"] = time.perf_counter() - start
         processed = len(journal.results) - done_before
-        tour = assemble(items, journal.results, dataset)
+        tour = replace(assemble(items, journal.results, dataset), pairing=pairing)
+        for warning in pairing_warnings(dataset, pairing, options.slop):
+            print(f"label: warning: {warning}", file=warnings, flush=True)
         outputs.write_skipped(options.out / outputs.SKIPPED_CSV, tour.skipped)
         for item in tour.skipped:
             print(f"label: skipped frame {item.frame if item.frame is not None else '?'} "
@@ -167,10 +187,12 @@ def load_library(path: Path | None, ontology: Ontology) -> TemplateLibrary | Non
 
 def fingerprint(dataset: Dataset, ontology: Ontology, library: TemplateLibrary | None) -> str:
     """What the journal's results depend on: the dataset's data files (path, size,
-    time), the ontology's text and the template images' bytes."""
+    time) and how a bag is read (its frames follow from the topics and the slop), the
+    ontology's text and the template images' bytes."""
     from ontology import dumps
 
     digest = hashlib.sha256(FINGERPRINT_VERSION)
+    digest.update(repr(dataset.reading).encode())
     for path in dataset.data_files():
         stat = path.stat()
         digest.update(f"{path.resolve()}|{stat.st_size}|{stat.st_mtime_ns}\n".encode())
@@ -185,15 +207,15 @@ def fingerprint(dataset: Dataset, ontology: Ontology, library: TemplateLibrary |
 
 def perceive_frames(
     dataset: Dataset, perceiver: FramePerceiver, journal: Journal, executor: Executor,
-    batch_size: int, stream: TextIO,
+    batch_size: int, stream: TextIO, pairing: Pairing | None = None,
 ) -> list[Item]:
     """Process every frame the journal lacks; returns the dataset's items in order
-    (frames without their images)."""
+    (frames without their images); a bag's pairing is counted into ``pairing``."""
     items: list[Item] = []
     progress = Progress(dataset.records, len(journal.results), stream)
 
     def tasks() -> Iterator[FrameTask]:
-        for item in dataset.items():
+        for item in dataset.items(pairing):
             if isinstance(item, Skipped):
                 items.append(item)
                 progress.advance(1)
@@ -231,6 +253,23 @@ def batched(tasks: Iterator[FrameTask], size: int) -> Iterator[list[FrameTask]]:
             batch = []
     if batch:
         yield batch
+
+
+def pairing_warnings(dataset: Dataset, pairing: Pairing | None, slop: float) -> list[str]:
+    """What the user must hear about a bag's pairing: images the run could not use."""
+    if pairing is None or pairing.images == 0:
+        return []
+    found = []
+    if dataset.layout.record_count and pairing.with_record == 0:
+        found.append(f"none of the {pairing.images} images of {dataset.path} was paired with "
+                     f"a detections record within {slop:g} s; the records are labelled from "
+                     "their recorded objects. A detector stamps each record (its "
+                     "\"timestamp\", seconds) with the header stamp of the image it ran on; "
+                     "--slop widens the window")
+    if pairing.unpaired == pairing.images:
+        found.append(f"none of the {pairing.images} images of {dataset.path} could be paired "
+                     "(see skipped.csv for why)")
+    return found
 
 
 # -- stage 2: the tour ----------------------------------------------------------------
@@ -361,11 +400,22 @@ def write_outputs(
     summary = {"dataset": f"{dataset.path} ({dataset.kind})", "frames labelled":
                len(tour.nodes), "frames skipped": len(tour.skipped), "areas": len(tour_areas),
                "regions": len(regions), "loop closures": len(topological_map.loop_closures())}
+    summary |= pairing_summary(tour.pairing)
     timing_rows = [{k: _cell(v) for k, v in row.items() if k != "initial_error"}
                    for row in [*metric["areas"], metric["whole"] | {"label": "(all)"}]]
     page = report.render(f"CredalMap labels: {dataset.path.name}", summary, scores,
                          timing_rows, figures, tour.skipped)
     (out / outputs.REPORT_HTML).write_text(page, encoding="utf-8")
+
+
+def pairing_summary(pairing: Pairing | None) -> dict[str, int]:
+    """The report's lines on a bag's images (none for a folder or a bag without images)."""
+    if pairing is None or pairing.images == 0 and pairing.records_alone == 0:
+        return {}
+    return {"images": pairing.images, "images with a detections record": pairing.with_record,
+            "images labelled without a record": pairing.alone,
+            "images not paired (skipped)": pairing.unpaired,
+            "records without an image": pairing.records_alone}
 
 
 def map_document(
@@ -397,9 +447,12 @@ def print_summary(
 ) -> None:
     lines = [f"label: {len(tour.nodes)} frames labelled, {len(tour.skipped)} skipped, "
              f"{len(tour_areas)} areas, {len(topological_map.regions())} regions "
-             f"-> {out}",
-             "metric maps (Levenberg-Marquardt), per area and whole:",
-             f"  {'graph':<10} {'label':<10} {'nodes':>5} {'factors':>7} {'seconds':>9}"]
+             f"-> {out}"]
+    pairing = pairing_summary(tour.pairing)
+    if pairing:
+        lines.append("bag: " + ", ".join(f"{name} {count}" for name, count in pairing.items()))
+    lines += ["metric maps (Levenberg-Marquardt), per area and whole:",
+              f"  {'graph':<10} {'label':<10} {'nodes':>5} {'factors':>7} {'seconds':>9}"]
     for row in [*metric["areas"], metric["whole"] | {"label": "(all)"}]:
         lines.append(f"  {row['name']:<10} {row['label']:<10} {row['nodes']:>5} "
                      f"{row['factors']:>7} {row['seconds']:>9.5f}")

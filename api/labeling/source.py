@@ -3,7 +3,9 @@
 The kind is decided by the path alone (a folder with ``meta.json``; a ``.bag``, a
 ``.db3``/``.mcap`` file or a ROS2 bag folder). Items come out in order: a ``Frame``, or a
 ``Skipped`` for a record that cannot be read, so one bad record never costs the rest;
-only a bag message that cannot be deserialised ends the bag (docs/design.md §8.8).
+only a bag message that cannot be deserialised ends the bag (docs/design.md §8.8). A
+bag's frames are its images, paired with detections records and odometry by their
+stamps; ``Pairing`` counts how that went, for the report.
 """
 
 from __future__ import annotations
@@ -16,11 +18,15 @@ from api.labeling.errors import LabelingError
 from mapping.dataset import (
     FRAMES,
     META,
+    BagLayout,
+    BagReading,
+    BagTopicsError,
     DatasetError,
     Record,
     iter_bag_records,
     iter_records,
     read_info,
+    read_layout,
 )
 from mapping.frame import Frame
 from mapping.simulator import LABELS
@@ -44,20 +50,58 @@ class Skipped:
 Item = Frame | Skipped
 
 
+TOPIC_FLAGS = ("Choose the topics with --odom-topic, --image-topic (--image-type raw or "
+               "compressed picks one of a camera's streams) and --detections-topic; in "
+               "Python, LabelingOptions(topics=Topics(odometry=..., image=..., "
+               "detections=..., image_type=...)).")
+
+
+@dataclass
+class Pairing:
+    """How a bag's images paired with detections records and odometry: ``images`` in
+    all, ``with_record`` of them with a record, ``alone`` labelled without one (from
+    their pixels), ``unpaired`` skipped (no odometry in reach, or no record to label
+    from); ``records_alone``: records with no image in reach, labelled from their
+    recorded objects."""
+
+    images: int = 0
+    with_record: int = 0
+    alone: int = 0
+    unpaired: int = 0
+    records_alone: int = 0
+
+    def count(self, record: Record, require_records: bool) -> None:
+        if "image" not in record.parts:
+            self.records_alone += "record" in record.parts
+            return
+        self.images += 1
+        self.with_record += "record" in record.parts
+        if "odometry" not in record.parts or (require_records
+                                              and "record" not in record.parts):
+            self.unpaired += 1
+        elif "record" not in record.parts:
+            self.alone += 1
+
+
 @dataclass(frozen=True)
 class Dataset:
-    """A recorded tour: where it is, what kind, the map labels, how many records."""
+    """A recorded tour: where it is, what kind, the map labels, how many frames are
+    expected (None when a bag's images and records pair up only as they are read),
+    and for a bag its layout and how it is read."""
 
     path: Path
     kind: str
     labels: tuple[str, ...]
-    records: int
+    records: int | None
+    layout: BagLayout | None = None
+    reading: BagReading | None = None
 
-    def items(self) -> Iterator[Item]:
-        """Frames and skipped records, in recording order."""
+    def items(self, pairing: Pairing | None = None) -> Iterator[Item]:
+        """Frames and skipped records, in recording order; a bag's pairing is counted
+        into ``pairing`` as the items are read."""
         if self.kind == "folder":
             return _folder_items(self.path)
-        return _bag_items(self.path)
+        return _bag_items(self.path, self.reading, pairing)
 
     def data_files(self) -> list[Path]:
         """The files the frames are read from (images aside): what a resumed run must
@@ -82,8 +126,9 @@ class Dataset:
         return (self.path / frame.image).read_bytes()
 
 
-def open_dataset(path: str | Path) -> Dataset:
-    """The dataset at ``path``; ``LabelingError`` when it is neither kind."""
+def open_dataset(path: str | Path, reading: BagReading | None = None) -> Dataset:
+    """The dataset at ``path`` (a bag read as ``reading`` says); ``LabelingError`` when it
+    is neither kind, or a bag without the topics a tour needs."""
     path = Path(path)
     if not path.exists():
         raise LabelingError(f"{path}: no such file or folder")
@@ -99,7 +144,11 @@ def open_dataset(path: str | Path) -> Dataset:
             f"{path}: not a dataset: expected a folder with {META}, a .bag file, or a ROS2 "
             f"bag (a folder with {ROS2_METADATA}, or its .db3/.mcap file)"
         )
-    return Dataset(bag, "bag", LABELS, _count_bag_records(bag))
+    reading = reading or BagReading()
+    layout = _bag_layout(bag, reading)
+    images, records = layout.image_count, layout.record_count
+    expected = None if images and records else images or records
+    return Dataset(bag, "bag", LABELS, expected, layout, reading)
 
 
 def _bag_path(path: Path) -> Path | None:
@@ -120,18 +169,25 @@ def _count_lines(path: Path) -> int:
         raise LabelingError(f"{path}: missing: a dataset folder needs {FRAMES}") from error
 
 
-def _count_bag_records(path: Path) -> int:
-    """Detections messages in the bag (one per frame), read from its index."""
-    from rosbags.highlevel import AnyReader, AnyReaderError
-
-    from mapping.dataset import Topics
-
+def _bag_layout(bag: Path, reading: BagReading) -> BagLayout:
+    """The bag's layout, checked against what the run needs: images to detect objects in
+    when records are not required (there are templates), records when they are."""
     try:
-        with AnyReader([path]) as reader:
-            return sum(c.msgcount for c in reader.connections
-                       if c.topic == Topics().detections)
-    except (AnyReaderError, OSError) as error:
-        raise LabelingError(f"{path}: not a readable ROS bag ({error})") from error
+        layout = read_layout(bag, reading.topics)
+    except BagTopicsError as error:
+        raise LabelingError(f"{error}\n{TOPIC_FLAGS}") from error
+    except DatasetError as error:
+        raise LabelingError(str(error)) from error
+    topics = reading.topics
+    if not reading.require_records and layout.image is None:
+        raise LabelingError(f"{bag}: no image topic to detect objects in (the templates need "
+                            f"images); the bag's topics:\n{layout.describe()}\n{TOPIC_FLAGS}")
+    if reading.require_records and layout.detections is None:
+        raise LabelingError(f"{bag}: no detections topic {topics.detections!r}: its images "
+                            "can only be labelled by detecting objects in them, with "
+                            f"--templates; the bag's topics:\n{layout.describe()}\n"
+                            f"{TOPIC_FLAGS}")
+    return layout
 
 
 def _skipping(records: Iterator[Record]) -> Iterator[Item]:
@@ -152,8 +208,14 @@ def _folder_items(folder: Path) -> Iterator[Item]:
     return _skipping(iter_records(folder))
 
 
-def _bag_items(path: Path) -> Iterator[Item]:
-    records = _skipping(iter_bag_records(path))
+def _bag_items(path: Path, reading: BagReading, pairing: Pairing | None) -> Iterator[Item]:
+    def counted() -> Iterator[Record]:
+        for record in iter_bag_records(path, reading):
+            if pairing is not None:
+                pairing.count(record, reading.require_records)
+            yield record
+
+    records = _skipping(counted())
     while True:
         try:
             item = next(records)

@@ -19,13 +19,15 @@ class Record:
 
     ``where`` is the file and line (or bag and time stamp); ``index`` is the index the
     record claims even when the rest of it is invalid, so a reader that skips bad frames
-    can still say which frame it skipped.
+    can still say which frame it skipped. ``parts`` says what the frame was made of: a
+    detections ``record``, an ``image`` (a bag's frame may have either or both).
     """
 
     where: str
     frame: Frame | None
     problem: str = ""
     index: int | None = None
+    parts: frozenset[str] = frozenset({"record"})
 
 
 def claimed_index(record: object) -> int | None:

@@ -1,9 +1,13 @@
 """Reader and writer of tours as ROS bags (ROS1 .bag, ROS2 sqlite3 and MCAP) via ``rosbags``.
 
-Topics (``Topics``): nav_msgs/Odometry, an optional sensor_msgs/CompressedImage (or Image)
-and std_msgs/String detections holding one frame record as JSON (``mapping.frame_json``).
-A frame is one detections message, with the latest odometry at or before its time and the
-image of exactly its time. The topics and the pairing: docs/datasets.md, "ROS bags".
+Topics (``Topics``, ``mapping.dataset.bag_topics``): a pose topic (nav_msgs/Odometry,
+geometry_msgs/PoseStamped or PoseWithCovarianceStamped), camera images
+(sensor_msgs/Image or CompressedImage) and std_msgs/String detections records, each one
+frame record as JSON (``mapping.frame_json``). Frames are the images, each with the
+detections record and odometry of its time (``mapping.dataset.sync``), and the records no
+image is near. A frame's index is its place in that stream, 0, 1, 2, ...; a record's own
+``index`` only names it for the ``relative`` measurements of later records. The topics,
+the pairing and the writer: docs/datasets.md, "ROS bags".
 """
 
 from __future__ import annotations
@@ -13,37 +17,232 @@ import math
 import os
 import struct
 from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-import numpy as np
-
+from mapping.dataset.bag_messages import (
+    COMPRESSED_TYPE,
+    ODOMETRY_TYPE,
+    RAW_TYPE,
+    STRING_TYPE,
+    ImageDecodeError,
+    image_bytes,
+    pose_of,
+    stamp_of,
+)
+from mapping.dataset.bag_topics import WRITTEN_IMAGE_TOPICS, BagLayout, Topics, bag_layout
 from mapping.dataset.errors import DatasetError
 from mapping.dataset.records import Record, claimed_index, strict_frames
+from mapping.dataset.sync import DEFAULT_HORIZON, DEFAULT_SLOP, NS, Message, Synced, synchronise
 from mapping.frame import Frame, Pose
 from mapping.frame_json import RecordError, frame_from_record, frame_to_record
 
 BagKind = Literal["ros1", "sqlite3", "mcap"]
-ODOMETRY_TYPE = "nav_msgs/msg/Odometry"
-STRING_TYPE = "std_msgs/msg/String"
-COMPRESSED_TYPE = "sensor_msgs/msg/CompressedImage"
-RAW_TYPE = "sensor_msgs/msg/Image"
 
 
 @dataclass(frozen=True)
-class Topics:
-    odometry: str = "/odom"
-    detections: str = "/detections"
-    image: str = "/camera/image/compressed"
-    raw_images: bool = False
+class BagReading:
+    """How a bag becomes frames: its topics, the pairing slop (seconds), and whether an
+    image needs a detections record to be a frame (it does unless the caller detects
+    objects in images itself)."""
 
+    topics: Topics = Topics()
+    slop: float = DEFAULT_SLOP
+    require_records: bool = True
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.slop) and self.slop >= 0.0):
+            raise ValueError(f"slop must be a number of seconds >= 0, got {self.slop}")
+
+
+def read_layout(path: str | os.PathLike[str], topics: Topics | None = None) -> BagLayout:
+    """What the bag offers for a tour (``BagTopicsError`` when it cannot make one)."""
+    with _open(Path(path)) as reader:
+        return bag_layout(Path(path), reader.connections, topics or Topics())
+
+
+def iter_bag_frames(path: str | os.PathLike[str], reading: BagReading = BagReading()
+                    ) -> Iterator[Frame]:
+    """The bag's frames in time order, one at a time; the first bad record raises
+    ``DatasetError`` naming the bag and its time stamp."""
+    return strict_frames(iter_bag_records(path, reading))
+
+
+def iter_bag_records(path: str | os.PathLike[str], reading: BagReading = BagReading()
+                     ) -> Iterator[Record]:
+    """Every frame of the bag as a ``Record``, bad ones included, in stamp order. A bag
+    that cannot be opened or lacks the topics raises ``DatasetError`` before the first;
+    a message that cannot be deserialised raises it after the frames before it: what
+    follows such a message cannot be trusted."""
+    source = Path(path)
+    with _open(source) as reader:
+        layout = bag_layout(source, reader.connections, reading.topics)
+        stream = _Messages(reader, layout)
+        framer = _Framer(source, layout, reading)
+        streams = ["odometry"] + (["image"] if layout.image_count else []) + (
+            ["record"] if layout.record_count else [])
+        for synced in synchronise(stream, reading.slop, DEFAULT_HORIZON, streams):
+            yield framer.record(synced)
+        if stream.error is not None:
+            raise stream.error
+
+
+@contextmanager
+def _open(source: Path) -> Iterator[object]:
+    from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.typesys import Stores, get_typestore
+
+    try:
+        reader = AnyReader([source], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+        reader.open()
+    except (AnyReaderError, OSError) as error:
+        raise DatasetError(str(source), f"not a readable ROS bag ({error})") from error
+    try:
+        yield reader
+    finally:
+        reader.close()
+
+
+class _Messages:
+    """The tour's messages in log-time order as ``sync.Message``s; iteration ends at a
+    message that cannot be deserialised, kept in ``error``."""
+
+    def __init__(self, reader, layout: BagLayout) -> None:
+        self.reader = reader
+        self.layout = layout
+        self.error: DatasetError | None = None
+
+    def __iter__(self) -> Iterator[Message]:
+        layout = self.layout
+        roles = {layout.odometry.name: "odometry"}
+        if layout.image is not None:
+            roles[layout.image.name] = "image"
+        if layout.detections is not None:
+            roles[layout.detections.name] = "record"
+        chosen = {(t.name, t.msgtype) for t in (layout.odometry, layout.image,
+                                                layout.detections) if t is not None}
+        connections = [c for c in self.reader.connections if (c.topic, c.msgtype) in chosen]
+        for connection, log_time, raw in self.reader.messages(connections=connections):
+            try:
+                message = self.reader.deserialize(raw, connection.msgtype)
+            except (ValueError, IndexError, KeyError, struct.error) as error:
+                self.error = DatasetError(f"{layout.path}@{log_time}ns", (
+                    f"a {connection.topic!r} message cannot be deserialised ({error})"))
+                return
+            role = roles[connection.topic]
+            if role == "odometry":
+                yield Message("odometry", stamp_of(message, log_time), log_time,
+                              pose_of(message, connection.msgtype))
+            elif role == "image":
+                yield Message("image", stamp_of(message, log_time), log_time, message)
+            else:
+                parsed = _parsed_record(message.data)
+                stamp = _record_stamp(parsed)
+                yield Message("record", log_time if stamp is None else stamp, log_time,
+                              parsed)
+
+
+def _parsed_record(text: str) -> dict | str:
+    """The record's JSON object, or why it is none."""
+    try:
+        record = json.loads(text)
+    except json.JSONDecodeError as error:
+        return f"detections are not valid JSON ({error})"
+    if not isinstance(record, dict):
+        return f"a frame record is a JSON object, got {type(record).__name__}"
+    return record
+
+
+def _record_stamp(record: dict | str) -> int | None:
+    """A record's stamp: its ``timestamp`` (seconds), which a detector copies from the
+    header of the image it ran on; None when it has none that is a finite number."""
+    value = record.get("timestamp") if isinstance(record, dict) else None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(
+            value):
+        return None
+    return round(value * NS)
+
+
+class _Framer:
+    """Numbers the synchronised frames and turns each into a ``Record``."""
+
+    def __init__(self, source: Path, layout: BagLayout, reading: BagReading) -> None:
+        self.source = source
+        self.layout = layout
+        self.reading = reading
+        self.next_index = 0
+        self.frame_of_record: dict[int, int] = {}  # a record's own index -> frame index
+
+    def record(self, synced: Synced) -> Record:
+        index = self.next_index
+        self.next_index += 1
+        where = f"{self.source}@{synced.stamp}ns"
+        parts = frozenset(p for p, m in (("image", synced.image), ("record", synced.record),
+                                         ("odometry", synced.odometry)) if m is not None)
+        record = synced.record.value if synced.record is not None else None
+        claimed = claimed_index(record)
+        if claimed is not None:
+            self.frame_of_record.setdefault(claimed, index)
+        try:
+            frame = self._frame(synced, index, record)
+        except RecordError as error:
+            return Record(where, None, str(error), index, parts)
+        return Record(where, frame, index=index, parts=parts)
+
+    def _frame(self, synced: Synced, index: int, record: dict | str | None) -> Frame:
+        slop = self.reading.slop
+        if isinstance(record, str):
+            raise RecordError(record)
+        if synced.odometry is None:
+            nearest = ("the bag has no odometry message" if synced.odometry_gap is None
+                       else f"the nearest is {synced.odometry_gap:.3f} s away")
+            raise RecordError(f"no odometry within {slop:g} s of its stamp ({nearest})")
+        image = None
+        if synced.image is not None:
+            try:
+                image = image_bytes(synced.image.value, self.layout.image_type)
+            except ImageDecodeError as error:
+                raise RecordError(f"its image: {error}") from error
+        timestamp = synced.stamp / NS
+        if record is None:
+            if self.reading.require_records and self.layout.detections is not None:
+                raise RecordError(f"image without a detections record within {slop:g} s")
+            return Frame(index, timestamp, synced.odometry, image=image)
+        if "timestamp" in record and _record_stamp(record) is None:
+            raise RecordError("timestamp: must be a finite number of seconds, got "
+                              f"{record['timestamp']!r}")
+        renumbered = {**record, "index": index, "timestamp": timestamp,
+                      "relative": self._relative(record.get("relative", []))}
+        return frame_from_record(renumbered, synced.odometry, image)
+
+    def _relative(self, measurements: object) -> object:
+        """The measurements with their targets (records' own indices) as frame indices;
+        what is not a list of measurements is left for the frame reader to refuse."""
+        if not isinstance(measurements, list):
+            return measurements
+        renumbered = []
+        for position, m in enumerate(measurements):
+            target = m.get("target") if isinstance(m, dict) else None
+            if isinstance(target, int) and not isinstance(target, bool):
+                if target not in self.frame_of_record:
+                    raise RecordError(f"relative[{position}].target: {target} names no "
+                                      "earlier record of this bag")
+                m = {**m, "target": self.frame_of_record[target]}
+            renumbered.append(m)
+        return renumbered
+
+
+# -- writing ----------------------------------------------------------------------------
 
 def write_bag(
     path: str | os.PathLike[str], frames: Iterable[Frame], kind: BagKind = "ros1",
-    topics: Topics = Topics(), image_root: str | os.PathLike[str] | None = None,
+    topics: Topics | None = None, image_root: str | os.PathLike[str] | None = None,
 ) -> None:
-    """Write frames as a bag. Images given as paths are read relative to ``image_root``."""
+    """Write frames as a bag, every topic at the frame's time (header stamps and log
+    times alike). Images given as paths are read relative to ``image_root``."""
+    topics = topics or Topics()
     from rosbags.rosbag1 import Writer as Writer1
     from rosbags.rosbag2 import StoragePlugin
     from rosbags.rosbag2 import Writer as Writer2
@@ -61,18 +260,20 @@ def write_bag(
         serialize = typestore.serialize_cdr
     else:
         raise ValueError(f"unknown bag kind {kind!r}; choose ros1, sqlite3 or mcap")
-    image_type = RAW_TYPE if topics.raw_images else COMPRESSED_TYPE
+    raw = topics.image_type == "raw"
+    image_type = RAW_TYPE if raw else COMPRESSED_TYPE
+    image_topic = topics.image or WRITTEN_IMAGE_TOPICS["raw" if raw else "compressed"]
     with writer:
         odometry = writer.add_connection(topics.odometry, ODOMETRY_TYPE, typestore=typestore)
         detections = writer.add_connection(topics.detections, STRING_TYPE, typestore=typestore)
-        images = writer.add_connection(topics.image, image_type, typestore=typestore)
+        images = writer.add_connection(image_topic, image_type, typestore=typestore)
         for frame in frames:
-            stamp = round(frame.timestamp * 1e9)
+            stamp = round(frame.timestamp * NS)
             writer.write(odometry, stamp, serialize(
-                _odometry_message(typestore, frame.odometry, stamp, kind), ODOMETRY_TYPE))
+                odometry_message(typestore, frame.odometry, stamp, kind), ODOMETRY_TYPE))
             image = _image_bytes(frame.image, image_root)
             if image is not None:
-                message = _image_message(typestore, image, stamp, kind, topics.raw_images)
+                message = _image_message(typestore, image, stamp, kind, raw)
                 writer.write(images, stamp, serialize(message, image_type))
             record = frame_to_record(frame, with_odometry=False)
             record.pop("image", None)
@@ -80,101 +281,13 @@ def write_bag(
             writer.write(detections, stamp, serialize(text, STRING_TYPE))
 
 
-def iter_bag_frames(path: str | os.PathLike[str], topics: Topics = Topics()) -> Iterator[Frame]:
-    """The bag's frames in time order, one at a time; the first bad record raises
-    ``DatasetError`` naming the bag and its time stamp."""
-    return strict_frames(iter_bag_records(path, topics))
+def odometry_message(typestore, pose: Pose, stamp: int, kind: BagKind):
+    """A nav_msgs/Odometry of ``pose`` stamped ``stamp`` (ns) in frame ``odom``."""
+    import numpy as np
 
-
-def iter_bag_records(path: str | os.PathLike[str], topics: Topics = Topics()) -> Iterator[Record]:
-    """Every detections message of the bag as a ``Record``, bad ones included (in time
-    order, no order checks), for readers that skip bad records. A bag that cannot be
-    opened, has no detections topic or holds a message that cannot be deserialised
-    raises ``DatasetError``: what follows such a message cannot be trusted."""
-    from rosbags.highlevel import AnyReader, AnyReaderError
-    from rosbags.typesys import Stores, get_typestore
-
-    source = Path(path)
-    try:
-        reader = AnyReader([source], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
-        reader.open()
-    except (AnyReaderError, FileNotFoundError) as error:
-        raise DatasetError(str(source), f"not a readable ROS bag ({error})") from error
-    try:
-        wanted = {topics.odometry, topics.detections, topics.image}
-        connections = [c for c in reader.connections if c.topic in wanted]
-        if not any(c.topic == topics.detections for c in connections):
-            raise DatasetError(str(source), f"no {topics.detections!r} topic; topics are "
-                                            f"{sorted({c.topic for c in reader.connections})}")
-        state = _Assembler(source, topics)
-        group: list[tuple[str, object]] = []
-        group_stamp: int | None = None
-        for connection, stamp, raw in reader.messages(connections=connections):
-            if group_stamp is not None and stamp != group_stamp:
-                yield from state.records(group, group_stamp)
-                group = []
-            group_stamp = stamp
-            try:
-                message = reader.deserialize(raw, connection.msgtype)
-            except (ValueError, IndexError, struct.error) as error:
-                raise DatasetError(f"{source}@{stamp}ns", f"a {connection.topic!r} message "
-                                   f"cannot be deserialised ({error})") from error
-            group.append((connection.topic, message))
-        if group_stamp is not None:
-            yield from state.records(group, group_stamp)
-    finally:
-        reader.close()
-
-
-class _Assembler:
-    """Turns the messages of one time stamp into records, remembering the odometry."""
-
-    def __init__(self, source: Path, topics: Topics) -> None:
-        self.source = source
-        self.topics = topics
-        self.odometry: Pose | None = None
-
-    def records(self, group: list[tuple[str, object]], stamp: int) -> Iterator[Record]:
-        where = f"{self.source}@{stamp}ns"
-        image: bytes | None = None
-        image_problem = ""
-        texts = []
-        for topic, message in group:
-            if topic == self.topics.odometry:
-                self.odometry = _pose_of(message)
-            elif topic == self.topics.image:
-                try:
-                    image = _decoded_image(message, self.topics.raw_images)
-                except ValueError as error:
-                    image_problem = f"its image: {error}"
-            else:
-                texts.append(message.data)
-        for text in texts:
-            yield self._record(where, text, image, image_problem)
-
-    def _record(self, where: str, text: str, image: bytes | None, image_problem: str
-                ) -> Record:
-        try:
-            record = json.loads(text)
-        except json.JSONDecodeError as error:
-            return Record(where, None, f"detections are not valid JSON ({error})")
-        claimed = claimed_index(record)
-        if self.odometry is None:
-            return Record(where, None, f"detections before any {self.topics.odometry!r} "
-                                       "message: no odometry for this frame", claimed)
-        if image_problem:
-            return Record(where, None, image_problem, claimed)
-        try:
-            frame = frame_from_record(record, self.odometry, image)
-        except RecordError as error:
-            return Record(where, None, str(error), claimed)
-        return Record(where, frame, index=frame.index)
-
-
-def _odometry_message(typestore, pose: Pose, stamp: int, kind: BagKind):
     types = typestore.types
     x, y, theta = pose
-    header = _header(typestore, stamp, kind, "odom")
+    header = header_message(typestore, stamp, kind, "odom")
     orientation = types["geometry_msgs/msg/Quaternion"](
         x=0.0, y=0.0, z=math.sin(theta / 2.0), w=math.cos(theta / 2.0))
     position = types["geometry_msgs/msg/Point"](x=x, y=y, z=0.0)
@@ -191,20 +304,13 @@ def _odometry_message(typestore, pose: Pose, stamp: int, kind: BagKind):
     )
 
 
-def _header(typestore, stamp: int, kind: BagKind, frame_id: str):
-    time = typestore.types["builtin_interfaces/msg/Time"](sec=stamp // 10**9,
-                                                          nanosec=stamp % 10**9)
+def header_message(typestore, stamp: int, kind: BagKind, frame_id: str):
+    """A std_msgs/Header stamped ``stamp`` (ns); ROS 1 headers also have ``seq``."""
+    time = typestore.types["builtin_interfaces/msg/Time"](sec=stamp // NS, nanosec=stamp % NS)
     header_type = typestore.types["std_msgs/msg/Header"]
     if kind == "ros1":
         return header_type(seq=0, stamp=time, frame_id=frame_id)
     return header_type(stamp=time, frame_id=frame_id)
-
-
-def _pose_of(message) -> Pose:
-    pose = message.pose.pose
-    q = pose.orientation
-    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-    return (float(pose.position.x), float(pose.position.y), yaw)
 
 
 def _image_bytes(image: str | bytes | None, root: str | os.PathLike[str] | None) -> bytes | None:
@@ -214,7 +320,9 @@ def _image_bytes(image: str | bytes | None, root: str | os.PathLike[str] | None)
 
 
 def _image_message(typestore, data: bytes, stamp: int, kind: BagKind, raw: bool):
-    header = _header(typestore, stamp, kind, "camera")
+    import numpy as np
+
+    header = header_message(typestore, stamp, kind, "camera")
     if not raw:
         fmt = "png" if data.startswith(b"\x89PNG") else "jpeg"
         return typestore.types[COMPRESSED_TYPE](
@@ -228,21 +336,3 @@ def _image_message(typestore, data: bytes, stamp: int, kind: BagKind, raw: bool)
     return typestore.types[RAW_TYPE](
         header=header, height=height, width=width, encoding="bgr8", is_bigendian=0,
         step=width * 3, data=pixels.reshape(-1))
-
-
-def _decoded_image(message, raw: bool) -> bytes:
-    if not raw:
-        return bytes(message.data)
-    import cv2
-
-    channels = {"bgr8": 3, "rgb8": 3, "mono8": 1}.get(message.encoding)
-    if channels is None:
-        raise ValueError(f"unsupported image encoding {message.encoding!r}")
-    pixels = np.asarray(message.data, dtype=np.uint8).reshape(
-        message.height, message.width, channels)
-    if message.encoding == "rgb8":
-        pixels = pixels[:, :, ::-1]
-    ok, encoded = cv2.imencode(".png", pixels)
-    if not ok:
-        raise ValueError("could not PNG-encode a sensor_msgs/Image")
-    return encoded.tobytes()

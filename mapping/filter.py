@@ -14,7 +14,9 @@ measurement) is computed once per state; only the random choices are per particl
    place (the class of nodes the particle's closures join), and a place is validated
    once: the validator is asked about the place's latest visit, then, if that one
    does not match, about the proposed nodes of the place (each pair once per step,
-   whatever the number of particles asking). The latest visit is the canonical choice
+   whatever the number of particles asking); a validator that ranks its matches (image
+   matching) has each place's match compared with the other proposed places' and it
+   counts only when clearly the best. The latest visit is the canonical choice
    because it makes particles that propose the same place test the same pair: they
    reach the same state, where particles that measured different stops of one place
    would each hold their own Gaussian of the same topology (on copies of a looped
@@ -55,7 +57,11 @@ import numpy as np
 
 from credal.objects import ObjectEvidence
 from mapping import regions
-from mapping.closure_validation import LoopClosureValidator, measurement_in_data
+from mapping.closure_validation import (
+    LoopClosureValidator,
+    RankingValidator,
+    measurement_in_data,
+)
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
 from mapping.label_prior import LabelPrior, Objects, counts_of, sightings_of
@@ -216,13 +222,16 @@ class ParticleFilter:
         proposed: dict[int, list[int]] = {}  # per place, its proposed nodes
         for j in sorted(int(j) for j in chosen):
             proposed.setdefault(int(places[j]), []).append(j)
+        tried = {place: list(dict.fromkeys([int(latest[place]), *proposed[place]]))
+                 for place in sorted(proposed, key=lambda p: latest[p])}
+        found = {place: self._measured(frame, olds, measurements)
+                 for place, olds in tried.items()}
         accepted: list[int] = []
-        for place in sorted(proposed, key=lambda p: latest[p]):
-            found = self._measured(frame, dict.fromkeys([int(latest[place]), *proposed[place]]),
-                                   measurements)
-            if found is None:
+        for place, measured in found.items():
+            if measured is None or not self._clearly_best(frame, place, measured[0], tried,
+                                                          measurements):
                 continue
-            old, measurement = found
+            old, measurement = measured
             log_density = self._gated_log_density(particle.state, old, node, measurement)
             if log_density is None:
                 continue
@@ -244,6 +253,17 @@ class ParticleFilter:
             if measurement is not None:
                 return old, measurement
         return None
+
+    def _clearly_best(self, frame: Frame, place: int, old: int, tried: dict[int, list[int]],
+                      measurements: dict[int, RelativeMeasurement | None]) -> bool:
+        """Whether a ranking validator (``mapping.closure_validation.RankingValidator``)
+        finds its match with ``old`` clearly better than with the stops of the other
+        proposed places it was asked about; validators without a ranking always do."""
+        if not isinstance(self.validator, RankingValidator):
+            return True
+        rivals = [self.frames[o] for other, olds in tried.items() if other != place
+                  for o in olds if o in measurements]
+        return self.validator.clearly_best(frame, self.frames[old], rivals)
 
     def _gated_log_density(
         self, state: MapState, old: int, node: int, measurement: RelativeMeasurement

@@ -4,7 +4,8 @@ A rectangular hallway ring with rooms (offices and classrooms) one or two stops 
 it, lapped ``laps`` times. Per stop a ``Frame``: drifting odometry, the objects detected
 (missed and spurious ones), relative measurements to earlier visits of the same place,
 false matches to places of the same kind, and the truth. ``render_frame`` is the hook for
-rendered images. The tour's model: docs/design.md §6.14.
+rendered images: it gets the place, the robot's true pose there and the objects seen.
+The tour's model: docs/design.md §6.14.
 """
 
 from __future__ import annotations
@@ -39,6 +40,11 @@ class Place:
     label: str
     position: tuple[float, float]
     objects: dict[str, int]
+
+
+Renderer = Callable[[Place, Pose, dict[str, int]], bytes]
+"""The camera: an encoded image of the place from the robot's true pose, given the
+objects seen there."""
 
 
 @dataclass(frozen=True)
@@ -76,7 +82,7 @@ class Tour:
 def simulate_tour(
     seed: int,
     settings: SimulationSettings | None = None,
-    render_frame: Callable[[str, dict[str, int]], bytes] | None = None,
+    render_frame: Renderer | None = None,
 ) -> Tour:
     """A whole tour (see the module docstring); the same seed gives the same tour."""
     settings = settings or SimulationSettings()
@@ -141,7 +147,7 @@ def _route(
 
 def _frames(
     places: tuple[Place, ...], route: list[int], settings: SimulationSettings,
-    rng: np.random.Generator, render_frame: Callable[[str, dict[str, int]], bytes] | None,
+    rng: np.random.Generator, render_frame: Renderer | None,
 ) -> Iterator[Frame]:
     true_poses = _true_poses([places[i].position for i in route])
     odometry = true_poses[0]
@@ -155,7 +161,7 @@ def _frames(
         relative = _matches(t, place, true_poses, visits, places, route, settings, rng)
         visits.setdefault(place_id, []).append(t)
         truth = FrameTruth(place.region, place.label, place.id, _tuple(true_poses[t]))
-        image = render_frame(place.label, objects) if render_frame else None
+        image = render_frame(place, truth.pose, objects) if render_frame else None
         yield Frame(t, float(t), _tuple(odometry), objects, relative, image, truth)
 
 

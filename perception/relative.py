@@ -1,25 +1,34 @@
 """Matching two frames with the detector's SIFT pipeline, for loop-closure checks.
 
 ``relative_transform`` fits a 2-D similarity to the RANSAC inliers of two frames (the
-inlier count alone decides a match: no outline check); ``relative_transform_matcher``
-reads it as the robot's motion for a camera looking straight up or down, the image
-matcher the map's loop-closure validator takes (docs/design.md §4.6).
+inlier count alone decides a match: no outline check) and says how much of the frame
+the inliers span; ``FrameMatcher`` does the same with each frame's features computed
+once, for a tour whose frames are matched against many others. For a forward-looking
+camera a match says only "the same view"; for a camera looking straight up or down
+``downward_motion`` reads the similarity as the robot's motion (docs/design.md §4.6).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections import OrderedDict
+from collections.abc import Hashable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-from perception.features import SiftParams, compute_features
+from perception.features import Features, SiftParams, compute_features
 from perception.images import decode_gray, read_gray
 from perception.limits import DEFAULT_MAX_PIXELS
-from perception.matching import DescriptorIndex, MatchParams, RansacParams, fit_homography
+from perception.matching import (
+    DescriptorIndex,
+    ExactIndex,
+    MatchParams,
+    RansacParams,
+    fit_homography,
+)
 
 FRAME_MATCH_MIN_INLIERS = 12
 """Inliers that make two whole frames one scene. Higher than the detector's minimum
@@ -57,13 +66,16 @@ class Similarity2D:
 
 @dataclass(frozen=True, eq=False)
 class FrameMatch:
-    """``inliers``: RANSAC homography inliers (0 when nothing matched). ``similarity``
-    and ``homography`` map image a to image b; both are None unless ``inliers``
-    reached the minimum."""
+    """``inliers``: RANSAC homography inliers (0 when nothing matched); ``coverage``: the
+    share of image b's area inside the convex hull of the inliers (a match of the whole
+    view spans most of it, a match of one object only that object). ``similarity`` and
+    ``homography`` map image a to image b; both are None unless ``inliers`` reached the
+    minimum."""
 
     inliers: int
     similarity: Similarity2D | None
     homography: np.ndarray | None
+    coverage: float = 0.0
 
     @property
     def matched(self) -> bool:
@@ -79,16 +91,26 @@ def relative_transform(
     params = params or RelativeParams()
     features_a = compute_features(_gray(image_a, params), params.sift)
     features_b = compute_features(_gray(image_b, params), params.sift)
-    index = DescriptorIndex(features_b.descriptors, params.matching)
-    idx_a, idx_b = index.ratio_matches(features_a.descriptors)
+    return match_features(features_a, DescriptorIndex(features_b.descriptors,
+                                                      params.matching), features_b, params)
+
+
+def match_features(features_a: Features, index_b: DescriptorIndex | ExactIndex,
+                   features_b: Features, params: RelativeParams) -> FrameMatch:
+    """``relative_transform`` of computed features (``index_b`` over b's descriptors).
+    RANSAC stops once a model of ``params.min_inliers`` would most likely have been
+    found, so a pair of unrelated frames costs a fraction of the iteration budget (its
+    ``inliers`` are then 0)."""
+    idx_a, idx_b = index_b.ratio_matches(features_a.descriptors)
     points_a, points_b = features_a.points[idx_a], features_b.points[idx_b]
-    fit = fit_homography(points_a, points_b, params.ransac)
+    fit = fit_homography(points_a, points_b, params.ransac, needed=params.min_inliers)
     if fit is None:
         return FrameMatch(0, None, None)
     homography, inlier_mask = fit
     inliers = int(inlier_mask.sum())
+    coverage = _hull_share(points_b[inlier_mask], features_b.width * features_b.height)
     if inliers < params.min_inliers:
-        return FrameMatch(inliers, None, None)
+        return FrameMatch(inliers, None, None, coverage)
     affine, _ = cv2.estimateAffinePartial2D(
         points_a[inlier_mask], points_b[inlier_mask], method=cv2.LMEDS
     )
@@ -100,7 +122,45 @@ def relative_transform(
         rotation=math.atan2(affine[1, 0], affine[0, 0]),
         scale=math.hypot(affine[0, 0], affine[1, 0]),
     )
-    return FrameMatch(inliers, similarity, homography)
+    return FrameMatch(inliers, similarity, homography, coverage)
+
+
+def _hull_share(points: np.ndarray, area: int) -> float:
+    if len(points) < 3 or area <= 0:
+        return 0.0
+    hull = cv2.convexHull(np.ascontiguousarray(points, dtype=np.float32))
+    return float(cv2.contourArea(hull)) / area
+
+
+class FrameMatcher:
+    """``relative_transform`` between frames named by a key, each frame's features and
+    descriptor index computed once and kept for the ``cache_size`` frames used last: in
+    a tour a frame is matched against many others. Descriptors are matched exactly
+    (``ExactIndex``): faster than FLANN for the few hundred keypoints of a frame."""
+
+    def __init__(self, params: RelativeParams | None = None, cache_size: int = 128) -> None:
+        self.params = params or RelativeParams()
+        self.cache_size = cache_size
+        self._cache: OrderedDict[Hashable, tuple[Features, ExactIndex]] = OrderedDict()
+
+    def match(self, key_a: Hashable, image_a: object, key_b: Hashable, image_b: object
+              ) -> FrameMatch:
+        """How frame b sees what frame a sees; images are paths, encoded bytes or 2-D
+        uint8 arrays, read only when the frame's features are not cached."""
+        features_a, _ = self._features(key_a, image_a)
+        features_b, index_b = self._features(key_b, image_b)
+        return match_features(features_a, index_b, features_b, self.params)
+
+    def _features(self, key: Hashable, image: object) -> tuple[Features, ExactIndex]:
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        features = compute_features(_gray(_image(image), self.params), self.params.sift)
+        entry = (features, ExactIndex(features.descriptors, self.params.matching))
+        self._cache[key] = entry
+        if len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+        return entry
 
 
 def _gray(image: str | Path | np.ndarray, params: RelativeParams) -> np.ndarray:
@@ -111,43 +171,34 @@ def _gray(image: str | Path | np.ndarray, params: RelativeParams) -> np.ndarray:
     return read_gray(image, params.max_pixels)
 
 
-def relative_transform_matcher(
-    metres_per_pixel: float,
-    params: RelativeParams | None = None,
-    max_scale_change: float = 0.2,
-) -> Callable[[object, object], tuple[float, float, float] | None]:
-    """An ``ImageMatchValidator`` matcher (``mapping.closure_validation``) from
-    ``relative_transform``.
+def downward_motion(
+    similarity: Similarity2D, metres_per_pixel: float, max_scale_change: float = 0.2
+) -> tuple[float, float, float] | None:
+    """The robot's motion a frame match shows for a camera looking straight up or down:
+    the new view's pose in the old view's frame, or None when the match cannot be such
+    a view.
 
-    For a camera looking straight up or down, the image plane is parallel to the floor,
-    so the 2-D similarity S that maps pixels of the old image to pixels of the new one
-    is the robot's motion seen from the image: a scene point at p_old in the old view is
-    at p_new = S p_old in the new one, so the new view's pose in the old view's frame is
-    S^{-1}, in pixel axes (x right, y down) and scaled by ``metres_per_pixel``. A match
-    whose scale is off by more than ``max_scale_change`` cannot be such a view (the
-    camera's height does not change) and counts as no match. Images are file paths or
-    encoded bytes (``Frame.image``).
+    The image plane is parallel to the floor, so the 2-D similarity S that maps pixels
+    of the old image to pixels of the new one is the robot's motion seen from the image:
+    a scene point at p_old in the old view is at p_new = S p_old in the new one, so the
+    new view's pose in the old view's frame is S^{-1}, in pixel axes (x right, y down)
+    and scaled by ``metres_per_pixel``. A match whose scale is off by more than
+    ``max_scale_change`` cannot be such a view (the camera's height does not change).
     """
     if not metres_per_pixel > 0.0:
         raise ValueError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
-
-    def match(old_image: object, new_image: object) -> tuple[float, float, float] | None:
-        found = relative_transform(_image(old_image), _image(new_image), params)
-        similarity = found.similarity
-        if (similarity is None or not similarity.scale > 0.0  # a degenerate fit
-                or abs(math.log(similarity.scale)) > math.log1p(max_scale_change)):
-            return None
-        c, s = math.cos(similarity.rotation), math.sin(similarity.rotation)
-        # S^{-1}: rotation -θ, translation -R(θ)^T t / scale
-        x = -(c * similarity.tx + s * similarity.ty) / similarity.scale
-        y = -(-s * similarity.tx + c * similarity.ty) / similarity.scale
-        return (x * metres_per_pixel, y * metres_per_pixel, -similarity.rotation)
-
-    return match
+    if (not similarity.scale > 0.0  # a degenerate fit
+            or abs(math.log(similarity.scale)) > math.log1p(max_scale_change)):
+        return None
+    c, s = math.cos(similarity.rotation), math.sin(similarity.rotation)
+    # S^{-1}: rotation -θ, translation -R(θ)^T t / scale
+    x = -(c * similarity.tx + s * similarity.ty) / similarity.scale
+    y = -(-s * similarity.tx + c * similarity.ty) / similarity.scale
+    return (x * metres_per_pixel, y * metres_per_pixel, -similarity.rotation)
 
 
 def _image(image: object) -> str | Path | np.ndarray:
-    """A path or a decoded array for ``relative_transform`` (which reads paths itself)."""
+    """A path or a decoded array for ``_gray`` (which reads paths itself)."""
     if isinstance(image, bytes):
         return decode_gray(image, "<frame image bytes>")
     if isinstance(image, str | Path | np.ndarray):

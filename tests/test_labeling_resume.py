@@ -140,5 +140,7 @@ def test_unreadable_images_are_skipped_and_the_others_detected(rendered, tmp_pat
                (tmp_path / "out" / "frames.jsonl").read_text().splitlines()[1:]]
     detected = {r["frame"]: r for r in journal if "error" not in r}
     assert sorted(detected) == [0, 3] and all(r["detected"] for r in detected.values())
-    assert all(set(r["objects"]) <= set(rendered.tour.frames[r["frame"]].objects)
+    places = rendered.tour.places
+    assert all(set(r["objects"])  # the camera shows the objects of the place it is in
+               <= set(places[rendered.tour.frames[r["frame"]].truth.place].objects)
                for r in detected.values())

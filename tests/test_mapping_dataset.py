@@ -31,7 +31,7 @@ IMAGE = cv2.imencode(".png", np.arange(6 * 8 * 3, dtype=np.uint8).reshape(6, 8, 
 @pytest.fixture(scope="module")
 def tour():
     settings = SimulationSettings(width=9.0, height=3.0, rooms=("Office", "Classroom"))
-    return simulate_tour(11, settings, render_frame=lambda label, objects: IMAGE)
+    return simulate_tour(11, settings, render_frame=lambda place, pose, objects: IMAGE)
 
 
 def test_the_simulated_tour_has_what_the_readers_must_carry(tour) -> None:

@@ -8,7 +8,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from mapping.closure_validation import ImageMatchValidator, measurement_in_data
+from mapping.closure_validation import (
+    ImageMatchValidator,
+    ViewCriteria,
+    ViewMatch,
+    measurement_in_data,
+)
 from mapping.filter import FilterSettings, semantic_ratio
 from mapping.frame import Frame, RelativeMeasurement
 from mapping.metrics import score_map, true_topology
@@ -83,18 +88,17 @@ def test_an_injected_image_matcher_is_asked_once_per_pair_within_the_budget(tour
     frames = [replace(f, relative=(), image=f"frame{f.index}") for f in tour.frames]
     calls: list[tuple[str, str]] = []
 
-    def match(old_image: object, new_image: object) -> tuple[float, float, float] | None:
-        calls.append((str(old_image), str(new_image)))
-        old, new = (frames[int(str(i)[5:])] for i in (old_image, new_image))
+    def match(new: Frame, old: Frame) -> ViewMatch:
+        calls.append((str(old.image), str(new.image)))
         if old.truth.place != new.truth.place:
-            return None
+            return ViewMatch(0, 0.0)
         import gtsam
 
         relative = gtsam.Pose2(*old.truth.pose).between(gtsam.Pose2(*new.truth.pose))
-        return (relative.x(), relative.y(), relative.theta())
+        return ViewMatch(100, 1.0, (relative.x(), relative.y(), relative.theta()))
 
     settings = FilterSettings(particles=4, proposals=2)
-    validator = ImageMatchValidator(match, (0.1, 0.1, 0.05))
+    validator = ImageMatchValidator(match, ViewCriteria(metric_sigmas=(0.1, 0.1, 0.05)))
     topological_map = TopologicalMap(tour.labels, table_prior, seed=0, settings=settings,
                                      validator=validator)
     for frame in frames:

@@ -2,11 +2,11 @@
 
     credalmap label DATASET --out DIR [--templates DIR] [--ontology FILE]
                     [--workers N | --scheduler ADDRESS] [--batch-size N] [--seed N]
-                    [--odom-topic T] [--image-topic T] [--image-type raw|compressed]
-                    [--detections-topic T] [--slop SECONDS]
+                    [--no-image-matching] [--odom-topic T] [--image-topic T]
+                    [--image-type raw|compressed] [--detections-topic T] [--slop SECONDS]
 
-Errors go to stderr with exit status 1 (2 for bad arguments). Inputs and outputs:
-docs/datasets.md.
+Errors go to stderr with exit status 1 (2 for bad arguments), Ctrl-C exits with 130 after
+the journal has every finished batch. Inputs and outputs: docs/datasets.md.
 """
 
 from __future__ import annotations
@@ -45,6 +45,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="frames per task (default 8)")
     parser.add_argument("--seed", metavar="N", type=int, default=0,
                         help="seed of the particle filter (default 0)")
+    parser.add_argument("--no-image-matching", dest="image_matching", action="store_false",
+                        help="validate loop closures only by the relative measurements the "
+                             "data records, not by matching the two stops' images")
     bag = parser.add_argument_group("ROS bags", "which topics make the tour, and how their "
                                     "messages pair up (docs/datasets.md)")
     bag.add_argument("--odom-topic", metavar="TOPIC", default=Topics.odometry,
@@ -75,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
         batch_size=args.batch_size, seed=args.seed,
         topics=Topics(odometry=args.odom_topic, detections=args.detections_topic,
                       image=args.image_topic, image_type=args.image_type),
-        slop=args.slop,
+        slop=args.slop, image_matching=args.image_matching,
     )
     try:
         label_dataset(options)

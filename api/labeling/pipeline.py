@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import sys
+import tempfile
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import ExitStack
@@ -24,10 +25,18 @@ from api.labeling.accuracy import accuracy
 from api.labeling.errors import LabelingError
 from api.labeling.executors import Executor, make_executor
 from api.labeling.journal import JOURNAL_NAME, Journal
+from api.labeling.matches import MATCHES_NAME, ImageFiles, TourViews
 from api.labeling.perceive import FramePerceiver, FrameResult, FrameTask, perceive_batch
 from api.labeling.progress import Progress
 from api.labeling.source import Dataset, Item, Pairing, Skipped, open_dataset
 from credal.labels import label_intervals, region_labels
+from mapping.closure_validation import (
+    FirstOf,
+    ImageMatchValidator,
+    LoopClosureValidator,
+    ViewCriteria,
+    measurement_in_data,
+)
 from mapping.dataset import DEFAULT_SLOP, BagReading, Topics
 from mapping.dirichlet import interval_point
 from mapping.filter import FilterSettings
@@ -46,7 +55,9 @@ class LabelingOptions:
     """What to label with what, and where to run it (``workers``: a Dask LocalCluster of
     that many workers; ``scheduler``: an existing Dask scheduler; neither: in-process).
     A bag is read from ``topics``, its images paired with records and odometry within
-    ``slop`` seconds (docs/datasets.md)."""
+    ``slop`` seconds (docs/datasets.md). With ``image_matching``, loop closures the data
+    records no measurement for are validated by matching the two stops' images, by
+    ``image_criteria``."""
 
     dataset: Path
     out: Path
@@ -54,6 +65,8 @@ class LabelingOptions:
     ontology: Path | None = None
     topics: Topics = field(default_factory=Topics)
     slop: float = DEFAULT_SLOP
+    image_matching: bool = True
+    image_criteria: ViewCriteria = field(default_factory=ViewCriteria)
     workers: int | None = None
     scheduler: str | None = None
     dask_processes: bool = True
@@ -70,6 +83,8 @@ class LabelingSummary:
     regions: int
     accuracy: dict[str, float] | None
     timings: dict
+    closures: dict[str, int] = field(default_factory=dict)
+    """The map's loop closures per validator that confirmed them."""
 
 
 @dataclass(frozen=True)
@@ -82,6 +97,20 @@ class Tour:
     results: list[FrameResult]
     skipped: list[Skipped]
     pairing: Pairing | None = None
+
+
+@dataclass(frozen=True)
+class Closures:
+    """How the run validated loop closures: the validators in turn, and the image
+    matcher's journal when images are matched."""
+
+    validator: FirstOf
+    views: TourViews | None
+
+    def counts(self, topological_map: TopologicalMap) -> dict[str, int]:
+        """The map's loop closures per validator that confirmed them."""
+        found = self.validator.counts(topological_map.loop_closures())
+        return {name: found.get(name, 0) for name, _ in self.validator.validators}
 
 
 def label_dataset(options: LabelingOptions, stream: TextIO | None = None,
@@ -108,8 +137,8 @@ def label_dataset(options: LabelingOptions, stream: TextIO | None = None,
                             ) from error
     seconds: dict[str, float] = {}
     with ExitStack() as stack:
-        journal = stack.enter_context(
-            Journal(options.out / JOURNAL_NAME, fingerprint(dataset, ontology, library)))
+        journal_fingerprint = fingerprint(dataset, ontology, library)
+        journal = stack.enter_context(Journal(options.out / JOURNAL_NAME, journal_fingerprint))
         executor = make_executor(options.workers, options.scheduler, options.dask_processes)
         stack.callback(executor.close)
         done_before = len(journal.results)
@@ -119,11 +148,16 @@ def label_dataset(options: LabelingOptions, stream: TextIO | None = None,
               f"before) on {executor.description}", file=stream, flush=True)
         start = time.perf_counter()
         pairing = Pairing() if dataset.kind == "bag" else None
+        images = None
+        if options.image_matching:
+            folder = stack.enter_context(tempfile.TemporaryDirectory(prefix="credalmap-"))
+            images = ImageFiles(dataset, Path(folder))
         items = perceive_frames(dataset, FramePerceiver(ontology, library), journal, executor,
-                                options.batch_size, stream, pairing)
+                                options.batch_size, stream, pairing, images)
         seconds["frames"] = time.perf_counter() - start
         processed = len(journal.results) - done_before
-        tour = replace(assemble(items, journal.results, dataset), pairing=pairing)
+        tour = replace(assemble(items, journal.results, dataset, images is not None),
+                       pairing=pairing)
         for warning in pairing_warnings(dataset, pairing, options.slop):
             print(f"label: warning: {warning}", file=warnings, flush=True)
         outputs.write_skipped(options.out / outputs.SKIPPED_CSV, tour.skipped)
@@ -135,26 +169,30 @@ def label_dataset(options: LabelingOptions, stream: TextIO | None = None,
                                 f"(see {options.out / outputs.SKIPPED_CSV})")
         start = time.perf_counter()
         labels = map_labels(dataset, ontology)
-        topological_map = run_filter(tour.nodes, labels, ontology, options, tour.results)
+        closures = closure_validation(tour, options, journal_fingerprint, stack)
+        topological_map = run_filter(tour.nodes, labels, ontology, options, tour.results,
+                                     closures.validator)
         seconds["filter"] = time.perf_counter() - start
         tour_areas = areas([best_label(r, labels) for r in tour.results])
         start = time.perf_counter()
         metric, solutions = metric_maps(tour, topological_map, tour_areas, executor,
-                                        options.filter_settings)
+                                        options.filter_settings, closures.validator)
         seconds["metric_maps"] = time.perf_counter() - start
         metric["executor"] = executor.description
     start = time.perf_counter()
     scores = accuracy(topological_map, tour.nodes)
+    closure_counts = closures.counts(topological_map)
     write_outputs(options.out, dataset, tour, topological_map, tour_areas, metric, solutions,
-                  scores, ontology)
+                  scores, ontology, closure_counts, closures.views)
     seconds["outputs"] = time.perf_counter() - start
     metric["stages_seconds"] = seconds
     metric["frames_processed"] = processed
     metric["frames_per_second"] = processed / max(seconds["frames"], 1e-9)
     outputs.write_json(options.out / outputs.TIMINGS_JSON, metric)
-    print_summary(stream, options.out, tour, topological_map, tour_areas, metric, scores)
+    print_summary(stream, options.out, tour, topological_map, tour_areas, metric, scores,
+                  closure_counts, closures.views)
     return LabelingSummary(len(tour.nodes), len(tour.skipped), len(tour_areas),
-                           len(topological_map.regions()), scores, metric)
+                           len(topological_map.regions()), scores, metric, closure_counts)
 
 
 # -- inputs ---------------------------------------------------------------------------
@@ -208,9 +246,11 @@ def fingerprint(dataset: Dataset, ontology: Ontology, library: TemplateLibrary |
 def perceive_frames(
     dataset: Dataset, perceiver: FramePerceiver, journal: Journal, executor: Executor,
     batch_size: int, stream: TextIO, pairing: Pairing | None = None,
+    images: ImageFiles | None = None,
 ) -> list[Item]:
-    """Process every frame the journal lacks; returns the dataset's items in order
-    (frames without their images); a bag's pairing is counted into ``pairing``."""
+    """Process every frame the journal lacks; returns the dataset's items in order, their
+    images as files in ``images`` (without ``images``, bags' images dropped); a bag's
+    pairing is counted into ``pairing``."""
     items: list[Item] = []
     progress = Progress(dataset.records, len(journal.results), stream)
 
@@ -220,7 +260,11 @@ def perceive_frames(
                 items.append(item)
                 progress.advance(1)
                 continue
-            items.append(replace(item, image=None) if isinstance(item.image, bytes) else item)
+            if images is not None:
+                items.append(images.kept(item))
+            else:
+                items.append(replace(item, image=None) if isinstance(item.image, bytes)
+                             else item)
             if item.index in journal.results:
                 continue
             try:
@@ -274,7 +318,10 @@ def pairing_warnings(dataset: Dataset, pairing: Pairing | None, slop: float) -> 
 
 # -- stage 2: the tour ----------------------------------------------------------------
 
-def assemble(items: Sequence[Item], results: dict[int, FrameResult], dataset: Dataset) -> Tour:
+def assemble(items: Sequence[Item], results: dict[int, FrameResult], dataset: Dataset,
+             with_images: bool = False) -> Tour:
+    """The map's nodes from the usable frames; they keep their images (as files) only
+    ``with_images``, for image matching."""
     tour = Tour([], [], [], [])
     node_of: dict[int, int] = {}
     for item in items:
@@ -290,7 +337,7 @@ def assemble(items: Sequence[Item], results: dict[int, FrameResult], dataset: Da
         relative = tuple(replace(m, target=node_of[m.target]) for m in item.relative
                          if m.target in node_of)
         tour.nodes.append(replace(item, index=node, objects=result.objects, relative=relative,
-                                  image=None))
+                                  image=item.image if with_images else None))
         tour.sources.append(item.index)
         tour.results.append(result)
     return tour
@@ -310,17 +357,34 @@ def map_labels(dataset: Dataset, ontology: Ontology) -> tuple[str, ...]:
     return labels
 
 
+def closure_validation(tour: Tour, options: LabelingOptions, journal_fingerprint: str,
+                       stack: ExitStack) -> Closures:
+    """Recorded measurements first; then, when the nodes have images, image matching
+    (journalled in the output folder)."""
+    validators: list[tuple[str, LoopClosureValidator]] = [
+        ("recorded measurements", measurement_in_data)]
+    views = None
+    if any(node.image is not None for node in tour.nodes):
+        views = TourViews(options.out / MATCHES_NAME, journal_fingerprint, tour.sources)
+        stack.callback(views.close)
+        validators.append(("image matches",
+                           ImageMatchValidator(views, options.image_criteria)))
+    return Closures(FirstOf(validators), views)
+
+
 def run_filter(
     nodes: Sequence[Frame], labels: Sequence[str], ontology: Ontology, options: LabelingOptions,
     results: Sequence[FrameResult] | None = None,
+    validator: LoopClosureValidator = measurement_in_data,
 ) -> TopologicalMap:
     """The map of ``nodes``; ``results`` (one per node) give the detections' likelihoods,
-    so a doubtful detection moves its region's label less than a sure one."""
+    so a doubtful detection moves its region's label less than a sure one; ``validator``
+    confirms loop closures."""
     def prior_of(objects: Objects) -> dict[str, tuple[float, float]]:
         return label_intervals(ontology, objects).intervals
 
     topological_map = TopologicalMap(labels, prior_of, seed=options.seed,
-                                     settings=options.filter_settings)
+                                     settings=options.filter_settings, validator=validator)
     for n, node in enumerate(nodes):
         detections = None if results is None else results[n].detections
         topological_map.observe_frame(node, detections)
@@ -341,16 +405,19 @@ def best_label(result: FrameResult, labels: Sequence[str]) -> str | None:
 def metric_maps(
     tour: Tour, topological_map: TopologicalMap, tour_areas: Sequence[Area],
     executor: Executor, settings: FilterSettings,
+    validator: LoopClosureValidator = measurement_in_data,
 ) -> tuple[dict, dict]:
-    """(timings, solutions): solutions are ``{"areas": [...], "whole": ...}``."""
+    """(timings, solutions): solutions are ``{"areas": [...], "whole": ...}``; a closure's
+    factor is the measurement ``validator`` gave the filter for it."""
     closures = topological_map.loop_closures()
     problems = [posegraphs.problem_for(f"area {i}", tour.nodes, range(a.start, a.end + 1),
-                                       closures, settings) for i, a in enumerate(tour_areas)]
+                                       closures, settings, validator)
+                for i, a in enumerate(tour_areas)]
     start = time.perf_counter()
     solved = executor.map(posegraphs.optimise, problems)
     wall = time.perf_counter() - start
     whole = posegraphs.optimise(posegraphs.problem_for(
-        "whole", tour.nodes, range(len(tour.nodes)), closures, settings))
+        "whole", tour.nodes, range(len(tour.nodes)), closures, settings, validator))
     timings = {
         "areas": [_timing(s) | {"label": a.label} for s, a in zip(solved, tour_areas,
                                                                   strict=True)],
@@ -374,6 +441,7 @@ def write_outputs(
     out: Path, dataset: Dataset, tour: Tour, topological_map: TopologicalMap,
     tour_areas: Sequence[Area], metric: dict, solutions: dict,
     scores: dict[str, float] | None, ontology: Ontology,
+    closure_counts: dict[str, int], views: TourViews | None,
 ) -> None:
     labels = topological_map.labels
     concepts = [c for c in ontology.concepts if c in tour.results[0].intervals]
@@ -400,12 +468,22 @@ def write_outputs(
     summary = {"dataset": f"{dataset.path} ({dataset.kind})", "frames labelled":
                len(tour.nodes), "frames skipped": len(tour.skipped), "areas": len(tour_areas),
                "regions": len(regions), "loop closures": len(topological_map.loop_closures())}
+    summary |= {f"loop closures from {name}": count for name, count in closure_counts.items()}
+    summary |= matching_summary(views)
     summary |= pairing_summary(tour.pairing)
     timing_rows = [{k: _cell(v) for k, v in row.items() if k != "initial_error"}
                    for row in [*metric["areas"], metric["whole"] | {"label": "(all)"}]]
     page = report.render(f"CredalMap labels: {dataset.path.name}", summary, scores,
                          timing_rows, figures, tour.skipped)
     (out / outputs.REPORT_HTML).write_text(page, encoding="utf-8")
+
+
+def matching_summary(views: TourViews | None) -> dict[str, int]:
+    """The report's lines on image matching (none when the run matched no images)."""
+    if views is None:
+        return {}
+    return {"image pairs matched": views.counts.computed + views.counts.journalled,
+            f"image pairs taken from {MATCHES_NAME}": views.counts.journalled}
 
 
 def pairing_summary(pairing: Pairing | None) -> dict[str, int]:
@@ -444,10 +522,14 @@ def _cell(value: object) -> object:
 def print_summary(
     stream: TextIO, out: Path, tour: Tour, topological_map: TopologicalMap,
     tour_areas: Sequence[Area], metric: dict, scores: dict[str, float] | None,
+    closure_counts: dict[str, int], views: TourViews | None,
 ) -> None:
     lines = [f"label: {len(tour.nodes)} frames labelled, {len(tour.skipped)} skipped, "
              f"{len(tour_areas)} areas, {len(topological_map.regions())} regions "
-             f"-> {out}"]
+             f"-> {out}",
+             f"loop closures: {sum(closure_counts.values())} ("
+             + ", ".join(f"{name} {count}" for name, count in closure_counts.items()) + ")"
+             + "".join(f"; {name} {count}" for name, count in matching_summary(views).items())]
     pairing = pairing_summary(tour.pairing)
     if pairing:
         lines.append("bag: " + ", ".join(f"{name} {count}" for name, count in pairing.items()))

@@ -16,7 +16,7 @@ from functools import cache
 import gtsam
 import numpy as np
 
-from mapping.closure_validation import measurement_in_data
+from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.filter import ANCHOR_SIGMAS, FilterSettings
 from mapping.frame import Frame, Pose
 from mapping.geometry import noise_from_sigmas, pose2
@@ -56,14 +56,16 @@ class PoseGraphSolution:
 def problem_for(
     name: str, frames: Sequence[Frame], nodes: Sequence[int],
     loop_closures: Sequence[tuple[int, int]], settings: FilterSettings,
+    validator: LoopClosureValidator = measurement_in_data,
 ) -> PoseGraphProblem:
     """The pose graph over ``nodes`` (map node indices, increasing) with the loop
-    closures whose two ends are both among them."""
+    closures whose two ends are both among them, each with the measurement ``validator``
+    gives it (the one the filter took)."""
     members = set(nodes)
     closures = []
     for old, new in loop_closures:
         if old in members and new in members:
-            measurement = measurement_in_data(frames[new], frames[old])
+            measurement = validator(frames[new], frames[old])
             if measurement is not None:
                 closures.append(Closure(old, new, measurement.pose, measurement.sigmas))
     return PoseGraphProblem(

@@ -163,11 +163,18 @@ class Scene:
         return Counter(i.concept for i in self.instances)
 
 
-def make_scene(templates: TemplateSet, seed: int, params: SceneParams | None = None) -> Scene:
-    """One scene, fully determined by ``templates``, ``seed`` and ``params``."""
+def make_scene(templates: TemplateSet, seed: int, params: SceneParams | None = None, *,
+               background: np.ndarray | None = None) -> Scene:
+    """One scene, fully determined by ``templates``, ``seed``, ``params`` and
+    ``background`` (a grey image of ``params.size``; None: a background photo drawn
+    with the seed)."""
     params = params or SceneParams()
     rng = np.random.default_rng(seed)
-    canvas = _Canvas(_background(rng, params.size))
+    if background is not None and background.shape != (params.size[1], params.size[0]):
+        raise ValueError(f"background is {background.shape[1]}x{background.shape[0]}, the "
+                         f"scene {params.size[0]}x{params.size[1]}")
+    canvas = _Canvas(_background(rng, params.size) if background is None
+                     else background.astype(np.float32))
     placed: list[np.ndarray] = []
     pasted: list[tuple[TemplateImage, np.ndarray, int]] = []
     for _ in range(_draw_count(rng, params.instances)):
@@ -195,10 +202,11 @@ def make_scene(templates: TemplateSet, seed: int, params: SceneParams | None = N
     return Scene(seed, image, instances)
 
 
-def make_empty_scene(templates: TemplateSet, seed: int, params: SceneParams | None = None) -> Scene:
+def make_empty_scene(templates: TemplateSet, seed: int, params: SceneParams | None = None, *,
+                     background: np.ndarray | None = None) -> Scene:
     """A scene with distractors only (``params`` defaults to ``EMPTY_SCENE_PARAMS``)."""
     base = params or EMPTY_SCENE_PARAMS
-    return make_scene(templates, seed, replace(base, instances=(0, 0)))
+    return make_scene(templates, seed, replace(base, instances=(0, 0)), background=background)
 
 
 # -- drawing ------------------------------------------------------------------

@@ -43,6 +43,9 @@ class RegionSummary:
     evidence: Objects
     """The region's objects as its credal prior was asked about them: counts when every
     detection was sure, else one ``ObjectEvidence`` per instance with its likelihood."""
+    credal: dict[str, float]
+    """The credal part of the region's Dirichlet in the most probable map: what its
+    objects say, without language (what language weighs its descriptions against)."""
 
     @property
     def label(self) -> str:
@@ -190,7 +193,8 @@ class TopologicalMap:
             RegionSummary(region.id, tuple(region.nodes), dict(region.objects),
                           self._named(np.mean(summary.node_labels[region.nodes], axis=0)),
                           query_of({name: instances for name, instances
-                                    in region.sightings.items() if instances}))
+                                    in region.sightings.items() if instances}),
+                          self._named(region.alpha))
             for region in sorted(summary.best.regions.values(), key=lambda r: r.id)
         ]
 

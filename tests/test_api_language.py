@@ -76,7 +76,8 @@ def test_a_description_moves_the_region_toward_its_label(server: Server) -> None
         if region != here:
             assert after[region] == pytest.approx(labels, abs=0.01)
     [described] = posted.json()["descriptions"]
-    assert described == {"text": "this is the classroom", "after": 4, "source": "description"}
+    assert described == {"text": "this is the classroom", "after": 4, "source": "description",
+                         "speaker": "guide"}
     [grounding] = posted.json()["groundings"]
     assert grounding["label"] == "Classroom"
     assert max(grounding["regions"], key=grounding["regions"].get) == str(here)

@@ -76,7 +76,7 @@ def test_a_state_the_model_does_not_reproduce_is_refused(
     broken_view["calls"][0]["view"]["current_region"] = 99
     with pytest.raises(LanguageStateError, match="call 0: ViewError: current region 99"):
         MapLanguage.replayed(LABELS, broken_view)
-    with pytest.raises(LanguageStateError, match="version must be 1"):
-        MapLanguage.replayed(LABELS, state | {"version": 2})
+    with pytest.raises(LanguageStateError, match="version must be 2"):
+        MapLanguage.replayed(LABELS, state | {"version": 1})
     with pytest.raises(LanguageStateError, match="'q7' was never asked"):
         MapLanguage.replayed(LABELS, state | {"asked": "q7"})

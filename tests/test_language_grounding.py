@@ -19,6 +19,7 @@ from mapping.language import (
     RegionView,
     Relation,
     RelationParameters,
+    ReliabilityPrior,
     ViewError,
     fuse,
 )
@@ -28,6 +29,10 @@ LABELS = ("Office", "Classroom", "Hallway", "Room")
 UNIFORM = {label: 0.25 for label in LABELS}
 SLIP = NoiseModel().egocentric_slip
 RANGE = RelationParameters().range_sigma
+INFORMED = ReliabilityPrior().mean
+"""A first report, about regions whose objects say nothing (uniform), is informed with
+the prior's mean probability: P(informed | said X) = ρ (1/K) / (ρ/K + (1 - ρ)/K) = ρ."""
+WEIGHT = DESCRIPTION_WEIGHT * INFORMED
 
 
 def view(positions: dict[int, tuple[float, float]], current: int = 0,
@@ -61,7 +66,7 @@ def test_in_front_of_you_by_hand() -> None:
     assert [(e.region_id, e.label) for e in evidence] == [(1, "Office"), (2, "Office"),
                                                           (3, "Office")]
     assert [e.weight for e in evidence] == pytest.approx(
-        [DESCRIPTION_WEIGHT * p for p in expected[1:]], abs=1e-12)
+        [WEIGHT * p for p in expected[1:]], abs=1e-12)
 
 
 def test_near_a_labelled_landmark_by_hand() -> None:
@@ -94,13 +99,16 @@ def test_egocentric_label_and_name() -> None:
     evidence = model.describe("this is the corridor", three)
     assert [(e.region_id, e.label) for e in evidence] == [(0, "Hallway"), (1, "Hallway"),
                                                           (2, "Hallway")]
-    assert [e.weight for e in evidence] == pytest.approx(
-        [DESCRIPTION_WEIGHT * SLIP / z, DESCRIPTION_WEIGHT / z, DESCRIPTION_WEIGHT * SLIP / z])
-    assert model.describe("we are in Jun's lab", three) == []
-    assert posterior(model, "jun's lab", three) == pytest.approx([SLIP / z, 1 / z, SLIP / z])
-    # The head noun carries the label and the name: "Jun's office" is an Office.
-    office = model.describe("this is Jun's office", three)
-    assert max(office, key=lambda e: e.weight).label == "Office"
+    assert [e.weight for e in evidence] == pytest.approx([WEIGHT * SLIP / z, WEIGHT / z,
+                                                          WEIGHT * SLIP / z])
+    # A place of no label (a kitchen, under these labels) is a name and adds no evidence.
+    assert model.describe("we are in the kitchen", three) == evidence
+    assert posterior(model, "kitchen", three) == pytest.approx([SLIP / z, 1 / z, SLIP / z])
+    # The head noun carries the label and the name: "Jun's lab" is an Office.
+    office = {(e.region_id, e.label): e.weight for e in model.describe("this is Jun's lab",
+                                                                        three)}
+    assert office[1, "Office"] == pytest.approx(WEIGHT / z)
+    assert model.groundings(three)["jun's lab"].label == "Office"
 
 
 def test_named_landmark_by_hand() -> None:
@@ -129,7 +137,7 @@ def test_an_unknown_landmark_waits_until_it_is_named() -> None:
     model.describe("this is the cafeteria", view(positions, current=2, pose=(20, 0, 0)))
     office = {e.region_id: e.weight for e in model.reground(hallway) if e.label == "Office"}
     assert max(office, key=office.__getitem__) != 2  # near the cafeteria, not in it
-    assert sum(office.values()) == pytest.approx(DESCRIPTION_WEIGHT)
+    assert sum(office.values()) == pytest.approx(WEIGHT)
 
 
 def test_reground_follows_the_map() -> None:
@@ -148,7 +156,7 @@ def test_reground_follows_the_map() -> None:
     evidence = model.reground(view(moved))
     assert posterior(model, "#1", view(moved)) == pytest.approx([0.0] + [v / sum(a) for v in a])
     assert evidence == model.evidence
-    assert sum(e.weight for e in evidence) == pytest.approx(DESCRIPTION_WEIGHT)
+    assert sum(e.weight for e in evidence) == pytest.approx(WEIGHT)
 
 
 def test_a_merged_region_hands_its_namings_to_the_nearest_region() -> None:
@@ -222,8 +230,8 @@ def test_fuse_adds_pseudo_counts() -> None:
     layout = view({0: (0.0, 0.0), 1: (4.0, 0.0)})
     model = LanguageModel(LABELS)
     fused = fuse(layout, LABELS, model.describe("the office is ahead of you", layout))
-    # Region 1 holds all of it: α = 2 · 0.25 per label + 5 for Office.
-    assert fused[1]["Office"] == pytest.approx((0.5 + 5) / (2 + 5))
+    # Region 1 holds all of it: α = 2 · 0.25 per label + the weight for Office.
+    assert fused[1]["Office"] == pytest.approx((0.5 + WEIGHT) / (2 + WEIGHT))
     assert fused[0] == pytest.approx(UNIFORM)
     stray = [LabelEvidence(7, "Office", 1.0)]
     with pytest.raises(ViewError, match="region 7|not in the view"):
@@ -249,7 +257,9 @@ def test_groundings_do_not_depend_on_the_map_frame(points, heading, turn, shift,
     # keep the robot's pose in its region's frame: a description re-grounded after a loop
     # closure turns and shifts the whole map (region headings included) does not move,
     # and is grounded as if it had been said on the turned map. Without region headings
-    # only the shift is carried over. A grounded description spreads DESCRIPTION_WEIGHT.
+    # only the shift is carried over. A grounded description of an Office gives region j
+    # the weight times π_j times P(informed | said Office of j), ρ p / (ρ p + (1 - ρ)/K),
+    # with ρ the prior mean (the speaker said nothing else).
     distributions = {rid: {"Classroom": classroom if rid % 2 else 1 - classroom,
                            "Office": 0.5} for rid in range(len(points))}
     c, s = math.cos(turn), math.sin(turn)
@@ -278,6 +288,10 @@ def test_groundings_do_not_depend_on_the_map_frame(points, heading, turn, shift,
         assert regrounded == [None, None]
         assert shifted is None
         return
-    assert sum(e.weight for e in evidence) == pytest.approx(DESCRIPTION_WEIGHT)
+    p = original.distributions(LABELS)[:, 0]
+    informed = INFORMED * p / (INFORMED * p + (1 - INFORMED) / len(LABELS))
+    expected = {rid: DESCRIPTION_WEIGHT * grounding[rid] * informed[k]
+                for k, rid in enumerate(original.ids) if grounding[rid] > 0}
+    assert {e.region_id: e.weight for e in evidence} == pytest.approx(expected)
     for other in [*regrounded, shifted]:
         assert other == pytest.approx(grounding, abs=1e-9)

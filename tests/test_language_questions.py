@@ -77,7 +77,7 @@ def test_the_most_informative_question_is_chosen_and_folded_back() -> None:
     assert question is not None
     assert question.gain == pytest.approx(1 - binary_entropy(EPS))
     assert (question.relation, question.region) == (Relation.THERE, 1)
-    assert question.text == "Is the kitchen the place 4 m ahead of me?"
+    assert question.text == "Is the room ahead of me the kitchen?"
     assert question.cost == 0.0
     model.answer(question.id, True, view)
     # P(yes | r) = 1 - ε for the region pointed at, ε for the other: (0, .95, .05).

@@ -77,7 +77,11 @@ def test_view_of_a_topological_map() -> None:
         assert region.position == pytest.approx(nodes[:, :2].mean(axis=0))
         assert region.heading == pytest.approx(
             math.atan2(np.sin(nodes[:, 2]).mean(), np.cos(nodes[:, 2]).mean()))
-        assert region.label_distribution == summary.label_distribution
+        # language is weighed against the region's own objects, without language
+        credal = sum(summary.credal.values())
+        assert region.label_distribution == pytest.approx(
+            {label: count / credal for label, count in summary.credal.items()})
+        assert region.strength == pytest.approx(credal)
     assert view.pose == pytest.approx(poses[-1])
     assert len(poses) - 1 in next(r.nodes for r in regions if r.id == view.current_region)
     evidence = LanguageModel(labels).describe("this is the hallway", view)

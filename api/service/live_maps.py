@@ -32,7 +32,7 @@ from credal.labels import region_labels
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
 from mapping.label_prior import Objects, PriorSource
-from mapping.language import Question
+from mapping.language import DEFAULT_SPEAKER, Question
 from mapping.snapshot import SnapshotError
 from mapping.topological_map import RegionSummary, TopologicalMap
 
@@ -179,13 +179,14 @@ class MapRegistry:
         return Accepted(seq, seq + 1, region)
 
     # -- language --------------------------------------------------------------------
-    def describe(self, map_id: str, text: str) -> None:
+    def describe(self, map_id: str, text: str, speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground and apply a description, then log it; a refused one writes nothing."""
         check_readable(text)
 
         def apply(live: LiveMap) -> LanguageEvent:
-            live.said().describe(live.ready(), text, live.observations)
-            return LanguageEvent(live.observations, "description", {"text": text})
+            live.said().describe(live.ready(), text, live.observations, speaker=speaker)
+            return LanguageEvent(live.observations, "description",
+                                 {"text": text, "speaker": speaker})
 
         self._said(map_id, apply)
 
@@ -384,7 +385,8 @@ class MapRegistry:
         language, topological_map = live.said(), live.ready()
         try:
             if event.kind == "description":
-                language.describe(topological_map, event.payload["text"], event.after)
+                language.describe(topological_map, event.payload["text"], event.after,
+                                  speaker=event.payload.get("speaker", DEFAULT_SPEAKER))
             elif event.kind == "answer":
                 language.answer(topological_map, event.payload["question_id"],
                                 event.payload["yes"])

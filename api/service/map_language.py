@@ -16,19 +16,22 @@ from typing import Any
 from api.service.errors import ApiError, BadRequest, Conflict
 from api.service.view_json import view_from_json, view_to_json
 from mapping.language import (
+    DEFAULT_SPEAKER,
     DescriptionError,
     Grounding,
+    LanguageError,
     LanguageModel,
     MapView,
     Question,
     QuestionError,
+    SpeakerReliability,
     ViewError,
     parse,
     view_of_map,
 )
 from mapping.topological_map import TopologicalMap
 
-STATE_VERSION = 1
+STATE_VERSION = 2
 """Version of ``MapLanguage.state()``; ``replayed`` refuses any other."""
 
 
@@ -40,11 +43,13 @@ class LanguageStateError(ValueError):
 @dataclass(frozen=True)
 class Description:
     """A sentence the map took, after its first ``after`` observations; ``source`` is
-    ``description`` (POSTed) or ``observation`` (an observation's ``label_text``)."""
+    ``description`` (POSTed) or ``observation`` (an observation's ``label_text``);
+    ``speaker`` is who said it."""
 
     text: str
     after: int
     source: str
+    speaker: str = DEFAULT_SPEAKER
 
 
 def check_readable(text: str) -> None:
@@ -58,7 +63,8 @@ def check_readable(text: str) -> None:
 
 def refusal(error: DescriptionError) -> BadRequest:
     return BadRequest(f"cannot read the description: column {error.column}: {error.reason}",
-                      details=[f"column {error.column}", f"text: {error.text}"])
+                      details=[f"column {error.column}", f"text: {error.text}",
+                               f"kind: {error.kind}"])
 
 
 class MapLanguage:
@@ -77,9 +83,9 @@ class MapLanguage:
 
     # -- what the service calls -------------------------------------------------------
     def describe(self, topological_map: TopologicalMap, text: str, after: int,
-                 source: str = "description") -> None:
+                 source: str = "description", speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground ``text`` on the map and apply the model's complete evidence."""
-        self._describe(_view(topological_map), text, after, source)
+        self._describe(_view(topological_map), text, after, source, speaker)
         self._changed(topological_map)
 
     def answer(self, topological_map: TopologicalMap, question_id: str, yes: bool) -> None:
@@ -112,6 +118,10 @@ class MapLanguage:
         if topological_map.node_count == 0:
             return []
         return list(self.model.groundings(_view(topological_map)).values())
+
+    def speakers(self) -> list[SpeakerReliability]:
+        """Each speaker's reliability as of the last grounding, by name."""
+        return [self.model.speakers[name] for name in sorted(self.model.speakers)]
 
     # -- state -------------------------------------------------------------------------
     def state(self) -> dict[str, Any]:
@@ -149,7 +159,8 @@ class MapLanguage:
     def _replay_call(self, call: dict[str, Any]) -> Question | None:
         view = view_from_json(call["view"])
         if call["call"] == "describe":
-            self._describe(view, str(call["text"]), int(call["after"]), str(call["source"]))
+            self._describe(view, str(call["text"]), int(call["after"]), str(call["source"]),
+                           str(call["speaker"]))
         elif call["call"] == "answer":
             self._answer(view, str(call["question_id"]), bool(call["yes"]))
         elif call["call"] == "ask":
@@ -163,14 +174,17 @@ class MapLanguage:
         return None
 
     # -- model calls, on a view ----------------------------------------------------------
-    def _describe(self, view: MapView, text: str, after: int, source: str) -> None:
+    def _describe(self, view: MapView, text: str, after: int, source: str,
+                  speaker: str) -> None:
         try:
-            self.model.describe(text, view)
+            self.model.describe(text, view, speaker)
         except DescriptionError as error:
             raise refusal(error) from error
-        self.descriptions.append(Description(text, after, source))
-        self._record({"call": "describe", "text": text, "after": after, "source": source},
-                     view)
+        except LanguageError as error:
+            raise BadRequest(f"cannot take the description: {error}") from error
+        self.descriptions.append(Description(text, after, source, speaker))
+        self._record({"call": "describe", "text": text, "after": after, "source": source,
+                      "speaker": speaker}, view)
 
     def _answer(self, view: MapView, question_id: str, yes: bool) -> None:
         try:

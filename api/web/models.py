@@ -205,9 +205,16 @@ class QueryOut(BaseModel):
 
 
 # -- language ------------------------------------------------------------------
+SpeakerName = Annotated[str, StringConstraints(min_length=1, max_length=64,
+                                               pattern=r"^[\w .'-]+$")]
+
+
 class DescriptionIn(Strict):
     text: Annotated[str, StringConstraints(min_length=1, max_length=500)] = Field(
-        examples=["the office is down the hall"])
+        examples=["okay, so the office is down the hall on the left"])
+    speaker: SpeakerName = Field(
+        default="guide", description="who said it: each speaker's reliability is learned "
+        "from how well their descriptions agree with what the map's objects show")
 
 
 class DescriptionOut(BaseModel):
@@ -215,11 +222,19 @@ class DescriptionOut(BaseModel):
     after: int = Field(description="how many observations the map had when it was said")
     source: Literal["description", "observation"] = Field(
         description="POSTed, or an observation's label_text")
+    speaker: str
+
+
+class SpeakerOut(BaseModel):
+    speaker: str
+    reliability: float = Field(description="the chance that what this speaker says of a "
+                               "place's label is informed (mean of its posterior)")
+    reports: int = Field(description="how many of their descriptions name a label")
 
 
 class QuestionOut(BaseModel):
     id: str
-    text: str = Field(examples=["Is the office in front of me?"])
+    text: str = Field(examples=["Is the room on my left the kitchen?"])
     referent: str = Field(description="what the question is about (a name or '#n')")
     gain: float = Field(description="expected entropy reduction of its grounding, bits")
     cost: float = Field(description="the cost of bothering the person, bits")
@@ -239,6 +254,7 @@ class GroundingOut(BaseModel):
     regions: dict[int, float] | None = Field(
         description="where the referent is believed to be: P(region); null if ungrounded")
     entropy: float | None = Field(description="of that distribution, bits")
+    speaker: str = Field(description="who first named it")
 
 
 class LanguageOut(BaseModel):
@@ -246,4 +262,5 @@ class LanguageOut(BaseModel):
 
     descriptions: list[DescriptionOut]
     groundings: list[GroundingOut]
+    speakers: list[SpeakerOut]
     regions: list[RegionOut] = Field(description="the map's regions after it was applied")

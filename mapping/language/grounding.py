@@ -16,8 +16,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mapping.language.lexicon import Reading
-from mapping.language.relations import RelationParameters, landmark_relative, robot_relative
+from mapping.language.relations import (
+    RelationParameters,
+    between,
+    landmark_relative,
+    robot_relative,
+)
 from mapping.language.sentences import Relation
+from mapping.language.understanding import Predicate
 from mapping.language.view import MapView, Pose
 
 
@@ -61,16 +67,6 @@ class Anchor:
 
 
 @dataclass(frozen=True)
-class Predicate:
-    """"the referent is REL landmark": the robot when ``landmark`` is None; for THERE,
-    the region ``target`` the robot points at."""
-
-    relation: Relation
-    landmark: Reading | None = None
-    target: int | None = None
-
-
-@dataclass(frozen=True)
 class Constraint:
     """One sentence or answer about a referent, and where the robot was then.
 
@@ -82,13 +78,19 @@ class Constraint:
     answer: bool | None = None
 
 
+DEFAULT_SPEAKER = "guide"
+"""Who said a description when no one is named."""
+
+
 @dataclass
 class Referent:
-    """A place talked about: how it was first named and everything said about it."""
+    """A place talked about: how it was first named, by whom, and everything said about
+    it."""
 
     key: str
     reading: Reading
     constraints: list[Constraint] = field(default_factory=list)
+    speaker: str = DEFAULT_SPEAKER
 
     @property
     def label(self) -> str | None:
@@ -175,22 +177,26 @@ class Grounder:
     ) -> np.ndarray | None:
         """A(r) for every region r, or None when the landmark cannot be located."""
         region, pose = anchor.resolve(self.view)
-        relation, landmark = predicate.relation, predicate.landmark
+        relation, landmarks = predicate.relation, predicate.landmarks
         if relation is Relation.THERE:
             if predicate.target is None or not self.view.has(predicate.target):
                 return None
             return self._indicator(predicate.target)
         if relation is Relation.HERE:
             return self._indicator(region)
-        here = self.view.index_of(region)
-        if landmark is None:
-            fit = robot_relative(relation, pose, self._positions, self._relations)
-            fit[here] = 0.0
+        if not landmarks:
+            fit = robot_relative(relation, pose, self._positions, self._relations,
+                                 predicate.count)
+            fit[self.view.index_of(region)] = 0.0
             return fit
-        prior = self.landmark_prior(landmark, visiting)
-        if prior is None:
+        priors = [self.landmark_prior(landmark, visiting) for landmark in landmarks]
+        if any(prior is None for prior in priors):
             return None
-        return landmark_relative(relation, pose, self._positions, self._relations) @ prior
+        if relation is Relation.BETWEEN:
+            return np.einsum("fab,a,b->f", between(self._positions, self._relations),
+                             priors[0], priors[1])
+        return landmark_relative(relation, pose, self._positions, self._relations,
+                                 predicate.count) @ priors[0]
 
     def _indicator(self, region_id: int) -> np.ndarray:
         fit = np.zeros(len(self.view.regions))

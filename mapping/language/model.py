@@ -4,7 +4,9 @@ The model owns everything people said; the map owns regions. Every call takes th
 current ``MapView`` and regrounds from scratch: ``describe`` reads a sentence,
 ``reground`` and ``answer`` return the complete evidence of all that was said (to
 replace the map's language counts), ``best_question`` the question worth asking now.
-A bad sentence, view or answer raises and leaves the model as it was (docs/design.md §7).
+Each described label is weighed against the map's own evidence and its speaker's
+reliability (``mapping.language.label_evidence``). A bad sentence, view or answer
+raises and leaves the model as it was (docs/design.md §7).
 """
 
 from __future__ import annotations
@@ -15,37 +17,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mapping.language.errors import DescriptionError, LanguageError, QuestionError
+from mapping.language.errors import LanguageError, QuestionError
 from mapping.language.grounding import (
+    DEFAULT_SPEAKER,
     Anchor,
     Constraint,
     Grounder,
     NoiseModel,
-    Predicate,
     Referent,
     entropy_bits,
 )
-from mapping.language.label_evidence import combined, spread
-from mapping.language.lexicon import DEFAULT_SYNONYMS, Lexicon, Reading
-from mapping.language.parser import parse
+from mapping.language.label_evidence import Report, SpeakerReliability, weigh
+from mapping.language.lexicon import Lexicon, Reading
 from mapping.language.questions import (
-    ROBOT_PROBES,
     Probe,
     Question,
     QuestionCosts,
     information_gain,
-    label_reading,
-    landmark_probe,
-    pointing_probes,
+    probes_for,
 )
 from mapping.language.relations import RelationParameters
-from mapping.language.sentences import Allocentric, Egocentric, Relation, Sentence
+from mapping.language.reliability import ReliabilityPrior
+from mapping.language.understanding import understand
 from mapping.language.view import MapView, fuse
 from mapping.language_anchoring import LabelEvidence
 
-DESCRIPTION_WEIGHT = 5.0
-"""Pseudo-counts one described place adds to its label: more than a vague credal prior
-(IDM strength 2, a few counts once objects are seen), less than a confident one."""
+DESCRIPTION_WEIGHT = 3.0
+"""Pseudo-counts a surely informed description adds to its label: more than a vague
+credal prior (IDM strength 2), less than the objects of a place well seen."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +55,7 @@ class Grounding:
     phrase: str
     label: str | None
     posterior: dict[int, float] | None
+    speaker: str = DEFAULT_SPEAKER
 
     @property
     def entropy(self) -> float | None:
@@ -71,19 +71,21 @@ class LanguageModel:
         self,
         labels: Sequence[str],
         *,
-        synonyms: Mapping[str, str] = DEFAULT_SYNONYMS,
+        lexicon: Lexicon | None = None,
         relations: RelationParameters | None = None,
         noise: NoiseModel | None = None,
         costs: QuestionCosts | None = None,
+        reliability: ReliabilityPrior | None = None,
         description_weight: float = DESCRIPTION_WEIGHT,
     ) -> None:
         if not labels or len(set(labels)) != len(labels):
             raise LanguageError(f"labels must be distinct and non-empty, got {list(labels)}")
         self.labels = tuple(labels)
-        self.lexicon = Lexicon(self.labels, synonyms)
+        self.lexicon = lexicon or Lexicon(self.labels)
         self.relations = relations or RelationParameters()
         self.noise = noise or NoiseModel()
         self.costs = costs or QuestionCosts()
+        self.reliability = reliability or ReliabilityPrior()
         self.description_weight = description_weight
         self._referents: dict[str, Referent] = {}
         self._names: dict[str, str] = {}
@@ -94,17 +96,26 @@ class LanguageModel:
         self._question_count = 0
         self.evidence: list[LabelEvidence] = []
         """The complete evidence from the last call that grounded."""
+        self.speakers: dict[str, SpeakerReliability] = {}
+        """Each speaker's reliability, from the last call that grounded."""
 
     # -- descriptions ------------------------------------------------------------------
-    def describe(self, text: str, view: MapView) -> list[LabelEvidence]:
-        """Read ``text`` and return the evidence of the place it describes."""
+    def describe(
+        self, text: str, view: MapView, speaker: str = DEFAULT_SPEAKER
+    ) -> list[LabelEvidence]:
+        """Read ``text`` (said by ``speaker``) and return all evidence, this
+        description's included (a new report changes its speaker's reliability, so the
+        weight of what they said before)."""
         view.check_labels(self.labels)
-        sentence = parse(text)
-        figure, constraint = self._constraint(text, sentence, view)
-        key = self._referent_for(figure)
-        self._referents[key].constraints.append(constraint)
-        posteriors, _ = self._ground(view)
-        return combined(self._spread(self._referents[key], posteriors[key], view))
+        if not speaker.strip():
+            raise LanguageError("a speaker is a non-empty name")
+        understood = understand(text, self.lexicon, self._names)
+        anchor = Anchor.of(view)
+        key = self._referent_for(understood.figure, speaker)
+        self._referents[key].constraints.extend(
+            Constraint(predicate, anchor) for predicate in understood.predicates)
+        self._ground(view)
+        return self.evidence
 
     def reground(self, view: MapView) -> list[LabelEvidence]:
         """All evidence, grounded again on ``view`` (after the map changed)."""
@@ -119,7 +130,8 @@ class LanguageModel:
         return {
             key: Grounding(key, referent.phrase, referent.label,
                            None if posteriors[key] is None else
-                           dict(zip(view.ids, map(float, posteriors[key]), strict=True)))
+                           dict(zip(view.ids, map(float, posteriors[key]), strict=True)),
+                           referent.speaker)
             for key, referent in self._referents.items()
         }
 
@@ -131,7 +143,8 @@ class LanguageModel:
         return None if chosen is None else chosen[0]
 
     def best_question(self, view: MapView, now: float) -> Question | None:
-        """The question with the largest gain minus cost, if it scores above the minimum.
+        """The question with the largest gain minus cost, if it is worth asking (gain and
+        score above their minimums).
 
         Returning a question means the robot asks it: the time and the per-referent count
         that the cost uses are updated.
@@ -171,13 +184,13 @@ class LanguageModel:
         if not scored:
             return None
         score, key, probe, gain, cost = max(scored, key=lambda candidate: candidate[0])
-        if score < self.costs.minimum_score:
+        if score < self.costs.minimum_score or gain < self.costs.minimum_gain:
             return None
         predicate = probe.predicate
-        landmark = predicate.landmark.phrase.text if predicate.landmark is not None else None
-        question = Question(f"q{self._question_count + 1}",
-                            probe.text(self._referents[key].phrase), key, predicate.relation,
-                            landmark, predicate.target, gain, cost, now)
+        landmark = (predicate.landmarks[0].phrase.text if predicate.landmarks else None)
+        question = Question(f"q{self._question_count + 1}", probe.text(self._referents[key]),
+                            key, predicate.relation, landmark, predicate.target, gain, cost,
+                            now)
         return question, probe, anchor
 
     def _candidates(
@@ -185,52 +198,31 @@ class LanguageModel:
     ) -> Iterator[tuple[float, str, Probe, float, float]]:
         """(score, referent key, probe, gain, cost) of every question that can be asked."""
         posteriors, grounder = self._ground(view)
+        named = [other.reading for other in self._referents.values()
+                 if other.reading.name is not None]
         for key, referent in self._referents.items():
             posterior = posteriors[key]
             if posterior is None or entropy_bits(posterior) <= 1e-9:
                 continue
             cost = self.costs.cost(now, self._last_asked, self._asked_about.get(key, 0))
-            for probe in self._probes(referent, view):
-                if (key, probe.text(referent.phrase), anchor.region_id) in self._asked:
+            landmarks = [reading for reading in named if reading.name != referent.reading.name]
+            for probe in probes_for(referent, view, landmarks, self.labels):
+                text = probe.text(referent)
+                if (key, text, anchor.region_id) in self._asked:
                     continue
                 fit = grounder.applicability(probe.predicate, anchor)
                 if fit is not None:
                     gain = information_gain(posterior, grounder.answer_likelihood(fit, True))
                     yield gain - cost, key, probe, gain, cost
 
-    def _constraint(
-        self, text: str, sentence: Sentence, view: MapView
-    ) -> tuple[Reading, Constraint]:
-        anchor = Anchor.of(view)
-        if isinstance(sentence, Egocentric):
-            return self.lexicon.read(sentence.place), Constraint(Predicate(Relation.HERE),
-                                                                     anchor)
-        assert isinstance(sentence, Allocentric)
-        figure = self.lexicon.read(sentence.figure)
-        landmark = None
-        if sentence.landmark is not None:
-            landmark = self.lexicon.read(sentence.landmark)
-            if landmark.name is not None and landmark.name == figure.name:
-                raise DescriptionError(text, sentence.landmark.column,
-                                       f"{figure.phrase.text!r} cannot be "
-                                       f"{sentence.relation.value} itself")
-        return figure, Constraint(Predicate(sentence.relation, landmark), anchor)
-
-    def _referent_for(self, reading: Reading) -> str:
+    def _referent_for(self, reading: Reading, speaker: str) -> str:
         if reading.name is not None and reading.name in self._names:
             return self._names[reading.name]
         key = reading.name if reading.name is not None else f"#{len(self._referents) + 1}"
-        self._referents[key] = Referent(key, reading)
+        self._referents[key] = Referent(key, reading, speaker=speaker)
         if reading.name is not None:
             self._names[reading.name] = key
         return key
-
-    def _probes(self, referent: Referent, view: MapView) -> list[Probe]:
-        landmarks = [other.reading for other in self._referents.values()
-                     if other.reading.name is not None and other.key != referent.key]
-        landmarks += [label_reading(label) for label in self.labels]
-        return [*ROBOT_PROBES, *pointing_probes(view),
-                *(landmark_probe(landmark) for landmark in landmarks)]
 
     def _grounder(self, view: MapView, label_prior: Mapping[str, np.ndarray]) -> Grounder:
         return Grounder(view, self._referents, self._names, label_prior, self.relations,
@@ -240,9 +232,7 @@ class LanguageModel:
         self, view: MapView, posteriors: Mapping[str, np.ndarray | None]
     ) -> dict[str, np.ndarray]:
         """P(label | region) per label: the view fused with egocentric evidence only."""
-        egocentric = [item for key, referent in self._referents.items()
-                      if referent.is_egocentric
-                      for item in self._spread(referent, posteriors[key], view)]
+        egocentric, _ = self._weigh(posteriors, view)
         fused = fuse(view, self.labels, egocentric)
         return {label: np.array([fused[rid][label] for rid in view.ids])
                 for label in self.labels}
@@ -257,13 +247,15 @@ class LanguageModel:
         grounder = self._grounder(view, self._label_prior(view, egocentric))
         posteriors = {key: egocentric[key] if key in egocentric else grounder.posterior(key)
                       for key in self._referents}
-        self.evidence = combined(item for key, referent in self._referents.items()
-                                 for item in self._spread(referent, posteriors[key], view))
+        self.evidence, self.speakers = self._weigh(posteriors, view)
         return posteriors, grounder
 
-    def _spread(
-        self, referent: Referent, posterior: np.ndarray | None, view: MapView
-    ) -> list[LabelEvidence]:
-        if referent.label is None or posterior is None:
-            return []
-        return spread(referent.label, view.ids, posterior, self.description_weight)
+    def _weigh(
+        self, posteriors: Mapping[str, np.ndarray | None], view: MapView
+    ) -> tuple[list[LabelEvidence], dict[str, SpeakerReliability]]:
+        """The evidence of the labelled, grounded referents among ``posteriors``."""
+        reports = [Report(self._referents[key].speaker, self._referents[key].label, posterior)
+                   for key, posterior in posteriors.items()
+                   if posterior is not None and self._referents[key].label is not None]
+        return weigh(reports, view.ids, self.labels, view.distributions(self.labels),
+                     self.reliability, self.description_weight)

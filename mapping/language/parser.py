@@ -1,178 +1,140 @@
-"""The grammar of descriptions, and the parser that turns a sentence into a ``Sentence``.
+"""The grammar of descriptions, over the tokens of the normalisation pass.
 
-Egocentric forms ("this is NP", "we are in NP"), allocentric ones ("NP is REL L",
-"there is NP REL L") and robot-only ones ("NP is to your left", "NP is down the hall").
-A sentence is read exactly or rejected with the column where reading failed
-(``DescriptionError``), never guessed at. Every form: docs/design.md §7.1.
+``parse`` normalises a sentence (``mapping.language.tokens``: markers, fillers and
+adverbs dropped, phrases as single tokens) and reads the tokens with a small LALR
+grammar: egocentric forms ("this is NP", "we are in NP", "NP is here", "this room is
+called NP"), allocentric ones ("NP is REL...", "there is NP REL...", "you'll find NP
+REL...") with one or more relation phrases, inverted ones ("REL... is NP", "on your
+right, NP") and "the room REL... is NP". A sentence is read exactly or refused with
+the column where reading failed (``DescriptionError``), never guessed at. Every form:
+docs/design.md §7.1.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
 from functools import cache
 
 import lark
+from lark.common import LexerConf
+from lark.lexer import Lexer
 
 from mapping.language.errors import DescriptionError
-from mapping.language.lexicon import HALLWAY_WORDS
-from mapping.language.sentences import Allocentric, Egocentric, Phrase, Relation, Sentence
+from mapping.language.phrases import RelationPhrase
+from mapping.language.sentences import Allocentric, Egocentric, Located, Phrase, Sentence
+from mapping.language.tokens import Token, normalise
 
 GRAMMAR = r"""
-start: sentence END?
-?sentence: egocentric | allocentric
+start: ego | naming | here | located | there | find | inverted | pointed
 
-egocentric: _intro phrase
-          | phrase IS HERE               -> egocentric_here
-_intro: THIS IS | HERE IS | HERE_S | _subject (IN | AT)
-_subject: WE ARE | I AM | YOU ARE | WE_RE | I_M | YOU_RE
+ego: EGO np
+naming: NAMING np
+here: np COP HERE
+located: np COP _rels
+there: THERE_IS np _rels
+find: FIND np _rels
+inverted: _rels (COP | THERE_IS | FIND | COMMA) np
+pointed: np _rels COP np
 
-allocentric: phrase IS relation
-           | (THERE IS | THERE_S) phrase relation
+_rels: rel+
+rel: REL_ROBOT                        -> robot
+   | REL_LANDMARK landmark            -> landmark
+   | REL_OPTIONAL (FROM landmark)?    -> optional
+   | REL_TWO landmark AND landmark    -> two
 
-relation: _near landmark                       -> near
-        | FAR AWAY? FROM landmark              -> far
-        | BEHIND landmark                      -> behind
-        | (IN FRONT | AHEAD) OF landmark       -> front
-        | ((TO | ON) THE)? LEFT OF landmark    -> left
-        | ((TO | ON) THE)? RIGHT OF landmark   -> right
-        | (TO | ON) _owner LEFT                -> robot_left
-        | (TO | ON) _owner RIGHT               -> robot_right
-        | DOWN phrase                          -> down
-_near: NEAR TO? | NEXT TO | CLOSE TO | BY | BESIDE
-_owner: YOUR | MY | OUR
+landmark: ROBOT | HERE | np
+np: DET? WORD+
 
-landmark: (YOU | ME | US | HERE)               -> robot
-        | phrase
-phrase: (THE | A | AN)? WORD+
-
-THIS: "this"i
-IS: "is"i
-HERE: "here"i
-HERE_S: "here's"i
-WE: "we"i
-ARE: "are"i
-I: "i"i
-AM: "am"i
-YOU: "you"i
-WE_RE: "we're"i
-I_M: "i'm"i
-YOU_RE: "you're"i
-IN: "in"i
-AT: "at"i
-THERE: "there"i
-THERE_S: "there's"i
-NEAR: "near"i
-TO: "to"i
-NEXT: "next"i
-CLOSE: "close"i
-BY: "by"i
-BESIDE: "beside"i
-FAR: "far"i
-AWAY: "away"i
-FROM: "from"i
-BEHIND: "behind"i
-FRONT: "front"i
-AHEAD: "ahead"i
-OF: "of"i
-ON: "on"i
-LEFT: "left"i
-RIGHT: "right"i
-YOUR: "your"i
-MY: "my"i
-OUR: "our"i
-ME: "me"i
-US: "us"i
-DOWN: "down"i
-THE: "the"i
-A: "a"i
-AN: "an"i
-WORD: /[a-z0-9][a-z0-9'\-]*/i
-END: /[.!]/
-
-%import common.WS
-%ignore WS
+%declare EGO NAMING COP HERE THERE_IS FIND COMMA REL_ROBOT REL_LANDMARK REL_OPTIONAL
+%declare REL_TWO FROM AND ROBOT DET WORD
 """
 
-_DETERMINERS = {"THE", "A", "AN"}
+_EXPECTED = {
+    "WORD": "a place (such as 'the kitchen')", "DET": "a place (such as 'the kitchen')",
+    "COP": "'is'", "THERE_IS": "'there is'", "FIND": "'you'll find'",
+    "REL_ROBOT": "where it is (such as 'on your left', 'next to the kitchen')",
+    "REL_LANDMARK": "where it is (such as 'on your left', 'next to the kitchen')",
+    "REL_OPTIONAL": "where it is (such as 'on your left', 'next to the kitchen')",
+    "REL_TWO": "where it is (such as 'on your left', 'next to the kitchen')",
+    "HERE": "'here'", "ROBOT": "'you'", "FROM": "'from'", "AND": "'and'", "COMMA": "','",
+    "EGO": "'this is'", "NAMING": "'this is called'", "$END": "the end",
+}
 
 
 def parse(text: str) -> Sentence:
     """Read one description; ``DescriptionError`` (with the column) when it is not one."""
-    normalised = text.replace("\u2019", "'")  # same length: columns stay right
+    tokens = normalise(text).tokens
     try:
-        tree = _parser().parse(normalised)
-    except lark.UnexpectedCharacters as error:
-        raise DescriptionError(text, error.column,
-                               f"unexpected character {normalised[error.pos_in_stream]!r}"
-                               ) from error
+        tree = _parser().parse(tokens)  # type: ignore[arg-type]
     except lark.UnexpectedToken as error:
-        raise _token_error(text, error) from error
-    except lark.UnexpectedEOF as error:
-        raise DescriptionError(text, len(text) + 1, "the sentence ended early") from error
-    return _sentence(text, tree.children[0])
+        raise _token_error(text, tokens, error) from error
+    return _sentence(tokens, tree.children[0])
+
+
+class _TokenLexer(Lexer):
+    """Hands the normaliser's tokens to lark; each carries its index as ``start_pos``."""
+
+    def __init__(self, lexer_conf: LexerConf) -> None:
+        pass
+
+    def lex(self, data: Sequence[Token]) -> Iterator[lark.Token]:  # type: ignore[override]
+        for index, token in enumerate(data):
+            yield lark.Token(token.kind, token.text, start_pos=index, line=1,
+                             column=token.column)
 
 
 @cache
 def _parser() -> lark.Lark:
-    return lark.Lark(GRAMMAR, parser="lalr", lexer="basic")
+    return lark.Lark(GRAMMAR, parser="lalr", lexer=_TokenLexer)
 
 
-def _token_error(text: str, error: lark.UnexpectedToken) -> DescriptionError:
+def _token_error(text: str, tokens: Sequence[Token], error: lark.UnexpectedToken
+                 ) -> DescriptionError:
+    expected = sorted({_EXPECTED[name] for name in error.interactive_parser.accepts()
+                       if name in _EXPECTED})
+    wanted = " or ".join(expected) if expected else "the end"
     if error.token.type == "$END":
-        column, found = len(text) + 1, "the sentence ended"
-    else:
-        column, found = error.column, f"unexpected {str(error.token)!r}"
-    expected = sorted(_terminal_text(name) for name in error.interactive_parser.accepts())
-    return DescriptionError(text, column, f"{found}; expected {' or '.join(expected)}")
+        return DescriptionError(text, len(text) + 1, f"the sentence ended early; expected "
+                                f"{wanted}")
+    token = tokens[error.token.start_pos]
+    return DescriptionError(text, token.column, f"unexpected {token.text!r}; expected {wanted}")
 
 
-def _terminal_text(name: str) -> str:
-    if name == "WORD":
-        return "a word"
-    if name == "END":
-        return "'.'"
-    if name == "$END":
-        return "the end"
-    return repr(name.lower().replace("_s", "'s").replace("_re", "'re").replace("_m", "'m"))
+def _sentence(tokens: Sequence[Token], tree: lark.Tree) -> Sentence:
+    phrases = [_phrase(tokens, child) for child in _subtrees(tree, "np")]
+    kind = str(tree.data)
+    if kind in ("ego", "naming", "here"):
+        opening = tokens[tree.children[0].start_pos] if kind != "here" else None
+        subject = tuple(opening.value) if opening is not None and opening.value else ()
+        return Egocentric(phrases[0], kind == "naming", subject)
+    relations = tuple(_located(tokens, child) for child in tree.children
+                      if isinstance(child, lark.Tree)
+                      and child.data in ("robot", "landmark", "optional", "two"))
+    figure = phrases[-1] if kind in ("inverted", "pointed") else phrases[0]
+    return Allocentric(figure, relations)
 
 
-def _sentence(text: str, tree: lark.Tree) -> Sentence:
-    if tree.data in ("egocentric", "egocentric_here"):
-        return Egocentric(_phrase(next(_subtrees(tree, "phrase"))))
-    figure = _phrase(next(_subtrees(tree, "phrase")))
-    relation_tree = next(child for child in tree.children
-                         if isinstance(child, lark.Tree) and child.data != "phrase")
-    return _allocentric(text, figure, relation_tree)
+def _located(tokens: Sequence[Token], tree: lark.Tree) -> Located:
+    head = tokens[tree.children[0].start_pos]
+    meaning: RelationPhrase = head.value
+    landmarks = tuple(_landmark(tokens, child) for child in _subtrees(tree, "landmark"))
+    return Located(meaning.relation, tuple(lm for lm in landmarks if lm is not None),
+                   head.column, meaning.count)
 
 
-_RELATIONS = {
-    "near": Relation.NEAR, "far": Relation.FAR, "behind": Relation.BEHIND,
-    "front": Relation.FRONT, "left": Relation.LEFT, "right": Relation.RIGHT,
-    "robot_left": Relation.LEFT, "robot_right": Relation.RIGHT, "down": Relation.DOWN,
-}
+def _landmark(tokens: Sequence[Token], tree: lark.Tree) -> Phrase | None:
+    """The landmark's phrase, None when it is the robot ("you", "here")."""
+    nps = list(_subtrees(tree, "np"))
+    return _phrase(tokens, nps[0]) if nps else None
 
 
-def _allocentric(text: str, figure: Phrase, relation_tree: lark.Tree) -> Allocentric:
-    relation = _RELATIONS[str(relation_tree.data)]
-    if relation is Relation.DOWN:
-        path = _phrase(next(_subtrees(relation_tree, "phrase")))
-        if path.words[-1].lower() not in HALLWAY_WORDS:
-            raise DescriptionError(text, path.column,
-                                   f"'down' is only understood along a hall "
-                                   f"({', '.join(sorted(HALLWAY_WORDS))}), not {path.text!r}")
-        return Allocentric(figure, relation, None)
-    landmark_trees = list(_subtrees(relation_tree, "landmark", "robot"))
-    if not landmark_trees or landmark_trees[0].data == "robot":
-        return Allocentric(figure, relation, None)
-    return Allocentric(figure, relation, _phrase(landmark_trees[0].children[0]))
-
-
-def _subtrees(tree: lark.Tree, *names: str):
+def _subtrees(tree: lark.Tree, name: str) -> Iterator[lark.Tree]:
     return (child for child in tree.children
-            if isinstance(child, lark.Tree) and child.data in names)
+            if isinstance(child, lark.Tree) and child.data == name)
 
 
-def _phrase(tree: lark.Tree) -> Phrase:
-    tokens = list(tree.children)
-    definite = tokens[0].type in _DETERMINERS
-    words = tuple(str(token) for token in tokens if token.type == "WORD")
-    return Phrase(words, tokens[0].column, definite)
+def _phrase(tokens: Sequence[Token], tree: lark.Tree) -> Phrase:
+    parts = [tokens[child.start_pos] for child in tree.children]
+    definite = parts[0].kind == "DET"
+    words = tuple(word.surface for part in parts if part.kind == "WORD" for word in part.words)
+    return Phrase(words, parts[0].column, definite)

@@ -11,21 +11,30 @@ class Relation(Enum):
 
     HERE = "here"  # the figure is the region the robot is in
     NEAR = "near"
-    FAR = "far"
+    NEXT = "next to"
+    FAR = "far from"
     FRONT = "in front of"
     BEHIND = "behind"
     LEFT = "left of"
     RIGHT = "right of"
     DOWN = "down the hall from"
+    END = "at the end of the hall"
+    ACROSS = "across from"
+    DOORS = "doors down from"
+    CORNER = "around the corner from"
+    PAST = "past"
+    IN = "in"
+    BETWEEN = "between"
     THERE = "the place pointed at"  # questions only: a region the robot points to
 
 
 @dataclass(frozen=True)
 class Phrase:
-    """A noun phrase as written: its words without the determiner, where it starts.
+    """A noun phrase as written: its words without the article, where it starts.
 
-    ``column`` is 1-based (the determiner's column when there is one); ``definite`` says
-    whether it had a determiner, so questions can say "the kitchen" but "Jun's lab".
+    ``column`` is 1-based (the article's column when there is one); ``definite`` says
+    whether it had an article, so questions can say "the kitchen" but "Jun's lab".
+    Possessive determiners stay among the words ("my office" is a name of its own).
     """
 
     words: tuple[str, ...]
@@ -43,23 +52,41 @@ class Phrase:
 
 
 @dataclass(frozen=True)
+class Located:
+    """One relation phrase: the figure is ``relation`` to ``landmarks``.
+
+    No landmark means the robot ("behind you", "on the left", "down the hall"); two
+    are "between A and B". ``count`` is the number of doors of DOORS ("two doors
+    down"); ``column`` is where the relation phrase starts.
+    """
+
+    relation: Relation
+    landmarks: tuple[Phrase, ...]
+    column: int
+    count: int | None = None
+
+
+@dataclass(frozen=True)
 class Egocentric:
-    """"this is the kitchen": the place the robot is in is ``place``."""
+    """"this is the kitchen": the place the robot is in is ``place``.
+
+    ``naming`` is true when the sentence gives the place a name ("this is called the
+    Fishbowl"); ``subject`` holds the words between "this" and the verb ("room" of
+    "this room is the Fishbowl"). Either lets the name be a word of no place.
+    """
 
     place: Phrase
+    naming: bool = False
+    subject: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
 class Allocentric:
-    """"the kitchen is down the hall": ``figure`` stands in ``relation`` to ``landmark``.
-
-    ``landmark`` is None when it is the robot itself ("behind you", "near me", "down
-    the hall").
-    """
+    """"the kitchen is down the hall on the left": ``figure`` stands in every relation
+    of ``relations`` (one or more, all of them at once)."""
 
     figure: Phrase
-    relation: Relation
-    landmark: Phrase | None
+    relations: tuple[Located, ...]
 
 
 Sentence = Egocentric | Allocentric

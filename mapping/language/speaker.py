@@ -113,7 +113,9 @@ class Speaker:
                    for other in self._landmark_regions(question.landmark) if other != target)
 
     def _landmark_regions(self, phrase: str) -> list[int]:
-        words = phrase.lower().removeprefix("the ")
+        words = phrase.lower()
+        for article in ("the ", "an ", "a "):
+            words = words.removeprefix(article)
         if words in self._names:
             return [self._names[words]]
         return [rid for rid, label in self.layout.truth.items() if label.lower() == words]

@@ -3,7 +3,8 @@
 A ``MapView`` gives each region an id, a position (the centroid of its places), a label
 distribution and the pseudo-counts it is worth (``strength``, by default the IDM
 strength of a vague credal prior), plus where the robot is; ``view_of_map`` makes one
-for ``mapping.TopologicalMap``, ``fuse`` adds language evidence to it (docs/design.md §7).
+for ``mapping.TopologicalMap`` from its regions' object evidence, ``fuse`` adds language
+evidence to it (docs/design.md §7).
 """
 
 from __future__ import annotations
@@ -135,11 +136,13 @@ def fuse(
             for rid, row in zip(view.ids, means, strict=True)}
 
 
-def view_of_map(topological_map: TopologicalMap, strength: float = DEFAULT_STRENGTH) -> MapView:
+def view_of_map(topological_map: TopologicalMap) -> MapView:
     """The view of a ``TopologicalMap``'s most probable particle.
 
     A region's position is the mean of its nodes' estimated positions, its heading their
-    circular mean heading; the robot is at the last node, in that node's region.
+    circular mean heading; its label distribution and strength are those of the credal
+    part of its Dirichlet (its objects, without language: the evidence descriptions are
+    weighed against); the robot is at the last node, in that node's region.
     """
     poses = topological_map.poses()
     if len(poses) == 0:
@@ -150,8 +153,10 @@ def view_of_map(topological_map: TopologicalMap, strength: float = DEFAULT_STREN
         nodes = poses[list(summary.nodes)]
         centroid = nodes[:, :2].mean(axis=0)
         heading = math.atan2(float(np.sin(nodes[:, 2]).mean()), float(np.cos(nodes[:, 2]).mean()))
+        strength = sum(summary.credal.values())
+        distribution = {label: count / strength for label, count in summary.credal.items()}
         regions.append(RegionView(summary.id, (float(centroid[0]), float(centroid[1])),
-                                  dict(summary.label_distribution), strength, heading))
+                                  distribution, strength, heading))
         if last in summary.nodes:
             current = summary.id
     if current is None:

@@ -23,6 +23,7 @@ from api.web.models import (
     GroundingOut,
     LanguageOut,
     QuestionOut,
+    SpeakerOut,
 )
 from mapping.language import Grounding, Question
 
@@ -32,12 +33,13 @@ LANGUAGE_WRITE_ERRORS = {**errors(400, 404, 409), **WRITE_ERRORS}
 
 def _description_out(description: Description) -> DescriptionOut:
     return DescriptionOut(text=description.text, after=description.after,
-                          source=description.source)
+                          source=description.source, speaker=description.speaker)
 
 
 def _grounding_out(grounding: Grounding) -> GroundingOut:
     return GroundingOut(referent=grounding.key, phrase=grounding.phrase, label=grounding.label,
-                        regions=grounding.posterior, entropy=grounding.entropy)
+                        regions=grounding.posterior, entropy=grounding.entropy,
+                        speaker=grounding.speaker)
 
 
 def _language_out(live: LiveMap, services: Services) -> LanguageOut:
@@ -46,6 +48,8 @@ def _language_out(live: LiveMap, services: Services) -> LanguageOut:
         return LanguageOut(
             descriptions=[_description_out(d) for d in said.descriptions],
             groundings=[_grounding_out(g) for g in said.groundings(live.ready())],
+            speakers=[SpeakerOut(speaker=s.speaker, reliability=s.reliability,
+                                 reports=s.reports) for s in said.speakers()],
             regions=regions_view(live, services.classifier),
         )
 
@@ -54,10 +58,11 @@ def _language_out(live: LiveMap, services: Services) -> LanguageOut:
              dependencies=[Depends(require_writer)],
              responses=LANGUAGE_WRITE_ERRORS)
 def describe(map_id: MapId, body: DescriptionIn, services: ServicesDep) -> LanguageOut:
-    """Ground a description on the map's regions ("this is the office", "the classroom is
-    down the hall"); 400 with the column where reading stopped, and nothing stored, for
-    a sentence the grammar cannot read."""
-    services.maps.describe(map_id, body.text)
+    """Ground a description on the map's regions ("this is the office", "okay, the
+    classroom is down the hall on the left"); 400 with the column where reading stopped
+    and why (not a place, another floor, a question, ...), and nothing stored, for a
+    sentence that describes no place the map can hold."""
+    services.maps.describe(map_id, body.text, body.speaker)
     return _language_out(services.maps.get(map_id), services)
 
 

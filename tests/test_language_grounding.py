@@ -295,3 +295,67 @@ def test_groundings_do_not_depend_on_the_map_frame(points, heading, turn, shift,
     assert {e.region_id: e.weight for e in evidence} == pytest.approx(expected)
     for other in [*regrounded, shifted]:
         assert other == pytest.approx(grounding, abs=1e-9)
+
+
+def gaussian(d: float, sigma: float) -> float:
+    return math.exp(-d * d / (2 * sigma * sigma))
+
+
+def test_new_relations_by_hand() -> None:
+    p = RelationParameters()
+    east = (0.0, 0.0, 0.0)  # robot at the origin facing +x, along the hall
+    rooms = np.array([[4.0, 3.0], [8.0, 3.0], [4.0, -3.0], [-4.0, 3.0], [12.0, 0.0]])
+    # next to (robot): 1 within a door's spacing, then a Gaussian beyond it
+    d = np.hypot(rooms[:, 0], rooms[:, 1])
+    nxt = robot_relative(Relation.NEXT, east, rooms, p)
+    assert nxt == pytest.approx([gaussian(max(v - p.next_distance, 0), p.next_sigma)
+                                 for v in d])
+    # two doors down: 2 × 4 m along the heading, lateral offset within σ_lateral
+    doors = robot_relative(Relation.DOORS, east, rooms, p, count=2)
+    expected = [gaussian(x - 8.0, 2.0) * gaussian(y, p.lateral_sigma) if x > 0 else 0.0
+                for x, y in rooms]
+    assert doors == pytest.approx(expected)
+    assert int(np.argmax(doors)) == 1
+    # at the end of the hall: far along the heading
+    end = robot_relative(Relation.END, east, rooms, p)
+    assert int(np.argmax(end)) == 4
+    # across from region 0 (4, 3): the room mirrored across the robot's line, (4, -3)
+    across = landmark_relative(Relation.ACROSS, east, rooms, p)
+    assert across[2, 0] == pytest.approx(1.0)
+    assert across[1, 0] == pytest.approx(gaussian(math.hypot(4.0, 6.0), p.across_sigma))
+    # past region 0: farther along the heading than it
+    past = landmark_relative(Relation.PAST, east, rooms, p)
+    assert past[1, 0] == pytest.approx(gaussian(4.0, p.past_sigma))
+    assert past[3, 0] == pytest.approx(math.exp(-2 * p.kappa) * gaussian(8.0, p.past_sigma))
+    # around the corner: about 8 m away
+    corner = robot_relative(Relation.CORNER, east, rooms, p)
+    assert corner == pytest.approx([gaussian(v - p.corner_distance, p.corner_sigma)
+                                    for v in d])
+    with pytest.raises(ValueError, match="needs a landmark"):
+        robot_relative(Relation.IN, east, rooms, p)
+
+
+def test_between_two_landmarks_by_hand() -> None:
+    # "the office is between the kitchen and the lab", the kitchen named in region 1,
+    # the lab in region 3; region 2 is at their midpoint.
+    positions = {0: (0.0, -6.0), 1: (-4.0, 0.0), 2: (0.0, 0.0), 3: (4.0, 0.0), 4: (0.0, 6.0)}
+    model = LanguageModel(LABELS)
+    model.describe("this is the kitchen", view(positions, current=1, pose=(-4.0, 0.0, 0.0)))
+    model.describe("this is the library", view(positions, current=3, pose=(4.0, 0.0, 0.0)))
+    here = view(positions, current=0, pose=(0.0, -6.0, 0.0))
+    model.describe("the office is between the kitchen and the library", here)
+    k = [SLIP, 1.0, SLIP, SLIP, SLIP]
+    lab = [SLIP, SLIP, SLIP, 1.0, SLIP]
+    xy = np.array(list(positions.values()))
+    fit = np.zeros(5)
+    for a in range(5):
+        for b in range(5):
+            if a == b:
+                continue
+            sigma = max(np.hypot(*(xy[a] - xy[b])) / 2, RelationParameters().in_sigma)
+            for f in range(5):
+                if f not in (a, b):
+                    fit[f] += k[a] * lab[b] * gaussian(np.hypot(*(xy[f] - (xy[a] + xy[b]) / 2)),
+                                                       sigma)
+    assert posterior(model, "#3", here) == pytest.approx(list(fit / fit.sum()))
+    assert int(np.argmax(posterior(model, "#3", here))) == 2

@@ -10,14 +10,17 @@ import pytest
 from mapping.language import (
     LanguageError,
     LanguageModel,
+    Lexicon,
     MapView,
     NoiseModel,
+    Phrase,
     QuestionCosts,
     QuestionError,
     RegionView,
     Relation,
 )
-from mapping.language.questions import information_gain
+from mapping.language.grounding import Referent
+from mapping.language.questions import information_gain, probes_for
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 UNIFORM = {label: 0.25 for label in LABELS}
@@ -181,3 +184,45 @@ def test_answer_errors_change_nothing() -> None:
     model.answer(question.id, False, view)
     with pytest.raises(QuestionError):
         model.answer(question.id, False, view)
+
+
+def test_a_nearly_certain_place_is_not_asked_about() -> None:
+    # "the kitchen is near you" with the region ahead 3 m away and the one behind 10 m
+    # away: P(ahead) = 1 / (1 + e^(-91/18)) ≈ 0.994, 0.055 bits of entropy. The best
+    # question would teach about 0.04 bits: above the minimum score, under the minimum
+    # gain, so it is not worth a person's time.
+    positions = {0: (0.0, 0.0), 1: (3.0, 0.0), 2: (-10.0, 0.0)}
+    view = MapView(tuple(RegionView(rid, xy, UNIFORM) for rid, xy in positions.items()),
+                   (0.0, 0.0, 0.0), 0)
+    model = LanguageModel(LABELS)
+    model.describe("the kitchen is near you", view)
+    assert posterior(model, "kitchen", view)[1] == pytest.approx(1 / (1 + math.exp(-91 / 18)))
+    assert model.best_question(view, now=0.0) is None
+    eager = LanguageModel(LABELS, costs=QuestionCosts(minimum_gain=0.0))
+    eager.describe("the kitchen is near you", view)
+    question = eager.best_question(view, now=0.0)
+    assert question is not None
+    assert COSTS.minimum_score < question.gain < COSTS.minimum_gain
+
+
+def test_questions_are_phrased_as_a_person_asks_them() -> None:
+    # Two rooms on the robot's left (3 m and 7 m), one behind, one ahead 0.2 m away (no
+    # side to point at). The guide's "my office" is "your office" when the robot asks.
+    positions = {0: (0.0, 0.0), 1: (0.0, 3.0), 2: (1.0, 7.0), 3: (-5.0, 0.0), 4: (0.2, 0.0)}
+    two = {"Office": 0.5, "Hallway": 0.5}
+    view = MapView(tuple(RegionView(rid, xy, two) for rid, xy in positions.items()),
+                   (0.0, 0.0, 0.0), 0)
+    labels = ("Office", "Hallway")
+    lexicon = Lexicon(labels)
+    office = Referent("my office", lexicon.read(Phrase(("my", "office"), 1, False)))
+    named = [lexicon.read(Phrase(("Dr.", "Chen's", "lab"), 1, False))]
+    texts = [probe.text(office) for probe in probes_for(office, view, named, labels)]
+    assert texts == [
+        "Is this your office?", "Is your office near here?", "Is your office ahead of me?",
+        "Is your office behind me?", "Is your office on my left?",
+        "Is your office on my right?",
+        "Is the nearest room on my left your office?", "Is the second room on my left your office?",
+        "Is the room behind me your office?",
+        "Is your office near Dr. Chen's lab?", "Is your office near an office?",
+        "Is your office near a hallway?",
+    ]

@@ -108,7 +108,7 @@ def probes_for(
 
 def landmark_probe(landmark: Reading) -> Probe:
     return Probe(Predicate(Relation.NEAR, (landmark,)),
-                 f"Is {{figure}} near {landmark.phrase.text}?")
+                 f"Is {{figure}} near {spoken(landmark.phrase)}?")
 
 
 def pointing_probes(view: MapView, noun: str = "room") -> list[Probe]:

@@ -1,22 +1,54 @@
-"""Language on simulated floors: label accuracy without/with language, entropy per answer.
+"""Language: guide sentences read, label accuracy without/with language, misnamed places.
 
-Seeded layouts, noisy label distributions and a scripted person
-(``mapping.language.speaker``). Table 1: label accuracy without language, with
-descriptions, with up to 3 answers each, with allocentric descriptions only. Table 2:
-grounding entropy after 0-3 answers. Table 3: the dialogue on a map off by ``DRIFT``
-metres, stale and regrounded (docs/benchmarks.md, "language").
+Table 1: the guide-sentence corpus (``benchmarks.guide_corpus``), per part (tuning,
+held-out, second held-out): parse rate and structure accuracy of the descriptions, the
+label of their place words, the refusal rate of what describes no place (chit-chat,
+idioms, other floors, questions, routes), and CPU time per sentence. Table 2: label
+accuracy on seeded layouts with a scripted person (``mapping.language.speaker``)
+without language, with descriptions, with up to 3 answers each, with allocentric
+descriptions only. Table 3: grounding entropy after 0-3 answers. Table 4: the dialogue
+on a map off by ``DRIFT`` metres, stale and regrounded. Table 5: one wrong description
+said standing in a room of a real map (bundled ontology, credal classifier), by how
+many of its stops saw objects (docs/benchmarks.md, "language").
 """
 
 from __future__ import annotations
 
+import contextlib
 import time
+from collections import Counter
+from collections.abc import Callable
 
 import numpy as np
 
+from benchmarks.guide_corpus import PARTS, Outcome, load, read_part
+from credal.labels import label_intervals, region_labels
+from mapping.filter import FilterSettings
+from mapping.label_prior import Objects
+from mapping.language import (
+    DescriptionError,
+    LanguageModel,
+    Lexicon,
+    MapView,
+    ReliabilityPrior,
+    understand,
+    view_of_map,
+)
 from mapping.language.speaker import SessionResult, scripted_session, simulated_layout
+from mapping.simulation import simulate
+from mapping.simulator import Tour, simulate_tour
+from mapping.topological_map import TopologicalMap
+from ontology import default_ontology
 
 SEEDS = range(30)
 DRIFTS = (2.0, 4.0)
+MISNAMED_TOURS = (("sample ring", 0), ("sample ring", 1), ("sample ring", 2),
+                  ("long_corridor", 0), ("twin_corridors", 0))
+STOPS = 60
+WORDS = {"Office": "office", "Classroom": "classroom", "Hallway": "corridor"}
+FIXED = {"description_weight": 5.0, "reliability": ReliabilityPrior(1e9, 1e-3)}
+"""A description worth 5 pseudo-counts whatever the map has seen (a speaker trusted
+surely), for comparison."""
 
 
 def run(questions: int, **options: float) -> list[SessionResult]:
@@ -28,8 +60,117 @@ def mean(results: list[SessionResult], field: str) -> float:
     return float(np.mean([getattr(result, field) for result in results]))
 
 
+def corpus_table() -> None:
+    print(f"{'corpus part':<12}{'sentences':>10}{'parse':>8}{'structure':>11}{'labels':>8}"
+          f"{'refused':>9}{'columns':>9}{'us/sent':>9}")
+    for part in (*PARTS, "held_out_2"):
+        started = time.process_time()
+        outcomes = read_part(part)
+        per_sentence = (time.process_time() - started) / len(outcomes) * 1e6
+        descriptions = [o for o in outcomes if not o.expected_refusal]
+        refusals = [o for o in outcomes if o.expected_refusal]
+        labelled = [o for o in descriptions if o.label_right is not None]
+        print(f"{part:<12}{len(outcomes):>10}"
+              f"{_share(o.structure is not None for o in descriptions):>8.3f}"
+              f"{_share(o.right for o in descriptions):>11.3f}"
+              f"{_share(o.label_right for o in labelled):>8.3f}"
+              f"{_share(o.right for o in refusals):>9.3f}"
+              f"{_share(_has_column(o) for o in outcomes if o.error):>9.3f}"
+              f"{per_sentence:>9.0f}")
+    print("(parse, structure, labels: of the descriptions; refused: of the sentences that "
+          "describe no place; columns: refusals whose column is inside the sentence)")
+    kinds = Counter(o.error.kind for part in (*PARTS, "held_out_2") for o in read_part(part)
+                    if o.expected_refusal and o.error is not None)
+    print("refusals by kind:", ", ".join(f"{k} {n}" for k, n in kinds.most_common()))
+    print(f"speed: {_warm_speed():.0f} us CPU a sentence, warm (understand, median of 5)")
+
+
+def _share(flags) -> float:
+    values = [bool(flag) for flag in flags]
+    return float(np.mean(values)) if values else float("nan")
+
+
+def _has_column(outcome: Outcome) -> bool:
+    assert outcome.error is not None
+    return 1 <= outcome.error.column <= len(outcome.entry["text"]) + 1
+
+
+def _warm_speed() -> float:
+    texts = [entry["text"] for entry in load("tuning")]
+    lexicon = Lexicon(("Office", "Classroom", "Hallway"))
+    runs = []
+    for _ in range(5):
+        started = time.process_time()
+        for text in texts:
+            with contextlib.suppress(DescriptionError):
+                understand(text, lexicon, set())
+        runs.append((time.process_time() - started) / len(texts) * 1e6)
+    return float(np.median(runs))
+
+
+def misnamed_table() -> None:
+    """One wrong "this is the <other label>" said in each room of real maps."""
+    ontology = default_ontology()
+    labels = tuple(region_labels(ontology))
+
+    def prior_of(objects: Objects) -> dict[str, tuple[float, float]]:
+        return dict(label_intervals(ontology, objects).intervals)
+
+    rows: dict[str, list[tuple[bool, bool]]] = {}
+    for family, seed in MISNAMED_TOURS:
+        tour = simulate_tour(seed) if family == "sample ring" else simulate(family, seed)
+        for stops, flipped in _misnamed(tour, labels, prior_of):
+            rows.setdefault(_bucket(stops), []).append(flipped)
+    print(f"{'stops with objects':<20}{'rooms':>7}{'flipped':>9}{'fixed 5':>9}")
+    for bucket in ("1", "2", "3-4", "5+"):
+        if bucket in rows:
+            weighed, fixed = np.mean(rows[bucket], axis=0)
+            print(f"{bucket:<20}{len(rows[bucket]):>7}{weighed:>9.2f}{fixed:>9.2f}")
+    print("(rooms the map labels right without language; one wrong description said "
+          "standing in each by a new speaker; flipped: the wrong label wins; fixed 5: the "
+          "same with a description worth 5 pseudo-counts whatever the map has seen)")
+
+
+def _bucket(stops: int) -> str:
+    return "1" if stops <= 1 else "2" if stops == 2 else "3-4" if stops <= 4 else "5+"
+
+
+def _misnamed(tour: Tour, labels: tuple[str, ...],
+              prior_of: Callable[[Objects], dict[str, tuple[float, float]]]
+              ) -> list[tuple[int, tuple[bool, bool]]]:
+    topological_map = TopologicalMap(labels, prior_of, seed=0,
+                                     settings=FilterSettings(particles=4))
+    frames = tour.frames[:STOPS]
+    for frame in frames:
+        topological_map.observe_frame(frame)
+    view = view_of_map(topological_map)
+    poses = topological_map.poses()
+    outcomes = []
+    for summary in topological_map.regions():
+        truth = Counter(frames[n].truth.label for n in summary.nodes
+                        if frames[n].truth is not None).most_common(1)
+        if not truth or truth[0][0] == "Hallway" or summary.label != truth[0][0]:
+            continue
+        wrong = next(label for label in labels if label not in (truth[0][0], "Hallway"))
+        last = max(summary.nodes)
+        standing = MapView(view.regions, tuple(float(v) for v in poses[last]), summary.id)
+        flipped = []
+        for options in ({}, FIXED):
+            model = LanguageModel(labels, **options)
+            topological_map.set_language_evidence(
+                model.describe(f"this is the {WORDS[wrong]}", standing))
+            after = topological_map.label_distribution(summary.id)
+            topological_map.set_language_evidence([])
+            flipped.append(max(after, key=after.__getitem__) == wrong)
+        seen = sum(1 for n in summary.nodes if frames[n].objects)
+        outcomes.append((seen, (flipped[0], flipped[1])))
+    return outcomes
+
+
 def main() -> None:
     started = time.perf_counter()
+    corpus_table()
+    print()
     described, answered = run(0), run(3)
     allocentric = run(0, egocentric_rate=0.0)
     print(f"{len(SEEDS)} seeded layouts, {len(simulated_layout(0).truth)} regions each")
@@ -38,10 +179,13 @@ def main() -> None:
     print(f"{'with descriptions':<38}{mean(described, 'accuracy_with'):>8.3f}")
     print(f"{'with descriptions + <=3 answers':<38}{mean(answered, 'accuracy_with'):>8.3f}")
     print(f"{'allocentric descriptions only':<38}{mean(allocentric, 'accuracy_with'):>8.3f}")
+    asked = np.mean([r.questions_asked for r in answered])
+    print(f"questions worth asking: {asked:.1f} a layout (at most 3 after each allocentric "
+          "description)")
     print()
     traces = np.array([trace for result in answered for trace in result.entropies])
     print(f"grounding entropy (bits) over {len(traces)} allocentric descriptions")
-    print(f"{'answers':<10}{'mean':>8}{'median':>8}")
+    print(f"{'chances':<10}{'mean':>8}{'median':>8}")
     for k in range(traces.shape[1]):
         print(f"{k:<10}{traces[:, k].mean():>8.3f}{np.median(traces[:, k]):>8.3f}")
     print(f"P(true room): {mean(described, 'true_region_with'):.3f} after the description, "
@@ -54,6 +198,8 @@ def main() -> None:
         print(f"{drift:<10.1f}{mean(drifted, 'accuracy_stale'):>10.3f}"
               f"{mean(drifted, 'accuracy_with'):>14.3f}{mean(drifted, 'true_region_stale'):>15.3f}"
               f"{mean(drifted, 'true_region_with'):>18.3f}")
+    print()
+    misnamed_table()
     print(f"({time.perf_counter() - started:.1f} s)")
 
 

@@ -153,6 +153,8 @@ def test_a_restart_after_kill_replays_descriptions_questions_and_answers(
         client = server.client
         client.post("/maps/kept/descriptions", json={"text": "the kitchen is down the hall"},
                     headers=server.auth())
+        client.post("/maps/kept/descriptions", json={"text": "um, this is the lecture hall",
+                                                     "speaker": "Ana"}, headers=server.auth())
         question = client.post("/maps/kept/question", headers=server.auth()).json()
         client.post("/maps/kept/answers", json={"question_id": question["id"], "yes": False},
                     headers=server.auth())
@@ -164,7 +166,9 @@ def test_a_restart_after_kill_replays_descriptions_questions_and_answers(
         assert second is not None and second["id"] != question["id"]
         before = everything(server, "kept")
         sources = [d["source"] for d in before[2]["descriptions"]]
-        assert sources == ["observation", "description"]
+        assert sources == ["observation", "description", "description"]
+        # each speaker's reliability is part of what a restart must give back
+        assert [s["speaker"] for s in before[2]["speakers"]] == ["Ana", "guide"]
         server.kill()
         server.start()
         assert everything(server, "kept") == before
@@ -178,3 +182,35 @@ def test_a_restart_after_kill_replays_descriptions_questions_and_answers(
     server.assert_no_server_errors()
     for complaint in ("could not be replayed", "instead of question", "did not reproduce"):
         assert complaint not in server.log
+
+
+def test_speakers_and_why_a_sentence_is_refused(server: Server) -> None:
+    walk(server, "speakers", STOPS[:4], turn_at_end=False)
+    client = server.client
+    posted = client.post("/maps/speakers/descriptions",
+                         json={"text": "so, this is Dr. Chen's lab", "speaker": "Bo"},
+                         headers=server.auth())
+    assert posted.status_code == 201, posted.text
+    [speaker] = posted.json()["speakers"]
+    assert speaker["speaker"] == "Bo" and speaker["reports"] == 1
+    assert 0.0 < speaker["reliability"] < 1.0
+    [grounding] = posted.json()["groundings"]
+    assert (grounding["label"], grounding["speaker"]) == ("Office", "Bo")
+    for text, kind in (("the library is upstairs", "floor"), ("this is it", "not-a-place"),
+                       ("where is the kitchen?", "question")):
+        refused = client.post("/maps/speakers/descriptions", json={"text": text},
+                              headers=server.auth())
+        assert refused.status_code == 400, refused.text
+        assert f"kind: {kind}" in refused.json()["details"]
+    # an observation whose label_text names no place is refused whole, before it is applied
+    before = everything(server, "speakers")
+    observation = {"odometry": {"x": 12.0, "y": 0.0, "theta": 0.0}, "objects": OFFICE,
+                   "label_text": "this is Maria"}
+    refused = client.post("/maps/speakers/observations", json=observation,
+                          headers=server.auth())
+    assert refused.status_code == 400 and "kind: not-a-place" in refused.json()["details"]
+    assert everything(server, "speakers") == before
+    nameless = client.post("/maps/speakers/descriptions",
+                           json={"text": "this is the office", "speaker": ""},
+                           headers=server.auth())
+    assert nameless.status_code == 422

@@ -36,6 +36,7 @@ def said() -> tuple[TopologicalMap, MapLanguage]:
     language = MapLanguage(LABELS)
     walk(topological_map, language, range(6))
     language.describe(topological_map, "the kitchen is down the hall", 6)
+    language.describe(topological_map, "okay, this is the lab", 6, speaker="ana")
     first = language.ask(topological_map, 100.0)
     assert first is not None
     language.answer(topological_map, first.id, False)
@@ -51,6 +52,8 @@ def test_the_replayed_model_is_the_model(said: tuple[TopologicalMap, MapLanguage
     replayed = MapLanguage.replayed(LABELS, state)
     assert replayed.descriptions == language.descriptions
     assert replayed.asked == language.asked and replayed.asked is not None
+    assert replayed.speakers() == language.speakers()
+    assert [s.speaker for s in language.speakers()] == ["ana", "guide"]
     view = view_of_map(topological_map)
     assert replayed.model.groundings(view) == language.model.groundings(view)
     assert replayed.model.reground(view) == language.model.reground(view)

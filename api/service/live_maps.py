@@ -157,7 +157,7 @@ class MapRegistry:
                                      f"0..{seq - 1} exist before pose {seq}")
             version = self._knowledge.current.version
             if payload.get("label_text"):
-                check_readable(payload["label_text"])
+                live.said().check(payload["label_text"])
             # Unknown labels are refused here, before the log or the map is touched.
             self._classifier.classify(
                 {k: v for k, v in payload["objects"].items() if v > 0}, version

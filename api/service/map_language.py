@@ -27,6 +27,7 @@ from mapping.language import (
     SpeakerReliability,
     ViewError,
     parse,
+    understand,
     view_of_map,
 )
 from mapping.topological_map import TopologicalMap
@@ -82,6 +83,14 @@ class MapLanguage:
         """Every model call that changed the model, with its inputs (see ``state``)."""
 
     # -- what the service calls -------------------------------------------------------
+    def check(self, text: str) -> None:
+        """``BadRequest`` (with the column and why) if ``text`` is no description this map
+        can take, names it learned included; nothing is changed either way."""
+        try:
+            understand(text, self.model.lexicon, self.model.names)
+        except DescriptionError as error:
+            raise refusal(error) from error
+
     def describe(self, topological_map: TopologicalMap, text: str, after: int,
                  source: str = "description", speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground ``text`` on the map and apply the model's complete evidence."""

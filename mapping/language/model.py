@@ -99,6 +99,11 @@ class LanguageModel:
         self.speakers: dict[str, SpeakerReliability] = {}
         """Each speaker's reliability, from the last call that grounded."""
 
+    @property
+    def names(self) -> frozenset[str]:
+        """The names of the places said so far: a name said once is a place later."""
+        return frozenset(self._names)
+
     # -- descriptions ------------------------------------------------------------------
     def describe(
         self, text: str, view: MapView, speaker: str = DEFAULT_SPEAKER

@@ -150,7 +150,9 @@ class SessionResult:
     """Mean grounding probability of the true room, over allocentric descriptions."""
     entropies: tuple[tuple[float, ...], ...]
     """Per allocentric description: its grounding entropy (bits) right after it, and after
-    each of the questions that followed it (usually, not always, about it)."""
+    each chance to ask that followed it (a question, usually about it, or none when no
+    question was worth asking)."""
+    questions_asked: int
 
 
 def scripted_session(
@@ -169,7 +171,7 @@ def scripted_session(
     speaker = Speaker(layout)
     model = LanguageModel(layout.labels)
     seen = layout.drifted(drift, np.random.default_rng([seed, 1])) if drift > 0 else layout
-    now, traces, described = 0.0, [], {}
+    now, traces, described, asked = 0.0, [], {}, 0
     for room in rng.permutation(layout.rooms):
         room = int(room)
         if rng.random() < egocentric_rate:
@@ -186,6 +188,7 @@ def scripted_session(
             now += seconds_between_questions
             question = model.best_question(view, now)
             if question is not None:
+                asked += 1
                 model.answer(question.id, speaker.answer(question, pose, HALLWAY_REGION), view)
             trace.append(model.groundings(view)[key].entropy)
         traces.append(tuple(float(h) for h in trace))
@@ -197,7 +200,7 @@ def scripted_session(
     return SessionResult(_accuracy(layout, layout.baseline), _accuracy(layout, stale),
                          _accuracy(layout, fused), stale_true,
                          _true_region_probability(model.groundings(final), described),
-                         tuple(traces))
+                         tuple(traces), asked)
 
 
 IN_SIGHT = 9.0

@@ -391,38 +391,61 @@ class _Table:
         """The value at a match ending at ``end``, and any count read on the way."""
         if i == end and None in node:
             return node[None], None
-        for element, child in node.items():
-            if element is None:
-                continue
-            for step, count in _steps(words, i, element):
-                if i + step <= end:
-                    found, inner = self._walk(words, i + step, child, end)
-                    if found is not None:
-                        return found, count if count is not None else inner
+        for step, count, child in _moves(words, i, node):
+            if i + step <= end:
+                found, inner = self._walk(words, i + step, child, end)
+                if found is not None:
+                    return found, count if count is not None else inner
         return None, None
 
 
-def _steps(words: list[Word], i: int, element: str) -> list[tuple[int, int | None]]:
-    """How many words ``element`` (a word or a slot) can take at ``i``, with any count."""
+_SLOTS = ("<num>", "<ord>", "<path>")
+
+
+def _number_words() -> dict[str, list[tuple[tuple[str, ...], int]]]:
+    """The counts of ``phrases.NUMBERS`` by their first word."""
+    by_first: dict[str, list[tuple[tuple[str, ...], int]]] = {}
+    for key, value in phrases.NUMBERS.items():
+        words = tuple(key.split("_"))
+        by_first.setdefault(words[0], []).append((words, value))
+    return by_first
+
+
+_NUMBER_WORDS = _number_words()
+
+
+def _moves(words: list[Word], i: int, node: dict) -> list[tuple[int, int | None, dict]]:
+    """(words taken, count read, child) for every way to go on from ``node`` at ``i``."""
     if i >= len(words):
         return []
+    moves = []
+    literal = node.get(words[i].word)
+    if literal is not None:
+        moves.append((1, None, literal))
+    for slot in _SLOTS:
+        child = node.get(slot)
+        if child is not None:
+            moves += [(step, count, child) for step, count in _slot_steps(words, i, slot)]
+    return moves
+
+
+def _slot_steps(words: list[Word], i: int, slot: str) -> list[tuple[int, int | None]]:
+    """How many words a slot can take at ``i``, with the count it reads."""
     word = words[i].word
-    if element == "<num>":
-        steps = [(len(k.split("_")), v) for k, v in phrases.NUMBERS.items()
-                 if tuple(w.word for w in words[i:i + len(k.split("_"))]) == tuple(k.split("_"))]
+    if slot == "<num>":
+        steps = [(len(key), value) for key, value in _NUMBER_WORDS.get(word, ())
+                 if tuple(w.word for w in words[i:i + len(key)]) == key]
         if word.isdigit() and 0 < int(word) <= 20:
             steps.append((1, int(word)))
         return steps
-    if element == "<ord>":
+    if slot == "<ord>":
         return [(1, phrases.ORDINALS[word])] if word in phrases.ORDINALS else []
-    if element == "<path>":
-        if word not in ("the", "this", "that"):
-            return []
-        return [(k + 1, None) for k in range(1, 5)
-                if i + k < len(words) and words[i + k].word in phrases.PATH_WORDS
-                and all(w.word.isalpha() and w.word not in phrases.PATH_WORDS
-                        for w in words[i + 1:i + k])]
-    return [(1, None)] if word == element else []
+    if word not in ("the", "this", "that"):  # <path>
+        return []
+    return [(k + 1, None) for k in range(1, 5)
+            if i + k < len(words) and words[i + k].word in phrases.PATH_WORDS
+            and all(w.word.isalpha() and w.word not in phrases.PATH_WORDS
+                    for w in words[i + 1:i + k])]
 
 
 def _match_at(words: list[Word], start: int, table: _Table) -> int | None:
@@ -433,10 +456,7 @@ def _match_at(words: list[Word], start: int, table: _Table) -> int | None:
         i, node = stack.pop()
         if None in node and i > start and (best is None or i > best):
             best = i
-        for element, child in node.items():
-            if element is not None:
-                for step, _ in _steps(words, i, element):
-                    stack.append((i + step, child))
+        stack += [(i + step, child) for step, _, child in _moves(words, i, node)]
     return best
 
 

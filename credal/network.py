@@ -24,9 +24,16 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
+import numpy.typing as npt
+
+from credal.errors import CredalError
+from ontology.errors import InputError, InternalError
+
+FloatArray = npt.NDArray[np.float64]
+"""Probabilities: CPT rows, bounds."""
 
 
-class NetworkError(ValueError):
+class NetworkError(CredalError, InputError):
     """A network that is not a valid binary credal network; the message names the node."""
 
 
@@ -53,12 +60,19 @@ class Node:
     name: str
     kind: Kind
     parents: tuple[Parent, ...] = ()
-    lower: np.ndarray | None = None
-    upper: np.ndarray | None = None
+    lower: FloatArray | None = None
+    upper: FloatArray | None = None
 
     @property
     def parent_indices(self) -> tuple[int, ...]:
         return tuple(p.node for p in self.parents)
+
+    @property
+    def rows(self) -> tuple[FloatArray, FloatArray]:
+        """``(lower, upper)`` of a CPT node; asking a gate is a bug."""
+        if self.lower is None or self.upper is None:
+            raise InternalError(f"node {self.name!r}: a {self.kind.name} node has no CPT rows")
+        return self.lower, self.upper
 
 
 @dataclass
@@ -162,11 +176,14 @@ class Evidence:
     hard: Mapping[int | str, int] = field(default_factory=dict)
     soft: Mapping[int | str, tuple[float, float]] = field(default_factory=dict)
 
-    def resolved(self, network: CredalNetwork) -> Evidence:
+    def resolved(self, network: CredalNetwork) -> ResolvedEvidence:
         """The same evidence keyed by node index, checked against the network."""
 
         def key(k: int | str) -> int:
-            i = network.index(k) if isinstance(k, str) else int(k)
+            try:
+                i = network.index(k) if isinstance(k, str) else int(k)
+            except KeyError as error:
+                raise NetworkError(f"evidence on node {k!r}, which does not exist") from error
             if not 0 <= i < len(network):
                 raise NetworkError(f"evidence on node {k!r}, which does not exist")
             return i
@@ -182,7 +199,15 @@ class Evidence:
                     f"soft evidence on {network.nodes[i].name}: likelihood ratio "
                     f"[{a}, {b}] must satisfy 0 <= lower <= upper"
                 )
-        return Evidence(hard, soft)
+        return ResolvedEvidence(hard, soft)
+
+
+@dataclass(frozen=True)
+class ResolvedEvidence:
+    """``Evidence`` keyed by node index and checked against one network: what engines read."""
+
+    hard: Mapping[int, int]
+    soft: Mapping[int, tuple[float, float]]
 
 
 @dataclass(frozen=True)
@@ -190,8 +215,8 @@ class Result:
     """Bounds of P(X=1 | evidence) for every node, with how the engine got them."""
 
     network: CredalNetwork = field(repr=False)
-    lower: np.ndarray
-    upper: np.ndarray
+    lower: FloatArray
+    upper: FloatArray
     engine: str
     converged: bool = True
     sweeps: int = 0

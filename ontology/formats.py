@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from ontology.errors import Diagnostic, OntologyError
 from ontology.model import Ontology
 
 TEXT_EXTENSIONS = (".cralc", ".txt")
@@ -18,14 +19,15 @@ OWL_EXTENSIONS = (".owl", ".rdf", ".ttl", ".nt")
 KNOWN_EXTENSIONS = TEXT_EXTENSIONS + OWL_EXTENSIONS
 
 
-class UnknownFormatError(ValueError):
+class UnknownFormatError(OntologyError):
     """A path whose extension names no ontology format."""
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
-        super().__init__(
+        super().__init__([Diagnostic(
+            None,
             f"{path}: unknown ontology file extension {Path(path).suffix or '(none)'!r}; "
-            f"known: {', '.join(KNOWN_EXTENSIONS)}"
-        )
+            f"known: {', '.join(KNOWN_EXTENSIONS)}",
+        )])
 
 
 def check_extension(path: str | os.PathLike[str]) -> None:

@@ -51,7 +51,7 @@ class Ontology:
 
     # -- equality by meaning -------------------------------------------------
     @cached_property
-    def _key(self) -> tuple[frozenset, ...]:
+    def _key(self) -> tuple[frozenset[object], ...]:
         logical = frozenset(
             a
             for a in self.axioms

@@ -22,7 +22,7 @@ from rdflib import Graph, URIRef
 from rdflib.exceptions import ParserError
 from rdflib.term import Node
 
-from ontology.errors import Diagnostic, OntologyFormatError
+from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
 from ontology.owl_export import to_graph
@@ -92,7 +92,8 @@ def _format_of(path: Path) -> str:
         return EXTENSIONS[path.suffix.lower()]
     except KeyError:
         known = ", ".join(EXTENSIONS)
-        raise ValueError(f"{path}: unknown OWL file extension (known: {known})") from None
+        raise OntologyError([Diagnostic(
+            None, f"{path}: unknown OWL file extension (known: {known})")]) from None
 
 
 def _rdfxml_by_owlready2(graph: Graph, iri: str) -> bytes:
@@ -101,7 +102,7 @@ def _rdfxml_by_owlready2(graph: Graph, iri: str) -> bytes:
     owlready2 keeps blank-node class expressions, RDF lists in order, owl:Axiom annotations
     and the digits of xsd:decimal literals (all tested by round trips).
     """
-    import owlready2
+    import owlready2  # type: ignore[import-untyped]  # owlready2 has no type stubs
 
     world = owlready2.World()
     try:
@@ -117,9 +118,10 @@ def _rdfxml_by_owlready2(graph: Graph, iri: str) -> bytes:
 def _xml_root(data: bytes) -> ElementTree.Element | None:
     """The root element of an XML document (read no further), or None if it is not XML."""
     try:
-        return next(ElementTree.iterparse(io.BytesIO(data), events=("start",)))[1]
+        _, root = next(ElementTree.iterparse(io.BytesIO(data), events=("start",)))
     except (ElementTree.ParseError, StopIteration):
         return None
+    return root if isinstance(root, ElementTree.Element) else None
 
 
 def _sorted_ntriples(graph: Graph) -> bytes:
@@ -145,18 +147,19 @@ def _resolve_fragments(graph: Graph, xml_base: str) -> Graph:
         return graph
 
     def resolved(node: Node) -> Node:
-        return URIRef(base + node) if node in relative else node
+        return URIRef(base + node) if isinstance(node, URIRef) and node in relative else node
 
     fixed = Graph(namespace_manager=graph.namespace_manager)
-    for triple in graph:
-        fixed.add(tuple(resolved(n) for n in triple))  # type: ignore[arg-type]
+    for subject, predicate, obj in graph:
+        fixed.add((resolved(subject), resolved(predicate), resolved(obj)))
     return fixed
 
 
 def _syntax_diagnostic(error: Exception, source: str, data: bytes) -> Diagnostic:
     """Where rdflib's parser stopped: its own line/column when it has them."""
     if isinstance(error, xml.sax.SAXParseException):
-        span = Span(source, error.getLineNumber(), error.getColumnNumber() + 1)
+        line, column = error.getLineNumber(), error.getColumnNumber()
+        span = None if line is None or column is None else Span(source, line, column + 1)
         return Diagnostic(span, f"malformed RDF/XML: {error.getMessage()}")
     if isinstance(error, SyntaxError) and hasattr(error, "lines"):  # rdflib's Turtle BadSyntax
         why = getattr(error, "_why", None) or str(error)

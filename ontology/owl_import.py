@@ -10,7 +10,7 @@ imported with a missing axiom would ground to a different network without anyone
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Set
 from typing import TypeVar
 
 from rdflib import BNode, Graph, Literal, URIRef
@@ -68,7 +68,7 @@ _NUMERAL = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
 _NUMERIC_TYPES = frozenset({XSD.decimal, XSD.double, XSD.float, XSD.integer, XSD.string})
 
 #: What to call an OWL construct that CRALC cannot express, by predicate ...
-_UNSUPPORTED_PREDICATES = {
+_UNSUPPORTED_PREDICATES: dict[Node, str] = {
     OWL.hasValue: "owl:hasValue restriction (individuals)",
     OWL.hasSelf: "owl:hasSelf restriction",
     OWL.cardinality: "cardinality restriction (owl:cardinality)",
@@ -95,7 +95,7 @@ _UNSUPPORTED_PREDICATES = {
     OWL.hasKey: "key (owl:hasKey)",
 }
 #: ... and by the class in an rdf:type triple.
-_UNSUPPORTED_TYPES = {
+_UNSUPPORTED_TYPES: dict[Node, str] = {
     OWL.DatatypeProperty: "data property",
     OWL.NamedIndividual: "individual",
     OWL.FunctionalProperty: "functional property",
@@ -461,7 +461,7 @@ class _GraphReader:
         """
         ignorable = HUMAN_ANNOTATIONS | {
             p for p in self.graph.subjects(RDF.type, OWL.AnnotationProperty)
-            if not p.startswith(VOCABULARY)
+            if not str(p).startswith(VOCABULARY)
         }
         visited = {o for _, _, o in self.used if isinstance(o, BNode)}
         leftover = [
@@ -476,11 +476,11 @@ class _GraphReader:
             described.add(subject)
             self.problems.append(self._describe(subject, predicate, obj))
 
-    def _harmless(self, triple: Triple, ignorable: set[Node]) -> bool:
+    def _harmless(self, triple: Triple, ignorable: Set[Node]) -> bool:
         """Annotation property declarations, and people's annotations on entities and axioms."""
         subject, predicate, obj = triple
         if predicate == RDF.type and obj == OWL.AnnotationProperty:
-            return not subject.startswith(VOCABULARY) or subject in ANNOTATION_PROPERTIES
+            return not str(subject).startswith(VOCABULARY) or subject in ANNOTATION_PROPERTIES
         return predicate in ignorable and (isinstance(subject, URIRef) or self._is_axiom(subject))
 
     def _is_axiom(self, node: Node) -> bool:

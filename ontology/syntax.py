@@ -39,9 +39,10 @@ def _name_spans() -> tuple[Span | None, ...]:
 
 
 class Concept:
-    """Base of all concept expressions (ALC)."""
+    """Base of all concept expressions (ALC); each subclass has a ``span`` field."""
 
     __slots__ = ()
+    span: Span | None
 
 
 @dataclass(frozen=True)
@@ -125,9 +126,10 @@ class Interval:
 
 
 class Axiom:
-    """Base of all axioms."""
+    """Base of all axioms; each subclass has a ``span`` field."""
 
     __slots__ = ()
+    span: Span | None
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ canonical, each concept and axiom printed by ``ontology.printer``.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
@@ -35,7 +35,7 @@ from lark import Lark, Token, Transformer, Tree, UnexpectedCharacters, Unexpecte
 from lark.lexer import TerminalDef
 from lark.tree import Meta
 
-from ontology.errors import Diagnostic, OntologyFormatError
+from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
 from ontology.printer import format_axiom, is_iri
@@ -151,7 +151,9 @@ def parse_concept(text: str, source: str = "<query>") -> Concept:
     """
     with _nesting_guard(source):
         tree = _parse_tree(text, source, "concept_only")
-        return _Builder(source).transform(tree).children[0]
+        concept = _Builder(source).transform(tree).children[0]
+        assert isinstance(concept, Concept), "the concept_only rule builds one concept"
+        return concept
 
 
 @contextmanager
@@ -192,7 +194,8 @@ def dumps(ontology: Ontology) -> str:
     ``concept`` and one ``role`` declaration, the ``type`` declarations, then every other
     axiom in the ontology's order."""
     if ontology.iri is not None and not is_iri(ontology.iri):
-        raise ValueError(f"IRI {ontology.iri!r} cannot be written in an ontology header")
+        raise OntologyError([Diagnostic(
+            None, f"IRI {ontology.iri!r} cannot be written in an ontology header")])
     header = [f"ontology <{ontology.iri}>"] if ontology.iri is not None else []
     declarations = []
     if ontology.concepts:
@@ -220,7 +223,7 @@ def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:
 # ---------------------------------------------------------------------------
 
 
-def _parse_tree(text: str, source: str, start: str) -> Tree:
+def _parse_tree(text: str, source: str, start: str) -> Tree[Token]:
     try:
         return _parser().parse(text, start=start)
     except UnexpectedInput as error:
@@ -241,7 +244,7 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, source: str) -> Diagno
         found, line, column = repr(str(token)), error.line, error.column
     state = getattr(error, "state", None)
     expected = state.parse_conf.states[state.position] if state is not None else ()
-    words = sorted({_word(t) for t in expected if t in _terminals()} - {None})
+    words = sorted({word for t in expected if (word := _word(t)) is not None})
     message = f"unexpected {found}"
     if words:
         message += f"; expected one of: {', '.join(words)}"
@@ -250,15 +253,18 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, source: str) -> Diagno
 
 @cache
 def _terminals() -> dict[str, TerminalDef]:
-    return {t.name: t for t in _parser().terminals} | {"$END": None}
+    return {t.name: t for t in _parser().terminals}
 
 
 def _word(terminal: str) -> str | None:
-    """The text a terminal stands for; None for the Unicode twin of an ASCII keyword."""
+    """The text a terminal stands for; None for the Unicode twin of an ASCII keyword and
+    for a name that is no terminal of the grammar."""
     if terminal in _TERMINAL_WORDS:
         return _TERMINAL_WORDS[terminal]
-    pattern = _terminals()[terminal].pattern
-    return repr(pattern.value) if pattern.value.isascii() else None
+    definition = _terminals().get(terminal)
+    if definition is None:
+        return None
+    return repr(definition.pattern.value) if definition.pattern.value.isascii() else None
 
 
 # ---------------------------------------------------------------------------
@@ -282,7 +288,7 @@ class _Header:
     span: Span
 
 
-class _Builder(Transformer):
+class _Builder(Transformer[Token, Tree[object]]):
     """Builds syntax nodes with spans; collects (does not raise) left-side errors."""
 
     def __init__(self, source: str) -> None:
@@ -291,13 +297,15 @@ class _Builder(Transformer):
         self.diagnostics: list[Diagnostic] = []
 
     def _at(self, item: Meta | Token) -> Span:
+        # Every node and token of a parse has a position (propagate_positions).
+        assert item.line is not None and item.column is not None
         return Span(self.source, item.line, item.column)
 
     def _name(self, side: Concept, what: str) -> str | None:
         if isinstance(side, ConceptName):
             return side.name
         self.diagnostics.append(Diagnostic(
-            getattr(side, "span", None), f"left side of {what} must be a concept name"
+            side.span, f"left side of {what} must be a concept name"
         ))
         return None
 
@@ -332,9 +340,9 @@ class _Builder(Transformer):
         name = self._name(children[0], "a definition")
         return None if name is None else Definition(name, children[1], self._at(meta))
 
-    @v_args(meta=True)
-    def probability(self, meta: Meta, children: list) -> _Probability:
-        subject, given, interval = children
+    @v_args(meta=True, inline=True)
+    def probability(self, meta: Meta, subject: Concept, given: Concept | None,
+                    interval: Interval) -> _Probability:
         return _Probability(subject, given, interval, self._at(meta))
 
     @v_args(meta=True)
@@ -354,14 +362,12 @@ class _Builder(Transformer):
     def negation(self, meta: Meta, children: list[Concept]) -> Not:
         return Not(children[0], self._at(meta))
 
-    @v_args(meta=True)
-    def exists(self, meta: Meta, children: list) -> Exists:
-        role, filler = children
+    @v_args(meta=True, inline=True)
+    def exists(self, meta: Meta, role: Token, filler: Concept) -> Exists:
         return Exists(str(role), filler, self._at(meta), self._at(role))
 
-    @v_args(meta=True)
-    def forall(self, meta: Meta, children: list) -> Forall:
-        role, filler = children
+    @v_args(meta=True, inline=True)
+    def forall(self, meta: Meta, role: Token, filler: Concept) -> Forall:
         return Forall(str(role), filler, self._at(meta), self._at(role))
 
     @v_args(meta=True)
@@ -369,15 +375,16 @@ class _Builder(Transformer):
         return ConceptName(str(children[0]), self._at(children[0]))
 
     @v_args(meta=True)
-    def top(self, meta: Meta, children: list) -> Top:
+    def top(self, meta: Meta, children: list[Token]) -> Top:
         return Top(self._at(meta))
 
     @v_args(meta=True)
-    def bottom(self, meta: Meta, children: list) -> Bottom:
+    def bottom(self, meta: Meta, children: list[Token]) -> Bottom:
         return Bottom(self._at(meta))
 
 
-def _resolve(statements: list, diagnostics: list[Diagnostic]) -> tuple[list[Axiom], str | None]:
+def _resolve(statements: Sequence[object], diagnostics: list[Diagnostic]
+             ) -> tuple[list[Axiom], str | None]:
     """Turn ``P(x) in [a, b]`` into a role assessment or a probabilistic inclusion, now that
     all role declarations are known; pick up the (single) header."""
     concepts = {n for s in statements if isinstance(s, ConceptDeclaration) for n in s.names}

@@ -57,7 +57,7 @@ def validate(axioms: Sequence[Axiom]) -> None:
         raise OntologyError(sorted(diagnostics, key=_position))
 
 
-def _position(diagnostic: Diagnostic) -> tuple:
+def _position(diagnostic: Diagnostic) -> tuple[int, str, int, int]:
     """Sort key: located diagnostics in file order, then the unlocated ones as found."""
     span = diagnostic.span
     return (0, span.source, span.line, span.column) if span else (1, "", 0, 0)
@@ -244,19 +244,19 @@ def _check_probabilistic_shapes(axioms: Sequence[Axiom]) -> list[Diagnostic]:
             Diagnostic(d.span, f"concept {name!r} is defined twice (first{_where(found[0].span)})")
             for d in found[1:]
         ]
-    for name, found in inclusions.items():
+    for name, included in inclusions.items():
         diagnostics += [
             Diagnostic(
                 i.span,
-                f"concept {name!r} has a second inclusion (first{_where(found[0].span)}): "
+                f"concept {name!r} has a second inclusion (first{_where(included[0].span)}): "
                 f"combine them with `and` into one `{name} sub ...`",
             )
-            for i in found[1:]
+            for i in included[1:]
         ]
-    for role, found in assessments.items():
+    for role, assessed in assessments.items():
         diagnostics += [
-            Diagnostic(a.span, f"P({role}) is given twice (first{_where(found[0].span)})")
-            for a in found[1:]
+            Diagnostic(a.span, f"P({role}) is given twice (first{_where(assessed[0].span)})")
+            for a in assessed[1:]
         ]
     for name in dict.fromkeys([*definitions, *inclusions, *probabilities]):
         diagnostics += _check_concept_shape(
@@ -350,7 +350,11 @@ def _check_everything_has_a_probability(axioms: Sequence[Axiom],
 # ---------------------------------------------------------------------------
 
 
-def _parents_used(axiom: Axiom) -> list[str]:
+# The axioms that describe a named concept in terms of others: the arcs of the "uses" graph.
+_DescribingAxiom = Definition | Inclusion | ProbabilisticInclusion
+
+
+def _parents_used(axiom: _DescribingAxiom) -> list[str]:
     """Concept names that ``axiom`` describes its concept with, in order of appearance.
 
     Roles never have incoming arcs (no axiom describes a role in terms of concepts), so
@@ -376,7 +380,8 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     Valid ontologies, the usual case, are recognised in linear time first; the arc-by-arc
     search only runs when there is a cycle to name.
     """
-    arcs = [(axiom, parent) for axiom in axioms for parent in _parents_used(axiom)]
+    arcs = [(axiom, parent) for axiom in axioms if isinstance(axiom, _DescribingAxiom)
+            for parent in _parents_used(axiom)]
     if _is_acyclic(arcs):
         return []
     uses: dict[str, list[str]] = {}
@@ -392,7 +397,7 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     return diagnostics
 
 
-def _is_acyclic(arcs: list[tuple[Axiom, str]]) -> bool:
+def _is_acyclic(arcs: list[tuple[_DescribingAxiom, str]]) -> bool:
     """Kahn's algorithm: the graph is a DAG iff repeatedly removing nodes that use nothing
     (still present) removes every node."""
     uses: dict[str, set[str]] = {}

@@ -183,7 +183,7 @@ def test_bad_arguments_are_rejected() -> None:
     network.add_cpt("A", [], [0.2], [0.8])
     with pytest.raises(NetworkError, match="does not exist"):
         L2U(network).query(Evidence({5: 1}))
-    with pytest.raises(KeyError, match="Z"):
+    with pytest.raises(NetworkError, match="'Z', which does not exist"):
         L2U(network).query(Evidence({"Z": 1}))
     with pytest.raises(InferenceError, match="tolerance"):
         L2U(network, tolerance=0)

@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
     try:
         write_ontology(ontology, args.output)
-    except (OSError, ValueError) as error:
+    except (OSError, OntologyError) as error:
         reason = error.strerror if isinstance(error, OSError) and error.strerror else error
         print(f"credalmap convert: cannot write {args.output}: {reason}", file=sys.stderr)
         return 1

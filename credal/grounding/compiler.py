@@ -42,6 +42,7 @@ from credal.grounding.template import (
     Template,
 )
 from credal.network import Kind
+from ontology.errors import InternalError
 from ontology.printer import format_concept
 from ontology.syntax import (
     And,
@@ -90,6 +91,13 @@ class Term:
     value: Value
     multiplicity: Count = ONE
     fanout: Count = ONE
+
+
+def _node_of(term: Term) -> int:
+    """The node of a gate input left after folding: every constant is absorbing or neutral."""
+    if isinstance(term.value, Fixed):
+        raise InternalError(f"the constant {term.value} was left among a gate's inputs")
+    return term.value
 
 
 def compile_template(vocabulary: Vocabulary, shape: Shape, simplify: bool) -> Template:
@@ -316,7 +324,7 @@ class _Compiler:
             (term,) = inputs
             if term.multiplicity == ONE and (pair or term.fanout == ONE):
                 return term
-        edges = tuple(EdgeSpec(t.value, t.multiplicity, t.fanout) for t in inputs)
+        edges = tuple(EdgeSpec(_node_of(t), t.multiplicity, t.fanout) for t in inputs)
         return Term(self._add(NodeSpec(name, kind, edges)))
 
     def _add(self, spec: NodeSpec) -> int:

@@ -13,6 +13,7 @@ import operator
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import SupportsIndex
 
 from credal.grounding.errors import GroundingError, UnknownObjectError
 from credal.objects import ObjectEvidence
@@ -71,38 +72,38 @@ def _detections(objects: Objects) -> list[ObjectEvidence]:
         for label, count in objects.items():
             out += [ObjectEvidence(str(label))] * _count(label, count)
         return out
-    detections = list(objects)
-    for detection in detections:
+    checked = []
+    for detection in objects:
         if not isinstance(detection, ObjectEvidence):
             raise GroundingError(f"expected ObjectEvidence, got {detection!r}")
         if detection.likelihood is not None:
-            _check_likelihood(detection)
-    return [
-        d if d.likelihood is None else ObjectEvidence(d.label, tuple(map(float, d.likelihood)))
-        for d in detections
-    ]
+            detection = ObjectEvidence(
+                detection.label, _checked_likelihood(detection.label, detection.likelihood))
+        checked.append(detection)
+    return checked
 
 
 def _count(label: str, count: object) -> int:
-    try:
-        value = operator.index(count)  # type: ignore[arg-type]
-    except TypeError:
-        raise GroundingError(f"count of {label!r} must be an integer, got {count!r}") from None
-    if isinstance(count, bool) or value < 0:
+    if isinstance(count, bool) or not isinstance(count, SupportsIndex):
+        raise GroundingError(f"count of {label!r} must be an integer, got {count!r}")
+    value = operator.index(count)
+    if value < 0:
         raise GroundingError(f"count of {label!r} must be an integer >= 0, got {count!r}")
     return value
 
 
-def _check_likelihood(detection: ObjectEvidence) -> None:
+def _checked_likelihood(label: str, likelihood: tuple[float, float]) -> tuple[float, float]:
+    """The pair as floats; callers may pass anything, so its shape is checked too."""
     try:
-        low, high = (float(v) for v in detection.likelihood)  # type: ignore[union-attr]
+        low, high = (float(v) for v in likelihood)
     except (TypeError, ValueError):
         raise GroundingError(
-            f"likelihood of a {detection.label!r} detection must be a pair (low, high), "
-            f"got {detection.likelihood!r}"
+            f"likelihood of a {label!r} detection must be a pair (low, high), "
+            f"got {likelihood!r}"
         ) from None
     if not (math.isfinite(high) and 0 <= low <= high and high > 0):
         raise GroundingError(
-            f"likelihood ratio of a {detection.label!r} detection must satisfy "
-            f"0 <= low <= high, high > 0 and finite, got {detection.likelihood!r}"
+            f"likelihood ratio of a {label!r} detection must satisfy "
+            f"0 <= low <= high, high > 0 and finite, got {likelihood!r}"
         )
+    return low, high

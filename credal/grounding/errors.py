@@ -4,8 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from credal.errors import CredalError
+from ontology.errors import InputError
 
-class GroundingError(ValueError):
+
+class GroundingError(CredalError, InputError):
     """An ontology, option or object list that cannot be grounded into a credal network."""
 
 

@@ -121,8 +121,13 @@ class Template:
             )
             nodes[index] = replace(nodes[index], parents=parents)
         network = CredalNetwork(nodes=nodes, _by_name=dict(prototype._by_name))
-        soft = {node: classes[k].likelihood for node, k in self.soft.items()}
-        return Grounding(network, Evidence(dict(self.hard), soft), self.queries, classes)
+        hard: dict[int | str, int] = {node: value for node, value in self.hard.items()}
+        soft: dict[int | str, tuple[float, float]] = {}
+        for node, k in self.soft.items():
+            likelihood = classes[k].likelihood
+            assert likelihood is not None, "the shape says class k is soft"
+            soft[node] = likelihood
+        return Grounding(network, Evidence(hard, soft), self.queries, classes)
 
     @cached_property
     def _counted(self) -> tuple[int, ...]:

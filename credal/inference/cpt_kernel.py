@@ -20,11 +20,13 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
+import numpy.typing as npt
 
 from credal.inference.likelihood import log_ratio
+from credal.network import FloatArray
 
 
-def pi_bounds(rows: np.ndarray, pi: np.ndarray) -> np.ndarray:
+def pi_bounds(rows: FloatArray, pi: FloatArray) -> FloatArray:
     """(G, 2) bounds of P(X=1 | evidence above) = Σ_u p(u) Π_i π_i(u_i).
 
     The coefficients of p(u) are non-negative, so the minimum takes every row at l and the
@@ -40,8 +42,8 @@ def pi_bounds(rows: np.ndarray, pi: np.ndarray) -> np.ndarray:
 
 
 def lambda_bounds(
-    slot_rows: np.ndarray, lam1: np.ndarray, lam0: np.ndarray, pi: np.ndarray
-) -> np.ndarray:
+    slot_rows: FloatArray, lam1: FloatArray, lam0: FloatArray, pi: FloatArray
+) -> FloatArray:
     """(G, k, 2) bounds of log Λ_{X→U_i} for every parent slot i.
 
     With a = P(X=1 | U_i=1, other parents) and b = P(X=1 | U_i=0, ...), both multilinear in
@@ -64,7 +66,7 @@ def lambda_bounds(
     return bounds
 
 
-def slot_tables(rows: np.ndarray) -> np.ndarray:
+def slot_tables(rows: FloatArray) -> FloatArray:
     """The (G, 2, 2^k) rows as (G, slot i, l/h, U_i, 2^(k-1)): for each parent slot, the
     rows reordered so that U_i's bit comes first and the other parents follow in order.
 
@@ -82,7 +84,7 @@ NODES_LAST_FROM = 1024
 """Table size from which ``at_vertices`` moves the node axes last (measured crossover)."""
 
 
-def at_vertices(table: np.ndarray, ends: np.ndarray) -> np.ndarray:
+def at_vertices(table: FloatArray, ends: FloatArray) -> FloatArray:
     """Multilinear polynomials at every vertex of a box of parent probabilities.
 
     ``table`` is (..., R, 2^m): R polynomials, coefficients over the m parents'
@@ -101,7 +103,7 @@ def at_vertices(table: np.ndarray, ends: np.ndarray) -> np.ndarray:
     return _transform_nodes_last(table, ends)
 
 
-def _transform_nodes_first(table: np.ndarray, ends: np.ndarray) -> np.ndarray:
+def _transform_nodes_first(table: FloatArray, ends: FloatArray) -> FloatArray:
     """``at_vertices`` in the table's own layout."""
     *lead, size = table.shape
     parents = ends.shape[-2]
@@ -118,7 +120,7 @@ def _transform_nodes_first(table: np.ndarray, ends: np.ndarray) -> np.ndarray:
     return values
 
 
-def _transform_nodes_last(table: np.ndarray, ends: np.ndarray) -> np.ndarray:
+def _transform_nodes_last(table: FloatArray, ends: FloatArray) -> FloatArray:
     """``at_vertices`` on a copy with the configuration axis first and the node axes last."""
     *lead, size = table.shape
     parents = ends.shape[-2]
@@ -135,11 +137,11 @@ def _transform_nodes_last(table: np.ndarray, ends: np.ndarray) -> np.ndarray:
 
 
 @cache
-def _slot_layout(k: int) -> tuple[np.ndarray, np.ndarray]:
+def _slot_layout(k: int) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
     """For each slot i of k: the row order putting parent i's bit first, (k, 2^k), and
     the other parents in order, (k, k-1). Bits are row-major, parent 0 most significant."""
     bits = (np.arange(2**k)[:, None] >> np.arange(k - 1, -1, -1)[None, :]) & 1  # (2^k, k)
-    others = np.array([[j for j in range(k) if j != i] for i in range(k)], dtype=int)
+    others = np.array([[j for j in range(k) if j != i] for i in range(k)], dtype=np.intp)
     others = others.reshape(k, k - 1)
     weights = 2 ** np.arange(k - 2, -1, -1)  # of the others' bits in the new row index
     order = np.stack(
@@ -150,7 +152,7 @@ def _slot_layout(k: int) -> tuple[np.ndarray, np.ndarray]:
     return order, others
 
 
-def _slot_polynomials(slot_rows: np.ndarray, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _slot_polynomials(slot_rows: FloatArray, pi: FloatArray) -> tuple[FloatArray, FloatArray]:
     """a and b of every slot at every vertex of the other parents, as (G, k, pair, 2^(k-1)).
 
     Pair 0 is (a at l, b at h), pair 1 (a at h, b at l). One vertex transform over the

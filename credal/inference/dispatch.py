@@ -30,4 +30,4 @@ def exact_is_cheap(network: CredalNetwork, evidence: Evidence | None = None) -> 
         return False
     resolved = (evidence or Evidence()).resolved(network)
     free = free_rows(network) + sum(1 for a, b in resolved.soft.values() if a < b)
-    return 2 ** (len(network) + free) <= AUTO_EXACT_CELLS
+    return 1 << (len(network) + free) <= AUTO_EXACT_CELLS

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from credal.errors import CredalError
+from ontology.errors import InputError
 
-class InferenceError(ValueError):
+
+class InferenceError(CredalError, InputError):
     """A query that an engine cannot answer."""
 
 

@@ -17,9 +17,10 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import numpy.typing as npt
 
 from credal.inference.errors import ImpossibleEvidenceError, InferenceError, NetworkTooLargeError
-from credal.network import CredalNetwork, Evidence, Kind, Result
+from credal.network import CredalNetwork, Evidence, Kind, ResolvedEvidence, Result
 
 MAX_NODES = 20
 """At most 2^20 joint states (their row tables alone take about 100 MB)."""
@@ -31,7 +32,7 @@ _BATCH_CELLS = 2**20
 def free_rows(network: CredalNetwork) -> int:
     """Number of CPT rows with l < h in ``network``."""
     return sum(
-        int(np.count_nonzero(n.lower < n.upper)) for n in network.nodes if n.lower is not None
+        int(np.count_nonzero(np.less(*n.rows))) for n in network.nodes if n.kind is Kind.CPT
     )
 
 
@@ -111,14 +112,15 @@ class Exact:
             x = self._bits[index]
             parents = self._bits[list(node.parent_indices)]
             if node.kind is Kind.CPT:
-                p = np.where(node.lower == node.upper, node.lower, 1.0)[self._rows[index]]
-                q = np.where(node.lower == node.upper, 1.0 - node.lower, 1.0)[self._rows[index]]
+                lower, upper = node.rows
+                p = np.where(lower == upper, lower, 1.0)[self._rows[index]]
+                q = np.where(lower == upper, 1.0 - lower, 1.0)[self._rows[index]]
                 factor *= np.where(x, p, q)
             else:
                 factor *= x == _gate_value(node.kind, parents)
         return factor
 
-    def _evidence_factor(self, evidence: Evidence) -> np.ndarray:
+    def _evidence_factor(self, evidence: ResolvedEvidence) -> np.ndarray:
         """Indicator of hard evidence times precise soft-evidence likelihoods."""
         factor = np.ones(self._bits.shape[1])
         for index, value in evidence.hard.items():
@@ -128,23 +130,24 @@ class Exact:
                 factor *= np.where(self._bits[index], *_likelihood_pair(a))
         return factor
 
-    def _vertex_factors(self, evidence: Evidence) -> list[np.ndarray]:
+    def _vertex_factors(self, evidence: ResolvedEvidence) -> list[np.ndarray]:
         """One (2^F, states) factor per node with F free rows, and one (2, states) per
         soft-evidence interval a < b: the joint's factors that depend on the vertex."""
         factors = []
         for index, node in enumerate(self.network.nodes):
             if node.kind is not Kind.CPT:
                 continue
-            free = np.flatnonzero(node.lower < node.upper)
+            lower, upper = node.rows
+            free = np.flatnonzero(lower < upper)
             if not free.size:
                 continue
             picks = (np.arange(2**free.size)[:, None] >> np.arange(free.size)) & 1
-            p = np.broadcast_to(node.lower, (picks.shape[0], node.lower.size)).copy()
-            p[:, free] = np.where(picks, node.upper[free], node.lower[free])
+            p = np.broadcast_to(lower, (picks.shape[0], lower.size)).copy()
+            p[:, free] = np.where(picks, upper[free], lower[free])
             rows = self._rows[index]
             p_state = p[:, rows]
             value = np.where(self._bits[index], p_state, 1.0 - p_state)
-            factors.append(np.where(node.lower[rows] < node.upper[rows], value, 1.0))
+            factors.append(np.where(lower[rows] < upper[rows], value, 1.0))
         for index, (a, b) in evidence.soft.items():
             if a < b:
                 one, zero = _likelihood_pair(np.array([[a], [b]]))
@@ -152,18 +155,18 @@ class Exact:
         return factors
 
 
-def _gate_value(kind: Kind, parents: np.ndarray) -> np.ndarray:
+def _gate_value(kind: Kind, parents: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
     """The gate's value in every state, from its (parents, states) values."""
     if kind is Kind.AND:
-        return parents.all(axis=0)
+        return np.asarray(parents.all(axis=0))
     if kind is Kind.OR:
-        return parents.any(axis=0)
-    return ~parents[0]
+        return np.asarray(parents.any(axis=0))
+    return ~parents[0, :]
 
 
 def _likelihood_pair(ratio: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
     """(P(obs | X=1), P(obs | X=0)) up to a common factor; ratio = ∞ gives (1, 0)."""
-    ratio = np.asarray(ratio, dtype=float)
+    ratio = np.asarray(ratio, dtype=np.float64)
     with np.errstate(invalid="ignore"):
         return np.where(np.isinf(ratio), 1.0, ratio / (1.0 + ratio)), np.where(
             np.isinf(ratio), 0.0, 1.0 / (1.0 + ratio)

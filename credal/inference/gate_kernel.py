@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from credal.inference.likelihood import log_ratio
+from credal.network import FloatArray
 
 MATRIX_UP_TO = 32
 """Gates with at most this many (padded) parents sum "the other copies" with one batched
@@ -33,18 +34,18 @@ LOG_ZERO = -1e300
 that contains it is exactly 0, like exp(-inf)."""
 
 
-def _log_terms(pi: np.ndarray, kind_or: bool) -> np.ndarray:
+def _log_terms(pi: FloatArray, kind_or: bool) -> FloatArray:
     """log(1-π) for OR, log π for AND (-inf where that factor is zero)."""
     return np.log1p(-pi) if kind_or else np.log(pi)
 
 
-def gate_pi_bounds(kind_or: bool, multiplicity: np.ndarray, pi: np.ndarray) -> np.ndarray:
+def gate_pi_bounds(kind_or: bool, multiplicity: FloatArray, pi: FloatArray) -> FloatArray:
     """(G, 2) bounds of P(OR=1) or P(AND=1) from (G, k, 2) parent bounds."""
-    total = (multiplicity[..., None] * _log_terms(pi, kind_or)).sum(axis=1)
+    total: FloatArray = (multiplicity[..., None] * _log_terms(pi, kind_or)).sum(axis=1)
     return -np.expm1(total) if kind_or else np.exp(total)
 
 
-def others_matrix(multiplicity: np.ndarray) -> np.ndarray | None:
+def others_matrix(multiplicity: FloatArray) -> FloatArray | None:
     """(G, k, k) weights W[g, i, j] = m_gj - [i = j]: row i of W @ terms sums every copy
     but one copy of parent i. None for gates wider than ``MATRIX_UP_TO``."""
     k = multiplicity.shape[1]
@@ -53,7 +54,7 @@ def others_matrix(multiplicity: np.ndarray) -> np.ndarray | None:
     return multiplicity[:, None, :] - np.eye(k)
 
 
-def _others(terms: np.ndarray, multiplicity: np.ndarray, matrix: np.ndarray | None) -> np.ndarray:
+def _others(terms: FloatArray, multiplicity: FloatArray, matrix: FloatArray | None) -> FloatArray:
     """For each slot i (axis 1) of (G, k, 2) terms: Σ_{k≠i} m_k t_k + (m_i - 1) t_i."""
     if matrix is not None:
         return matrix @ np.maximum(terms, LOG_ZERO)
@@ -69,12 +70,12 @@ def _others(terms: np.ndarray, multiplicity: np.ndarray, matrix: np.ndarray | No
 
 def gate_lambda_bounds(
     kind_or: bool,
-    multiplicity: np.ndarray,
-    matrix: np.ndarray | None,
-    lam1: np.ndarray,
-    lam0: np.ndarray,
-    pi: np.ndarray,
-) -> np.ndarray:
+    multiplicity: FloatArray,
+    matrix: FloatArray | None,
+    lam1: FloatArray,
+    lam0: FloatArray,
+    pi: FloatArray,
+) -> FloatArray:
     """(G, k, 2) bounds of log Λ to one copy of every parent slot.
 
     ``matrix`` is ``others_matrix(multiplicity)``; ``lam1``/``lam0`` are (G, 2): the split

@@ -38,7 +38,7 @@ from credal.inference.plan import (
     edge_counts,
     same_structure,
 )
-from credal.network import CredalNetwork, Evidence, Result
+from credal.network import CredalNetwork, Evidence, ResolvedEvidence, Result
 
 LEVEL_SWEEPS = 1
 """Level sweeps before flooding. At least one is needed: flooding from the initial
@@ -148,7 +148,7 @@ class _Propagation:
     to a child can take that child's term back out exactly.
     """
 
-    def __init__(self, plan: Plan, evidence: Evidence) -> None:
+    def __init__(self, plan: Plan, evidence: ResolvedEvidence) -> None:
         self.plan = plan
         self.observed = np.full(plan.size, np.nan)
         for node, value in evidence.hard.items():

@@ -14,24 +14,26 @@ from __future__ import annotations
 
 import numpy as np
 
+from credal.network import FloatArray
 
-def share(log_ratio: np.ndarray) -> np.ndarray:
+
+def share(log_ratio: FloatArray) -> FloatArray:
     """λ1 = Λ/(1+Λ) of log-ratios (±inf allowed): Λ as a number in [0, 1]."""
     return 1.0 / (1.0 + np.exp(-log_ratio))
 
 
-def pairs(log_ratio: np.ndarray) -> np.ndarray:
+def pairs(log_ratio: FloatArray) -> FloatArray:
     """(λ1, λ0), the likelihood pair normalised to sum one, of log-ratios (±inf allowed),
     as one (2, ...) array in one exp call."""
     return 1.0 / (1.0 + np.exp(np.multiply.outer((-1.0, 1.0), log_ratio)))
 
 
-def log_ratio(numerator: np.ndarray, denominator: np.ndarray) -> np.ndarray:
+def log_ratio(numerator: FloatArray, denominator: FloatArray) -> FloatArray:
     """log(numerator / denominator) of non-negative arrays; x/0 is +inf, 0/x is -inf."""
     return np.log(numerator) - np.log(denominator)
 
 
-def parts(log_values: np.ndarray, weights: np.ndarray | float = 1.0) -> np.ndarray:
+def parts(log_values: FloatArray, weights: FloatArray | float = 1.0) -> FloatArray:
     """Weighted log terms as (..., 3, 2): finite part, +inf count, -inf count.
 
     The input is (..., 2) (log Λ⁻, log Λ⁺). A NaN term (a message that came out 0/0)
@@ -53,13 +55,13 @@ def parts(log_values: np.ndarray, weights: np.ndarray | float = 1.0) -> np.ndarr
     return terms
 
 
-def assemble(terms: np.ndarray) -> np.ndarray:
+def assemble(terms: FloatArray) -> FloatArray:
     """log Λ (..., 2) from summed ``parts``; +inf and -inf terms together give NaN."""
     finite, positive, negative = terms[..., 0, :], terms[..., 1, :], terms[..., 2, :]
     return finite + np.where(positive > 0, np.inf, 0.0) + np.where(negative > 0, -np.inf, 0.0)
 
 
-def belief(pi: np.ndarray, log_lambda: np.ndarray) -> np.ndarray:
+def belief(pi: FloatArray, log_lambda: FloatArray) -> FloatArray:
     """P(X=1 | e) = π Λ / (π Λ + 1 - π), written π / (π + (1-π)/Λ): increasing in both π
     and Λ, and one exp; Λ = ∞ gives 1 and Λ = 0 gives 0 (0/0, NaN, where π rules the
     value out as well: impossible evidence)."""

@@ -37,7 +37,7 @@ import numpy as np
 
 from credal.inference.cpt_kernel import slot_tables
 from credal.inference.gate_kernel import others_matrix
-from credal.network import CredalNetwork, Kind, Node
+from credal.network import CredalNetwork, FloatArray, Kind, Node
 
 
 @dataclass(frozen=True)
@@ -140,7 +140,7 @@ def _same_node(a: Node, b: Node) -> bool:
         and a.parent_indices == b.parent_indices
         and (
             a.kind is not Kind.CPT
-            or (np.array_equal(a.lower, b.lower) and np.array_equal(a.upper, b.upper))
+            or all(np.array_equal(x, y) for x, y in zip(a.rows, b.rows, strict=True))
         )
     )
 
@@ -284,18 +284,18 @@ def _group(
     dummy_node, dummy_edge = constants.dummy(kind)
     nodes = [network.nodes[i] for i in members]
 
-    def padded(values: list, fill: float) -> list:
+    def padded(values: list[int], fill: int) -> list[int]:
         return values + [fill] * (k - len(values))
 
     shape = (len(members), k)
     edges = np.asarray([padded(in_edges[i], dummy_edge) for i in members], dtype=int)
     edges = edges.reshape(shape)
     parents = [padded(list(n.parent_indices), dummy_node) for n in nodes]
-    rows = slot_rows = None
+    rows: FloatArray | None = None
+    slot_rows: FloatArray | None = None
     if kind is Kind.CPT:
-        lower = [NOT_ROWS if n.kind is Kind.NOT else n.lower for n in nodes]
-        upper = [NOT_ROWS if n.kind is Kind.NOT else n.upper for n in nodes]
-        rows = np.stack((lower, upper), axis=1)
+        tables = [(NOT_ROWS, NOT_ROWS) if n.kind is Kind.NOT else n.rows for n in nodes]
+        rows = np.stack(([lower for lower, _ in tables], [upper for _, upper in tables]), axis=1)
         slot_rows = slot_tables(rows) if k else None
     return Group(
         kind,

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from credal.errors import CredalError
+from ontology.errors import InputError
 
-class FormatError(ValueError):
+
+class FormatError(CredalError, InputError):
     """Malformed input: ``source:line[:column]: message``, so a user can jump to the spot."""
 
     def __init__(self, source: str, line: int, message: str, column: int | None = None) -> None:
@@ -23,5 +26,5 @@ class EvidenceFormatError(FormatError):
     """A UAI evidence file that is malformed or does not fit the network."""
 
 
-class UnsupportedNetworkError(ValueError):
+class UnsupportedNetworkError(CredalError, InputError):
     """A network the target format cannot represent (lifted edges, huge gates, bad vertex)."""

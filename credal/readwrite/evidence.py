@@ -39,7 +39,7 @@ def loads(text: str, network: CredalNetwork, source: str = "<string>") -> Eviden
     if len(stream.tokens) % 2 == 0 and stream.tokens and stream.tokens[0].text == "1":
         stream.take("the number of evidence samples")
     observed, count_token = stream.integer("the number of observed variables")
-    hard: dict[int, int] = {}
+    hard: dict[int | str, int] = {}
     for number in range(observed):
         if stream.peek() is None:
             raise stream.error(

@@ -13,13 +13,13 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from credal.network import CredalNetwork, Kind, Node
+from credal.network import CredalNetwork, FloatArray, Kind, Node
 from credal.readwrite.errors import UnsupportedNetworkError
 from credal.readwrite.rows import interval_rows, require_unlifted
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
-    from pgmpy.models import DiscreteBayesianNetwork
+    from pgmpy.models import DiscreteBayesianNetwork  # type: ignore[import-untyped]  # no stubs
 
 Choice = Literal["midpoint", "lower", "upper"]
 
@@ -36,7 +36,7 @@ def to_pgmpy(
     mapping from every CPT node (index or name) to its rows of P(X=1|u). Lifted networks
     are refused: pgmpy would need the expanded copies.
     """
-    from pgmpy.factors.discrete import TabularCPD
+    from pgmpy.factors.discrete import TabularCPD  # type: ignore[import-untyped]  # no stubs
     from pgmpy.models import DiscreteBayesianNetwork
 
     require_unlifted(network)
@@ -63,11 +63,11 @@ def to_pgmpy(
 
 def _chosen_rows(
     network: CredalNetwork, vertex: Choice | Mapping[int | str, ArrayLike]
-) -> list[np.ndarray]:
+) -> list[FloatArray]:
     """P(X=1|u) of every node under the choice; gates keep their deterministic rows."""
     if isinstance(vertex, str):
         return [_endpoint_rows(node, vertex) for node in network.nodes]
-    chosen: dict[int, np.ndarray] = {}
+    chosen: dict[int, FloatArray] = {}
     for key, values in vertex.items():
         index = network.index(key) if isinstance(key, str) else int(key)
         if not 0 <= index < len(network):
@@ -81,7 +81,7 @@ def _chosen_rows(
     return [chosen[i] if i in chosen else interval_rows(n)[0] for i, n in enumerate(network.nodes)]
 
 
-def _endpoint_rows(node: Node, rule: str) -> np.ndarray:
+def _endpoint_rows(node: Node, rule: str) -> FloatArray:
     lower, upper = interval_rows(node)
     if rule == "lower":
         return lower
@@ -89,16 +89,17 @@ def _endpoint_rows(node: Node, rule: str) -> np.ndarray:
         return upper
     if rule == "midpoint":
         return (lower + upper) / 2.0
-    raise ValueError(f"vertex must be 'midpoint', 'lower', 'upper' or a mapping, not {rule!r}")
+    raise UnsupportedNetworkError(
+        f"vertex must be 'midpoint', 'lower', 'upper' or a mapping, not {rule!r}")
 
 
-def _checked_rows(node: Node, values: ArrayLike) -> np.ndarray:
+def _checked_rows(node: Node, values: ArrayLike) -> FloatArray:
     if node.kind is not Kind.CPT:
         raise UnsupportedNetworkError(
             f"node {node.name!r} is a {node.kind.name} gate: it has no rows to choose"
         )
     lower, upper = interval_rows(node)
-    rows = np.asarray(values, dtype=float)
+    rows = np.asarray(values, dtype=np.float64)
     if rows.shape != lower.shape:
         raise UnsupportedNetworkError(
             f"node {node.name!r}: the vertex has shape {rows.shape}, the CPT {lower.shape}"

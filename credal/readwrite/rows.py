@@ -8,8 +8,9 @@ never build it; the writers accept that cost only up to ``MAX_GATE_PARENTS``.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
-from credal.network import CredalNetwork, Kind, Node
+from credal.network import CredalNetwork, FloatArray, Kind, Node
 from credal.readwrite.errors import UnsupportedNetworkError
 
 MAX_GATE_PARENTS = 12
@@ -25,13 +26,13 @@ def require_unlifted(network: CredalNetwork) -> None:
         )
 
 
-def parent_states(count: int) -> np.ndarray:
+def parent_states(count: int) -> npt.NDArray[np.int64]:
     """All parent configurations as a (2^count, count) 0/1 array, last parent fastest."""
     rows = np.arange(2**count)[:, None]
     return (rows >> np.arange(count - 1, -1, -1)) & 1
 
 
-def gate_rows(node: Node) -> np.ndarray:
+def gate_rows(node: Node) -> FloatArray:
     """The deterministic P(X=1 | u) of an AND/OR/NOT gate, one 0/1 entry per row u."""
     count = len(node.parents)
     if count > MAX_GATE_PARENTS:
@@ -44,13 +45,12 @@ def gate_rows(node: Node) -> np.ndarray:
         return states.all(axis=1).astype(float)
     if node.kind is Kind.OR:
         return states.any(axis=1).astype(float)
-    return 1.0 - states[:, 0]
+    return np.equal(states[:, 0], 0).astype(np.float64)
 
 
-def interval_rows(node: Node) -> tuple[np.ndarray, np.ndarray]:
+def interval_rows(node: Node) -> tuple[FloatArray, FloatArray]:
     """Lower and upper P(X=1 | u) per parent configuration u, for any kind of node."""
     if node.kind is Kind.CPT:
-        assert node.lower is not None and node.upper is not None
-        return node.lower, node.upper
+        return node.rows
     rows = gate_rows(node)
     return rows, rows

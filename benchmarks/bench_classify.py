@@ -16,10 +16,11 @@ Everything runs in this process on one core; timings include grounding and infer
 
 from __future__ import annotations
 
+import functools
 import statistics
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 from credal.classify import Classifier
 from credal.grounding import Grounder
@@ -56,7 +57,10 @@ def office(n: int, extra_chairs: int = 0) -> dict[str, int]:
     return counts
 
 
-def timed(action: Callable[[], Any]) -> tuple[float, Any]:
+T = TypeVar("T")
+
+
+def timed(action: Callable[[], T]) -> tuple[float, T]:
     start = time.perf_counter()
     value = action()
     return time.perf_counter() - start, value
@@ -72,11 +76,11 @@ def speed_row(n: int) -> dict[str, Any]:
     cold = [timed(lambda: Classifier(ontology).classify(office(n)))[0]
             for _ in range(COLD_CALLS)]
     classifier = Classifier(ontology)
-    classifier.classify(office(n))
-    warm, warm_cpu, result = [], [], None
+    result = classifier.classify(office(n))
+    warm, warm_cpu = [], []
     for call in range(1, WARM_CALLS + 1):  # new chair counts: never a remembered result
         cpu_start = time.process_time()
-        seconds, result = timed(lambda call=call: classifier.classify(office(n, call)))
+        seconds, result = timed(functools.partial(classifier.classify, office(n, call)))
         warm_cpu.append(time.process_time() - cpu_start)
         warm.append(seconds)
     repeated = [timed(lambda: classifier.classify(office(n, 1)))[0] for _ in range(WARM_CALLS)]

@@ -267,9 +267,11 @@ def speed_cells(result: Run) -> list[str]:
     ]
 
 
-def _fast(**changes: object) -> DetectorParams:
-    """The default detector with its frame SIFT parameters changed."""
-    return replace(DetectorParams(), sift=replace(FAST_FRAME_SIFT, **changes))
+def _fast(sigma: float,
+          detection_scale: float | None = FAST_FRAME_SIFT.detection_scale) -> DetectorParams:
+    """The default detector with its frame SIFT's sigma (and detection scale) changed."""
+    return replace(DetectorParams(),
+                   sift=replace(FAST_FRAME_SIFT, sigma=sigma, detection_scale=detection_scale))
 
 
 PLAIN_TEMPLATES = SiftParams(max_side=640, pyramid=(1.0, 0.6, 0.35))

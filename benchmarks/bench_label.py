@@ -35,7 +35,7 @@ def main() -> None:
         print(f"sample tour: {frames} rendered frames, {len(os.sched_getaffinity(0))} "
               f"usable cores")
         print(f"{'run':<16} {'end to end':>12} {'frame stage':>12}")
-        first_timings = None
+        all_timings = []
         for name, workers in CONFIGURATIONS:
             out = root / f"out-{workers or 0}"
             start = time.perf_counter()
@@ -43,9 +43,10 @@ def main() -> None:
                                           workers=workers), io.StringIO())
             seconds = time.perf_counter() - start
             timings = json.loads((out / "timings.json").read_text())
-            first_timings = first_timings or timings
+            all_timings.append(timings)
             print(f"{name:<16} {frames / seconds:>8.2f} f/s "
                   f"{timings['frames_per_second']:>8.2f} f/s", flush=True)
+        first_timings = all_timings[0]
         print(f"pose graphs (in-process): {len(first_timings['areas'])} areas, sum "
               f"{first_timings['area_seconds_sum'] * 1e3:.2f} ms, largest "
               f"{first_timings['area_seconds_max'] * 1e3:.2f} ms; whole graph "

@@ -51,13 +51,14 @@ tours are offices and classrooms only).
 from __future__ import annotations
 
 import ctypes
+import functools
 import gc
 import json
 import os
 import statistics
 import sys
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import asdict, fields, replace
 from pathlib import Path
 
@@ -66,6 +67,7 @@ from tqdm import tqdm
 from mapping.dirichlet import Interval
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
+from mapping.label_prior import Objects, PriorSource
 from mapping.metrics import TourScore, score_tour
 from mapping.particle import distinct_states
 from mapping.simulator import SimulationSettings, simulate_tour
@@ -99,13 +101,13 @@ CLASSIFIER_LABELS = ("Office", "Classroom", "Hallway")
 CLASSIFIER_ROOMS = ("Office", "Classroom", "Office", "Classroom", "Office", "Classroom")
 
 
-def credal_prior() -> Callable[[Mapping[str, int]], dict[str, Interval]]:
+def credal_prior() -> Callable[[Objects], dict[str, Interval]]:
     from credal.classify import classify
     from ontology import default_ontology
 
     ontology = default_ontology()
 
-    def prior_of(objects: Mapping[str, int]) -> dict[str, Interval]:
+    def prior_of(objects: Objects) -> dict[str, Interval]:
         intervals = classify(ontology, objects).intervals
         return {label: intervals[label] for label in CLASSIFIER_LABELS}
 
@@ -114,6 +116,7 @@ def credal_prior() -> Callable[[Mapping[str, int]], dict[str, Interval]]:
 
 def run(scenario: str, prior_name: str) -> None:
     simulation, settings = SCENARIOS[scenario]
+    prior_of: PriorSource
     if prior_name == "table":
         prior_of, labels = table_prior, None
     else:
@@ -187,21 +190,14 @@ def scale() -> None:
             for build in (*builds, "closed", "fast"):
                 cell = replace(settings, particles=particles)
                 start = nodes - SCALE_WINDOW // 2
+                make: Callable[[], TopologicalMap]
                 if build == "full":
-                    def make(cell: FilterSettings = cell, start: int = start) -> TopologicalMap:
-                        built = TopologicalMap(tour.labels, table_prior, seed=0, settings=cell)
-                        for frame in tqdm(tour.frames[:start], leave=False, file=sys.stderr,
-                                          desc=f"building {cell.particles} x {start} (full)"):
-                            built.observe_frame(frame)
-                        return built
+                    make = functools.partial(_built, tour.frames[:start], tour.labels, cell)
                 else:
                     if (nodes, build) not in singles:
                         singles[nodes, build] = _single(tour.frames[:start], tour.labels,
                                                         cell, build == "closed")
-
-                    def make(cell: FilterSettings = cell,
-                             single: bytes = singles[nodes, build]) -> TopologicalMap:
-                        return _copied(single, tour.labels, cell)
+                    make = functools.partial(_copied, singles[nodes, build], tour.labels, cell)
                 print(_scale_row(make, tour.frames[start:start + SCALE_WINDOW], nodes, build),
                       flush=True)
     print(f"   target: 100 particles x 1000 nodes <= 50 ms mean per step on one core; a "
@@ -245,6 +241,16 @@ def _scale_row(make_map: Callable[[], TopologicalMap], window: tuple[Frame, ...]
              f"{per_copy / 1e3:.1f}",
              f"{held / particles / 1e3:.1f}", f"{rss / 1e6:.0f}"]
     return "  ".join(f"{c:>11}" for c in cells)
+
+
+def _built(frames: tuple[Frame, ...], labels: tuple[str, ...],
+           settings: FilterSettings) -> TopologicalMap:
+    """The map of ``frames`` built step by step (the "full" build)."""
+    built = TopologicalMap(labels, table_prior, seed=0, settings=settings)
+    for frame in tqdm(frames, leave=False, file=sys.stderr,
+                      desc=f"building {settings.particles} x {len(frames)} (full)"):
+        built.observe_frame(frame)
+    return built
 
 
 def _single(frames: tuple[Frame, ...], labels: tuple[str, ...], settings: FilterSettings,

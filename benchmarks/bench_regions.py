@@ -36,6 +36,7 @@ stop rows of ``mapping.simulation.diagnosis``).
 from __future__ import annotations
 
 import argparse
+import functools
 import statistics
 import sys
 import time
@@ -47,6 +48,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from mapping.filter import FilterSettings
+from mapping.label_prior import Objects, PriorSource
 from mapping.region_metrics import PairCounts, RegionScore, score_regions
 from mapping.simulation import FAMILIES, HELD_OUT_FAMILY, simulate
 from mapping.simulation.diagnosis import FAILURES, failures, stop_rows, write_rows
@@ -58,8 +60,6 @@ HELD_OUT_SEEDS = (1000, 1001, 1002)
 PARTICLES = 20
 SAMPLE = "sample tour"
 REVISITS_MATCHED = 1.0
-
-PriorSource = Callable[[Mapping[str, int]], Mapping[str, tuple[float, float]]]
 
 
 @dataclass(frozen=True)
@@ -80,7 +80,7 @@ def credal_prior() -> tuple[tuple[str, ...], PriorSource]:
 
     ontology = default_ontology()
 
-    def prior_of(objects: Mapping[str, int]) -> Mapping[str, tuple[float, float]]:
+    def prior_of(objects: Objects) -> Mapping[str, tuple[float, float]]:
         return label_intervals(ontology, objects).intervals
 
     return tuple(region_labels(ontology)), prior_of
@@ -109,13 +109,13 @@ def group_of(family: str, seed: int) -> str:
 
 def tours(matched: bool) -> list[tuple[str, int, Callable[[], Tour]]]:
     """(family, seed, maker) of every tour of a table, the sample tour last."""
-    jobs = []
+    jobs: list[tuple[str, int, Callable[[], Tour]]] = []
     for name, family in FAMILIES.items():
         sensing = replace(family.sensing, match_rate=REVISITS_MATCHED) if matched else None
         for seed in (*TUNING_SEEDS, *HELD_OUT_SEEDS):
-            jobs.append((name, seed, lambda n=name, s=seed, m=sensing: simulate(n, s, m)))
+            jobs.append((name, seed, functools.partial(simulate, name, seed, sensing)))
     if not matched:
-        jobs.append((SAMPLE, 0, lambda: simulate_tour(0)))
+        jobs.append((SAMPLE, 0, functools.partial(simulate_tour, 0)))
     return jobs
 
 

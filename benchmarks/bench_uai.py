@@ -17,6 +17,7 @@ benchmark-only extra (``pip install pyagrum``), never imported by the package.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import os
 import statistics
@@ -69,7 +70,8 @@ def agrum_credal_net(network: CredalNetwork) -> Any:
             parents = [network.nodes[p].name for p in node.parent_indices]
             rows = itertools.product((0, 1), repeat=len(parents))  # last parent fastest
             for row, states in enumerate(rows):
-                bounds = state_bounds(float(node.lower[row]), float(node.upper[row]))
+                lower, upper = node.rows
+                bounds = state_bounds(float(lower[row]), float(upper[row]))
                 bn.cpt(node.name)[dict(zip(parents, states, strict=True))] = bounds
         return bn
 
@@ -101,8 +103,8 @@ def root_error(network: CredalNetwork, lower: np.ndarray, upper: np.ndarray) -> 
     roots = [i for i, node in enumerate(network.nodes) if not node.parents]
     if not roots:
         return 0.0
-    exact_lower = np.array([network.nodes[i].lower[0] for i in roots])
-    exact_upper = np.array([network.nodes[i].upper[0] for i in roots])
+    exact_lower = np.array([network.nodes[i].rows[0][0] for i in roots])
+    exact_upper = np.array([network.nodes[i].rows[1][0] for i in roots])
     return float(max(np.abs(lower[roots] - exact_lower).max(),
                      np.abs(upper[roots] - exact_upper).max()))
 
@@ -119,7 +121,7 @@ def sampled_evidence(network: CredalNetwork, rng: np.random.Generator) -> Eviden
         row = 0
         for parent in node.parent_indices:
             row = 2 * row + int(values[parent])
-        lo, hi = float(node.lower[row]), float(node.upper[row])
+        lo, hi = float(node.rows[0][row]), float(node.rows[1][row])
         if lo > 0.0 and hi < 1.0:
             values[index] = int(rng.random() < (lo + hi) / 2.0)
         else:
@@ -154,8 +156,9 @@ def main() -> None:
 
         gum.setNumberOfThreads(1)
         print(f"pyAgrum {gum.__version__}, CNLoopyPropagation, epsilon {AGRUM_EPSILON}, 1 thread")
+        have_agrum = True
     except ImportError:
-        gum = None
+        have_agrum = False
         print("pyAgrum is not installed (pip install pyagrum): its columns are left empty")
 
     print()
@@ -170,11 +173,12 @@ def main() -> None:
         compile_ms = 1000 * (time.perf_counter() - start)
         ours, result = median_seconds(engine.query)
         row = f"{name:<12} {len(network):>5} {compile_ms:>8.2f} {1000 * ours:>8.2f}"
-        if gum is None:
+        if not have_agrum:
             print(row)
             continue
         credal = agrum_credal_net(network)
-        theirs, (lower, upper) = median_seconds(lambda c=credal, n=network: agrum_l2u(c, n.names()))
+        theirs, (lower, upper) = median_seconds(
+            functools.partial(agrum_l2u, credal, network.names()))
         ratios.append(ours / theirs)
         gap = max(np.abs(lower - result.lower).max(), np.abs(upper - result.upper).max())
         print(f"{row} {1000 * theirs:>8.2f} {ours / theirs:>7.2f} {gap:>10.2e} "
@@ -193,8 +197,7 @@ def main() -> None:
         repeats = 3
         try:
             seconds, result = median_seconds(
-                lambda e=evidence, n=name: engines[n].query(e), repeats
-            )
+                functools.partial(engines[name].query, evidence), repeats)
         except InferenceError as error:
             print(f"{name:<12} {len(network):>5} {len(evidence.hard):>8}  failed: {error}")
             continue

@@ -29,7 +29,7 @@ from credal.grounding import (
     Objects,
     UnknownObjectError,
 )
-from credal.inference import L2U, Exact
+from credal.inference import L2U, Exact, InferenceError
 from credal.network import CredalNetwork
 from ontology.model import Ontology
 from ontology.syntax import And, Concept, ConceptDeclaration, ConceptName, Definition
@@ -86,7 +86,8 @@ class Classifier:
 
     def classify(self, objects: Objects, engine: str = "l2u") -> Classification:
         if engine not in ENGINES:
-            raise ValueError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+            raise InferenceError(
+                f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
         classes = self.grounder.classes(objects, lift=engine == "l2u")
         key = (engine, classes)
         with self._lock:

@@ -11,10 +11,12 @@ supernodal factor runs on dense BLAS blocks.
 
 from __future__ import annotations
 
-import cvxopt
+import cvxopt  # type: ignore[import-untyped]  # cvxopt has no type stubs
 import numpy as np
 import scipy.sparse
 from cvxopt import cholmod
+
+from ontology.errors import InternalError
 
 
 class SparseCholesky:
@@ -32,8 +34,8 @@ class SparseCholesky:
         try:
             cholmod.numeric(self._matrix, self._factor)
         except ArithmeticError as error:
-            raise ValueError(f"the {self.size} x {self.size} information matrix is not "
-                             f"positive definite ({error})") from error
+            raise InternalError(f"the {self.size} x {self.size} information matrix is not "
+                                f"positive definite ({error})") from error
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """X with A X = ``rhs`` ((size, k), left unchanged)."""

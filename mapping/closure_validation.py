@@ -45,4 +45,5 @@ class ImageMatchValidator:
         pose = self._match(old.image, new.image)
         if pose is None:
             return None
-        return RelativeMeasurement(old.index, tuple(float(v) for v in pose), self._sigmas)
+        x, y, theta = pose
+        return RelativeMeasurement(old.index, (float(x), float(y), float(theta)), self._sigmas)

@@ -73,7 +73,7 @@ class CovarianceColumns:
         self._parent = parent
         self._link = link
         self._columns: dict[int, np.ndarray] = {}
-        self.depth = 0 if parent is None else parent.depth + 1
+        self.depth: int = 0 if parent is None else parent.depth + 1
         """How many updates lie between these columns and their factorisation."""
 
     @classmethod
@@ -89,9 +89,9 @@ class CovarianceColumns:
             group[1].append(jacobian)
             group[2].append(row)
         rows, columns, values = [], [], []
-        for keys, jacobians, first_rows in by_arity.values():
-            block_columns = (POSE_DIM * np.array(keys)[:, :, None]
-                             + np.arange(POSE_DIM)).reshape(len(keys), 1, -1)
+        for arity_keys, jacobians, first_rows in by_arity.values():
+            block_columns = (POSE_DIM * np.array(arity_keys)[:, :, None]
+                             + np.arange(POSE_DIM)).reshape(len(arity_keys), 1, -1)
             block_rows = (POSE_DIM * np.array(first_rows)[:, None]
                           + np.arange(POSE_DIM))[:, :, None]
             stacked = np.array(jacobians)

@@ -34,6 +34,8 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from mapping.errors import MapInputError
+
 Interval = tuple[float, float]
 
 DEFAULT_STRENGTH = 2.0
@@ -41,7 +43,7 @@ DEFAULT_FLOOR = 1e-3
 MAX_TOTAL_STRENGTH = 1e4
 
 
-class IntervalError(ValueError):
+class IntervalError(MapInputError):
     """Intervals that cannot be read as probabilities; the message names the label."""
 
 

@@ -56,6 +56,7 @@ import numpy as np
 from credal.objects import ObjectEvidence
 from mapping import regions
 from mapping.closure_validation import LoopClosureValidator, measurement_in_data
+from mapping.errors import MapInputError
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
 from mapping.label_prior import LabelPrior, Objects, counts_of, sightings_of
@@ -98,11 +99,11 @@ class FilterSettings:
 
     def __post_init__(self) -> None:
         if self.particles < 1 or self.proposals < 0 or self.min_gap < 1:
-            raise ValueError("particles >= 1, proposals >= 0 and min_gap >= 1 are required")
+            raise MapInputError("particles >= 1, proposals >= 0 and min_gap >= 1 are required")
         for name in ("semantic_weight", "prior_same_place", "detection_rate",
                      "false_match_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+                raise MapInputError(f"{name} must be in [0, 1], got {getattr(self, name)}")
 
 
 @dataclass(frozen=True)
@@ -147,11 +148,11 @@ class ParticleFilter:
         the counts are kept in ``frames``: the likelihoods live on in the regions."""
         node = len(self.frames)
         if frame.index != node:
-            raise ValueError(f"frame index {frame.index} out of order: expected {node}")
+            raise MapInputError(f"frame index {frame.index} out of order: expected {node}")
         if detections is not None and counts_of(sightings_of(detections)) != counts_of(
                 sightings_of(frame.objects)):
-            raise ValueError(f"frame {frame.index}: detections {list(detections)} do not "
-                             f"count as its objects {frame.objects}")
+            raise MapInputError(f"frame {frame.index}: detections {list(detections)} do not "
+                                f"count as its objects {frame.objects}")
         objects: Objects = frame.objects if detections is None else detections
         # asks the prior source first: objects it refuses leave the filter untouched
         node_labels = self.label_prior.point(objects)

@@ -6,7 +6,10 @@ tour, a simulated one and a live robot feed the map the same way.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+
+from mapping.errors import MapInputError
 
 Pose = tuple[float, float, float]
 """A planar pose (x, y, theta): metres and radians."""
@@ -51,3 +54,12 @@ class Frame:
     relative: tuple[RelativeMeasurement, ...] = ()
     image: str | bytes | None = None
     truth: FrameTruth | None = None
+
+
+def truths_of(frames: Sequence[Frame]) -> list[FrameTruth]:
+    """The frames' ground truth; ``MapInputError`` naming the frames that have none."""
+    truths = [f.truth for f in frames if f.truth is not None]
+    if len(truths) != len(frames):
+        missing = [f.index for f in frames if f.truth is None]
+        raise MapInputError(f"frames {missing[:5]} have no ground truth to score against")
+    return truths

@@ -22,10 +22,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from mapping.errors import MappingError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
+from ontology.errors import InputError
 
 
-class RecordError(ValueError):
+class RecordError(MappingError, InputError):
     """A record that is not a valid frame; the message names the field."""
 
 

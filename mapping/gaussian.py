@@ -40,6 +40,7 @@ from mapping.covariance import (
 )
 from mapping.geometry import retract
 from mapping.update import PoseUpdate
+from ontology.errors import InternalError
 
 LinearFactor = tuple[tuple[int, ...], np.ndarray]
 """A factor of the linear system: its keys and its whitened Jacobian (3 x 3 per key)."""
@@ -132,8 +133,8 @@ class PoseGaussian:
         if new_node is None:
             return self._after_closure(update)
         if new_node != self.node_count:
-            raise ValueError(f"update {update} adds node {new_node}, expected "
-                             f"{self.node_count}")
+            raise InternalError(f"update {update} adds node {new_node}, expected "
+                                f"{self.node_count}")
         if update.second is None:
             return self._after_prior(update)
         return self._after_odometry(update)
@@ -144,22 +145,23 @@ class PoseGaussian:
         point = gtsam.utilities.extractPose2(isam.getLinearizationPoint())
         delta = isam.getDelta().vector().reshape(-1, POSE_DIM)
         if point.shape != self.point.shape or delta.shape != self.delta.shape:
-            raise ValueError(f"iSAM2 holds {len(point)} nodes, the Gaussian "
-                             f"{self.node_count}")
+            raise InternalError(f"iSAM2 holds {len(point)} nodes, the Gaussian "
+                                f"{self.node_count}")
         return PoseGaussian(point, self.columns, self.factors, delta, self.marginals)
 
     def _linearised(self, update: PoseUpdate, point: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray]:
         """The update's factor linearised at ``point``: (whitened Jacobian, rhs)."""
         values = gtsam.Values()
-        for key in {update.first} | ({update.second} - {None}):
+        keys = (update.first,) if update.second is None else (update.first, update.second)
+        for key in keys:
             values.insert(key, gtsam.Pose2(*point[key]))
         jacobian, rhs = update.factor().linearize(values).jacobian()
         return jacobian, rhs
 
     def _after_prior(self, update: PoseUpdate) -> PoseGaussian:
         if self.node_count != 0:
-            raise ValueError(f"a prior on node {update.first} of a map with nodes")
+            raise InternalError(f"a prior on node {update.first} of a map with nodes")
         assert update.initial is not None
         point = np.array([update.initial], dtype=float)
         jacobian, rhs = self._linearised(update, point)
@@ -191,7 +193,7 @@ class PoseGaussian:
         a, b = update.first, update.second
         assert b is not None
         if max(a, b) >= self.node_count:
-            raise ValueError(f"loop closure {a} -> {b} in a map of {self.node_count} nodes")
+            raise InternalError(f"loop closure {a} -> {b} in a map of {self.node_count} nodes")
         jacobian, rhs = self._linearised(update, self.point)
         closure = ClosureUpdate(self.columns, a, b, jacobian, rhs,
                                 np.r_[self.node_delta(a), self.node_delta(b)])

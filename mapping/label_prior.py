@@ -19,6 +19,7 @@ import numpy as np
 
 from credal.objects import ObjectEvidence
 from mapping.dirichlet import DEFAULT_STRENGTH, Interval, interval_point, pseudo_counts
+from mapping.errors import MapInputError
 
 Likelihood = tuple[float, float]
 Objects = Mapping[str, int] | Sequence[ObjectEvidence]
@@ -39,7 +40,7 @@ class LabelPrior:
         self, labels: Sequence[str], prior_of: PriorSource, strength: float = DEFAULT_STRENGTH
     ) -> None:
         if len(set(labels)) != len(labels) or not labels:
-            raise ValueError(f"labels must be distinct and non-empty, got {list(labels)}")
+            raise MapInputError(f"labels must be distinct and non-empty, got {list(labels)}")
         self.labels = tuple(labels)
         self.strength = strength
         self._prior_of = prior_of
@@ -120,7 +121,7 @@ def query_of(sightings: Sightings) -> Objects:
 
 def sightings_of_key(key: ObjectKey) -> Sightings:
     """The sightings a cache key stands for (its inverse is ``_key``)."""
-    return {entry[0]: entry[2] if len(entry) == 3 else (None,) * entry[1]  # type: ignore[misc]
+    return {entry[0]: entry[2] if len(entry) == 3 else (None,) * entry[1]
             for entry in key}
 
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mapping.errors import MapInputError
 from mapping.particle import MapState
 
 
@@ -54,13 +55,13 @@ def anchor(
     for position, item in enumerate(evidence):
         where = f"language evidence item {position} ({item})"
         if item.region_id not in region_nodes:
-            raise ValueError(f"{where}: no region {item.region_id}; regions are "
-                             f"{sorted(region_nodes)}")
+            raise MapInputError(f"{where}: no region {item.region_id}; regions are "
+                                f"{sorted(region_nodes)}")
         if item.label not in column:
-            raise ValueError(f"{where}: label {item.label!r} is not one of {list(labels)}")
+            raise MapInputError(f"{where}: label {item.label!r} is not one of {list(labels)}")
         if not (math.isfinite(item.weight) and item.weight >= 0.0):
-            raise ValueError(f"{where}: weight must be finite and non-negative, "
-                             f"got {item.weight}")
+            raise MapInputError(f"{where}: weight must be finite and non-negative, "
+                                f"got {item.weight}")
         anchored.append(AnchoredEvidence(tuple(sorted(region_nodes[item.region_id])),
                                          column[item.label], float(item.weight)))
     return tuple(anchored)

@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from mapping.filter import FilterSettings
-from mapping.frame import Frame
+from mapping.frame import Frame, truths_of
 from mapping.label_prior import PriorSource
 from mapping.topological_map import TopologicalMap
 
@@ -31,7 +31,8 @@ from mapping.topological_map import TopologicalMap
 def true_topology(frames: Sequence[Frame]) -> tuple[int, ...]:
     """The true partition, in ``Particle.topology``'s canonical form."""
     first: dict[int, int] = {}
-    return tuple(first.setdefault(_truth(f).place, f.index) for f in frames)
+    return tuple(first.setdefault(t.place, f.index)
+                 for f, t in zip(frames, truths_of(frames), strict=True))
 
 
 def topological_accuracy(topology: Sequence[int], truth: Sequence[int]) -> float:
@@ -98,15 +99,16 @@ def score_map(
     topological_map: TopologicalMap, frames: Sequence[Frame], seconds_per_step: float = 0.0
 ) -> TourScore:
     truth = true_topology(frames)
-    true_poses = np.array([_truth(f).pose for f in frames])
+    truths = truths_of(frames)
+    true_poses = np.array([t.pose for t in truths])
     predicted_labels = [max(d, key=d.__getitem__) for d in
                         (topological_map.pose_label_distribution(i) for i in range(len(frames)))]
     return TourScore(
         mass_on_true_topology=topological_map.topology_mass().get(truth, 0.0),
         topological_accuracy=topological_accuracy(topological_map.map_topology(), truth),
         region_jaccard=region_jaccard([r.nodes for r in topological_map.regions()],
-                                      [_truth(f).region for f in frames]),
-        label_accuracy=label_accuracy(predicted_labels, [_truth(f).label for f in frames]),
+                                      [t.region for t in truths]),
+        label_accuracy=label_accuracy(predicted_labels, [t.label for t in truths]),
         ate=absolute_trajectory_error(topological_map.poses(), true_poses),
         odometry_ate=absolute_trajectory_error(np.array([f.odometry for f in frames]),
                                                true_poses),
@@ -120,8 +122,3 @@ def _classes(topology: Sequence[int]) -> dict[int, frozenset[int]]:
         members.setdefault(root, set()).add(node)
     return {root: frozenset(m) for root, m in members.items()}
 
-
-def _truth(frame: Frame):
-    if frame.truth is None:
-        raise ValueError(f"frame {frame.index} has no ground truth to score against")
-    return frame.truth

@@ -178,7 +178,7 @@ class MapState:
         self._derived_from_regions.clear()
 
     def after(self, update: PoseUpdate,
-              prepare: Callable[[MapState], None] | None = None) -> MapState:
+              prepare: Callable[[MapState], object] | None = None) -> MapState:
         """The state one more update leads to, the same object for every particle of
         this state; new ones are lazy and get ``prepare(child)`` once (the filter merges
         regions there). A loop closure is recorded in ``loop_closures``."""

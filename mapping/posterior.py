@@ -38,8 +38,12 @@ def pose_label_distribution(
     particles: Sequence[Particle], weights: np.ndarray, node: int
 ) -> np.ndarray:
     """P(label | node) = Σ_i w_i E[θ | region_i(node)]."""
-    return sum(w * p.region_of(node).label_distribution
-               for p, w in zip(particles, weights, strict=True))
+    total: np.ndarray | None = None
+    for particle, weight in zip(particles, weights, strict=True):
+        row = weight * particle.region_of(node).label_distribution
+        total = row if total is None else total + row
+    assert total is not None, "a filter always has particles"
+    return total
 
 
 def topologies(particles: Sequence[Particle]) -> list[Topology]:

@@ -51,6 +51,7 @@ import numpy as np
 from mapping.gaussian import read_only
 from mapping.geometry import GAMMA, expected_spatial_kernel, relative_positions
 from mapping.particle import MapState
+from ontology.errors import InternalError
 
 
 def spatial_kernel(
@@ -171,8 +172,8 @@ class Proposal:
         of uniforms against the cumulative sum, drawn ones removed after each round),
         without recomputing the cumulative sum in the first round."""
         if not 0 <= count <= self.support:
-            raise ValueError(f"cannot draw {count} distinct candidates from "
-                             f"{self.support} with a positive probability")
+            raise InternalError(f"cannot draw {count} distinct candidates from "
+                                f"{self.support} with a positive probability")
         found = np.zeros(0, dtype=np.int64)
         cumulative = self.cumulative
         while len(found) < count:

@@ -29,7 +29,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from mapping import metrics
-from mapping.frame import Frame, FrameTruth
+from mapping.errors import MapInputError
+from mapping.frame import Frame, truths_of
 from mapping.topological_map import TopologicalMap
 
 UNKNOWN = "unknown"
@@ -46,7 +47,7 @@ def predicted_label(distribution: Mapping[str, float]) -> str:
 def contingency(a: Sequence[Hashable], b: Sequence[Hashable]) -> np.ndarray:
     """Counts n_ij of items in class i of ``a`` and class j of ``b``."""
     if len(a) != len(b):
-        raise ValueError(f"partitions of {len(a)} and {len(b)} items")
+        raise MapInputError(f"partitions of {len(a)} and {len(b)} items")
     _, rows = np.unique(np.asarray(a), return_inverse=True)
     _, columns = np.unique(np.asarray(b), return_inverse=True)
     table = np.zeros((rows.max(initial=-1) + 1, columns.max(initial=-1) + 1), dtype=np.int64)
@@ -172,9 +173,3 @@ def score_regions(topological_map: TopologicalMap, frames: Sequence[Frame]) -> R
     )
 
 
-def truths_of(frames: Sequence[Frame]) -> list[FrameTruth]:
-    """The frames' ground truth; ValueError when a frame has none."""
-    missing = [f.index for f in frames if f.truth is None]
-    if missing:
-        raise ValueError(f"frames {missing[:5]} have no ground truth to score against")
-    return [f.truth for f in frames]  # type: ignore[misc]

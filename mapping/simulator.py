@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import gtsam
 import numpy as np
 
+from mapping.errors import MapInputError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
 from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
 
@@ -82,8 +83,8 @@ class SimulationSettings:
     def __post_init__(self) -> None:
         unknown = [room for room in self.rooms if room not in FURNITURE]
         if unknown:
-            raise ValueError(f"rooms {unknown} are not kinds of room the simulator "
-                             f"furnishes ({', '.join(FURNITURE)})")
+            raise MapInputError(f"rooms {unknown} are not kinds of room the simulator "
+                                f"furnishes ({', '.join(FURNITURE)})")
 
 
 @dataclass(frozen=True)

@@ -39,12 +39,13 @@ from __future__ import annotations
 import base64
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 import numpy as np
 
+from mapping.errors import MappingError
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
 from mapping.frame_json import frame_from_record, frame_to_record
@@ -52,13 +53,14 @@ from mapping.label_prior import ObjectKey
 from mapping.language_anchoring import AnchoredEvidence
 from mapping.particle import MapState, Particle, PoseUpdate, Region
 from mapping.solver import PoseSolver
+from ontology.errors import InputError
 
 FORMAT = "credalmap.topological-map"
 VERSION = 2
 READABLE_VERSIONS = (1, 2)
 
 
-class SnapshotError(ValueError):
+class SnapshotError(MappingError, InputError):
     """A snapshot that cannot be restored: corrupt, another format or version, or made
     for other labels or settings. The message says which field and why."""
 
@@ -69,7 +71,7 @@ class FilterState:
 
     labels: tuple[str, ...]
     settings: FilterSettings
-    rng_state: dict[str, Any]
+    rng_state: Mapping[str, Any]
     standard_normals: np.ndarray
     frames: list[Frame]
     language: tuple[AnchoredEvidence, ...]
@@ -186,13 +188,14 @@ def loads(data: bytes) -> FilterState:
 def _settings(item: dict[str, Any]) -> FilterSettings:
     names = {f.name for f in fields(FilterSettings)}
     if set(item) != names:
-        raise ValueError(f"fields must be {sorted(names)}, got {sorted(item)}")
-    return FilterSettings(**{k: tuple(v) if isinstance(v, list) else v for k, v in item.items()})
+        raise SnapshotError(f"fields must be {sorted(names)}, got {sorted(item)}")
+    values: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in item.items()}
+    return FilterSettings(**values)
 
 
 def _frame(item: dict[str, Any], index: int) -> Frame:
     if item["index"] != index:
-        raise ValueError(f"index {item['index']} out of order")
+        raise SnapshotError(f"index {item['index']} out of order")
     image = item.get("image")
     if isinstance(image, dict):  # bytes as base64; a path as {"path": ...} reads too
         image = base64.b64decode(image["base64"], validate=True) if "base64" in image \
@@ -207,7 +210,7 @@ def _key_entry(entry: list[Any]) -> tuple:
     name, count, likelihoods = entry
     instances = _likelihoods(likelihoods)
     if len(instances) != int(count):
-        raise ValueError(f"{name!r}: {len(instances)} likelihoods for a count of {count}")
+        raise SnapshotError(f"{name!r}: {len(instances)} likelihoods for a count of {count}")
     return (str(name), int(count), instances)
 
 
@@ -226,7 +229,7 @@ def _anchored(item: dict[str, Any], node_count: int, label_count: int) -> Anchor
     label = int(item["label"])
     weight = float(item["weight"])
     if not nodes or not 0 <= label < label_count or not (math.isfinite(weight) and weight >= 0):
-        raise ValueError(f"bad anchored evidence {item}")
+        raise SnapshotError(f"bad anchored evidence {item}")
     return AnchoredEvidence(nodes, label, weight)
 
 
@@ -238,7 +241,7 @@ def _particle(
     share one ``MapState``, as they did, built once."""
     log_weight = float(item["log_weight"])
     if not math.isfinite(log_weight):
-        raise ValueError(f"log_weight must be finite, got {log_weight}")
+        raise SnapshotError(f"log_weight must be finite, got {log_weight}")
     updates = tuple(_update(u, node_count) for u in item["pose_updates"])
     stored = {key: value for key, value in item.items() if key != "log_weight"}
     if updates in states and states[updates][0] == stored:
@@ -260,11 +263,11 @@ def _state(item: dict[str, Any], updates: tuple[PoseUpdate, ...], node_count: in
                         None if language is None else _floats(language, (label_count,)),
                         {str(k): _likelihoods(v) for k, v in r.get("likelihoods", {}).items()})
         if any(len(v) != region.objects.get(k) for k, v in region.likelihoods.items()):
-            raise ValueError(f"region {region.id}: likelihoods {region.likelihoods} do not "
-                             f"match its objects {region.objects}")
+            raise SnapshotError(f"region {region.id}: likelihoods {region.likelihoods} do not "
+                                f"match its objects {region.objects}")
         regions[region.id] = region
     if len(node_region) != node_count or any(r not in regions for r in node_region):
-        raise ValueError("node_region must give a stored region for every frame")
+        raise SnapshotError("node_region must give a stored region for every frame")
     loop_closures = [(_node(a, node_count), _node(b, node_count))
                      for a, b in item["loop_closures"]]
     return MapState(PoseSolver.replayed(updates), node_region, regions, loop_closures,
@@ -282,7 +285,7 @@ def _update(item: dict[str, Any], node_count: int) -> PoseUpdate:
 
 def _node(value: Any, node_count: int) -> int:
     if not isinstance(value, int) or not 0 <= value < node_count:
-        raise ValueError(f"node {value!r} is not one of 0..{node_count - 1}")
+        raise SnapshotError(f"node {value!r} is not one of 0..{node_count - 1}")
     return value
 
 
@@ -294,12 +297,12 @@ def _pose(values: Sequence[float]) -> tuple[float, float, float]:
 def _floats(values: Any, shape: tuple[int, ...]) -> np.ndarray:
     array = np.asarray(values, dtype=float)
     if array.shape != shape or not np.all(np.isfinite(array)):
-        raise ValueError(f"expected {shape} finite numbers, got shape {array.shape}")
+        raise SnapshotError(f"expected {shape} finite numbers, got shape {array.shape}")
     return array
 
 
 def _strings(values: Any) -> list[str]:
     if not isinstance(values, list) or not all(isinstance(v, str) for v in values):
-        raise ValueError("expected a list of strings")
+        raise SnapshotError("expected a list of strings")
     return values
 

@@ -11,15 +11,20 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from mapping.dirichlet import Interval
+from mapping.label_prior import Objects
 
 EXTERIOR = frozenset({"Sign", "Extinguisher", "Switchbox"})
 INTERIOR = frozenset({"Chair", "Table", "Monitor", "Cabinet", "Printer"})
 OFFICE = frozenset({"Monitor", "Cabinet", "Printer"})
 
 
-def table_prior(objects: Mapping[str, int]) -> dict[str, Interval]:
-    """Intervals for Office, Classroom, Hallway and Room (a room of no other kind)."""
-    seen = {name for name, count in objects.items() if count > 0}
+def table_prior(objects: Objects) -> dict[str, Interval]:
+    """Intervals for Office, Classroom, Hallway and Room (a room of no other kind); a
+    detection counts as seen however doubtful."""
+    if isinstance(objects, Mapping):
+        seen = {name for name, count in objects.items() if count > 0}
+    else:
+        seen = {detection.label for detection in objects}
     exterior, interior = bool(seen & EXTERIOR), bool(seen & INTERIOR)
     office, board = bool(seen & OFFICE), "Board" in seen
     if not seen:

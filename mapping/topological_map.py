@@ -18,6 +18,7 @@ import numpy as np
 from credal.objects import ObjectEvidence
 from mapping import posterior, snapshot
 from mapping.closure_validation import LoopClosureValidator, measurement_in_data
+from mapping.errors import MapInputError
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.label_prior import (
@@ -138,13 +139,17 @@ class TopologicalMap:
         region's label less than a sure one), measured poses relative to older stops,
         optionally the image."""
         index = self.node_count
-        detections = None if isinstance(objects, Mapping) else _checked_detections(objects)
+        detections: tuple[ObjectEvidence, ...] | None = None
+        if isinstance(objects, Mapping):
+            counts = _checked_objects(objects)
+        else:
+            detections = _checked_detections(objects)
+            counts = counts_of(sightings_of(detections))
         frame = Frame(
             index=index,
             timestamp=float(index if timestamp is None else timestamp),
             odometry=_checked_pose(odometry),
-            objects=_checked_objects(objects) if detections is None
-            else counts_of(sightings_of(detections)),
+            objects=counts,
             relative=_checked_measurements(relative_measurements or (), index),
             image=image,
         )
@@ -268,16 +273,16 @@ class _Posterior:
 def _checked_pose(pose: Sequence[float]) -> Pose:
     values = tuple(float(v) for v in pose)
     if len(values) != 3 or not all(np.isfinite(values)):
-        raise ValueError(f"odometry must be three finite numbers (x, y, theta), got {pose!r}")
-    return values  # type: ignore[return-value]
+        raise MapInputError(f"odometry must be three finite numbers (x, y, theta), got {pose!r}")
+    return values
 
 
 def _checked_objects(objects: Mapping[str, int]) -> dict[str, int]:
     checked = {}
     for name, count in objects.items():
         if not isinstance(name, str) or int(count) != count or count < 0:
-            raise ValueError(f"object {name!r}: count must be a non-negative integer, "
-                             f"got {count!r}")
+            raise MapInputError(f"object {name!r}: count must be a non-negative integer, "
+                                f"got {count!r}")
         checked[name] = int(count)
     return checked
 
@@ -285,12 +290,12 @@ def _checked_objects(objects: Mapping[str, int]) -> dict[str, int]:
 def _checked_detections(detections: Sequence[ObjectEvidence]) -> tuple[ObjectEvidence, ...]:
     for i, detection in enumerate(detections):
         if not isinstance(detection, ObjectEvidence) or not isinstance(detection.label, str):
-            raise ValueError(f"detection {i}: expected an ObjectEvidence, got {detection!r}")
+            raise MapInputError(f"detection {i}: expected an ObjectEvidence, got {detection!r}")
         bounds = detection.likelihood
         if bounds is not None and not (
                 len(bounds) == 2 and all(np.isfinite(bounds)) and 0 <= bounds[0] <= bounds[1]):
-            raise ValueError(f"detection {i} ({detection.label!r}): likelihood must be two "
-                             f"finite numbers 0 <= lower <= upper, got {bounds!r}")
+            raise MapInputError(f"detection {i} ({detection.label!r}): likelihood must be two "
+                                f"finite numbers 0 <= lower <= upper, got {bounds!r}")
     return tuple(detections)
 
 
@@ -299,9 +304,9 @@ def _checked_measurements(
 ) -> tuple[RelativeMeasurement, ...]:
     for m in measurements:
         if not 0 <= m.target < index:
-            raise ValueError(f"relative measurement to frame {m.target}: only frames "
-                             f"0..{index - 1} exist before frame {index}")
+            raise MapInputError(f"relative measurement to frame {m.target}: only frames "
+                                f"0..{index - 1} exist before frame {index}")
         if any(s <= 0 for s in m.sigmas):
-            raise ValueError(f"relative measurement to frame {m.target}: sigmas must be "
-                             f"positive, got {m.sigmas}")
+            raise MapInputError(f"relative measurement to frame {m.target}: sigmas must be "
+                                f"positive, got {m.sigmas}")
     return tuple(measurements)

@@ -1,8 +1,8 @@
 """Errors of the perception layer: every one names the file or folder at fault and why.
 
-All are ``PerceptionError`` (a ``ValueError``), so a caller that only wants "this input
-could not be used" catches one class; the CLI prints ``str(error)`` and moves on to the
-next image.
+``PerceptionInputError`` is the input perception cannot use, so a caller that only wants
+"this input could not be used" catches one class; the CLI prints ``str(error)`` and moves
+on to the next image.
 """
 
 from __future__ import annotations
@@ -10,12 +10,19 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-
-class PerceptionError(ValueError):
-    """Input that perception cannot use; the message says which file and why."""
+from ontology.errors import CredalMapError, InputError
 
 
-class ImageError(PerceptionError):
+class PerceptionError(CredalMapError):
+    """Raised by the perception layer."""
+
+
+class PerceptionInputError(PerceptionError, InputError):
+    """Input that perception cannot use (an image, a template folder, a setting); the
+    message says which and why."""
+
+
+class ImageError(PerceptionInputError):
     """An image file that cannot be used as a frame or a template."""
 
     def __init__(self, path: str | Path, reason: str) -> None:
@@ -40,7 +47,7 @@ class ImageTooLargeError(ImageError):
     """More pixels than the configured limit (checked from the header, before decoding)."""
 
 
-class TemplateLibraryError(PerceptionError):
+class TemplateLibraryError(PerceptionInputError):
     """A template folder that cannot be turned into a library."""
 
     def __init__(self, path: str | Path, reason: str) -> None:

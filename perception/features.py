@@ -13,10 +13,12 @@ from dataclasses import asdict, dataclass
 import cv2
 import numpy as np
 
+from perception.errors import PerceptionInputError
+
 
 @dataclass(frozen=True)
 class SiftParams:
-    """Parameters of ``cv2.SIFT_create`` plus the working resolution.
+    """Parameters of ``cv2.SIFT.create`` plus the working resolution.
 
     The defaults are OpenCV's except ``contrast_threshold``: 0.02 instead of 0.04 keeps
     the weaker corners of small, blurred instances (a 0.3x scaled template), which the
@@ -54,7 +56,8 @@ class SiftParams:
 
     def __post_init__(self) -> None:
         if self.detection_scale is not None and not 0.0 < self.detection_scale <= 1.0:
-            raise ValueError(f"detection_scale must be in (0, 1], got {self.detection_scale}")
+            raise PerceptionInputError(
+                f"detection_scale must be in (0, 1], got {self.detection_scale}")
 
     def as_key(self) -> str:
         """A stable text form, part of the template cache key."""
@@ -87,7 +90,7 @@ def compute_features(gray: np.ndarray, params: SiftParams) -> Features:
     base = 1.0
     if params.max_side is not None and max(width, height) > params.max_side:
         base = params.max_side / max(width, height)
-    sift = cv2.SIFT_create(
+    sift = cv2.SIFT.create(
         nfeatures=params.max_features,
         nOctaveLayers=params.n_octave_layers,
         contrastThreshold=params.contrast_threshold,
@@ -162,7 +165,7 @@ def describe_on_own_grid(
             strict=True,
         )
     ]
-    return cv2.SIFT_create(sigma=blur).compute(image, placed)
+    return cv2.SIFT.create(sigma=blur).compute(image, placed)
 
 
 def _resized(gray: np.ndarray, scale: float) -> np.ndarray:

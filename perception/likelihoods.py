@@ -23,6 +23,7 @@ from pathlib import Path
 
 from credal.objects import ObjectEvidence
 from perception.detector import Detection, Detector, DetectorParams
+from perception.errors import PerceptionInputError
 from perception.library import TemplateLibrary
 
 
@@ -36,13 +37,14 @@ class EvidencePolicy:
 
     def __post_init__(self) -> None:
         if not 0.0 < self.sure_confidence <= 1.0:
-            raise ValueError(f"sure_confidence must be in (0, 1], got {self.sure_confidence}")
+            raise PerceptionInputError(
+                f"sure_confidence must be in (0, 1], got {self.sure_confidence}")
 
 
 def likelihood_interval(confidence: float, policy: EvidencePolicy) -> tuple[float, float] | None:
     """The likelihood-ratio interval of a detection, or None for hard evidence."""
     if not 0.0 <= confidence <= 1.0:
-        raise ValueError(f"confidence must be in [0, 1], got {confidence}")
+        raise PerceptionInputError(f"confidence must be in [0, 1], got {confidence}")
     if confidence >= policy.sure_confidence:
         return None
     upper = 1.0 / (1.0 - confidence)

@@ -36,7 +36,7 @@ class DescriptorIndex:
         # FLANN draws its kd-trees from OpenCV's random generator: seed it so the same
         # templates give the same index, hence the same detections, in every process.
         cv2.setRNGSeed(FLANN_SEED)
-        self._index = cv2.flann_Index(
+        self._index = cv2.flann.Index(
             np.ascontiguousarray(descriptors, dtype=np.float32),
             {"algorithm": _FLANN_KDTREE, "trees": params.trees},
         )

@@ -21,6 +21,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from perception.errors import PerceptionInputError
 from perception.features import SiftParams, compute_features
 from perception.images import decode_gray, read_gray
 from perception.limits import DEFAULT_MAX_PIXELS
@@ -111,7 +112,8 @@ def relative_transform(
 def _gray(image: str | Path | np.ndarray, params: RelativeParams) -> np.ndarray:
     if isinstance(image, np.ndarray):
         if image.ndim != 2 or image.dtype != np.uint8:
-            raise ValueError(f"expected a 2-D uint8 image, got {image.dtype} {image.shape}")
+            raise PerceptionInputError(
+                f"expected a 2-D uint8 image, got {image.dtype} {image.shape}")
         return image
     return read_gray(image, params.max_pixels)
 
@@ -134,7 +136,7 @@ def relative_transform_matcher(
     encoded bytes (``Frame.image``).
     """
     if not metres_per_pixel > 0.0:
-        raise ValueError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
+        raise PerceptionInputError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
 
     def match(old_image: object, new_image: object) -> tuple[float, float, float] | None:
         found = relative_transform(_image(old_image), _image(new_image), params)

@@ -111,8 +111,8 @@ def random_evidence(
     Some ratio intervals are precise, some reach 0 or ∞ (log space edge cases).
     """
     chosen = rng.permutation(len(network))[: hard + soft]
-    observed = {int(i): int(rng.integers(0, 2)) for i in chosen[:hard]}
-    ratios = {}
+    observed: dict[int | str, int] = {int(i): int(rng.integers(0, 2)) for i in chosen[:hard]}
+    ratios: dict[int | str, tuple[float, float]] = {}
     for i in chosen[hard:]:
         low, high = sorted(rng.uniform(0.05, 5.0, size=2))
         draw = rng.random()

@@ -15,6 +15,7 @@ from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.solver import SYNC_EVERY, PoseSolver
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
+from ontology.errors import InternalError
 
 SIGMAS = (0.1, 0.1, 0.05)
 
@@ -137,9 +138,9 @@ def test_one_nodes_values_do_not_depend_on_what_was_read_before() -> None:
 
 def test_updates_out_of_order_are_refused() -> None:
     solver = PoseSolver.replayed(loop(3, ()))
-    with pytest.raises(ValueError, match="adds node 5"):
+    with pytest.raises(InternalError, match="adds node 5"):
         solver.after(PoseUpdate(2, 5, (1.0, 0.0, 0.0), SIGMAS, (3.0, 0.0, 0.0)))
-    with pytest.raises(ValueError, match="loop closure 0 -> 7"):
+    with pytest.raises(InternalError, match="loop closure 0 -> 7"):
         solver.after(PoseUpdate(0, 7, (1.0, 0.0, 0.0), SIGMAS))
 
 

@@ -18,6 +18,7 @@ from mapping.proposals import Proposal, label_frequencies, proposal_distribution
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
+from ontology.errors import InternalError
 
 DRIFT = SimulationSettings(heading_drift_per_metre=0.03, false_match_rate=0.3)
 """Three times the default heading drift and false matches: lap closures sit near the
@@ -130,5 +131,5 @@ def test_a_proposal_draws_what_generator_choice_draws(seed: int) -> None:
 
 def test_a_proposal_refuses_more_draws_than_its_support() -> None:
     proposal = Proposal(np.array([0.5, 0.0, 0.5]))
-    with pytest.raises(ValueError, match="cannot draw 3 distinct candidates from 2"):
+    with pytest.raises(InternalError, match="cannot draw 3 distinct candidates from 2"):
         proposal.draw(np.random.default_rng(0), 3)

@@ -19,6 +19,8 @@ import json
 import sys
 from typing import TYPE_CHECKING
 
+from ontology.errors import InputError
+
 if TYPE_CHECKING:
     from credal.classify import Classification
     from ontology.model import Ontology
@@ -26,7 +28,7 @@ if TYPE_CHECKING:
 ENGINES = ("l2u", "exact")
 
 
-class ObjectsError(ValueError):
+class ObjectsError(InputError):
     """Command-line arguments that do not describe a list of detected objects."""
 
 

@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     from ontology.errors import OntologyError
     from ontology.formats import UnknownFormatError
     from perception.detector import ACCURATE, Detector, DetectorParams
-    from perception.errors import ImageError, PerceptionError
+    from perception.errors import ImageError, PerceptionInputError
     from perception.library import TemplateLibrary
 
     try:
@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         library = TemplateLibrary.load(
             args.templates, concepts, cache_dir=args.cache, max_pixels=args.max_pixels
         )
-    except (OntologyError, UnknownFormatError, PerceptionError) as error:
+    except (OntologyError, UnknownFormatError, PerceptionInputError) as error:
         print(f"credalmap detect: {error}", file=sys.stderr)
         return 2
     params = ACCURATE if args.accurate else DetectorParams()

@@ -13,13 +13,15 @@ import json
 import sys
 from typing import TYPE_CHECKING
 
+from ontology.errors import InputError
+
 if TYPE_CHECKING:
     from credal.network import CredalNetwork, Result
 
 ENGINES = ("auto", "l2u", "exact")
 
 
-class QueryError(ValueError):
+class QueryError(InputError):
     """A ``--query`` list naming something that is not a variable of the network."""
 
 

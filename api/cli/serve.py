@@ -45,16 +45,12 @@ def run(args: argparse.Namespace) -> int:
 
     logging.basicConfig(level=args.log_level.upper(),
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    settings = Settings()
-    overrides: dict[str, object] = {
-        "load_sample": not args.no_sample,
-        "watch_interval": args.watch_interval,
-    }
+    settings = dataclasses.replace(Settings(), load_sample=not args.no_sample,
+                                   watch_interval=args.watch_interval)
     if args.data is not None:
-        overrides["data_dir"] = args.data
+        settings = dataclasses.replace(settings, data_dir=args.data)
     if args.token_file is not None:
-        overrides["token_file"] = args.token_file
-    settings = dataclasses.replace(settings, **overrides)
+        settings = dataclasses.replace(settings, token_file=args.token_file)
     try:
         app = create_app(settings)
     except (OSError, sqlite3.Error) as error:  # data dir, token file or database unusable

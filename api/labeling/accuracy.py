@@ -18,9 +18,9 @@ from mapping.topological_map import TopologicalMap
 def accuracy(topological_map: TopologicalMap, frames: Sequence[Frame]) -> dict[str, float] | None:
     """Label accuracy, segmentation Jaccard, mass on the true topology (and ATE when the
     truth has poses); None without ground truth. ``frames`` are the map's nodes."""
-    if not frames or any(f.truth is None for f in frames):
+    truths = [f.truth for f in frames if f.truth is not None]
+    if not frames or len(truths) != len(frames):
         return None
-    truths = [f.truth for f in frames]
     predicted = [max(d, key=d.__getitem__) for d in
                  (topological_map.pose_label_distribution(i) for i in range(len(frames)))]
     scores = {

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from ontology.errors import InputError
 
-class LabelingError(ValueError):
-    """A labeling run that cannot start or continue; the message says where and why."""
+
+class LabelingError(InputError):
+    """A labeling run that cannot start or continue; the message says where and why. The
+    root of offline labeling's errors: all of them are its input's."""

@@ -32,7 +32,7 @@ from credal.labels import label_intervals
 from credal.objects import ObjectEvidence
 from ontology.model import Ontology
 from perception.detector import Detector
-from perception.errors import PerceptionError
+from perception.errors import PerceptionInputError
 from perception.images import decode_gray
 from perception.library import TemplateLibrary
 from perception.likelihoods import counts, to_evidence
@@ -123,7 +123,7 @@ class FramePerceiver:
         return {"ontology": self.ontology, "library": self.library}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(state["ontology"], state["library"])
+        FramePerceiver.__init__(self, state["ontology"], state["library"])
 
     def perceive(self, tasks: Sequence[FrameTask]) -> list[FrameResult]:
         return [self.perceive_one(task) for task in tasks]
@@ -134,12 +134,13 @@ class FramePerceiver:
             with _CLASSIFY_LOCK:
                 intervals = classify(self.ontology, evidence).intervals
                 labels = label_intervals(self.ontology, evidence).intervals
-        except (PerceptionError, GroundingError, InferenceError) as error:
+        except (PerceptionInputError, GroundingError, InferenceError) as error:
             return FrameResult(task.index, {}, {}, error=str(error))
-        doubtful = not isinstance(evidence, dict) and any(
-            d.likelihood is not None for d in evidence)
+        doubtful = None
+        if not isinstance(evidence, dict) and any(d.likelihood is not None for d in evidence):
+            doubtful = tuple(evidence)
         return FrameResult(task.index, objects, intervals, detected, labels=labels,
-                           detections=tuple(evidence) if doubtful else None)
+                           detections=doubtful)
 
     def _objects(
         self, task: FrameTask
@@ -148,13 +149,13 @@ class FramePerceiver:
         if self.library is None or task.image is None:
             return task.objects, task.objects, False
         gray = decode_gray(task.image, task.image_name or f"frame {task.index}")
-        detections = self._detector_built().detect(gray)
+        detections = self._detector_built(self.library).detect(gray)
         return to_evidence(detections), dict(sorted(counts(detections).items())), True
 
-    def _detector_built(self) -> Detector:
+    def _detector_built(self, library: TemplateLibrary) -> Detector:
         with self._detector_lock:
             if self._detector is None:
-                self._detector = Detector(self.library)
+                self._detector = Detector(library)
             return self._detector
 
 

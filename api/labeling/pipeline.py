@@ -165,13 +165,13 @@ def load_ontology(path: Path | None) -> Ontology:
 
 
 def load_library(path: Path | None, ontology: Ontology) -> TemplateLibrary | None:
-    from perception.errors import PerceptionError
+    from perception.errors import PerceptionInputError
 
     if path is None:
         return None
     try:
         return TemplateLibrary.load(path, ontology.concepts)
-    except PerceptionError as error:
+    except PerceptionInputError as error:
         raise LabelingError(str(error)) from error
 
 

@@ -14,7 +14,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from mapping.frame import Frame
+from mapping.frame import Frame, truths_of
 from mapping.simulator import simulate_tour
 
 TOUR_PATH = Path(__file__).parent / "tour.json"
@@ -25,7 +25,8 @@ DESCRIPTION = "this is the office"
 def sample_tour_json(seed: int = SEED) -> dict[str, Any]:
     """The sample tour document (module docstring)."""
     frames = simulate_tour(seed).frames
-    described = next(f.index for f in frames if _truth(f).label == "Office")
+    truths = truths_of(frames)
+    described = next(f.index for f, t in zip(frames, truths, strict=True) if t.label == "Office")
     observations = []
     for frame in frames:
         observation = _observation(frame)
@@ -40,8 +41,7 @@ def sample_tour_json(seed: int = SEED) -> dict[str, Any]:
                         "earlier stops. Regenerate with python -m api.sample.generate."),
         "seed": seed,
         "observations": observations,
-        "truth": [{"region": _truth(f).region, "label": _truth(f).label,
-                   "place": _truth(f).place} for f in frames],
+        "truth": [{"region": t.region, "label": t.label, "place": t.place} for t in truths],
     }
 
 
@@ -59,11 +59,6 @@ def _pose(pose: tuple[float, float, float]) -> dict[str, float]:
     """x, y, theta as the API names them (poses and their sigmas alike)."""
     return {"x": pose[0], "y": pose[1], "theta": pose[2]}
 
-
-def _truth(frame: Frame):
-    if frame.truth is None:
-        raise ValueError(f"simulated frame {frame.index} has no ground truth")
-    return frame.truth
 
 
 def main() -> None:

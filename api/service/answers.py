@@ -78,6 +78,7 @@ def answer(query: Query, services: Services) -> Computed[Answer]:
     region: int | None = None
     pose: int | None = None
     posterior: float | None = None
+    objects: Evidence
     if isinstance(condition, ObjectsCondition):
         objects = dict(condition.counts)
         stamp = stamp_of(None, version)

@@ -1,13 +1,20 @@
-"""Errors the service turns into 4xx answers: each says what was wrong and where.
+"""The service's errors: its root, and the refusals it answers with a 4xx, each saying what
+was wrong and where.
 
-Routers raise these instead of ``HTTPException`` so that every refusal has the same JSON
-shape, ``{"error": ..., "detail": ...}``, and the OpenAPI schema can document it once.
+Routers raise ``ApiError`` instead of ``HTTPException`` so that every refusal has the same
+JSON shape, ``{"error": ..., "details": ...}``, and the OpenAPI schema can document it once.
 """
 
 from __future__ import annotations
 
+from ontology.errors import CredalMapError
 
-class ApiError(Exception):
+
+class ServiceError(CredalMapError):
+    """Raised by the service (``api.service``)."""
+
+
+class ApiError(ServiceError):
     """A request the service refuses; ``status`` is the HTTP status to answer with."""
 
     status: int = 400

@@ -19,7 +19,7 @@ from pathlib import Path
 import ontology
 from api.service.store import OntologyVersion, Store
 from credal.grounding import Grounder, GroundingError
-from ontology.errors import Diagnostic, OntologyError
+from ontology.errors import Diagnostic, InternalError, OntologyError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
 
@@ -67,7 +67,8 @@ class KnowledgeBase:
             return self._current.ontology
         stored = self._store.ontology_version(version)
         if stored is None:
-            raise LookupError(f"ontology version {version} is not in the store")
+            raise InternalError(f"ontology version {version} is not in the store, which "
+                                "keeps every version the log names")
         return ontology.parse(stored.text, f"<ontology version {version}>")
 
     def _make_current(self, stored: OntologyVersion) -> CurrentOntology:

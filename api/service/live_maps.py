@@ -40,7 +40,7 @@ from typing import Any
 from api.service.classifier import Classifier
 from api.service.errors import ApiError, BadRequest, Conflict, NotFound
 from api.service.knowledge import KnowledgeBase
-from api.service.map_language import MapLanguage, check_readable
+from api.service.map_language import LanguageStateError, MapLanguage, check_readable
 from api.service.observations import map_objects_of
 from api.service.settings import Settings
 from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
@@ -52,6 +52,7 @@ from mapping.label_prior import Objects, PriorSource
 from mapping.language import Question
 from mapping.snapshot import SnapshotError
 from mapping.topological_map import RegionSummary, TopologicalMap
+from ontology.errors import InputError, InternalError
 
 log = logging.getLogger("credalmap.maps")
 
@@ -71,13 +72,13 @@ class LiveMap:
     def ready(self) -> TopologicalMap:
         """The map, which exists once ``MapRegistry.get`` has replayed it."""
         if self.topological_map is None:
-            raise RuntimeError(f"map {self.record.id!r} was used before its replay")
+            raise InternalError(f"map {self.record.id!r} was used before its replay")
         return self.topological_map
 
     def said(self) -> MapLanguage:
         """The map's language state, which exists once the map does."""
         if self.language is None:
-            raise RuntimeError(f"map {self.record.id!r} was used before its replay")
+            raise InternalError(f"map {self.record.id!r} was used before its replay")
         return self.language
 
     def region(self, region_id: int) -> RegionSummary:
@@ -299,9 +300,11 @@ class MapRegistry:
                 image=image,
                 timestamp=payload["timestamp"],
             )
-        except ValueError as error:  # the map's own checks (e.g. a measurement target)
+        except InputError as error:  # the map's own checks (e.g. a measurement target)
             raise BadRequest(str(error)) from error
         except RuntimeError as error:
+            if type(error) is not RuntimeError:  # InternalError, RecursionError: bugs
+                raise
             # gtsam's only exception type: an ill-posed pose problem (e.g. a huge odometry
             # jump next to centimetre noise). The observation is refused, not the map.
             log.warning("map %r: observation refused by the pose solver", live.record.id,
@@ -368,7 +371,8 @@ class MapRegistry:
         for observations in self._store.snapshot_points(map_id):
             try:
                 restored = self._restored(live, self._store.snapshot(map_id, observations))
-            except (ValueError, KeyError) as error:  # SnapshotError, LanguageStateError, JSON
+            except (SnapshotError, LanguageStateError, json.JSONDecodeError, KeyError) as error:
+                # KeyError: the snapshot was deleted meanwhile (``Store.snapshot``)
                 log.warning("map %r: snapshot at %d observations ignored: %s", map_id,
                             observations, error)
                 continue

@@ -23,9 +23,9 @@ needs no replay of the language before it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
-from api.service.errors import ApiError, BadRequest, Conflict
+from api.service.errors import ApiError, BadRequest, Conflict, ServiceError
 from api.service.view_json import view_from_json, view_to_json
 from mapping.language import (
     DescriptionError,
@@ -39,14 +39,27 @@ from mapping.language import (
     view_of_map,
 )
 from mapping.topological_map import TopologicalMap
+from ontology.errors import InputError
 
 STATE_VERSION = 1
 """Version of ``MapLanguage.state()``; ``replayed`` refuses any other."""
 
 
-class LanguageStateError(ValueError):
+class LanguageStateError(ServiceError, InputError):
     """A language state that cannot be replayed: malformed, another version, or calls the
     model no longer answers the same way. The message says which call and why."""
+
+
+DescriptionSource = Literal["description", "observation"]
+"""POSTed, or an observation's ``label_text``."""
+
+
+def _source(value: object) -> DescriptionSource:
+    if value == "description":
+        return "description"
+    if value == "observation":
+        return "observation"
+    raise LanguageStateError(f"unknown description source {value!r}")
 
 
 @dataclass(frozen=True)
@@ -56,7 +69,7 @@ class Description:
 
     text: str
     after: int
-    source: str
+    source: DescriptionSource
 
 
 def check_readable(text: str) -> None:
@@ -89,7 +102,7 @@ class MapLanguage:
 
     # -- what the service calls -------------------------------------------------------
     def describe(self, topological_map: TopologicalMap, text: str, after: int,
-                 source: str = "description") -> None:
+                 source: DescriptionSource = "description") -> None:
         """Ground ``text`` on the map and apply the model's complete evidence."""
         self._describe(_view(topological_map), text, after, source)
         self._changed(topological_map)
@@ -146,7 +159,8 @@ class MapLanguage:
             try:
                 question = language._replay_call(call)
             except (KeyError, TypeError, ValueError, ApiError) as error:
-                # ValueError covers the model's LanguageError and the view's ViewError
+                # ValueError: a field int() or float() cannot read, or the model's
+                # LanguageError (the view's ViewError among them)
                 raise LanguageStateError(f"language state call {i}: {type(error).__name__}: "
                                          f"{error}") from error
             if question is not None:
@@ -161,21 +175,22 @@ class MapLanguage:
     def _replay_call(self, call: dict[str, Any]) -> Question | None:
         view = view_from_json(call["view"])
         if call["call"] == "describe":
-            self._describe(view, str(call["text"]), int(call["after"]), str(call["source"]))
+            self._describe(view, str(call["text"]), int(call["after"]), _source(call["source"]))
         elif call["call"] == "answer":
             self._answer(view, str(call["question_id"]), bool(call["yes"]))
         elif call["call"] == "ask":
             question = self._ask(view, float(call["now"]))
             if question is None or question.id != call["question"]:
-                raise ValueError(f"the model asked {question and question.id} instead of "
-                                 f"question {call['question']!r}")
+                raise LanguageStateError(f"the model asked {question and question.id} "
+                                         f"instead of question {call['question']!r}")
             return question
         else:
-            raise ValueError(f"unknown call {call['call']!r}")
+            raise LanguageStateError(f"unknown call {call['call']!r}")
         return None
 
     # -- model calls, on a view ----------------------------------------------------------
-    def _describe(self, view: MapView, text: str, after: int, source: str) -> None:
+    def _describe(self, view: MapView, text: str, after: int,
+                  source: DescriptionSource) -> None:
         try:
             self.model.describe(text, view)
         except DescriptionError as error:

@@ -17,8 +17,9 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 
+from api.service.errors import ServiceError
 from ontology import parse_concept
-from ontology.errors import OntologyError
+from ontology.errors import InputError, OntologyError
 from ontology.syntax import Concept
 
 MAP_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,63}$"
@@ -32,7 +33,7 @@ _MAP_KEYWORD = re.compile(r"map\b")
 _MAX_INTEGER_DIGITS = 9
 
 
-class QuerySyntaxError(ValueError):
+class QuerySyntaxError(ServiceError, InputError):
     """A query that does not parse; ``column`` is 1-based in the query text."""
 
     def __init__(self, message: str, column: int) -> None:

@@ -18,13 +18,13 @@ import os
 import secrets
 from pathlib import Path
 
-from api.service.errors import Forbidden, Unauthorized
+from api.service.errors import Forbidden, ServiceError, Unauthorized
 from api.service.settings import Settings
 
 TOKEN_BYTES = 32
 
 
-class TokenFileError(OSError):
+class TokenFileError(ServiceError, OSError):
     """The token file exists but cannot be used (unreadable, empty, too open)."""
 
 

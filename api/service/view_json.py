@@ -4,14 +4,14 @@ A view is all the language model reads of a map, so the views it was called with
 by ``api.service.map_language``) are enough to rebuild its state without the map states they
 came from. Floats go through Python's shortest round-tripping repr, so a view read back
 is equal, bit for bit, to the one written. ``MapView`` validates itself on construction;
-anything else malformed raises ``ValueError`` naming the field.
+anything else malformed raises ``ViewError`` naming the field.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from mapping.language import MapView, RegionView
+from mapping.language import MapView, RegionView, ViewError
 
 
 def view_to_json(view: MapView) -> dict[str, Any]:
@@ -28,8 +28,7 @@ def view_to_json(view: MapView) -> dict[str, Any]:
 
 
 def view_from_json(item: dict[str, Any]) -> MapView:
-    """The view ``view_to_json`` wrote; ValueError (or the view's own ViewError, also a
-    ValueError) for anything malformed."""
+    """The view ``view_to_json`` wrote; ``ViewError`` for anything malformed."""
     try:
         regions = tuple(
             RegionView(int(r["id"]), (float(r["position"][0]), float(r["position"][1])),
@@ -39,6 +38,9 @@ def view_from_json(item: dict[str, Any]) -> MapView:
             for r in item["regions"]
         )
         pose = tuple(float(v) for v in item["pose"])
-        return MapView(regions, pose, int(item["current_region"]))  # type: ignore[arg-type]
-    except (KeyError, TypeError, IndexError, AttributeError) as error:
-        raise ValueError(f"malformed map view: {type(error).__name__}: {error}") from error
+        current = int(item["current_region"])
+    except (KeyError, TypeError, IndexError, AttributeError, ValueError) as error:
+        raise ViewError(f"malformed map view: {type(error).__name__}: {error}") from error
+    if len(pose) != 3:
+        raise ViewError(f"malformed map view: a pose is (x, y, theta), got {pose}")
+    return MapView(regions, pose, current)

@@ -19,7 +19,7 @@ from api.service.errors import BadRequest, PayloadTooLarge
 from api.service.knowledge import KnowledgeBase
 from credal.objects import ObjectEvidence
 from perception.detector import Detector
-from perception.errors import ImageError, PerceptionError, TemplateLibraryError
+from perception.errors import ImageError, PerceptionInputError, TemplateLibraryError
 from perception.images import decode_gray
 from perception.library import TemplateLibrary
 from perception.likelihoods import to_evidence
@@ -99,5 +99,5 @@ class Vision:
         try:
             gray = decode_gray(image, "uploaded image", self._max_pixels)
             return to_evidence(Detector(library).detect(gray))
-        except PerceptionError as error:
+        except PerceptionInputError as error:
             raise BadRequest(str(error)) from error

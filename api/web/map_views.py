@@ -67,6 +67,6 @@ def state_view(live: LiveMap, classifier: Classifier) -> MapStateOut:
         private=live.record.private,
         observations=live.observations,
         poses=poses,
-        edges=odometry_edges + [tuple(e) for e in topological_map.loop_closures()],
+        edges=odometry_edges + [(a, b) for a, b in topological_map.loop_closures()],
         regions=[region_view(live, s, classifier) for s in summaries],
     )

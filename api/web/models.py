@@ -34,6 +34,8 @@ class Strict(BaseModel):
 class ErrorOut(BaseModel):
     error: str
     details: list[str] = []
+    error_id: str | None = Field(
+        default=None, description="a 500's id, also in the server's log line of the error")
 
 
 class Health(BaseModel):

@@ -16,6 +16,7 @@ from functools import cached_property
 
 from credal.grounding.domain import EvidenceClass
 from credal.network import CredalNetwork, Evidence, Kind, Parent, Result
+from ontology.errors import InternalError
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,8 @@ class Template:
         """
         classes = tuple(classes)
         if tuple(c.shape for c in classes) != self.shape:
-            raise ValueError("evidence classes do not have the shape this template was built for")
+            raise InternalError("evidence classes do not have the shape this template was built "
+                                "for")
         prototype = self._prototype
         nodes = list(prototype.nodes)
         for index in self._counted:

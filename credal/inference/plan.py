@@ -38,6 +38,7 @@ import numpy as np
 from credal.inference.cpt_kernel import slot_tables
 from credal.inference.gate_kernel import others_matrix
 from credal.network import CredalNetwork, FloatArray, Kind, Node
+from ontology.errors import InternalError
 
 
 @dataclass(frozen=True)
@@ -97,7 +98,7 @@ class Plan:
     def with_counts(self, multiplicity: np.ndarray, fanout: np.ndarray) -> Plan:
         """The same plan with new edge counts, (E,) each in edge order; no recompiling."""
         if multiplicity.shape != (self.edges,) or fanout.shape != (self.edges,):
-            raise ValueError(f"edge counts must have shape ({self.edges},)")
+            raise InternalError(f"edge counts must have shape ({self.edges},)")
         padded = np.concatenate((multiplicity.astype(float), [1.0, 1.0]))  # dummies read 1
 
         def recount(group: Group) -> Group:

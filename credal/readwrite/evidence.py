@@ -17,7 +17,7 @@ import os
 from pathlib import Path
 
 from credal.network import CredalNetwork, Evidence
-from credal.readwrite.errors import EvidenceFormatError
+from credal.readwrite.errors import EvidenceFormatError, UnsupportedNetworkError
 from credal.readwrite.tokens import TokenStream
 from credal.readwrite.uai import variable_ids
 
@@ -71,7 +71,8 @@ def dumps(evidence: Evidence, network: CredalNetwork) -> str:
     """
     resolved = evidence.resolved(network)
     if resolved.soft:
-        raise ValueError("soft evidence cannot be written in the UAI evidence format")
+        raise UnsupportedNetworkError("soft evidence cannot be written in the UAI evidence "
+                                      "format")
     ids = variable_ids(network)
     pairs = sorted((ids[node], value) for node, value in resolved.hard.items())
     return " ".join(map(str, [len(pairs), *(x for pair in pairs for x in pair)])) + "\n"

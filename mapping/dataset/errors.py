@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from mapping.errors import MappingError
+from ontology.errors import InputError
 
-class DatasetError(ValueError):
+
+class DatasetError(MappingError, InputError):
     """A recorded tour that cannot be read; the message starts with ``file[:line]``."""
 
     def __init__(self, where: str, reason: str) -> None:

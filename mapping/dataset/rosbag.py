@@ -58,6 +58,7 @@ def write_bag(
     from rosbags.typesys import Stores, get_typestore
 
     target = Path(path)
+    writer: Writer1 | Writer2
     if kind == "ros1":
         typestore = get_typestore(Stores.ROS1_NOETIC)
         writer = Writer1(target)
@@ -68,7 +69,8 @@ def write_bag(
         writer = Writer2(target, version=9, storage_plugin=plugin)
         serialize = typestore.serialize_cdr
     else:
-        raise ValueError(f"unknown bag kind {kind!r}; choose ros1, sqlite3 or mcap")
+        raise DatasetError(str(target), f"unknown bag kind {kind!r}; choose ros1, sqlite3 "
+                                        "or mcap")
     image_type = RAW_TYPE if topics.raw_images else COMPRESSED_TYPE
     with writer:
         odometry = writer.add_connection(topics.odometry, ODOMETRY_TYPE, typestore=typestore)
@@ -80,7 +82,10 @@ def write_bag(
                 _odometry_message(typestore, frame.odometry, stamp, kind), ODOMETRY_TYPE))
             image = _image_bytes(frame.image, image_root)
             if image is not None:
-                message = _image_message(typestore, image, stamp, kind, topics.raw_images)
+                try:
+                    message = _image_message(typestore, image, stamp, kind, topics.raw_images)
+                except RecordError as error:
+                    raise DatasetError(str(target), f"frame {frame.index}: {error}") from error
                 writer.write(images, stamp, serialize(message, image_type))
             record = frame_to_record(frame, with_odometry=False)
             record.pop("image", None)
@@ -146,22 +151,24 @@ class _Assembler:
         where = f"{self.source}@{stamp}ns"
         image: bytes | None = None
         image_problem = ""
-        texts = []
+        texts: list[object] = []
         for topic, message in group:
             if topic == self.topics.odometry:
                 self.odometry = _pose_of(message)
             elif topic == self.topics.image:
                 try:
                     image = _decoded_image(message, self.topics.raw_images)
-                except ValueError as error:
+                except RecordError as error:
                     image_problem = f"its image: {error}"
             else:
-                texts.append(message.data)
+                texts.append(getattr(message, "data", None))
         for text in texts:
             yield self._record(where, text, image, image_problem)
 
-    def _record(self, where: str, text: str, image: bytes | None, image_problem: str
+    def _record(self, where: str, text: object, image: bytes | None, image_problem: str
                 ) -> Record:
+        if not isinstance(text, str):
+            return Record(where, None, "detections are not text (std_msgs/String)")
         try:
             record = json.loads(text)
         except json.JSONDecodeError as error:
@@ -231,7 +238,7 @@ def _image_message(typestore, data: bytes, stamp: int, kind: BagKind, raw: bool)
 
     pixels = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
     if pixels is None:
-        raise ValueError("an image to write as sensor_msgs/Image could not be decoded")
+        raise RecordError("image: cannot be decoded, so not written as sensor_msgs/Image")
     height, width = pixels.shape[:2]
     return typestore.types[RAW_TYPE](
         header=header, height=height, width=width, encoding="bgr8", is_bigendian=0,
@@ -245,12 +252,15 @@ def _decoded_image(message, raw: bool) -> bytes:
 
     channels = {"bgr8": 3, "rgb8": 3, "mono8": 1}.get(message.encoding)
     if channels is None:
-        raise ValueError(f"unsupported image encoding {message.encoding!r}")
-    pixels = np.asarray(message.data, dtype=np.uint8).reshape(
-        message.height, message.width, channels)
+        raise RecordError(f"unsupported image encoding {message.encoding!r}")
+    data = np.asarray(message.data, dtype=np.uint8)
+    if data.size != message.height * message.width * channels:
+        raise RecordError(f"{data.size} bytes for a {message.width} x {message.height} "
+                          f"{message.encoding} image")
+    pixels = data.reshape(message.height, message.width, channels)
     if message.encoding == "rgb8":
         pixels = pixels[:, :, ::-1]
     ok, encoded = cv2.imencode(".png", pixels)
     if not ok:
-        raise ValueError("could not PNG-encode a sensor_msgs/Image")
+        raise RecordError("could not PNG-encode a sensor_msgs/Image")
     return encoded.tobytes()

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from mapping.errors import MappingError
+from ontology.errors import InputError
 
-class LanguageError(ValueError):
+
+class LanguageError(MappingError, InputError):
     """Base of every error the language model raises on bad input; nothing was changed."""
 
 

@@ -125,12 +125,14 @@ class LanguageModel:
         """Each referent's grounding on ``view``, keyed by referent (name or "#n")."""
         view.check_labels(self.labels)
         posteriors, _ = self._ground(view)
-        return {
-            key: Grounding(key, referent.phrase, referent.label,
-                           None if posteriors[key] is None else
-                           dict(zip(view.ids, map(float, posteriors[key]), strict=True)))
-            for key, referent in self._referents.items()
-        }
+        groundings = {}
+        for key, referent in self._referents.items():
+            posterior = posteriors[key]
+            groundings[key] = Grounding(
+                key, referent.phrase, referent.label,
+                None if posterior is None else dict(zip(view.ids, map(float, posterior),
+                                                        strict=True)))
+        return groundings
 
     # -- questions ---------------------------------------------------------------------
     def suggested_question(self, view: MapView, now: float) -> Question | None:

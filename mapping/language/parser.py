@@ -120,13 +120,15 @@ def parse(text: str) -> Sentence:
         tree = _parser().parse(normalised)
     except lark.UnexpectedCharacters as error:
         raise DescriptionError(text, error.column,
-                               f"unexpected character {normalised[error.pos_in_stream]!r}"
+                               f"unexpected character {error.char!r}"
                                ) from error
     except lark.UnexpectedToken as error:
         raise _token_error(text, error) from error
     except lark.UnexpectedEOF as error:
         raise DescriptionError(text, len(text) + 1, "the sentence ended early") from error
-    return _sentence(text, tree.children[0])
+    sentence = tree.children[0]
+    assert isinstance(sentence, lark.Tree), "the start rule holds one sentence rule"
+    return _sentence(text, sentence)
 
 
 @cache
@@ -190,7 +192,9 @@ def _subtrees(tree: lark.Tree, *names: str):
 
 
 def _phrase(tree: lark.Tree) -> Phrase:
-    tokens = list(tree.children)
+    tokens = [token for token in tree.children if isinstance(token, lark.Token)]
     definite = tokens[0].type in _DETERMINERS
     words = tuple(str(token) for token in tokens if token.type == "WORD")
-    return Phrase(words, tokens[0].column, definite)
+    column = tokens[0].column
+    assert column is not None, "lexed tokens have positions"
+    return Phrase(words, column, definite)

@@ -31,6 +31,7 @@ import numpy as np
 
 from mapping.language.sentences import Relation
 from mapping.language.view import Pose
+from ontology.errors import InternalError
 
 _ROBOT_OFFSETS = {Relation.FRONT: 0.0, Relation.BEHIND: np.pi,
                   Relation.LEFT: np.pi / 2, Relation.RIGHT: -np.pi / 2,
@@ -71,7 +72,7 @@ def landmark_relative(
 ) -> np.ndarray:
     """A[f, l] for every pair of region positions, region l being the landmark."""
     if relation is Relation.DOWN:
-        raise ValueError("'down the hall' is relative to the robot only")
+        raise InternalError("'down the hall' is relative to the robot only")
     offsets = positions[:, None, :] - positions[None, :, :]
     to_landmark = positions - np.asarray(pose[:2], dtype=float)
     viewing = np.where(np.hypot(to_landmark[:, 0], to_landmark[:, 1]) > _AT_POINT,
@@ -95,7 +96,7 @@ def _applicability(
     if relation in _LANDMARK_OFFSETS:
         return _direction(offsets, reference, params.kappa) * _gaussian(distance,
                                                                         params.range_sigma)
-    raise ValueError(f"relation {relation.value!r} has no spatial model")
+    raise InternalError(f"relation {relation.value!r} has no spatial model")
 
 
 def _gaussian(distance: np.ndarray, sigma: float) -> np.ndarray:

@@ -25,6 +25,7 @@ from mapping.language.questions import Question
 from mapping.language.sentences import Relation
 from mapping.language.view import MapView, Pose, Position, RegionView, fuse
 from mapping.simulator import LABELS, SimulationSettings, floor_plan
+from ontology.errors import InternalError
 
 HALLWAY_REGION = 0
 OWNERS = ("Ana", "Bo", "Chen", "Dara", "Eli", "Femi", "Gus", "Hana", "Ivo", "Jun")
@@ -114,7 +115,7 @@ class Speaker:
             offset = _angle(self._bearing(target, pose) - pose[2] - _SIDES[question.relation])
             return abs(offset) <= np.pi / 4
         if question.relation is not Relation.NEAR:
-            raise ValueError(f"the speaker only judges 'near' landmarks: {question.text}")
+            raise InternalError(f"the speaker only judges 'near' landmarks: {question.text}")
         return any(self._distance(target, self.layout.positions[other]) < self.near_distance
                    for other in self._landmark_regions(question.landmark) if other != target)
 
@@ -185,14 +186,14 @@ def scripted_session(
         model.describe(speaker.allocentric(room, pose), view)
         key = speaker.name_of(room).lower()
         described[key] = room
-        trace = [model.groundings(view)[key].entropy]
+        trace = [_entropy_of(model, view, key)]
         for _ in range(questions):
             now += seconds_between_questions
             question = model.best_question(view, now)
             if question is not None:
                 model.answer(question.id, speaker.answer(question, pose, HALLWAY_REGION), view)
-            trace.append(model.groundings(view)[key].entropy)
-        traces.append(tuple(float(h) for h in trace))
+            trace.append(_entropy_of(model, view, key))
+        traces.append(tuple(trace))
     final = layout.view(layout.stops[0])
     stale = fuse(final, layout.labels, model.evidence)
     stale_true = _true_region_probability(model.groundings(seen.view(layout.stops[0])),
@@ -205,6 +206,13 @@ def scripted_session(
 
 
 IN_SIGHT = 9.0
+
+
+def _entropy_of(model: LanguageModel, view: MapView, key: str) -> float:
+    """The entropy of the grounding of a referent that was described, hence grounded."""
+    entropy = model.groundings(view)[key].entropy
+    assert entropy is not None, f"{key!r} was described, so it has a posterior"
+    return entropy
 
 
 def _as_seen(pose: Pose, layout: Layout, seen: Layout) -> Pose:

@@ -161,4 +161,5 @@ def view_of_map(topological_map: TopologicalMap, strength: float = DEFAULT_STREN
             current = summary.id
     if current is None:
         raise ViewError(f"no region holds the last node {last}")
-    return MapView(tuple(regions), tuple(float(v) for v in poses[last]), current)
+    x, y, theta = poses[last]
+    return MapView(tuple(regions), (float(x), float(y), float(theta)), current)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mapping.errors import MapInputError
 from mapping.simulation.families import FAMILIES, HELD_OUT_FAMILY, Family
 from mapping.simulation.floorplan import FloorPlan
 from mapping.simulation.furnishing import (
@@ -34,7 +35,7 @@ def simulate(family: str, seed: int, sensing: SensingModel | None = None,
     """The tour of ``family``'s building number ``seed``: the same arguments give the
     same tour. ``sensing`` replaces the family's own sensing model."""
     if family not in FAMILIES:
-        raise ValueError(f"unknown family {family!r}; families are {', '.join(FAMILIES)}")
+        raise MapInputError(f"unknown family {family!r}; families are {', '.join(FAMILIES)}")
     chosen = FAMILIES[family]
     rng = np.random.default_rng(seed)
     plan = FloorPlan(table, rng)

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from mapping.dataset import write_folder
+from mapping.frame import truths_of
 from mapping.simulation import FAMILIES, simulate
 
 
@@ -20,9 +21,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     tour = simulate(args.family, args.seed)
     write_folder(args.folder, tour.frames, tour.labels)
+    truths = truths_of(tour.frames)
     print(f"{args.folder}: {len(tour.frames)} frames of {args.family} seed {args.seed}, "
-          f"{len({f.truth.place for f in tour.frames})} places, "
-          f"{len({f.truth.region for f in tour.frames})} regions")
+          f"{len({t.place for t in truths})} places, {len({t.region for t in truths})} regions")
     return 0
 
 

@@ -39,7 +39,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from mapping.region_metrics import UNKNOWN, predicted_label, truths_of
+from mapping.frame import truths_of
+from mapping.region_metrics import UNKNOWN, predicted_label
 from mapping.simulator import Tour
 from mapping.topological_map import TopologicalMap
 

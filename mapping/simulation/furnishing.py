@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mapping.errors import MapInputError
+
 CountDistribution = tuple[float, ...]
 """P(0 instances), P(1), P(2), ...: non-negative, summing to one."""
 
@@ -43,12 +45,12 @@ class Furnishing:
         for concept, distribution in self.counts.items():
             if (not distribution or any(p < 0 for p in distribution)
                     or not np.isclose(sum(distribution), 1.0)):
-                raise ValueError(f"furnishing of {concept}: count probabilities must be "
-                                 f"non-negative and sum to 1, got {distribution}")
+                raise MapInputError(f"furnishing of {concept}: count probabilities must be "
+                                    f"non-negative and sum to 1, got {distribution}")
         if self.at_most is not None and self.at_most < self.at_least:
-            raise ValueError(f"at_most {self.at_most} is below at_least {self.at_least}")
+            raise MapInputError(f"at_most {self.at_most} is below at_least {self.at_least}")
         if self.at_least > sum(len(d) - 1 for d in self.counts.values()):
-            raise ValueError(f"at_least {self.at_least} instances can never be drawn")
+            raise MapInputError(f"at_least {self.at_least} instances can never be drawn")
 
 
 FurnishingTable = Mapping[str, Furnishing]

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from mapping.frame import truths_of
 from mapping.simulation.families import FAMILIES, HELD_OUT_FAMILY
 from mapping.simulator import LABELS, Tour
 
@@ -23,7 +24,7 @@ COLOURS = {"Office": "tab:blue", "Classroom": "tab:orange", "Hallway": "0.55"}
 def draw_tour(axes: Any, tour: Tour, title: str) -> None:
     """Places coloured by true label (rooms outlined by region), the true path and the
     odometry (dashed) on ``axes``."""
-    truth = np.array([f.truth.pose for f in tour.frames])
+    truth = np.array([t.pose for t in truths_of(tour.frames)])
     odometry = np.array([f.odometry for f in tour.frames])
     axes.plot(truth[:, 0], truth[:, 1], color="0.75", linewidth=0.8, zorder=1)
     axes.plot(odometry[:, 0], odometry[:, 1], "--", color="tab:red", linewidth=0.6,

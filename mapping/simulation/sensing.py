@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import gtsam
 import numpy as np
 
+from mapping.errors import MapInputError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
 from mapping.simulator import (
     MEASUREMENT_SIGMAS,
@@ -59,9 +60,9 @@ class SensingModel:
         for name in ("detection_rate", "spurious_rate", "blind_rate", "match_rate",
                      "false_match_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+                raise MapInputError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if self.match_radius < 0 or self.stop_jitter < 0:
-            raise ValueError("match_radius and stop_jitter must not be negative")
+            raise MapInputError("match_radius and stop_jitter must not be negative")
 
     def odometry(self) -> SimulationSettings:
         """The odometry noise as the ring simulator's settings carry it."""
@@ -76,7 +77,7 @@ def sense(places: Sequence[Place], route: Sequence[int], model: SensingModel,
     ``concepts``."""
     for t in range(1, len(route)):
         if route[t] == route[t - 1]:
-            raise ValueError(f"route stops at place {route[t]} twice in a row (stop {t})")
+            raise MapInputError(f"route stops at place {route[t]} twice in a row (stop {t})")
     points = [np.add(places[p].position, rng.normal(0.0, model.stop_jitter, 2)) for p in route]
     true_poses = _true_poses([(float(x), float(y)) for x, y in points])
     odometry_noise = model.odometry()

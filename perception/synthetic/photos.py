@@ -22,8 +22,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from perception.errors import PerceptionError
 
-class PhotoUnavailableError(RuntimeError):
+
+class PhotoUnavailableError(PerceptionError, RuntimeError):
     """A photo this module relies on is not installed (it would need a download)."""
 
 

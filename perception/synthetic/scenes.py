@@ -22,6 +22,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from perception.errors import PerceptionInputError
 from perception.geometry import axis_aligned_box, image_corners
 from perception.synthetic.photos import (
     BACKGROUNDS,
@@ -81,11 +82,12 @@ def make_template_set(
     decides which concept gets which group and, unless ``crops_per_concept`` fixes it
     (capped by the group's size), how many of the group's crops (1 or more)."""
     if len(set(concepts)) != len(concepts):
-        raise ValueError(f"concept names repeat: {list(concepts)}")
+        raise PerceptionInputError(f"concept names repeat: {list(concepts)}")
     if len(concepts) > len(groups):
-        raise ValueError(f"{len(concepts)} concepts asked, the photo catalogue has {len(groups)}")
+        raise PerceptionInputError(
+            f"{len(concepts)} concepts asked, the photo catalogue has {len(groups)}")
     if crops_per_concept is not None and crops_per_concept < 1:
-        raise ValueError(f"crops_per_concept must be at least 1, got {crops_per_concept}")
+        raise PerceptionInputError(f"crops_per_concept must be at least 1, got {crops_per_concept}")
     rng = np.random.default_rng(seed)
     used = groups[: len(concepts)]
     order = rng.permutation(len(used))

@@ -8,7 +8,7 @@ inference, until an observation, a description or a new ontology changes it.
 
 from __future__ import annotations
 
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Request, Response
@@ -56,4 +56,4 @@ async def run_query(
 def _query_out(computed: Computed[Answer]) -> Computed[QueryOut]:
     """The answer as the response model, which is what the cache keeps: a repeated query
     is answered without building it again."""
-    return replace(computed, value=QueryOut(**asdict(computed.value)))
+    return Computed(computed.live, computed.stamp, QueryOut(**asdict(computed.value)))

@@ -46,7 +46,8 @@ def errors_defined_in(package: str) -> list[type[BaseException]]:
                 modules.append(importlib.import_module(info.name))
     found = {
         cls for module in modules for _, cls in inspect.getmembers(module, inspect.isclass)
-        if issubclass(cls, BaseException) and cls.__module__ == module.__name__
+        if issubclass(cls, BaseException) and not issubclass(cls, Warning)
+        and cls.__module__ == module.__name__
         and not cls.__name__.startswith("_")
     }
     return sorted(found, key=lambda cls: f"{cls.__module__}.{cls.__name__}")

@@ -2,7 +2,7 @@
 was wrong and where.
 
 Routers raise ``ApiError`` instead of ``HTTPException`` so that every refusal has the same
-JSON shape, ``{"error": ..., "details": ...}``, and the OpenAPI schema can document it once.
+JSON shape, ``{"error": ..., "details": [...]}``, and the OpenAPI schema can document it once.
 """
 
 from __future__ import annotations

@@ -46,9 +46,9 @@ MISNAMED_TOURS = (("sample ring", 0), ("sample ring", 1), ("sample ring", 2),
                   ("long_corridor", 0), ("twin_corridors", 0))
 STOPS = 60
 WORDS = {"Office": "office", "Classroom": "classroom", "Hallway": "corridor"}
-FIXED = {"description_weight": 5.0, "reliability": ReliabilityPrior(1e9, 1e-3)}
-"""A description worth 5 pseudo-counts whatever the map has seen (a speaker trusted
-surely), for comparison."""
+SURELY_TRUSTED = ReliabilityPrior(1e9, 1e-3)
+"""With a description weight of 5: a description worth 5 pseudo-counts whatever the map
+has seen, for comparison."""
 
 
 def run(questions: int, **options: float) -> list[SessionResult]:
@@ -147,16 +147,17 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
     poses = topological_map.poses()
     outcomes = []
     for summary in topological_map.regions():
-        truth = Counter(frames[n].truth.label for n in summary.nodes
-                        if frames[n].truth is not None).most_common(1)
+        truth = Counter(truth.label for n in summary.nodes
+                        if (truth := frames[n].truth) is not None).most_common(1)
         if not truth or truth[0][0] == "Hallway" or summary.label != truth[0][0]:
             continue
         wrong = next(label for label in labels if label not in (truth[0][0], "Hallway"))
         last = max(summary.nodes)
-        standing = MapView(view.regions, tuple(float(v) for v in poses[last]), summary.id)
+        x, y, theta = (float(v) for v in poses[last])
+        standing = MapView(view.regions, (x, y, theta), summary.id)
         flipped = []
-        for options in ({}, FIXED):
-            model = LanguageModel(labels, **options)
+        for model in (LanguageModel(labels),
+                      LanguageModel(labels, description_weight=5.0, reliability=SURELY_TRUSTED)):
             topological_map.set_language_evidence(
                 model.describe(f"this is the {WORDS[wrong]}", standing))
             after = topological_map.label_distribution(summary.id)

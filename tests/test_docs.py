@@ -227,9 +227,6 @@ def repository_files() -> tuple[Path, ...]:
 
 # Built from pieces so that this file does not match itself.
 OUTSIDE = ("DESIGN" + ".md", "../" + "shared", "/" + "work/")
-#: References still to fix, (file, needle): each must still be there, so that a fixed one
-#: is taken off this list.
-PENDING = {("credal/inference/l2u.py", OUTSIDE[0])}
 
 
 def hits_of(needle: str) -> list[str]:
@@ -242,13 +239,8 @@ def hits_of(needle: str) -> list[str]:
 
 @pytest.mark.parametrize("needle", OUTSIDE)
 def test_no_file_refers_outside_the_tree(needle: str) -> None:
-    pending = {file for file, pending_needle in PENDING if pending_needle == needle}
     hits = hits_of(needle)
-    assert not [hit for hit in hits if hit.partition(":")[0] not in pending], (
-        f"{needle!r} refers outside the repository: {hits}")
-    for file in pending:
-        assert any(hit.startswith(f"{file}:") for hit in hits), (
-            f"{file} does not refer to {needle!r}: take it off PENDING")
+    assert not hits, f"{needle!r} refers outside the repository: {hits}"
 
 
 def anchors_of(page: Path) -> set[str]:

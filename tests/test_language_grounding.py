@@ -24,6 +24,7 @@ from mapping.language import (
     fuse,
 )
 from mapping.language.relations import landmark_relative, robot_relative
+from ontology.errors import InternalError
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 UNIFORM = {label: 0.25 for label in LABELS}
@@ -331,7 +332,7 @@ def test_new_relations_by_hand() -> None:
     corner = robot_relative(Relation.CORNER, east, rooms, p)
     assert corner == pytest.approx([gaussian(v - p.corner_distance, p.corner_sigma)
                                     for v in d])
-    with pytest.raises(ValueError, match="needs a landmark"):
+    with pytest.raises(InternalError, match="needs a landmark"):
         robot_relative(Relation.IN, east, rooms, p)
 
 

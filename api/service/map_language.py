@@ -11,9 +11,9 @@ nothing. ``state()`` keeps the model's inputs (every call that changed it, with 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
-from api.service.errors import ApiError, BadRequest, Conflict
+from api.service.errors import ApiError, BadRequest, Conflict, ServiceError
 from api.service.view_json import view_from_json, view_to_json
 from mapping.language import (
     DEFAULT_SPEAKER,
@@ -31,14 +31,27 @@ from mapping.language import (
     view_of_map,
 )
 from mapping.topological_map import TopologicalMap
+from ontology.errors import InputError
 
 STATE_VERSION = 2
 """Version of ``MapLanguage.state()``; ``replayed`` refuses any other."""
 
 
-class LanguageStateError(ValueError):
+class LanguageStateError(ServiceError, InputError):
     """A language state that cannot be replayed: malformed, another version, or calls the
     model answers differently than recorded. The message says which call and why."""
+
+
+DescriptionSource = Literal["description", "observation"]
+"""POSTed, or an observation's ``label_text``."""
+
+
+def _source(value: object) -> DescriptionSource:
+    if value == "description":
+        return "description"
+    if value == "observation":
+        return "observation"
+    raise LanguageStateError(f"unknown description source {value!r}")
 
 
 @dataclass(frozen=True)
@@ -49,7 +62,7 @@ class Description:
 
     text: str
     after: int
-    source: str
+    source: DescriptionSource
     speaker: str = DEFAULT_SPEAKER
 
 
@@ -92,7 +105,8 @@ class MapLanguage:
             raise refusal(error) from error
 
     def describe(self, topological_map: TopologicalMap, text: str, after: int,
-                 source: str = "description", speaker: str = DEFAULT_SPEAKER) -> None:
+                 source: DescriptionSource = "description",
+                 speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground ``text`` on the map and apply the model's complete evidence."""
         self._describe(_view(topological_map), text, after, source, speaker)
         self._changed(topological_map)
@@ -153,7 +167,8 @@ class MapLanguage:
             try:
                 question = language._replay_call(call)
             except (KeyError, TypeError, ValueError, ApiError) as error:
-                # ValueError covers the model's LanguageError and the view's ViewError
+                # ValueError: a field int() or float() cannot read, or the model's
+                # LanguageError (the view's ViewError among them)
                 raise LanguageStateError(f"language state call {i}: {type(error).__name__}: "
                                          f"{error}") from error
             if question is not None:
@@ -168,22 +183,22 @@ class MapLanguage:
     def _replay_call(self, call: dict[str, Any]) -> Question | None:
         view = view_from_json(call["view"])
         if call["call"] == "describe":
-            self._describe(view, str(call["text"]), int(call["after"]), str(call["source"]),
+            self._describe(view, str(call["text"]), int(call["after"]), _source(call["source"]),
                            str(call["speaker"]))
         elif call["call"] == "answer":
             self._answer(view, str(call["question_id"]), bool(call["yes"]))
         elif call["call"] == "ask":
             question = self._ask(view, float(call["now"]))
             if question is None or question.id != call["question"]:
-                raise ValueError(f"the model asked {question and question.id} instead of "
-                                 f"question {call['question']!r}")
+                raise LanguageStateError(f"the model asked {question and question.id} "
+                                         f"instead of question {call['question']!r}")
             return question
         else:
-            raise ValueError(f"unknown call {call['call']!r}")
+            raise LanguageStateError(f"unknown call {call['call']!r}")
         return None
 
     # -- model calls, on a view ----------------------------------------------------------
-    def _describe(self, view: MapView, text: str, after: int, source: str,
+    def _describe(self, view: MapView, text: str, after: int, source: DescriptionSource,
                   speaker: str) -> None:
         try:
             self.model.describe(text, view, speaker)

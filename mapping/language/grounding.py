@@ -189,9 +189,12 @@ class Grounder:
                                  predicate.count)
             fit[self.view.index_of(region)] = 0.0
             return fit
-        priors = [self.landmark_prior(landmark, visiting) for landmark in landmarks]
-        if any(prior is None for prior in priors):
-            return None
+        priors = []
+        for landmark in landmarks:
+            prior = self.landmark_prior(landmark, visiting)
+            if prior is None:
+                return None
+            priors.append(prior)
         if relation is Relation.BETWEEN:
             return np.einsum("fab,a,b->f", between(self._positions, self._relations),
                              priors[0], priors[1])

@@ -132,13 +132,15 @@ class LanguageModel:
         """Each referent's grounding on ``view``, keyed by referent (name or "#n")."""
         view.check_labels(self.labels)
         posteriors, _ = self._ground(view)
-        return {
-            key: Grounding(key, referent.phrase, referent.label,
-                           None if posteriors[key] is None else
-                           dict(zip(view.ids, map(float, posteriors[key]), strict=True)),
-                           referent.speaker)
-            for key, referent in self._referents.items()
-        }
+        groundings = {}
+        for key, referent in self._referents.items():
+            posterior = posteriors[key]
+            groundings[key] = Grounding(
+                key, referent.phrase, referent.label,
+                None if posterior is None else dict(zip(view.ids, map(float, posterior),
+                                                        strict=True)),
+                referent.speaker)
+        return groundings
 
     # -- questions ---------------------------------------------------------------------
     def suggested_question(self, view: MapView, now: float) -> Question | None:
@@ -259,8 +261,10 @@ class LanguageModel:
         self, posteriors: Mapping[str, np.ndarray | None], view: MapView
     ) -> tuple[list[LabelEvidence], dict[str, SpeakerReliability]]:
         """The evidence of the labelled, grounded referents among ``posteriors``."""
-        reports = [Report(self._referents[key].speaker, self._referents[key].label, posterior)
-                   for key, posterior in posteriors.items()
-                   if posterior is not None and self._referents[key].label is not None]
+        reports = []
+        for key, posterior in posteriors.items():
+            referent = self._referents[key]
+            if posterior is not None and referent.label is not None:
+                reports.append(Report(referent.speaker, referent.label, posterior))
         return weigh(reports, view.ids, self.labels, view.distributions(self.labels),
                      self.reliability, self.description_weight)

@@ -65,10 +65,12 @@ def parse(text: str) -> Sentence:
     """Read one description; ``DescriptionError`` (with the column) when it is not one."""
     tokens = normalise(text).tokens
     try:
-        tree = _parser().parse(tokens)  # type: ignore[arg-type]
+        tree = _parser().parse(tokens)
     except lark.UnexpectedToken as error:
         raise _token_error(text, tokens, error) from error
-    return _sentence(tokens, tree.children[0])
+    sentence = tree.children[0]
+    assert isinstance(sentence, lark.Tree), "the start rule holds one sentence rule"
+    return _sentence(tokens, sentence)
 
 
 class _TokenLexer(Lexer):
@@ -96,7 +98,7 @@ def _token_error(text: str, tokens: Sequence[Token], error: lark.UnexpectedToken
     if error.token.type == "$END":
         return DescriptionError(text, len(text) + 1, f"the sentence ended early; expected "
                                 f"{wanted}")
-    token = tokens[error.token.start_pos]
+    token = _token_of(tokens, error.token)
     return DescriptionError(text, token.column, f"unexpected {token.text!r}; expected {wanted}")
 
 
@@ -104,7 +106,7 @@ def _sentence(tokens: Sequence[Token], tree: lark.Tree) -> Sentence:
     phrases = [_phrase(tokens, child) for child in _subtrees(tree, "np")]
     kind = str(tree.data)
     if kind in ("ego", "naming", "here"):
-        opening = tokens[tree.children[0].start_pos] if kind != "here" else None
+        opening = _token_of(tokens, tree.children[0]) if kind != "here" else None
         subject = tuple(opening.value) if opening is not None and opening.value else ()
         return Egocentric(phrases[0], kind == "naming", subject)
     relations = tuple(_located(tokens, child) for child in tree.children
@@ -115,7 +117,7 @@ def _sentence(tokens: Sequence[Token], tree: lark.Tree) -> Sentence:
 
 
 def _located(tokens: Sequence[Token], tree: lark.Tree) -> Located:
-    head = tokens[tree.children[0].start_pos]
+    head = _token_of(tokens, tree.children[0])
     meaning: RelationPhrase = head.value
     landmarks = tuple(_landmark(tokens, child) for child in _subtrees(tree, "landmark"))
     return Located(meaning.relation, tuple(lm for lm in landmarks if lm is not None),
@@ -128,13 +130,19 @@ def _landmark(tokens: Sequence[Token], tree: lark.Tree) -> Phrase | None:
     return _phrase(tokens, nps[0]) if nps else None
 
 
+def _token_of(tokens: Sequence[Token], leaf: lark.Token | lark.Tree) -> Token:
+    """The normaliser's token behind one of lark's (its index is ``start_pos``)."""
+    assert isinstance(leaf, lark.Token) and leaf.start_pos is not None, "a lexed token"
+    return tokens[leaf.start_pos]
+
+
 def _subtrees(tree: lark.Tree, name: str) -> Iterator[lark.Tree]:
     return (child for child in tree.children
             if isinstance(child, lark.Tree) and child.data == name)
 
 
 def _phrase(tokens: Sequence[Token], tree: lark.Tree) -> Phrase:
-    parts = [tokens[child.start_pos] for child in tree.children]
+    parts = [_token_of(tokens, child) for child in tree.children]
     definite = parts[0].kind == "DET"
     words = tuple(word.surface for part in parts if part.kind == "WORD" for word in part.words)
     return Phrase(words, parts[0].column, definite)

@@ -18,6 +18,7 @@ import numpy as np
 
 from mapping.language.sentences import Relation
 from mapping.language.view import Pose
+from ontology.errors import InternalError
 
 _ROBOT_OFFSETS = {Relation.FRONT: 0.0, Relation.BEHIND: np.pi,
                   Relation.LEFT: np.pi / 2, Relation.RIGHT: -np.pi / 2}
@@ -60,7 +61,7 @@ def robot_relative(
 ) -> np.ndarray:
     """A(f) for every region position f (n, 2), the robot at ``pose`` being the landmark."""
     if relation in LANDMARK_ONLY:
-        raise ValueError(f"{relation.value!r} needs a landmark")
+        raise InternalError(f"{relation.value!r} needs a landmark")
     offsets = positions - np.asarray(pose[:2], dtype=float)
     heading = float(pose[2])
     distance = np.hypot(offsets[:, 0], offsets[:, 1])
@@ -90,7 +91,7 @@ def landmark_relative(
 ) -> np.ndarray:
     """A[f, l] for every pair of region positions, region l being the landmark."""
     if relation in ROBOT_ONLY or relation is Relation.BETWEEN:
-        raise ValueError(f"{relation.value!r} is not relative to one landmark")
+        raise InternalError(f"{relation.value!r} is not relative to one landmark")
     n = len(positions)
     offsets = (positions[:, None, :] - positions[None, :, :]).reshape(-1, 2)
     distance = np.hypot(offsets[:, 0], offsets[:, 1])
@@ -147,7 +148,7 @@ def _by_distance(relation: Relation, distance: np.ndarray, params: RelationParam
         return 1.0 - _gaussian(distance, params.far_sigma)
     if relation is Relation.CORNER:
         return _gaussian(distance - params.corner_distance, params.corner_sigma)
-    raise ValueError(f"relation {relation.value!r} has no spatial model")
+    raise InternalError(f"relation {relation.value!r} has no spatial model")
 
 
 def _doors(along: np.ndarray, count: int | None, params: RelationParameters) -> np.ndarray:

@@ -381,13 +381,14 @@ class _Table:
                     node = node.setdefault(element, {})
                 node.setdefault(None, value)
 
-    def value_of(self, words: list[Word], start: int, end: int) -> Any:
+    def value_of(self, words: Sequence[Word], start: int, end: int) -> Any:
         value, count = self._walk(words, start, self.trie, end)
         if isinstance(value, RelationPhrase) and count is not None and value.count is None:
             return RelationPhrase(value.relation, value.follows, count)
         return value
 
-    def _walk(self, words: list[Word], i: int, node: dict, end: int) -> tuple[Any, int | None]:
+    def _walk(self, words: Sequence[Word], i: int, node: dict, end: int
+              ) -> tuple[Any, int | None]:
         """The value at a match ending at ``end``, and any count read on the way."""
         if i == end and None in node:
             return node[None], None
@@ -414,11 +415,11 @@ def _number_words() -> dict[str, list[tuple[tuple[str, ...], int]]]:
 _NUMBER_WORDS = _number_words()
 
 
-def _moves(words: list[Word], i: int, node: dict) -> list[tuple[int, int | None, dict]]:
+def _moves(words: Sequence[Word], i: int, node: dict) -> list[tuple[int, int | None, dict]]:
     """(words taken, count read, child) for every way to go on from ``node`` at ``i``."""
     if i >= len(words):
         return []
-    moves = []
+    moves: list[tuple[int, int | None, dict]] = []
     literal = node.get(words[i].word)
     if literal is not None:
         moves.append((1, None, literal))
@@ -429,12 +430,13 @@ def _moves(words: list[Word], i: int, node: dict) -> list[tuple[int, int | None,
     return moves
 
 
-def _slot_steps(words: list[Word], i: int, slot: str) -> list[tuple[int, int | None]]:
+def _slot_steps(words: Sequence[Word], i: int, slot: str) -> list[tuple[int, int | None]]:
     """How many words a slot can take at ``i``, with the count it reads."""
     word = words[i].word
     if slot == "<num>":
-        steps = [(len(key), value) for key, value in _NUMBER_WORDS.get(word, ())
-                 if tuple(w.word for w in words[i:i + len(key)]) == key]
+        steps: list[tuple[int, int | None]] = [
+            (len(key), value) for key, value in _NUMBER_WORDS.get(word, ())
+            if tuple(w.word for w in words[i:i + len(key)]) == key]
         if word.isdigit() and 0 < int(word) <= 20:
             steps.append((1, int(word)))
         return steps
@@ -448,7 +450,7 @@ def _slot_steps(words: list[Word], i: int, slot: str) -> list[tuple[int, int | N
                     for w in words[i + 1:i + k])]
 
 
-def _match_at(words: list[Word], start: int, table: _Table) -> int | None:
+def _match_at(words: Sequence[Word], start: int, table: _Table) -> int | None:
     """The end of the longest match of ``table`` at ``start``, or None."""
     best = None
     stack = [(start, table.trie)]

@@ -1,5 +1,6 @@
-"""A small real map of the start of a simulated tour, for tests of what is measured on
-maps (the hand-written interval table as prior: fast, no credal inference)."""
+"""Small real maps, the hand-written interval table as prior (fast, no credal inference):
+the start of a simulated tour, for tests of what is measured on maps, and a straight
+walk, for tests of what language does to regions."""
 
 from __future__ import annotations
 
@@ -21,3 +22,12 @@ def mapped_start(family: str, seed: int, stops: int) -> tuple[Tour, TopologicalM
     for frame in start.frames:
         topological_map.observe_frame(frame)
     return start, topological_map
+
+
+def straight_walk(labels: tuple[str, ...], stops: list[dict[str, int]]) -> TopologicalMap:
+    """A straight walk, 3 m a stop, no loop closures: every particle has the same regions."""
+    topological_map = TopologicalMap(labels, table_prior, seed=1,
+                                     settings=FilterSettings(particles=3))
+    for i, objects in enumerate(stops):
+        topological_map.observe((3.0 * i, 0.0, 0.0), objects)
+    return topological_map

@@ -151,8 +151,8 @@ def test_the_pose_solvers_refusal_is_a_400(service: Service,
     ({"objects": {"Chair": 1},
       "relative": [{"target": 9, "pose": {"x": 0.0, "y": 0.0, "theta": 0.0}}]},
      "relative measurement to pose 9: only poses 0..0 exist before pose 1"),
-    ({"objects": {}, "label_text": "kitchen this is"},
-     "cannot read the description: column 9: unexpected 'this'"),
+    ({"objects": {}, "label_text": "this is is the office"},
+     "cannot read the description: column 9: unexpected 'is'"),
 ], ids=["unknown-object", "relative-target", "description"])
 def test_input_errors_still_answer_400_with_their_messages(
         service: Service, body: dict[str, object], message: str) -> None:

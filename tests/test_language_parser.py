@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from mapping.language import Allocentric, DescriptionError, Egocentric, Relation, parse
-from mapping.language.tokens import normalise
+from mapping.language.normaliser import normalise
 
 EGOCENTRIC = [
     ("this is the kitchen", "kitchen", 9),

@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from mapping.filter import FilterSettings
 from mapping.language import (
     LanguageModel,
     MapView,
@@ -17,8 +16,8 @@ from mapping.language import (
     view_of_map,
 )
 from mapping.language.reliability import informed_share, posterior_means
-from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
+from tests.simulated_maps import straight_walk
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 HALLWAY = {"Sign": 1, "Extinguisher": 1, "Door": 1}
@@ -61,11 +60,7 @@ def test_the_informed_share_by_hand() -> None:
 
 
 def walked(stops: list[dict[str, int]]) -> TopologicalMap:
-    topological_map = TopologicalMap(LABELS, table_prior, seed=1,
-                                     settings=FilterSettings(particles=3))
-    for i, objects in enumerate(stops):
-        topological_map.observe((3.0 * i, 0.0, 0.0), objects)
-    return topological_map
+    return straight_walk(LABELS, stops)
 
 
 def label_of_last_region(topological_map: TopologicalMap) -> dict[str, float]:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
 from mapping.label_prior import LabelPrior
 from mapping.language import LabelEvidence
@@ -15,6 +14,7 @@ from mapping.particle import Particle
 from mapping.regions import add_node, choose_region, join
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
+from tests.simulated_maps import straight_walk
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 HALLWAY = {"Sign": 1, "Extinguisher": 1}
@@ -24,12 +24,7 @@ STOPS = [HALLWAY, HALLWAY, OFFICE, OFFICE, HALLWAY]
 
 
 def walked(stops: list[dict[str, int]]) -> TopologicalMap:
-    """A straight walk, 3 m a stop, no loop closures: every particle has the same regions."""
-    topological_map = TopologicalMap(LABELS, table_prior, seed=1,
-                                     settings=FilterSettings(particles=3))
-    for i, objects in enumerate(stops):
-        topological_map.observe((3.0 * i, 0.0, 0.0), objects)
-    return topological_map
+    return straight_walk(LABELS, stops)
 
 
 def credal_alpha(stops: list[dict[str, int]]) -> np.ndarray:

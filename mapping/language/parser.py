@@ -1,6 +1,6 @@
 """The grammar of descriptions, over the tokens of the normalisation pass.
 
-``parse`` normalises a sentence (``mapping.language.tokens``: markers, fillers and
+``parse`` normalises a sentence (``mapping.language.normaliser``: markers, fillers and
 adverbs dropped, phrases as single tokens) and reads the tokens with a small LALR
 grammar: egocentric forms ("this is NP", "we are in NP", "NP is here", "this room is
 called NP"), allocentric ones ("NP is REL...", "there is NP REL...", "you'll find NP
@@ -20,9 +20,9 @@ from lark.common import LexerConf
 from lark.lexer import Lexer
 
 from mapping.language.errors import DescriptionError
+from mapping.language.normaliser import Token, normalise
 from mapping.language.phrases import RelationPhrase
 from mapping.language.sentences import Allocentric, Egocentric, Located, Phrase, Sentence
-from mapping.language.tokens import Token, normalise
 
 GRAMMAR = r"""
 start: ego | naming | here | located | there | find | inverted | pointed

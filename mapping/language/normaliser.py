@@ -125,7 +125,7 @@ def _without_ending(text: str, words: list[Word], dropped: list[Word]) -> list[W
         elif words[-1].word not in _END_PUNCTUATION:
             break
         dropped.append(words.pop())
-    tag_end = _match_back(words, _tags())
+    tag_end = _match_back(words, _table("tags"))
     if tag_end is not None and tag_end > 0 and (
             words[tag_end - 1].word in _COMMA_LIKE or len(words) - tag_end > 1
             or words[-1].word == "too"):
@@ -142,7 +142,7 @@ def _without_ending(text: str, words: list[Word], dropped: list[Word]) -> list[W
 
 def _without_markers(words: list[Word], dropped: list[Word]) -> list[Word]:
     """Drop the discourse markers a sentence starts with ("okay, so, um, ...")."""
-    markers = _markers()
+    markers = _table("markers")
     while words:
         if words[0].word in _COMMA_LIKE:
             dropped.append(words.pop(0))
@@ -160,7 +160,7 @@ def _without_markers(words: list[Word], dropped: list[Word]) -> list[Word]:
 
 def _without_fillers(words: list[Word], dropped: list[Word]) -> list[Word]:
     """Drop fillers anywhere, and "right"/"there" that only point at what follows."""
-    fillers, out, i = _fillers(), [], 0
+    fillers, out, i = _table("fillers"), [], 0
     while i < len(words):
         end = _match_at(words, i, fillers)
         following = words[i + 1].word if i + 1 < len(words) else None
@@ -199,7 +199,7 @@ def _refuse_by_first_word(text: str, words: Sequence[Word]) -> None:
         raise DescriptionError(text, first.column, f"{first.surface!r} starts a route or a "
                                "request; a description says what a place is or where it is",
                                "route")
-    if _match_at(words, 0, _pointing_starts()) is not None:
+    if _match_at(words, 0, _table("pointing starts")) is not None:
         raise DescriptionError(text, first.column, _POINTING, "pointing")
 
 
@@ -251,7 +251,7 @@ def _phrase_at(text: str, words: list[Word], i: int, previous: Token | None) -> 
             return Token(_relation_kind(value), tuple(words[i:end]), value)
         return Token(kind, tuple(words[i:end]), value)
     if previous is not None and previous.kind in ("REL_LANDMARK", "FROM", "REL_TWO", "AND"):
-        end = _match_at(words, i, _robot_words())
+        end = _match_at(words, i, _table("robot"))
         if end is not None:
             return Token("ROBOT", tuple(words[i:end]))
     if word.word in ("from", "to") and previous is not None and previous.kind == "REL_OPTIONAL":
@@ -287,7 +287,7 @@ def _relation_kind(phrase: RelationPhrase) -> str:
 
 def _opening(words: list[Word]) -> Token | None:
     """The token of a sentence's opening: "this is", "we are in", "this room is called"."""
-    for kind, table in (("NAMING", _naming()), ("EGO", _ego())):
+    for kind, table in (("NAMING", _table("naming")), ("EGO", _table("ego"))):
         end = _match_at(words, 0, table)
         if end is not None:
             subject: tuple[str, ...] = ()
@@ -296,7 +296,7 @@ def _opening(words: list[Word]) -> Token | None:
             return Token(kind, tuple(words[:end]), subject)
     if words[0].word != "this":
         return None
-    for kind, table in (("NAMING", _subject_naming()), ("EGO", _subject_ego())):
+    for kind, table in (("NAMING", _table("subject naming")), ("EGO", _table("subject ego"))):
         for i in range(2, min(len(words), 8)):
             end = _match_at(words, i, table)
             if end is not None and not any(w.word in _PUNCTUATION for w in words[1:i]):
@@ -470,62 +470,27 @@ def _match_back(words: list[Word], table: _Table) -> int | None:
     return None
 
 
-@cache
-def _tables() -> tuple[tuple[str, _Table], ...]:
-    return (
-        ("REL", _Table(phrases.RELATION_PHRASES)),
-        ("FLOOR", _Table((p, True) for p in phrases.FLOOR_PHRASES)),
-        ("POINTING", _Table((p, True) for p in phrases.POINTING_PHRASES)),
-        ("COP", _Table((p, True) for p in phrases.COPULAS)),
-        ("THERE_IS", _Table((p, True) for p in phrases.THERE_IS)),
-        ("FIND", _Table((p, True) for p in phrases.FIND)),
-    )
-
-
-def _one(patterns: Iterable[str]) -> _Table:
-    return _Table((p, True) for p in patterns)
+_PATTERNS = {
+    "markers": (phrases.MARKERS,), "fillers": (phrases.FILLERS,), "tags": (phrases.TAGS,),
+    "pointing starts": phrases.POINTING_STARTS, "robot": (phrases.ROBOT_WORDS,),
+    "ego": phrases.EGO_INTROS, "naming": phrases.NAMING_INTROS,
+    "subject ego": phrases.SUBJECT_EGO, "subject naming": phrases.SUBJECT_NAMING,
+}
+"""The pattern tables of the passes, by name (each a set of patterns meaning "matched")."""
+_MAIN = (("FLOOR", phrases.FLOOR_PHRASES), ("POINTING", phrases.POINTING_PHRASES),
+         ("COP", phrases.COPULAS), ("THERE_IS", phrases.THERE_IS), ("FIND", phrases.FIND))
+"""The token kinds of the main pass besides relation phrases, and their patterns."""
 
 
 @cache
-def _markers() -> _Table:
-    return _one([phrases.MARKERS])
+def _table(name: str) -> _Table:
+    return _Table((pattern, True) for pattern in _PATTERNS[name])
 
 
 @cache
-def _fillers() -> _Table:
-    return _one([phrases.FILLERS])
-
-
-@cache
-def _tags() -> _Table:
-    return _one([phrases.TAGS])
-
-
-@cache
-def _pointing_starts() -> _Table:
-    return _one(phrases.POINTING_STARTS)
-
-
-@cache
-def _robot_words() -> _Table:
-    return _one([phrases.ROBOT_WORDS])
-
-
-@cache
-def _ego() -> _Table:
-    return _one(phrases.EGO_INTROS)
-
-
-@cache
-def _naming() -> _Table:
-    return _one(phrases.NAMING_INTROS)
-
-
-@cache
-def _subject_ego() -> _Table:
-    return _one(phrases.SUBJECT_EGO)
-
-
-@cache
-def _subject_naming() -> _Table:
-    return _one(phrases.SUBJECT_NAMING)
+def _tables() -> tuple[tuple[str, _Table], ...]:
+    """The main pass's tables: relation phrases (meaning a ``RelationPhrase``), then the
+    others."""
+    return (("REL", _Table(phrases.RELATION_PHRASES)),
+            *((kind, _Table((pattern, True) for pattern in patterns))
+              for kind, patterns in _MAIN))

@@ -6,7 +6,8 @@ label of their place words, the refusal rate of what describes no place (chit-ch
 idioms, other floors, questions, routes), and CPU time per sentence. Table 2: label
 accuracy on seeded layouts with a scripted person (``mapping.language.speaker``)
 without language, with descriptions, with up to 3 answers each, with allocentric
-descriptions only. Table 3: grounding entropy after 0-3 answers. Table 4: the dialogue
+descriptions only, and with the person speaking as a guide. Table 3: grounding entropy
+after 0-3 answers. Table 4: the dialogue
 on a map off by ``DRIFT`` metres, stale and regrounded. Table 5: one wrong description
 said standing in a room of a real map (bundled ontology, credal classifier), by how
 many of its stops saw objects (docs/benchmarks.md, "language").
@@ -27,10 +28,10 @@ from mapping.filter import FilterSettings
 from mapping.label_prior import Objects
 from mapping.language import (
     DescriptionError,
+    LabelEvidence,
     LanguageModel,
     Lexicon,
     MapView,
-    ReliabilityPrior,
     understand,
     view_of_map,
 )
@@ -46,13 +47,15 @@ MISNAMED_TOURS = (("sample ring", 0), ("sample ring", 1), ("sample ring", 2),
                   ("long_corridor", 0), ("twin_corridors", 0))
 STOPS = 60
 WORDS = {"Office": "office", "Classroom": "classroom", "Hallway": "corridor"}
-SURELY_TRUSTED = ReliabilityPrior(1e9, 1e-3)
-"""With a description weight of 5: a description worth 5 pseudo-counts whatever the map
-has seen, for comparison."""
+FIXED_WEIGHT = 5.0
+"""For comparison: a description worth 5 pseudo-counts, spread by its grounding, whatever
+the map has seen."""
 
 
-def run(questions: int, **options: float) -> list[SessionResult]:
-    return [scripted_session(simulated_layout(seed), seed, questions=questions, **options)
+def run(questions: int, egocentric_rate: float = 0.3, drift: float = 0.0,
+        guide: bool = False) -> list[SessionResult]:
+    return [scripted_session(simulated_layout(seed), seed, questions=questions,
+                             egocentric_rate=egocentric_rate, drift=drift, guide=guide)
             for seed in SEEDS]
 
 
@@ -155,14 +158,18 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
         last = max(summary.nodes)
         x, y, theta = (float(v) for v in poses[last])
         standing = MapView(view.regions, (x, y, theta), summary.id)
+        model = LanguageModel(labels)
+        weighed = model.describe(f"this is the {WORDS[wrong]}", standing)
+        [grounding] = model.groundings(standing).values()
+        assert grounding.posterior is not None
+        fixed = [LabelEvidence(region, wrong, FIXED_WEIGHT * p)
+                 for region, p in grounding.posterior.items() if p > 0.0]
         flipped = []
-        for model in (LanguageModel(labels),
-                      LanguageModel(labels, description_weight=5.0, reliability=SURELY_TRUSTED)):
-            topological_map.set_language_evidence(
-                model.describe(f"this is the {WORDS[wrong]}", standing))
+        for evidence in (weighed, fixed):
+            topological_map.set_language_evidence(evidence)
             after = topological_map.label_distribution(summary.id)
-            topological_map.set_language_evidence([])
             flipped.append(max(after, key=after.__getitem__) == wrong)
+        topological_map.set_language_evidence([])
         seen = sum(1 for n in summary.nodes if frames[n].objects)
         outcomes.append((seen, (flipped[0], flipped[1])))
     return outcomes
@@ -174,12 +181,15 @@ def main() -> None:
     print()
     described, answered = run(0), run(3)
     allocentric = run(0, egocentric_rate=0.0)
+    guide, guide_answered = run(0, guide=True), run(3, guide=True)
     print(f"{len(SEEDS)} seeded layouts, {len(simulated_layout(0).truth)} regions each")
     print(f"{'label accuracy':<38}{'value':>8}")
     print(f"{'without language':<38}{mean(described, 'accuracy_without'):>8.3f}")
     print(f"{'with descriptions':<38}{mean(described, 'accuracy_with'):>8.3f}")
     print(f"{'with descriptions + <=3 answers':<38}{mean(answered, 'accuracy_with'):>8.3f}")
     print(f"{'allocentric descriptions only':<38}{mean(allocentric, 'accuracy_with'):>8.3f}")
+    print(f"{'guide phrasings, descriptions':<38}{mean(guide, 'accuracy_with'):>8.3f}")
+    print(f"{'guide phrasings, + <=3 answers':<38}{mean(guide_answered, 'accuracy_with'):>8.3f}")
     asked = np.mean([r.questions_asked for r in answered])
     print(f"questions worth asking: {asked:.1f} a layout (at most 3 after each allocentric "
           "description)")

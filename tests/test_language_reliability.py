@@ -8,6 +8,7 @@ import pytest
 from scipy.integrate import quad
 
 from mapping.language import (
+    LanguageError,
     LanguageModel,
     MapView,
     RegionView,
@@ -116,3 +117,9 @@ def test_a_speaker_the_map_contradicts_weighs_less_everywhere() -> None:
     assert model.speakers["ann"].reliability < model.speakers["bo"].reliability
     assert weights[2, "Classroom"] < weights[2, "Office"]
     assert (model.speakers["ann"].reports, model.speakers["bo"].reports) == (3, 2)
+
+
+@pytest.mark.parametrize("pseudo", [0.0, -1.0, 2000.0, float("nan")])
+def test_a_reliability_prior_out_of_range_is_refused(pseudo: float) -> None:
+    with pytest.raises(LanguageError, match="pseudo-reports"):
+        ReliabilityPrior(pseudo, 1.0)

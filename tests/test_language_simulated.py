@@ -99,3 +99,16 @@ def test_regrounding_after_a_loop_closure_recovers_the_groundings(sessions) -> N
     assert [s.true_region_with for s in drifted] == pytest.approx(
         [s.true_region_with for s in right])
     assert [s.accuracy_with for s in drifted] == pytest.approx([s.accuracy_with for s in right])
+
+
+def test_a_guide_speaking_as_guides_do_is_understood_the_same() -> None:
+    # The same person, the same rooms and stops, but "um, on the left is Ana's lab" for
+    # "Ana's office is to your left": every phrasing reads to the same relations and every
+    # place word to the same label, so the dialogue ends the same.
+    for seed in range(4):
+        layout = simulated_layout(seed)
+        plain = scripted_session(layout, seed, questions=2)
+        guide = scripted_session(layout, seed, questions=2, guide=True)
+        assert guide.accuracy_with == plain.accuracy_with
+        assert guide.true_region_with == pytest.approx(plain.true_region_with)
+        assert guide.questions_asked == plain.questions_asked

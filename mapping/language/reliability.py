@@ -20,8 +20,12 @@ from functools import cache
 import numpy as np
 from scipy.special import roots_jacobi
 
+from mapping.language.errors import LanguageError
+
 NODES = 64
 """Quadrature nodes: the posterior mean is exact for up to 2·NODES - 2 reports."""
+MAX_PSEUDO_REPORTS = 1000.0
+"""The largest Beta parameter the quadrature's weights stay finite for."""
 
 @dataclass(frozen=True)
 class ReliabilityPrior:
@@ -29,6 +33,13 @@ class ReliabilityPrior:
 
     informed: float = 3.0
     uninformed: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("informed", "uninformed"):
+            value = getattr(self, name)
+            if not 0.0 < value <= MAX_PSEUDO_REPORTS:
+                raise LanguageError(f"the reliability prior's {name} pseudo-reports must be "
+                                    f"in (0, {MAX_PSEUDO_REPORTS:g}], got {value}")
 
     @property
     def mean(self) -> float:

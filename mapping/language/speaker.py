@@ -4,7 +4,9 @@ For tests and benchmarks: ``simulated_layout`` makes a region per room of
 ``mapping.simulator``'s floor plan (and one for the hallway) with a noisy label
 distribution; the ``Speaker`` knows the truth, judges relations with crisp rules of its
 own (so tests do not check the model against itself) and names each room
-"<owner>'s <label word>" (docs/benchmarks.md, "language").
+"<owner>'s <label word>"; in plain words ("Ana's office is to your left") or, drawn from a
+seed, as a guide speaks ("um, on the left is Ana's lab", "welcome to Bo's lecture hall")
+(docs/benchmarks.md, "language").
 """
 
 from __future__ import annotations
@@ -29,6 +31,17 @@ _SIDES = {Relation.FRONT: 0.0, Relation.LEFT: np.pi / 2, Relation.BEHIND: np.pi,
           Relation.RIGHT: -np.pi / 2}
 _PHRASES = {Relation.FRONT: "in front of you", Relation.LEFT: "to your left",
             Relation.BEHIND: "behind you", Relation.RIGHT: "to your right"}
+GUIDE_WORDS = {"Office": ("office", "lab"), "Classroom": ("classroom", "lecture hall",
+                                                          "seminar room"),
+               "Room": ("room",), "Hallway": ("corridor", "hallway")}
+_GUIDE_SIDES = {Relation.FRONT: ("in front of you", "straight ahead", "up ahead"),
+                Relation.LEFT: ("to your left", "on the left", "on your left-hand side"),
+                Relation.BEHIND: ("behind you", "right behind us"),
+                Relation.RIGHT: ("to your right", "on the right")}
+_GUIDE_EGOCENTRIC = ("okay, so this is {name}", "welcome to {name}", "here we have {name}",
+                     "we're now standing in {name}", "and this room is {name}")
+_GUIDE_ALLOCENTRIC = ("{name} is {side}", "um, {side} is {name}", "{side}, you'll find {name}",
+                      "and {name} is just {side}", "so {name}'s {side}")
 
 
 @dataclass(frozen=True)
@@ -79,22 +92,34 @@ def simulated_layout(seed: int, confidence: float = 2.0) -> Layout:
 class Speaker:
     """A person who knows ``layout`` and says true things about it."""
 
-    def __init__(self, layout: Layout, near_distance: float = 4.5) -> None:
+    def __init__(self, layout: Layout, near_distance: float = 4.5,
+                 guide: np.random.Generator | None = None) -> None:
+        """``guide``: speak as a guide does, phrasings and place words drawn from it."""
         self.layout = layout
         self.near_distance = near_distance
+        self._guide = guide
+        self._words = {rid: HEAD_WORDS[label] if guide is None
+                       else str(guide.choice(GUIDE_WORDS[label]))
+                       for rid, label in layout.truth.items()}
         self._names = {self.name_of(rid).lower(): rid for rid in layout.rooms}
 
     def name_of(self, region: int) -> str:
-        return f"{OWNERS[region % len(OWNERS)]}'s {HEAD_WORDS[self.layout.truth[region]]}"
+        return f"{OWNERS[region % len(OWNERS)]}'s {self._words[region]}"
 
     def egocentric(self, region: int) -> str:
-        return f"this is {self.name_of(region)}"
+        if self._guide is None:
+            return f"this is {self.name_of(region)}"
+        return str(self._guide.choice(_GUIDE_EGOCENTRIC)).format(name=self.name_of(region))
 
     def allocentric(self, region: int, pose: Pose) -> str:
         """"<name> is <side> you", the side whose 90° sector holds the region."""
         side = min(_SIDES, key=lambda rel: abs(_angle(self._bearing(region, pose)
                                                        - pose[2] - _SIDES[rel])))
-        return f"{self.name_of(region)} is {_PHRASES[side]}"
+        if self._guide is None:
+            return f"{self.name_of(region)} is {_PHRASES[side]}"
+        template = str(self._guide.choice(_GUIDE_ALLOCENTRIC))
+        return template.format(name=self.name_of(region),
+                               side=str(self._guide.choice(_GUIDE_SIDES[side])))
 
     def answer(self, question: Question, pose: Pose, current_region: int) -> bool:
         """The truthful answer, asked at ``pose``; only about rooms this speaker named."""
@@ -158,7 +183,7 @@ class SessionResult:
 
 def scripted_session(
     layout: Layout, seed: int, questions: int = 3, egocentric_rate: float = 0.3,
-    seconds_between_questions: float = 60.0, drift: float = 0.0,
+    seconds_between_questions: float = 60.0, drift: float = 0.0, guide: bool = False,
 ) -> SessionResult:
     """Describe every room once, ask up to ``questions`` questions after each allocentric
     description, and score the fused labels against the truth.
@@ -166,10 +191,11 @@ def scripted_session(
     Egocentric sentences are said standing in the room (at its centroid); allocentric ones
     from a hallway stop within ``IN_SIGHT`` metres, facing along the hallway. The model
     sees region positions off by ``drift`` metres (a map before its loop closure) until
-    the end, when it re-grounds on the true ones; the speaker always knows the truth.
+    the end, when it re-grounds on the true ones; the speaker always knows the truth, and
+    speaks as a guide when ``guide`` is set.
     """
     rng = np.random.default_rng(seed)
-    speaker = Speaker(layout)
+    speaker = Speaker(layout, guide=np.random.default_rng([seed, 2]) if guide else None)
     model = LanguageModel(layout.labels)
     seen = layout.drifted(drift, np.random.default_rng([seed, 1])) if drift > 0 else layout
     now, traces, described, asked = 0.0, [], {}, 0

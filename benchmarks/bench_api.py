@@ -42,7 +42,7 @@ from urllib.parse import quote
 import httpx
 
 from api.sample import TOUR_PATH
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 DURATION_S = 10.0
 WARM_UP_S = 3.0

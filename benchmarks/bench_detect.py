@@ -22,7 +22,7 @@ The process is pinned to one core and OpenCV to one thread, so "frames per secon
 is the rate of one core. The scenes are the generator's default ones drawn at
 640x480, with instance scales 0.3-1.0 of the 256-pixel templates: the smallest
 instance (77 pixels) is as small in pixels as in the 960x720 scenes of
-``tests/test_perception_accuracy.py``.
+``tests/perception/test_accuracy.py``.
 """
 
 from __future__ import annotations

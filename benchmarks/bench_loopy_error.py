@@ -16,7 +16,7 @@ import numpy as np
 
 from credal.inference import L2U, Exact, ImpossibleEvidenceError
 from credal.inference.dispatch import exact_is_cheap
-from tests.credal_random import random_evidence, random_loopy
+from tests.support.credal_random import random_evidence, random_loopy
 
 
 def measure(networks: int, seed: int) -> list[dict[str, float]]:

@@ -17,7 +17,7 @@ Why a minimum of 8 inliers: four matches always fit a homography exactly, so cha
 alone produces "objects" with a few inliers. Measured with the minimum lowered to 5 on
 130 generated 640x480 frames (100 scenes of 10 templates, 30 of distractors only) and 6
 bare photos, the default pipeline accepted 10 chance detections (wrong concept or
-outline), of 5 and 6 inliers (``tests/test_perception_detector.py`` repeats the check);
+outline), of 5 and 6 inliers (``tests/perception/test_detector.py`` repeats the check);
 8 stays above them all. Finding keypoints on the doubled frame (``ACCURATE``) gives
 four times the keypoints and chance detections of up to 8 inliers on the same frames,
 so that setting needs 10.
@@ -82,7 +82,7 @@ frame pixels instead of 2.0, which brings back part of what the doubled octave f
 @dataclass(frozen=True)
 class DetectorParams:
     """Everything that tunes detection. The defaults were tuned on generated scenes and
-    meet the targets of ``tests/test_perception_accuracy.py``.
+    meet the targets of ``tests/perception/test_accuracy.py``.
 
     * ``sift``: frame features (``FAST_FRAME_SIFT``; ``ACCURATE`` has the other choice);
       contrast threshold 0.015 keeps the faint keypoints of small, blurred,

@@ -10,8 +10,9 @@ import pytest
 
 from credal.network import CredalNetwork, Kind, Parent
 from credal.readwrite import UAIFormatError, UnsupportedNetworkError, uai
+from tests.support import ROOT
 
-SHARED = Path(os.environ.get("CREDALMAP_SHARED", Path(__file__).resolve().parents[2] / "shared"))
+SHARED = Path(os.environ.get("CREDALMAP_SHARED", ROOT.parent / "shared"))
 BENCHMARKS = SHARED / "credal-benchmarks" / "uai"
 
 VALID = [

@@ -37,7 +37,7 @@ from ontology.syntax import (
     Or,
     Top,
 )
-from tests.small_ontologies import LAMP
+from tests.support.small_ontologies import LAMP
 
 # Point probabilities, one role used between every pair, every constructor of ALC.
 GATES = """

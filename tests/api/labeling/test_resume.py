@@ -21,6 +21,7 @@ import pytest
 from api.labeling import LabelingOptions, label_dataset
 from api.labeling.sample import write_sample_tour
 from mapping.simulator import SimulationSettings
+from tests.support import ROOT
 
 FRAMES = 8
 CLI = (
@@ -31,7 +32,6 @@ CLI = (
     "args = parser.parse_args(['label', *sys.argv[1:]])\n"
     "sys.exit(args.run(args))\n"
 )
-ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ from credal.grounding import GroundingOptions
 from credal.objects import ObjectEvidence
 from ontology import default_ontology, parse
 from ontology.text import dumps
-from tests.small_ontologies import LAMP
+from tests.support.small_ontologies import LAMP
 
 OFFICE = {"Chair": 3, "Table": 1, "Monitor": 1, "Cabinet": 1, "Door": 1}
 HALLWAY = {"Door": 2, "Sign": 2, "Extinguisher": 1, "Switchbox": 1}

@@ -13,7 +13,8 @@ from api.cli import main
 from api.cli.classify import ObjectsError, parse_counts
 from credal.classify import classify
 from ontology import default_ontology
-from tests.small_ontologies import LAMP
+from tests.support import ROOT
+from tests.support.small_ontologies import LAMP
 
 OFFICE = "Chair=3,Table=1,Monitor=1,Cabinet=1,Door=1"
 
@@ -102,7 +103,7 @@ def test_parse_counts_accepts_zero_and_spaces() -> None:
 def test_a_separate_process_prints_only_json() -> None:
     completed = subprocess.run(
         [sys.executable, "-m", "api.cli", "classify", "--objects", "Door=1", "--json"],
-        capture_output=True, text=True, check=False, cwd=Path(__file__).parents[1],
+        capture_output=True, text=True, check=False, cwd=ROOT,
     )
     assert completed.returncode == 0, completed.stderr
     assert set(json.loads(completed.stdout)) == {

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import httpx
 
+from tests.support import ROOT
+
 STARTUP_SECONDS = 60.0
 
 
@@ -51,7 +53,7 @@ class Server:
         env.update(self.env)
         with self.log_path.open("ab") as log:
             self.process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                                            env=env, cwd=Path(__file__).parent.parent)
+                                            env=env, cwd=ROOT)
         deadline = time.monotonic() + STARTUP_SECONDS
         while time.monotonic() < deadline:
             if self.process.poll() is not None:

@@ -11,7 +11,7 @@ from credal.inference import L2U, Exact, ImpossibleEvidenceError, InferenceError
 from credal.inference.cpt_kernel import NODES_LAST_FROM, at_vertices
 from credal.inference.dispatch import exact_is_cheap
 from credal.network import CredalNetwork, Evidence, Kind, NetworkError, Parent
-from tests.credal_random import random_evidence, random_loopy, random_polytree
+from tests.support.credal_random import random_evidence, random_loopy, random_polytree
 
 
 def assert_bounds_equal(got, want, tol: float = 1e-9) -> None:

@@ -22,7 +22,7 @@ from credal.classify import classify
 from credal.labels import label_intervals, region_labels
 from credal.objects import ObjectEvidence
 from mapping.dirichlet import DEFAULT_STRENGTH, pseudo_counts
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
@@ -110,7 +110,7 @@ def test_page_shows_the_question_and_answers_it_with_the_write_token(server: Ser
                                                                       browser) -> None:
     from selenium.webdriver.common.by import By
 
-    from tests.test_api_language import STOPS, walk
+    from tests.api.web.test_language import STOPS, walk
 
     walk(server, "talk", STOPS)
     said = server.client.post("/maps/talk/descriptions", headers=server.auth(),

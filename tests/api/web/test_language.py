@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 HALL = {"Sign": 1, "Extinguisher": 1, "Switchbox": 1, "Door": 1}
 OFFICE = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}

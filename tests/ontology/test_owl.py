@@ -18,7 +18,8 @@ from ontology import DEFAULT_ONTOLOGY_PATH, Ontology, default_ontology, dumps, o
 from ontology.errors import OntologyError, OntologyFormatError
 from ontology.owl_vocabulary import CONDITIONED_ON, LOWER, UPPER
 from ontology.syntax import ConceptName, Interval, Not, ProbabilisticInclusion
-from tests.ontology_strategies import ontologies
+from tests.support import ROOT
+from tests.support.ontology_strategies import ontologies
 
 FORMATS = (".owl", ".ttl", ".nt")
 XSD_DECIMAL = URIRef("http://www.w3.org/2001/XMLSchema#decimal")
@@ -414,14 +415,14 @@ def test_one_ontology_always_gives_one_file(tmp_path: Path) -> None:
     for seed in ("1", "2"):
         environment = {**os.environ, "PYTHONHASHSEED": seed}
         subprocess.run([sys.executable, "-c", script, str(tmp_path / f"seed{seed}")],
-                       check=True, env=environment, cwd=Path(__file__).parent.parent)
+                       check=True, env=environment, cwd=ROOT)
     for suffix in FORMATS:
         first = (tmp_path / f"seed1{suffix}").read_bytes()
         assert first == (tmp_path / f"seed2{suffix}").read_bytes()
 
 
 def test_the_documented_example_means_what_the_documentation_says(tmp_path: Path) -> None:
-    document = (Path(__file__).parent.parent / "docs" / "owl-annotations.md").read_text("utf-8")
+    document = (ROOT / "docs" / "owl-annotations.md").read_text("utf-8")
     turtle = document.split("```turtle\n", 1)[1].split("```", 1)[0]
     cralc = document.split("is the text\n\n```\n", 1)[1].split("```", 1)[0]
     assert owl.read(_turtle(tmp_path, turtle)) == parse(cralc)

@@ -37,7 +37,7 @@ from ontology.syntax import (
     Span,
     Top,
 )
-from tests.ontology_strategies import ontologies
+from tests.support.ontology_strategies import ontologies
 
 A, B, C, D = (ConceptName(n) for n in "ABCD")
 

@@ -13,8 +13,7 @@ from api.cli import main
 from credal.inference import infer
 from credal.network import CredalNetwork
 from credal.readwrite import evidence, uai
-
-REPO = Path(__file__).resolve().parents[1]
+from tests.support import ROOT
 
 
 def small_network() -> CredalNetwork:
@@ -118,7 +117,7 @@ def test_installed_command_line_prints_only_json(files: tuple[Path, Path]) -> No
     net, evid = files
     completed = subprocess.run(
         [sys.executable, "-m", "api.cli", "infer", str(net), "--evidence", str(evid), "--json"],
-        cwd=REPO,
+        cwd=ROOT,
         capture_output=True,
         text=True,
         timeout=120,

@@ -6,7 +6,7 @@ from __future__ import annotations
 import csv
 
 from mapping.simulation.diagnosis import FAILURES, StopRow, failures, stop_rows, write_rows
-from tests.simulated_maps import mapped_start
+from tests.support.simulated_maps import mapped_start
 
 LABELS = ("Office", "Classroom", "Hallway")
 

@@ -11,7 +11,7 @@ import schemathesis
 from hypothesis import HealthCheck, given, settings
 from schemathesis.checks import not_a_server_error
 
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 
 @pytest.fixture(scope="module")

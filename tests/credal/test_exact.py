@@ -10,7 +10,7 @@ import pytest
 
 from credal.inference import Exact, ImpossibleEvidenceError, InferenceError, NetworkTooLargeError
 from credal.network import CredalNetwork, Evidence, Kind, Parent
-from tests.credal_random import random_evidence, random_loopy
+from tests.support.credal_random import random_evidence, random_loopy
 
 
 def brute_force_posterior(

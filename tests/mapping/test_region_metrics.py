@@ -23,7 +23,7 @@ from mapping.region_metrics import (
     same_place_pairs,
     score_regions,
 )
-from tests.simulated_maps import mapped_start
+from tests.support.simulated_maps import mapped_start
 
 
 def pair_counting_ari(a: list[int], b: list[int]) -> float:

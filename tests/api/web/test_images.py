@@ -18,7 +18,7 @@ from perception.images import decode_gray
 from perception.library import TemplateLibrary
 from perception.likelihoods import to_evidence
 from perception.synthetic.scenes import SceneParams, make_scene, make_template_set
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 EASY = SceneParams(instances=(3, 3), distractors=(0, 1), scale=(0.6, 1.0),
                    rotation=(-20.0, 20.0), perspective=0.05, blur=(0.0, 0.3), noise=(0.0, 1.0),

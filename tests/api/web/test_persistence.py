@@ -13,7 +13,7 @@ import pytest
 
 import ontology
 from credal.classify import classify
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 DEFAULT_TEXT = ontology.DEFAULT_ONTOLOGY_PATH.read_text(encoding="utf-8")
 #: The bundled ontology with a wider role interval: a change whose effect is measurable.

@@ -12,6 +12,8 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
@@ -99,3 +101,14 @@ class Server:
 
     def assert_no_server_errors(self) -> None:
         assert "internal error on" not in self.log, self.log
+
+
+@contextmanager
+def running(server: Server) -> Iterator[Server]:
+    """The server started, then stopped; a server that logged an internal error fails."""
+    server.start()
+    try:
+        yield server
+    finally:
+        server.close()
+    server.assert_no_server_errors()

@@ -5,7 +5,6 @@ uploaded template library or the one in the data dir. The oracle is the same pip
 from __future__ import annotations
 
 import shutil
-from collections.abc import Iterator
 from pathlib import Path
 
 import cv2
@@ -35,14 +34,6 @@ def scene_files(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, bytes, 
     ok, encoded = cv2.imencode(".png", scene.image)
     assert ok
     return folder, encoded.tobytes(), dict(scene.counts())
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    srv = Server(tmp_path_factory.mktemp("images") / "data").start()
-    yield srv
-    srv.close()
-    srv.assert_no_server_errors()
 
 
 def expected_intervals(folder: Path, image: bytes) -> dict[str, tuple[float, float]]:

@@ -4,7 +4,6 @@ change the map, bad sentences change nothing, and a kill -9 loses none of it."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -19,14 +18,6 @@ CLASSROOM = {"Chair": 4, "Table": 2, "Board": 1}
 #: the last stop, so every other region is "down the hall".
 STOPS = [HALL, HALL, OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL]
 UNREADABLE = "this is is the office"
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    srv = Server(tmp_path_factory.mktemp("language") / "data").start()
-    yield srv
-    srv.close()
-    srv.assert_no_server_errors()
 
 
 def walk(server: Server, map_id: str, stops: list[dict[str, int]], turn_at_end: bool = True,

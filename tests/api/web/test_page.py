@@ -15,18 +15,13 @@ from tests.support.api_server import Server
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMEDRIVER = Path("/usr/bin/chromedriver")
 
-pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists(),
-    reason="/usr/bin/chromium is absent (apt-get install -y chromium chromium-driver)",
-)
-
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    srv = Server(tmp_path_factory.mktemp("page") / "data", sample=True).start()
-    yield srv
-    srv.close()
-    srv.assert_no_server_errors()
+pytestmark = [
+    pytest.mark.skipif(
+        not CHROMIUM.exists(),
+        reason="/usr/bin/chromium is absent (apt-get install -y chromium chromium-driver)",
+    ),
+    pytest.mark.server(sample=True),
+]
 
 
 @pytest.fixture(scope="module")

@@ -13,7 +13,7 @@ import pytest
 
 import ontology
 from credal.classify import classify
-from tests.support.api_server import Server
+from tests.support.api_server import Server, running
 
 DEFAULT_TEXT = ontology.DEFAULT_ONTOLOGY_PATH.read_text(encoding="utf-8")
 #: The bundled ontology with a wider role interval: a change whose effect is measurable.
@@ -24,10 +24,9 @@ OBJECTS = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
 
 @pytest.fixture
 def server(tmp_path: Path) -> Iterator[Server]:
-    srv = Server(tmp_path / "data").start()
-    yield srv
-    srv.close()
-    srv.assert_no_server_errors()
+    """A server of the test's own: these tests stop, kill and restart it."""
+    with running(Server(tmp_path / "data")) as srv:
+        yield srv
 
 
 def office_interval(text: str) -> tuple[float, float]:

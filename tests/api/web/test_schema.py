@@ -3,9 +3,6 @@ the write token, never make the server fail (no 5xx)."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
-
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, given, settings
@@ -13,29 +10,20 @@ from schemathesis.checks import not_a_server_error
 
 from tests.support.api_server import Server
 
-
-@pytest.fixture(scope="module")
-def api_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    srv = Server(Path(tmp_path_factory.mktemp("schema")) / "data").start()
-    yield srv
-    srv.close()
-    srv.assert_no_server_errors()
-
-
 FUZZ_MAP = "fuzz"
 
 
 @pytest.fixture(scope="module")
-def api_schema(api_server: Server):
-    created = api_server.client.post("/maps", json={"id": FUZZ_MAP}, headers=api_server.auth())
+def api_schema(server: Server):
+    created = server.client.post("/maps", json={"id": FUZZ_MAP}, headers=server.auth())
     assert created.status_code == 201
     # The event stream never ends by design; it has its own test.
-    return schemathesis.openapi.from_url(f"{api_server.url}/openapi.json").exclude(
+    return schemathesis.openapi.from_url(f"{server.url}/openapi.json").exclude(
         path_regex=r"/events$"
     )
 
 
-def test_no_server_errors(api_schema, api_server: Server) -> None:
+def test_no_server_errors(api_schema, server: Server) -> None:
     # schemathesis' pytest plugin does not support pytest 9 yet: drive its strategies
     # with hypothesis directly, a few examples per operation to stay fast.
     operations = [result.ok() for result in api_schema.get_all_operations()]
@@ -51,7 +39,7 @@ def test_no_server_errors(api_schema, api_server: Server) -> None:
             if "map_id" in (case.path_parameters or {}) and case.method != "DELETE":
                 # Random ids are almost never a map: aim the bodies at one that exists.
                 case.path_parameters["map_id"] = FUZZ_MAP
-            response = case.call_and_validate(headers=api_server.auth(),
+            response = case.call_and_validate(headers=server.auth(),
                                               checks=[not_a_server_error])
             statuses.append(response.status_code)
 

@@ -24,13 +24,7 @@ from credal.objects import ObjectEvidence
 from mapping.dirichlet import DEFAULT_STRENGTH, pseudo_counts
 from tests.support.api_server import Server
 
-
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    srv = Server(tmp_path_factory.mktemp("service") / "data", sample=True).start()
-    yield srv
-    srv.close()
-    srv.assert_no_server_errors()
+pytestmark = pytest.mark.server(sample=True)
 
 
 def oracle(objects: dict[str, int]) -> dict[str, tuple[float, float]]:

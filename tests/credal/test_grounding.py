@@ -37,24 +37,7 @@ from ontology.syntax import (
     Or,
     Top,
 )
-from tests.support.small_ontologies import LAMP
-
-# Point probabilities, one role used between every pair, every constructor of ALC.
-GATES = """
-concept Environment, Object, Lamp, Bulb, Lit, Cosy, Bare, Odd
-role r
-P(Environment) in [0.6, 0.6]
-P(Object) in [0.7, 0.7]
-P(r) in [0.35, 0.35]
-Lamp sub Object
-P(Lamp | Object) in [0.4, 0.4]
-Bulb sub Object and not Lamp
-P(Bulb | Object and not Lamp) in [0.5, 0.5]
-Lit equiv Lamp or (Bulb and some r.Lamp)
-Cosy equiv Environment and some r.Lit
-Bare equiv Environment and only r.(not Object)
-Odd equiv Environment and ((Cosy and not Bare) or (Lit and top) or bottom)
-"""
+from tests.support.small_ontologies import GATES, LAMP
 
 
 def structure(network: CredalNetwork) -> list[tuple]:

@@ -11,25 +11,9 @@ from mapping.metrics import score_tour
 from mapping.simulator import LABELS, SimulationSettings, simulate_tour
 from ontology import default_ontology, dumps, parse, parse_concept
 from ontology.syntax import ConceptName
+from tests.support.small_ontologies import NESTED
 
 OFFICE_OBJECTS = {"Chair": 2, "Table": 1, "Monitor": 2, "Cabinet": 1, "Door": 1}
-NESTED = """
-concept Environment, Object, Lamp, Desk, Board, Room, Office, CornerOffice, Hall
-role contains
-P(Environment) in [0.3, 0.6]
-P(Object) in [0.4, 0.7]
-P(contains) in [0.1, 0.5]
-Lamp sub Object
-P(Lamp | Object) in [0.2, 0.9]
-Desk sub Object
-P(Desk | Object) in [0.2, 0.9]
-Board sub Object
-P(Board | Object) in [0.2, 0.9]
-Room equiv Environment and some contains.Desk
-Office equiv Room and some contains.Lamp
-CornerOffice equiv Office and some contains.Board
-Hall equiv Environment and not some contains.Desk
-"""
 
 
 def test_bundled_ontology_labels_are_its_leaf_place_concepts() -> None:

@@ -64,8 +64,10 @@ def _is_package(name: str) -> bool:
     return modules()[name].name == "__init__.py"
 
 
-def imports_of(name: str) -> list[Import]:
-    """The imports of module ``name``, relative ones resolved to absolute names."""
+@cache
+def imports_of(name: str) -> tuple[Import, ...]:
+    """The imports of module ``name``, relative ones resolved to absolute names (each
+    module parsed once: every check reads them all)."""
     tree = ast.parse(modules()[name].read_text(encoding="utf-8"))
     package = name if _is_package(name) else name.rpartition(".")[0]
     found = []
@@ -78,7 +80,7 @@ def imports_of(name: str) -> list[Import]:
                 anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
                 base = ".".join([*anchor, base] if base else anchor)
             found.append(Import(base, tuple(a.name for a in node.names), node.lineno))
-    return found
+    return tuple(found)
 
 
 def targets(item: Import) -> list[str]:

@@ -15,6 +15,9 @@ from mapping.metrics import TourScore, score_tour
 from mapping.simulator import simulate_tour
 from ontology import default_ontology
 
+#: The whole bundled tour simulated and mapped.
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def bundled() -> dict:

@@ -1,6 +1,7 @@
 """Precise export to pgmpy, checked against brute-force enumeration of the joint.
 
-pgmpy is slow to import, so the module imports it once and the tests stay few.
+pgmpy takes seconds to import (the exporter imports it on call): the module is marked
+slow, and pgmpy's inference is imported where it is used, not when tests are collected.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from credal.readwrite import UnsupportedNetworkError
 from credal.readwrite.pgmpy import to_pgmpy
 
 pytest.importorskip("pgmpy")
-from pgmpy.inference import VariableElimination  # noqa: E402
+pytestmark = pytest.mark.slow
 
 
 def random_network(
@@ -82,6 +83,8 @@ def brute_force_marginals(
 
 
 def pgmpy_marginals(network: CredalNetwork, model, evidence: dict[int, int]) -> np.ndarray:
+    from pgmpy.inference import VariableElimination
+
     engine = VariableElimination(model)
     names = {network.nodes[i].name: v for i, v in evidence.items()}
     out = np.empty(len(network))

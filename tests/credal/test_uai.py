@@ -118,6 +118,7 @@ def test_cycle_through_three_variables_is_reported_as_arcs() -> None:
 
 @needs_benchmarks
 @pytest.mark.parametrize("name", VALID)
+@pytest.mark.slow
 def test_every_valid_benchmark_reads_with_its_declared_structure(name: str) -> None:
     path = BENCHMARKS / f"{name}.uai"
     network = uai.read(path)
@@ -137,6 +138,7 @@ def test_every_valid_benchmark_reads_with_its_declared_structure(name: str) -> N
 
 @needs_benchmarks
 @pytest.mark.parametrize(("name", "line", "words"), INVALID)
+@pytest.mark.slow
 def test_every_invalid_benchmark_gets_its_specific_error(name: str, line: int, words: str) -> None:
     path = BENCHMARKS / f"{name}.uai"
     with pytest.raises(UAIFormatError) as caught:
@@ -230,6 +232,7 @@ def test_gate_with_too_many_parents_is_refused() -> None:
 
 @needs_benchmarks
 @pytest.mark.parametrize("name", VALID)
+@pytest.mark.slow
 def test_l2u_converges_on_every_valid_benchmark_with_evidence(name: str) -> None:
     from benchmarks.bench_uai import sampled_evidence
     from credal.inference import L2U

@@ -92,6 +92,7 @@ def test_proposals_hit_true_revisits_more_often_than_spatial_ones(monkeypatch) -
     assert fmean(hits["full"]) > 1.05 * fmean(hits["spatial"])
 
 
+@pytest.mark.slow
 def test_the_full_filter_is_not_worse_than_the_baseline_on_a_drifting_tour() -> None:
     """Tour 3 under strong drift with two proposals a step: the earlier proposal (a
     semantic part choosing regions anywhere on the map) lost the true topology with

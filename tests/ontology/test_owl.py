@@ -48,6 +48,7 @@ def test_default_ontology_round_trips_in_every_format(suffix: str, tmp_path: Pat
     assert back.iri == original.iri.removesuffix("#")
 
 
+@pytest.mark.slow
 def test_graph_round_trip_of_random_ontologies() -> None:
     @settings(max_examples=100, deadline=None)
     @given(ontologies())
@@ -58,6 +59,7 @@ def test_graph_round_trip_of_random_ontologies() -> None:
 
 
 @pytest.mark.parametrize(("suffix", "examples"), [(".ttl", 50), (".nt", 50), (".owl", 40)])
+@pytest.mark.slow
 def test_file_round_trip_of_random_ontologies(suffix: str, examples: int) -> None:
     # owlready2 rewrites the .owl file from its own quadstore: fewer, slower examples.
     @settings(max_examples=examples, deadline=None,
@@ -405,6 +407,7 @@ def test_prior_is_an_annotation_not_an_axiom_node() -> None:
     assert owl.from_graph(graph, "<graph>").prior("A") == Interval(0.25, 0.5)
 
 
+@pytest.mark.slow
 def test_one_ontology_always_gives_one_file(tmp_path: Path) -> None:
     """Files that live in git must not change when regenerated: no hash-order output."""
     script = (

@@ -65,6 +65,7 @@ def test_default_ontology_round_trips() -> None:
 
 @settings(max_examples=100, deadline=None)
 @given(ontologies())
+@pytest.mark.slow
 def test_random_ontologies_round_trip(ontology: Ontology) -> None:
     text = dumps(ontology)
     again = parse(text)

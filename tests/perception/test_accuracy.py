@@ -27,6 +27,9 @@ from perception.synthetic.scenes import (
 )
 from perception.synthetic.scoring import Accuracy, score_scene
 
+#: 90 scenes detected, at two frame sizes: tens of seconds.
+pytestmark = pytest.mark.slow
+
 CONCEPTS = ["Chair", "Monitor", "Table", "Cabinet", "Printer"]
 SCENES = 30
 EMPTY_SCENES = 15

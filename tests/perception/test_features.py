@@ -68,6 +68,7 @@ def test_a_gaussian_blob_is_found_at_its_centre_and_scale(
     assert features.sizes[nearest] / 2 == pytest.approx(sigma, rel=0.15)
 
 
+@pytest.mark.slow
 def test_descriptors_on_the_own_grid_resemble_opencvs() -> None:
     # OpenCV's own descriptors of the same keypoints are the oracle: each descriptor
     # computed without the doubled octave must be nearest to its own counterpart.

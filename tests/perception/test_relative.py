@@ -40,6 +40,7 @@ def test_two_real_views_of_one_place_match(tmp_path: Path) -> None:
     assert match.matched and match.inliers >= 30
 
 
+@pytest.mark.slow
 def test_unrelated_frames_do_not_match() -> None:
     match = relative_transform(photo("balbianello-1"), photo("gravel"))
     assert not match.matched and match.similarity is None and match.homography is None

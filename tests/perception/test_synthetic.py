@@ -96,6 +96,7 @@ def test_bundled_photos_need_no_download() -> None:
         assert image.dtype == np.uint8 and image.ndim == 2 and min(image.shape) >= 400
 
 
+@pytest.mark.slow
 def test_ground_truth_outline_is_where_the_template_was_pasted(templates) -> None:
     checked = 0
     for seed in range(6):
@@ -111,6 +112,7 @@ def test_ground_truth_outline_is_where_the_template_was_pasted(templates) -> Non
     assert checked >= 10
 
 
+@pytest.mark.slow
 def test_scale_and_rotation_follow_the_requested_ranges(templates) -> None:
     similar = replace(CLEAN, perspective=0.0)
     scales, angles = [], []
@@ -136,6 +138,7 @@ def test_occlusion_hides_about_the_requested_fraction(templates) -> None:
         assert 0.65 <= instance.visible_fraction <= 0.75 + 1e-9, (seed, instance.visible_fraction)
 
 
+@pytest.mark.slow
 def test_default_scenes_have_repeats_occlusion_and_counts_in_range(templates) -> None:
     scenes = [make_scene(templates, seed) for seed in range(20)]
     assert all(1 <= len(s.instances) <= 5 for s in scenes)

@@ -100,6 +100,7 @@ def test_parse_counts_accepts_zero_and_spaces() -> None:
         parse_counts("Chair=²")
 
 
+@pytest.mark.slow
 def test_a_separate_process_prints_only_json() -> None:
     completed = subprocess.run(
         [sys.executable, "-m", "api.cli", "classify", "--objects", "Door=1", "--json"],

@@ -122,6 +122,7 @@ def test_timings_and_accuracy_are_reported(sample, labelled):
         np.mean([p == t for p, t in zip(predicted, truth, strict=True)]), abs=1e-6)
 
 
+@pytest.mark.slow
 def test_the_same_outputs_in_process_and_on_two_dask_worker_threads(sample, labelled,
                                                                     tmp_path):
     out, _ = labelled
@@ -131,6 +132,7 @@ def test_the_same_outputs_in_process_and_on_two_dask_worker_threads(sample, labe
     assert outputs(tmp_path) == outputs(out)
 
 
+@pytest.mark.slow
 def test_an_existing_scheduler_is_used_by_address(sample, labelled, tmp_path):
     from distributed import LocalCluster
 
@@ -143,6 +145,7 @@ def test_an_existing_scheduler_is_used_by_address(sample, labelled, tmp_path):
     assert outputs(tmp_path) == outputs(out)
 
 
+@pytest.mark.slow
 def test_a_bag_gives_the_same_outputs_in_process_and_on_two_dask_processes(sample, tmp_path):
     bag = sample.folder.parent / "tour.bag"
     label_dataset(LabelingOptions(bag, tmp_path / "local"), io.StringIO())
@@ -157,7 +160,8 @@ def test_corrupt_frames_are_skipped_and_reported(sample, tmp_path):
     dataset = tmp_path / "tour"
     dataset.mkdir()
     (dataset / "meta.json").write_bytes((sample.folder / "meta.json").read_bytes())
-    lines = (sample.folder / "frames.jsonl").read_text().splitlines()
+    # the tour's first eight frames: two to spoil, six to label
+    lines = (sample.folder / "frames.jsonl").read_text().splitlines()[:8]
     lines[2] = lines[2][: len(lines[2]) // 2]
     record = json.loads(lines[4])
     record["objects"] = {"Unicorn": 1}

@@ -23,6 +23,9 @@ from api.labeling.sample import write_sample_tour
 from mapping.simulator import SimulationSettings
 from tests.support import ROOT
 
+#: Rendered frames through SIFT, and the command line in processes of its own.
+pytestmark = pytest.mark.slow
+
 FRAMES = 8
 CLI = (
     "import argparse, sys\n"

@@ -10,6 +10,9 @@ import pytest
 
 from tests.support.api_server import Server
 
+#: A server of its own, and one killed and restarted.
+pytestmark = pytest.mark.slow
+
 HALL = {"Sign": 1, "Extinguisher": 1, "Switchbox": 1, "Door": 1}
 OFFICE = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
 CLASSROOM = {"Chair": 4, "Table": 2, "Board": 1}

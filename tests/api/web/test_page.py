@@ -21,6 +21,7 @@ pytestmark = [
         reason="/usr/bin/chromium is absent (apt-get install -y chromium chromium-driver)",
     ),
     pytest.mark.server(sample=True),
+    pytest.mark.slow,
 ]
 
 

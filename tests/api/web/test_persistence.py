@@ -15,6 +15,9 @@ import ontology
 from credal.classify import classify
 from tests.support.api_server import Server, running
 
+#: Every test here starts, stops, kills and restarts servers of its own.
+pytestmark = pytest.mark.slow
+
 DEFAULT_TEXT = ontology.DEFAULT_ONTOLOGY_PATH.read_text(encoding="utf-8")
 #: The bundled ontology with a wider role interval: a change whose effect is measurable.
 EDITED_TEXT = DEFAULT_TEXT.replace("P(contains) in [0.2, 0.8]", "P(contains) in [0.3, 0.9]")

@@ -1,20 +1,28 @@
 """Schemathesis over the published OpenAPI schema: generated requests, with and without
-the write token, never make the server fail (no 5xx)."""
+the write token, never make the server fail (no 5xx).
+
+schemathesis is imported by the fixture and the test, not when tests are collected (its
+pytest plugin is off: pyproject.toml's ``-p no:schemathesis``), so runs that leave this
+slow test out do not pay for loading it.
+"""
 
 from __future__ import annotations
 
 import pytest
-import schemathesis
 from hypothesis import HealthCheck, given, settings
-from schemathesis.checks import not_a_server_error
 
 from tests.support.api_server import Server
+
+#: Generated requests to every operation of the schema.
+pytestmark = pytest.mark.slow
 
 FUZZ_MAP = "fuzz"
 
 
 @pytest.fixture(scope="module")
 def api_schema(server: Server):
+    import schemathesis
+
     created = server.client.post("/maps", json={"id": FUZZ_MAP}, headers=server.auth())
     assert created.status_code == 201
     # The event stream never ends by design; it has its own test.
@@ -24,6 +32,8 @@ def api_schema(server: Server):
 
 
 def test_no_server_errors(api_schema, server: Server) -> None:
+    from schemathesis.checks import not_a_server_error
+
     # schemathesis' pytest plugin does not support pytest 9 yet: drive its strategies
     # with hypothesis directly, a few examples per operation to stay fast.
     operations = [result.ok() for result in api_schema.get_all_operations()]

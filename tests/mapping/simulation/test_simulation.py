@@ -157,6 +157,7 @@ def _pooled(sensing: SensingModel, seeds=range(12)) -> list[Tour]:
     return [simulate(family, seed, sensing) for family in FAMILIES for seed in seeds]
 
 
+@pytest.mark.slow
 def test_each_instance_in_view_is_detected_three_times_in_four() -> None:
     tours = _pooled(SensingModel(blind_rate=0.0, spurious_rate=0.0))
     seen = in_view = 0
@@ -170,6 +171,7 @@ def test_each_instance_in_view_is_detected_three_times_in_four() -> None:
     assert seen / in_view == pytest.approx(0.75, abs=0.015)
 
 
+@pytest.mark.slow
 def test_spurious_objects_and_blind_stops_come_at_their_rates() -> None:
     tours = _pooled(SensingModel(detection_rate=1.0))
     stops = spurious = blind = 0
@@ -190,6 +192,7 @@ def test_default_sensing_leaves_stops_with_nothing_seen(tours) -> None:
         assert any(not frame.objects for frame in tour.frames)
 
 
+@pytest.mark.slow
 def test_revisits_are_matched_at_the_match_rate_and_false_matches_at_theirs() -> None:
     tours = _pooled(SensingModel())
     pairs = matched = false = stops = 0
@@ -263,6 +266,7 @@ def test_a_tour_written_as_a_dataset_reads_back(tmp_path, capsys) -> None:
     assert {f.name for f in fields(tour.frames[0].truth)} >= {"region", "label", "place"}
 
 
+@pytest.mark.slow
 def test_credalmap_label_reads_a_written_tour(tmp_path, capsys) -> None:
     from api.cli import main as credalmap
 
@@ -275,6 +279,7 @@ def test_credalmap_label_reads_a_written_tour(tmp_path, capsys) -> None:
     assert 0.0 <= json.loads((out / "accuracy.json").read_text())["label_accuracy"] <= 1.0
 
 
+@pytest.mark.slow
 def test_the_families_picture_is_a_png(tmp_path) -> None:
     from mapping.simulation.picture import main as picture
 

@@ -24,7 +24,8 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+from tests.support import ROOT
+
 PACKAGES = ("ontology", "credal", "perception", "mapping", "api")
 MAY_IMPORT = {
     "ontology": frozenset(),

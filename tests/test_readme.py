@@ -3,13 +3,12 @@ classification it shows is what the command prints."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 from ontology import default_ontology, parse
+from tests.support import ROOT
 
-README = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
 def indented_block_after(marker: str) -> str:

@@ -19,9 +19,6 @@ from perception.likelihoods import to_evidence
 from perception.synthetic.scenes import SceneParams, make_scene, make_template_set
 from tests.support.api_server import Server
 
-#: A server of its own, and SIFT on every frame in the test process and in the server.
-pytestmark = pytest.mark.slow
-
 EASY = SceneParams(instances=(3, 3), distractors=(0, 1), scale=(0.6, 1.0),
                    rotation=(-20.0, 20.0), perspective=0.05, blur=(0.0, 0.3), noise=(0.0, 1.0),
                    occlusion_probability=0.0)

@@ -10,9 +10,6 @@ import pytest
 
 from tests.support.api_server import Server
 
-#: A server of its own, and one killed and restarted.
-pytestmark = pytest.mark.slow
-
 HALL = {"Sign": 1, "Extinguisher": 1, "Switchbox": 1, "Door": 1}
 OFFICE = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
 CLASSROOM = {"Chair": 4, "Table": 2, "Board": 1}
@@ -137,6 +134,7 @@ def test_a_question_and_its_answer_lower_the_grounding_entropy(server: Server) -
     assert client.get("/maps/asked/descriptions").json()["groundings"] == [after]
 
 
+@pytest.mark.slow
 def test_a_restart_after_kill_replays_descriptions_questions_and_answers(
     tmp_path: Path,
 ) -> None:

@@ -192,7 +192,6 @@ def test_default_sensing_leaves_stops_with_nothing_seen(tours) -> None:
         assert any(not frame.objects for frame in tour.frames)
 
 
-@pytest.mark.slow
 def test_revisits_are_matched_at_the_match_rate_and_false_matches_at_theirs() -> None:
     tours = _pooled(SensingModel())
     pairs = matched = false = stops = 0
@@ -279,7 +278,6 @@ def test_credalmap_label_reads_a_written_tour(tmp_path, capsys) -> None:
     assert 0.0 <= json.loads((out / "accuracy.json").read_text())["label_accuracy"] <= 1.0
 
 
-@pytest.mark.slow
 def test_the_families_picture_is_a_png(tmp_path) -> None:
     from mapping.simulation.picture import main as picture
 

@@ -67,7 +67,8 @@ def shared_dir() -> Path:
     return Path(configured) if configured else Path(__file__).resolve().parents[2] / "shared"
 
 
-def cpu_seconds(action: Callable[[], Any], prepare: Callable[[], Any] | None = None) -> float:
+def cpu_seconds(action: Callable[..., object], prepare: Callable[[], Any] | None = None
+                ) -> float:
     """Median CPU time of ``action`` (given what ``prepare`` returns, untimed, if any)."""
     times: list[float] = []
     while len(times) < MIN_REPEATS or (len(times) < MAX_REPEATS and sum(times) < BUDGET):
@@ -93,7 +94,7 @@ def agrum_bayes_nets(network: CredalNetwork) -> tuple[Any, Any]:
         for node in network.nodes:
             parents = [network.nodes[p].name for p in node.parent_indices]
             # axes: the parents in order (rows are row-major, the last fastest), the state
-            table = state_bounds(node.lower, node.upper).reshape((2,) * (len(parents) + 1))
+            table = state_bounds(*node.rows).reshape((2,) * (len(parents) + 1))
             cpt = bn.cpt(node.name)
             axis = {name: position for position, name in enumerate([*parents, node.name])}
             # pyAgrum's flat order runs its first variable (the child) fastest
@@ -160,11 +161,11 @@ def agrum_question(network: CredalNetwork, evidence: Evidence) -> AgrumQuestion:
         return AgrumQuestion(names, agrum_bayes_nets(network), observed)
     extended = CredalNetwork()
     for node in network.nodes:
-        extended.add_cpt(node.name, node.parent_indices, node.lower, node.upper)
-    for node, (a, b) in evidence.soft.items():
+        extended.add_cpt(node.name, node.parent_indices, *node.rows)
+    for index, (a, b) in evidence.soft.items():
         c = 1.0 / max(1.0, b)
-        name = f"soft evidence on {names[int(node)]}"
-        extended.add_cpt(name, [int(node)], [c, c * a], [c, c * b])
+        name = f"soft evidence on {names[int(index)]}"
+        extended.add_cpt(name, [int(index)], [c, c * a], [c, c * b])
         observed[name] = 1
     return AgrumQuestion(extended.names(), agrum_bayes_nets(extended), observed)
 
@@ -176,8 +177,8 @@ def root_error(network: CredalNetwork, lower: np.ndarray, upper: np.ndarray) -> 
     roots = [i for i, node in enumerate(network.nodes) if not node.parents]
     if not roots:
         return 0.0
-    exact_lower = np.array([network.nodes[i].lower[0] for i in roots])
-    exact_upper = np.array([network.nodes[i].upper[0] for i in roots])
+    exact_lower = np.array([network.nodes[i].rows[0][0] for i in roots])
+    exact_upper = np.array([network.nodes[i].rows[1][0] for i in roots])
     return float(max(np.abs(lower[roots] - exact_lower).max(),
                      np.abs(upper[roots] - exact_upper).max()))
 
@@ -194,7 +195,8 @@ def sampled_evidence(network: CredalNetwork, rng: np.random.Generator) -> Eviden
         row = 0
         for parent in node.parent_indices:
             row = 2 * row + int(values[parent])
-        lo, hi = float(node.lower[row]), float(node.upper[row])
+        lower, upper = node.rows
+        lo, hi = float(lower[row]), float(upper[row])
         if lo > 0.0 and hi < 1.0:
             values[index] = int(rng.random() < (lo + hi) / 2.0)
         else:

@@ -18,6 +18,7 @@ import cv2
 
 from mapping.dataset import write_bag, write_folder
 from mapping.simulator import SimulationSettings, Tour, simulate_tour
+from ontology.errors import InternalError
 
 RENDERED_CONCEPTS = ("Chair", "Table", "Monitor", "Cabinet", "Board", "Door", "Sign",
                      "Extinguisher")
@@ -58,7 +59,7 @@ class SceneRenderer:
                                replace(self.params, instances=(count, count)))
         ok, encoded = cv2.imencode(".png", scene.image)
         if not ok:
-            raise RuntimeError("could not PNG-encode a rendered frame")
+            raise InternalError("could not PNG-encode a rendered frame")
         return encoded.tobytes()
 
 

@@ -16,6 +16,7 @@ from functools import cached_property
 
 from credal.grounding.domain import EvidenceClass
 from credal.network import CredalNetwork, Evidence, Kind, Parent, Result
+from ontology.errors import InternalError
 
 
 @dataclass(frozen=True)
@@ -111,7 +112,8 @@ class Template:
         """
         classes = tuple(classes)
         if tuple(c.shape for c in classes) != self.shape:
-            raise ValueError("evidence classes do not have the shape this template was built for")
+            raise InternalError("evidence classes do not have the shape this template was built "
+                                "for")
         prototype = self._prototype
         nodes = list(prototype.nodes)
         for index in self._counted:
@@ -121,8 +123,13 @@ class Template:
             )
             nodes[index] = replace(nodes[index], parents=parents)
         network = CredalNetwork(nodes=nodes, _by_name=dict(prototype._by_name))
-        soft = {node: classes[k].likelihood for node, k in self.soft.items()}
-        return Grounding(network, Evidence(dict(self.hard), soft), self.queries, classes)
+        hard: dict[int | str, int] = {node: value for node, value in self.hard.items()}
+        soft: dict[int | str, tuple[float, float]] = {}
+        for node, k in self.soft.items():
+            likelihood = classes[k].likelihood
+            assert likelihood is not None, "the shape says class k is soft"
+            soft[node] = likelihood
+        return Grounding(network, Evidence(hard, soft), self.queries, classes)
 
     @cached_property
     def _counted(self) -> tuple[int, ...]:

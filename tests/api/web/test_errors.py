@@ -24,7 +24,7 @@ from mapping.errors import MapInputError
 from mapping.filter import ParticleFilter
 from mapping.topological_map import TopologicalMap
 from ontology.errors import InternalError
-from tests.api_server import free_port
+from tests.support.api_server import free_port
 
 STARTUP_SECONDS = 30.0
 

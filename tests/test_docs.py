@@ -18,8 +18,8 @@ from starlette.routing import BaseRoute
 from api.cli import build_parser
 from api.service.settings import Settings
 from api.web.app import create_app
+from tests.support import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 ARCHITECTURE = DOCS / "architecture.md"
 PACKAGES = ("ontology", "credal", "perception", "mapping", "api", "benchmarks")

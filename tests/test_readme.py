@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from ontology import default_ontology, parse
-from tests.api_server import Server
+from tests.support import ROOT
+from tests.support.api_server import Server
 
-ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
@@ -48,6 +48,7 @@ def test_the_classify_example_matches_the_classifier() -> None:
 
 
 @pytest.mark.skipif(shutil.which("curl") is None, reason="the examples use curl")
+@pytest.mark.slow
 def test_the_service_examples_run(tmp_path: Path) -> None:
     """The Quick start query and every write example, in order, as a shell runs them,
     against ``credalmap serve`` with the sample tour; curl fails on any 4xx or 5xx."""

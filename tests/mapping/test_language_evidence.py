@@ -14,7 +14,7 @@ from mapping.particle import Particle
 from mapping.regions import add_node, choose_region, join
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
-from tests.simulated_maps import straight_walk
+from tests.support.simulated_maps import straight_walk
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 HALLWAY = {"Sign": 1, "Extinguisher": 1}

@@ -18,7 +18,7 @@ from mapping.language import (
 )
 from mapping.language.reliability import informed_share, posterior_means
 from mapping.topological_map import TopologicalMap
-from tests.simulated_maps import straight_walk
+from tests.support.simulated_maps import straight_walk
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 HALLWAY = {"Sign": 1, "Extinguisher": 1, "Door": 1}

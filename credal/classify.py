@@ -18,6 +18,7 @@ from functools import lru_cache
 from credal.grounding import (
     EvidenceClass,
     Grounder,
+    GroundingCost,
     GroundingError,
     GroundingOptions,
     Objects,
@@ -39,6 +40,7 @@ __all__ = [
     "GroundingError",
     "GroundingOptions",
     "UnknownObjectError",
+    "classification_cost",
     "classify",
     "classify_concepts",
     "with_query_concepts",
@@ -189,12 +191,35 @@ def classify_concepts(
     given names. A plain place concept name is read off the ontology's own classification;
     any other expression goes through ``with_query_concepts``."""
     options = options or GroundingOptions()
+    extended, read = _asking(ontology, concepts, options)
+    result = classify(extended, objects, options, engine)
+    return replace(result, intervals={key: result.intervals[read[key]] for key in concepts})
+
+
+def _asking(ontology: Ontology, concepts: Mapping[str, Concept], options: GroundingOptions
+            ) -> tuple[Ontology, dict[str, str]]:
+    """The ontology whose place concepts answer ``concepts``, and the place concept that
+    answers each key."""
     places = set(ontology.concepts_under(options.place_root))
     direct = {key: c.name for key, c in concepts.items()
               if isinstance(c, ConceptName) and c.name in places}
     queried = {key: c for key, c in concepts.items() if key not in direct}
     extended, fresh = (with_query_concepts(ontology, queried, options.place_root)
                        if queried else (ontology, {}))
-    result = classify(extended, objects, options, engine)
-    read = direct | fresh
-    return replace(result, intervals={key: result.intervals[read[key]] for key in concepts})
+    return extended, direct | fresh
+
+
+def classification_cost(
+    ontology: Ontology,
+    objects: Objects,
+    concepts: Mapping[str, Concept] | None = None,
+    options: GroundingOptions | None = None,
+    engine: str = "l2u",
+) -> GroundingCost:
+    """Bounds of what ``classify`` (``classify_concepts`` when ``concepts`` are given)
+    compiles for ``objects`` (``credal.grounding.cost``), known before compiling anything;
+    checks the labels as classification does."""
+    options = options or GroundingOptions()
+    target = _asking(ontology, concepts, options)[0] if concepts else ontology
+    grounder = classifier(target, options).grounder
+    return grounder.cost(grounder.classes(objects, lift=engine == "l2u"))

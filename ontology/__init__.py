@@ -11,7 +11,15 @@ from pathlib import Path
 
 from ontology.errors import OntologyError, OntologyFormatError
 from ontology.model import Ontology
-from ontology.text import dumps, parse, parse_concept, read, write
+from ontology.text import (
+    MAX_CONCEPT_DEPTH,
+    MAX_CONCEPT_SIZE,
+    dumps,
+    parse,
+    parse_concept,
+    read,
+    write,
+)
 
 #: The bundled indoor spatial ontology (docs/design.md §1.7), in the text format.
 DEFAULT_ONTOLOGY_PATH = Path(__file__).parent / "data" / "indoor.cralc"
@@ -26,6 +34,8 @@ def default_ontology() -> Ontology:
 
 __all__ = [
     "DEFAULT_ONTOLOGY_PATH",
+    "MAX_CONCEPT_DEPTH",
+    "MAX_CONCEPT_SIZE",
     "Ontology",
     "OntologyError",
     "OntologyFormatError",

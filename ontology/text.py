@@ -25,8 +25,6 @@ canonical, each concept and axiom printed by ``ontology.printer``.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -61,7 +59,16 @@ from ontology.syntax import (
     TypeDeclaration,
 )
 
-__all__ = ["dumps", "parse", "parse_concept", "read", "write"]
+__all__ = ["MAX_CONCEPT_DEPTH", "MAX_CONCEPT_SIZE", "dumps", "parse", "parse_concept", "read",
+           "write"]
+
+#: Most operators nested inside one another in one concept expression. Grounding,
+#: printing and comparing an expression recurse once per level: 32 is far beyond what a
+#: person writes and keeps those walks a small fraction of the recursion limit.
+MAX_CONCEPT_DEPTH = 32
+#: Most names and operators in one concept expression; a longer one is generated, not
+#: written, and every one of its parts is grounded once per individual.
+MAX_CONCEPT_SIZE = 1024
 
 _GRAMMAR = r"""
 start: _statement*
@@ -134,14 +141,13 @@ def _parser() -> Lark:
 
 def parse(text: str, source: str = "<string>") -> Ontology:
     """Parse the text of an ontology; ``source`` names it in error messages."""
-    with _nesting_guard(source):
-        tree = _parse_tree(text, source, "start")
-        builder = _Builder(source)
-        statements = builder.transform(tree).children
-        axioms, iri = _resolve(statements, builder.diagnostics)
-        if builder.diagnostics:
-            raise OntologyFormatError(builder.diagnostics)
-        return Ontology(tuple(axioms), iri)
+    tree = _parse_tree(text, source, "start")
+    builder = _Builder(source)
+    statements = builder.transform(tree).children
+    axioms, iri = _resolve(statements, builder.diagnostics)
+    if builder.diagnostics:
+        raise OntologyFormatError(builder.diagnostics)
+    return Ontology(tuple(axioms), iri)
 
 
 def parse_concept(text: str, source: str = "<query>") -> Concept:
@@ -149,21 +155,8 @@ def parse_concept(text: str, source: str = "<query>") -> Concept:
 
     Only syntax is checked: whether the names exist depends on the ontology it is used with.
     """
-    with _nesting_guard(source):
-        tree = _parse_tree(text, source, "concept_only")
-        return _Builder(source).transform(tree).children[0]
-
-
-@contextmanager
-def _nesting_guard(source: str) -> Iterator[None]:
-    """Tree building and validation recurse once per nesting level: turn the RecursionError
-    of absurdly deep input (``not not not ...`` thousands of times) into a clear error."""
-    try:
-        yield
-    except RecursionError as error:
-        raise OntologyFormatError(
-            [Diagnostic(None, f"{source}: concept expression nested too deeply")]
-        ) from error
+    tree = _parse_tree(text, source, "concept_only")
+    return _Builder(source).transform(tree).children[0]
 
 
 def read(path: str | os.PathLike[str]) -> Ontology:
@@ -221,10 +214,58 @@ def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:
 
 
 def _parse_tree(text: str, source: str, start: str) -> Tree:
+    """The parse tree, once its concept expressions are within the language's limits."""
     try:
-        return _parser().parse(text, start=start)
+        tree = _parser().parse(text, start=start)
     except UnexpectedInput as error:
         raise OntologyFormatError([_syntax_diagnostic(error, text, source)]) from error
+    problems = _oversized_concepts(tree, source)
+    if problems:
+        raise OntologyFormatError(problems)
+    return tree
+
+
+#: The parse-tree nodes that are concept expressions (parentheses make none): operators
+#: nest, names and constants end an expression.
+_OPERATOR_NODES = frozenset({"disjunction", "conjunction", "negation", "exists", "forall"})
+_CONCEPT_NODES = _OPERATOR_NODES | {"name", "top", "bottom"}
+
+
+def _oversized_concepts(tree: Tree, source: str) -> list[Diagnostic]:
+    """One diagnostic per concept expression with more than ``MAX_CONCEPT_DEPTH`` operators
+    inside one another, or more than ``MAX_CONCEPT_SIZE`` parts. The walk is iterative:
+    it runs before anything recurses over the tree (building, validating, grounding)."""
+    problems: list[Diagnostic] = []
+    sizes: dict[int, tuple[Tree, int]] = {}  # id of an expression's root -> (root, size)
+    too_deep: set[int] = set()
+    stack: list[tuple[Tree, int, Tree | None]] = [(tree, 0, None)]
+    while stack:
+        node, depth, root = stack.pop()
+        if node.data in _CONCEPT_NODES:
+            root = root or node
+            depth += node.data in _OPERATOR_NODES
+            kept, size = sizes.get(id(root), (root, 0))
+            sizes[id(root)] = (kept, size + 1)
+            if depth > MAX_CONCEPT_DEPTH and id(root) not in too_deep:
+                too_deep.add(id(root))
+                problems.append(Diagnostic(_span_of(node, source), (
+                    f"concept expression nested more than {MAX_CONCEPT_DEPTH} deep "
+                    "(not, some, only, and, or inside one another)")))
+        else:
+            root, depth = None, 0
+        stack.extend((child, depth, root) for child in node.children if isinstance(child, Tree))
+    problems += [
+        Diagnostic(_span_of(root, source),
+                   f"concept expression of {size} names and operators; at most "
+                   f"{MAX_CONCEPT_SIZE}")
+        for root, size in sizes.values() if size > MAX_CONCEPT_SIZE
+    ]
+    return problems
+
+
+def _span_of(node: Tree, source: str) -> Span | None:
+    meta = node.meta
+    return None if meta.empty else Span(source, meta.line, meta.column)
 
 
 def _syntax_diagnostic(error: UnexpectedInput, text: str, source: str) -> Diagnostic:

@@ -439,3 +439,30 @@ def test_two_lamps_polytree_l2u_equals_exact_equals_closed_form():
     closed = (1 - (1 - 0.1 * 0.4 * 0.2) * 0.9**2, 1 - (1 - 0.5 * 0.7 * 0.9) * 0.5**2)
     assert exact["Bright"] == pytest.approx(closed, abs=1e-12)
     assert lifted["Bright"] == pytest.approx(closed, abs=1e-12)
+
+
+STRICT = """
+concept Environment, Object, Lamp, Bulb, Strict
+role r
+P(Environment) in [0.6, 0.6]
+P(Object) in [0.7, 0.7]
+P(r) in [0.35, 0.35]
+Lamp sub Object
+P(Lamp | Object) in [0.4, 0.4]
+Bulb sub Object and not Lamp
+P(Bulb | Object and not Lamp) in [0.5, 0.5]
+Strict equiv Environment and only r.Bulb and only r.(Lamp or not Object)
+"""
+
+
+def test_two_restrictions_only_on_one_role_share_its_negation():
+    """``only r.A and only r.B`` negates r(x, o1) once for both (two nodes of one name
+    would be refused by the network), and still means what the DL semantics says."""
+    ontology = parse(STRICT)
+    objects = [ObjectEvidence("Bulb", (3.0, 3.0))]
+    hard, soft = {("Environment", "x"): 1, ("Lamp", "o1"): 0}, {("Bulb", "o1"): 3.0}
+    grounding = ground(ontology, objects, GroundingOptions(self_pairs=False), lift=False)
+    bounds = grounding.intervals(Exact(grounding.network).query(grounding.evidence))
+    expected = semantic_probability(ontology, ("x", "o1"), "Strict", hard, soft)
+    assert 0 < expected < 1
+    assert bounds["Strict"] == pytest.approx((expected, expected), abs=1e-12)

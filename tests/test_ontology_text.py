@@ -10,6 +10,8 @@ from hypothesis import given, settings
 
 from ontology import (
     DEFAULT_ONTOLOGY_PATH,
+    MAX_CONCEPT_DEPTH,
+    MAX_CONCEPT_SIZE,
     Ontology,
     OntologyError,
     OntologyFormatError,
@@ -282,9 +284,25 @@ def test_parse_concept_reports_errors_in_the_query() -> None:
 
 
 def test_absurd_nesting_is_an_error_not_a_crash() -> None:
-    with pytest.raises(OntologyFormatError, match="^<query>: concept expression nested too"):
+    with pytest.raises(OntologyFormatError, match="^<query>:1:129: concept expression nested "
+                                                  "more than 32 deep"):
         parse_concept("not " * 5000 + "A")
     assert parse_concept("(" * 2000 + "A" + ")" * 2000) == A
+
+
+def test_nesting_and_size_limits_are_one_rule_for_files_and_queries() -> None:
+    deepest = "not " * MAX_CONCEPT_DEPTH + "A"
+    assert parse_concept(deepest) == parse_concept(f"({deepest})")
+    with pytest.raises(OntologyFormatError, match=r"^<query>:1:129: concept expression nested"):
+        parse_concept("not " + deepest)
+    text = "concept A, B\nP(A) in [0, 1]\nB equiv not " + deepest + "\n"
+    with pytest.raises(OntologyFormatError, match=r"^f:3:137: concept expression nested more"):
+        parse(text, "f")
+    largest = " or ".join(["A"] * (MAX_CONCEPT_SIZE - 1))  # the names and one 'or'
+    assert len(parse_concept(largest).operands) == MAX_CONCEPT_SIZE - 1
+    with pytest.raises(OntologyFormatError,
+                       match=rf"^<query>:1:1: concept expression of {MAX_CONCEPT_SIZE + 1} "):
+        parse_concept(f"not ({largest})")
 
 
 # ---------------------------------------------------------------------------

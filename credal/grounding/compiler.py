@@ -96,6 +96,7 @@ class _Compiler:
         self.nodes: list[NodeSpec] = []
         self.values: dict[tuple[Concept, str], Value] = {}
         self.roles: dict[tuple[str, str, str], Value] = {}
+        self.negated_roles: dict[Value, Term] = {}
         self.rules: dict[str, CptRule] = {}
         self.in_progress: list[tuple[Concept, str]] = []
         self.hard: dict[int, int] = {}
@@ -231,13 +232,20 @@ class _Compiler:
                     Kind.AND, [Term(role), filler_term], f"[{role_text} and {filler_text}]", True
                 )
             else:
-                negated = self._gate(Kind.NOT, [Term(role)], f"[not {role_text}]")
+                negated = self._negated_role(role, role_text)
                 pair = self._gate(
                     Kind.OR, [negated, filler_term], f"[not {role_text} or {filler_text}]", True
                 )
             terms.append(Term(pair.value, pair.multiplicity * successor.multiplicity,
                               pair.fanout))
         return self._gate(Kind.OR if exists else Kind.AND, terms, name).value
+
+    def _negated_role(self, role: Value, role_text: str) -> Term:
+        """not r(a, b), one node for every ``only r.`` at a: two restrictions on the same
+        role share it (they would otherwise make two nodes of one name)."""
+        if role not in self.negated_roles:
+            self.negated_roles[role] = self._gate(Kind.NOT, [Term(role)], f"[not {role_text}]")
+        return self.negated_roles[role]
 
     def _successors(self, individual: Individual) -> list[Successor]:
         out = []

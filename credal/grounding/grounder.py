@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from credal.grounding.compiler import compile_template
+from credal.grounding.cost import MAX_GROUNDING_DEPTH, GroundingCost, grounding_cost
 from credal.grounding.domain import EvidenceClass, Objects, evidence_classes
+from credal.grounding.errors import GroundingError
 from credal.grounding.options import GroundingOptions, Vocabulary
 from credal.grounding.template import Grounding, Template
 from ontology.model import Ontology
@@ -20,6 +22,7 @@ class Grounder:
     def __init__(self, ontology: Ontology, options: GroundingOptions | None = None) -> None:
         self.vocabulary = Vocabulary.resolve(ontology, options or GroundingOptions())
         self._templates: dict[tuple[object, ...], Template] = {}
+        self._costs: dict[tuple[object, ...], GroundingCost] = {}
 
     @property
     def ontology(self) -> Ontology:
@@ -35,13 +38,29 @@ class Grounder:
             objects, self.vocabulary.labels, self.options.anonymous_objects, lift
         )
 
+    def cost(self, classes: tuple[EvidenceClass, ...]) -> GroundingCost:
+        """Bounds of what compiling the template for classes of this shape costs
+        (``credal.grounding.cost``), without compiling it."""
+        shape = tuple(c.shape for c in classes)
+        if shape not in self._costs:
+            self._costs[shape] = grounding_cost(self.vocabulary, shape)
+        return self._costs[shape]
+
     def template(
         self, classes: tuple[EvidenceClass, ...], *, simplify: bool = True
     ) -> Template:
-        """The compiled template for classes of this shape (compiled on first use)."""
+        """The compiled template for classes of this shape (compiled on first use).
+
+        ``GroundingError`` when the definitions nest deeper than the compiler can follow."""
         shape = tuple(c.shape for c in classes)
         key = (shape, simplify)
         if key not in self._templates:
+            depth = self.cost(classes).depth
+            if depth > MAX_GROUNDING_DEPTH:
+                raise GroundingError(
+                    f"grounding nests {depth} concept expressions inside one another "
+                    f"(through definitions and conditions); at most {MAX_GROUNDING_DEPTH} "
+                    "can be grounded")
             self._templates[key] = compile_template(self.vocabulary, shape, simplify)
         return self._templates[key]
 

@@ -188,12 +188,13 @@ def test_private_map_is_readable_only_with_its_token(server: Server) -> None:
     created = new_map(server, "secret", private=True)
     token = created["read_token"]
     assert token and created["private"] is True
-    assert server.client.get("/maps/secret").status_code == 401
-    assert server.client.get("/maps/secret", headers=server.auth("guess")).status_code == 403
+    # Without its token a private map is absent (tests/test_api_hostile.py: every route).
+    assert server.client.get("/maps/secret").status_code == 404
+    assert server.client.get("/maps/secret", headers=server.auth("guess")).status_code == 404
     assert server.client.get("/maps/secret", headers=server.auth(token)).status_code == 200
     assert server.client.get("/maps/secret/regions", headers=server.auth(token)).status_code == 200
     query = {"q": "P(Office | region 0) map secret"}
-    assert server.client.get("/query", params=query).status_code == 401
+    assert server.client.get("/query", params=query).status_code == 404
     # A read token does not allow writing.
     response = server.client.post("/maps/secret/observations", headers=server.auth(token),
                                   json={"odometry": {"x": 0, "y": 0, "theta": 0}})
@@ -214,10 +215,12 @@ def test_observations_build_a_map_and_refusals_write_nothing(server: Server) -> 
             {"target": 5, "pose": {"x": 0, "y": 0, "theta": 0}}]),
         server.client.post("/maps/office-run/observations", headers=server.auth(),
                            json={"odometry": {"x": "far", "y": 0, "theta": 0}}),
+        server.client.post("/maps/office-run/observations", content=b"{not json",
+                           headers={**server.auth(), "Content-Type": "application/json"}),
         server.client.post("/maps/office-run/observations", headers=server.auth(),
-                           content=b"{not json"),
+                           content=b'{"odometry": [0, 0, 0]}'),  # no content type
     ]
-    assert [r.status_code for r in refused] == [400, 400, 422, 422]
+    assert [r.status_code for r in refused] == [400, 400, 422, 400, 415]
     with sqlite3.connect(server.data_dir / "credalmap.sqlite3") as db:
         logged = db.execute("SELECT seq FROM observations WHERE map_id = 'office-run' "
                             "ORDER BY seq").fetchall()

@@ -63,7 +63,14 @@ def test_parenthesised_concept_keeps_its_parentheses() -> None:
         ("P(Office | region 3) extra", 22, "unexpected 'extra'"),
         ("P(Office | objects Chair=1, Chair=2)", 29, "given twice"),
         ("P(Office | objects Chair)", 25, "expected '='"),
-        ("P(Office | pose 12345678901)", 17, "too large"),
+        ("P(Office | pose 12345678901)", 17, "pose index 12345678901 is over the limit of "
+                                             "999999999"),
+        ("P(Office | objects Chair=999999999)", 26, "count of Chair 999999999 is over the "
+                                                    "limit of 1000"),
+        ("P(Office | objects Chair=1001)", 26, "over the limit of 1000"),
+        ("P(Office | objects " + ",".join(f"L{k}=1" for k in range(65)) + ")",
+         20 + len(",".join(f"L{k}=1" for k in range(64))) + 1, "more than 64 object labels"),
+        ("P(" + "not " * 33 + "Office | region 1)", 3 + 32 * 4, "nested more than 32 deep"),
     ],
 )
 def test_malformed_queries_name_the_failing_column(text: str, column: int, words: str) -> None:

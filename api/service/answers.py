@@ -59,9 +59,9 @@ def readable_record(map_id: str, token: str | None, services: Services) -> MapRe
     (None: no token), may read it."""
     try:
         record = services.maps.record(map_id)
+        check_map_reader(map_id, record.read_token_hash, token, services.write_token)
     except NotFound as error:
         raise NotFound(f"{error.message} (the query names map {map_id!r})") from error
-    check_map_reader(map_id, record.read_token_hash, token, services.write_token)
     return record
 
 

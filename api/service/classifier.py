@@ -10,11 +10,19 @@ credal classifier's caches are not safe to mutate from several threads).
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 
 from api.service.errors import BadRequest
 from api.service.knowledge import KnowledgeBase
-from credal.classify import Classification, GroundingError, classify, classify_concepts
+from api.service.limits import Limits
+from credal.classify import (
+    Classification,
+    GroundingError,
+    classification_cost,
+    classify,
+    classify_concepts,
+)
 from credal.labels import label_intervals
 from credal.objects import ObjectEvidence
 from ontology.errors import OntologyError
@@ -35,8 +43,9 @@ def counts_of(objects: Evidence) -> dict[str, int]:
 
 
 class Classifier:
-    def __init__(self, knowledge: KnowledgeBase) -> None:
+    def __init__(self, knowledge: KnowledgeBase, limits: Limits) -> None:
         self._knowledge = knowledge
+        self._limits = limits
         self._lock = threading.Lock()
 
     def _ontology(self, version: int | None) -> Ontology:
@@ -45,16 +54,24 @@ class Classifier:
         return self._knowledge.ontology_of_version(version)
 
     def classify(self, objects: Evidence, ontology_version: int | None = None) -> Classification:
-        """Intervals of the place concepts; bad labels raise ``BadRequest`` naming them."""
-        return self._run(self._ontology(ontology_version), objects)
+        """Intervals of the place concepts; bad labels raise ``BadRequest`` naming them,
+        and so do objects over the grounding budget (before any grounding)."""
+        ontology = self._ontology(ontology_version)
+        with self._locked():
+            self._check_budget(ontology, objects, "this classification")
+            return classify(ontology, objects)
 
     def concept_interval(self, objects: Evidence, concept: Concept,
                          ontology_version: int | None = None
                          ) -> tuple[tuple[float, float], Classification]:
-        """Bounds of P(concept(x) | objects) for any concept expression, and the run."""
+        """Bounds of P(concept(x) | objects) for any concept expression, and the run;
+        ``BadRequest`` over the grounding budget, before any grounding."""
         ontology = self._ontology(ontology_version)
+        asked = {"query": concept}
         try:
-            result = self._locked(classify_concepts, ontology, objects, {"query": concept})
+            with self._locked():
+                self._check_budget(ontology, objects, "this query", asked)
+                result = classify_concepts(ontology, objects, asked)
         except OntologyError as error:
             raise BadRequest(f"bad concept: {error}") from error
         return result.intervals["query"], result
@@ -63,15 +80,29 @@ class Classifier:
                         ) -> Classification:
         """Intervals of the map labels (``credal.labels``: exclusive, Room meaning a room
         of no other kind)."""
-        return self._locked(label_intervals, self._ontology(ontology_version), objects)
+        ontology = self._ontology(ontology_version)
+        with self._locked():
+            return label_intervals(ontology, objects)
 
-    def _run(self, ontology: Ontology, objects: Evidence) -> Classification:
-        return self._locked(classify, ontology, objects)
+    def check_budget(self, objects: Evidence, what: str) -> None:
+        """``BadRequest`` if classifying ``objects`` under the current ontology (as a map
+        does for a region holding them) is over the grounding budget; ``what`` names them
+        in the message."""
+        with self._locked():
+            self._check_budget(self._knowledge.current.ontology, objects, what)
 
-    def _locked(self, run: Callable[..., Classification], ontology: Ontology,
-                objects: Evidence, *args: object) -> Classification:
+    def _check_budget(self, ontology: Ontology, objects: Evidence, what: str,
+                      asked: Mapping[str, Concept] | None = None) -> None:
+        refusal = self._limits.grounding_refusal(
+            classification_cost(ontology, objects, asked), what)
+        if refusal is not None:
+            raise BadRequest(refusal)
+
+    @contextmanager
+    def _locked(self) -> Iterator[None]:
+        """One classification at a time; a grounding problem is the request's (400)."""
         with self._lock:
             try:
-                return run(ontology, objects, *args)
+                yield
             except GroundingError as error:
                 raise BadRequest(str(error)) from error

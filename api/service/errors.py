@@ -40,3 +40,10 @@ class Conflict(ApiError):
 
 class PayloadTooLarge(ApiError):
     status = 413
+
+
+def no_such_map(map_id: str) -> NotFound:
+    """The refusal for a map id that names no map the caller may read: the same for a
+    map that does not exist and a private one read without its token, so that the
+    answer does not tell them apart."""
+    return NotFound(f"there is no map {map_id!r}")

@@ -17,6 +17,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import ontology
+from api.service.limits import Limits
 from api.service.store import OntologyVersion, Store
 from credal.grounding import Grounder, GroundingError
 from ontology.errors import Diagnostic, OntologyError
@@ -38,9 +39,10 @@ class CurrentOntology:
 class KnowledgeBase:
     """Holds the ontology in force and swaps it atomically when a valid one arrives."""
 
-    def __init__(self, store: Store, file_path: Path) -> None:
+    def __init__(self, store: Store, file_path: Path, limits: Limits) -> None:
         self._store = store
         self._file = file_path
+        self._limits = limits
         self._lock = threading.Lock()
         self._parsed = lru_cache(maxsize=8)(self._parse_version)
         self.file_error: str | None = None
@@ -80,7 +82,7 @@ class KnowledgeBase:
         ``origin`` names the text in diagnostics (``<request>:3:7: ...`` or the file path).
         """
         parsed = ontology.parse(text, origin)
-        check_usable(parsed, origin)
+        check_usable(parsed, origin, self._limits)
         with self._lock:
             if text == self._current.text:
                 return self._current
@@ -142,15 +144,28 @@ class KnowledgeBase:
                 log.exception("ontology file watcher failed; retrying")
 
 
-def check_usable(candidate: Ontology, origin: str) -> None:
+def check_usable(candidate: Ontology, origin: str, limits: Limits) -> None:
     """A valid ontology the service cannot classify with (no place root, no object
-    labels, no place concept below the root) would break every map: refuse it too."""
+    labels, no place concept below the root, definitions nested deeper than grounding
+    follows, a place with one object over the grounding budget) would break every map:
+    refuse it too."""
     try:
         grounder = Grounder(candidate)
     except GroundingError as error:
-        raise OntologyError([Diagnostic(None, f"{origin}: unusable for classification: "
-                                              f"{error}")]) from error
+        raise _unusable(origin, "classification", str(error)) from error
     root = grounder.options.place_root
     if not [c for c in candidate.concepts_under(root) if c != root]:
-        raise OntologyError([Diagnostic(None, f"{origin}: unusable for maps: no place "
-                                              f"concept is below {root!r}")])
+        raise _unusable(origin, "maps", f"no place concept is below {root!r}")
+    labels = grounder.vocabulary.labels
+    too_deep = grounder.cost(grounder.classes(dict.fromkeys(labels, 1))).too_deep()
+    if too_deep is not None:
+        raise _unusable(origin, "classification", too_deep)
+    for label in labels:
+        refusal = limits.grounding_refusal(grounder.cost(grounder.classes({label: 1})),
+                                           f"a place holding one {label}")
+        if refusal is not None:
+            raise _unusable(origin, "classification", refusal)
+
+
+def _unusable(origin: str, what: str, why: str) -> OntologyError:
+    return OntologyError([Diagnostic(None, f"{origin}: unusable for {what}: {why}")])

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from api.service.classifier import Classifier
-from api.service.errors import ApiError, BadRequest, Conflict, NotFound
+from api.service.errors import ApiError, BadRequest, Conflict, NotFound, no_such_map
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import MapLanguage, check_readable
 from api.service.observations import map_objects_of
@@ -113,14 +113,14 @@ class MapRegistry:
     def record(self, map_id: str) -> MapRecord:
         record = self._store.get_map(map_id)
         if record is None:
-            raise NotFound(f"there is no map {map_id!r}")
+            raise no_such_map(map_id)
         return record
 
     def delete(self, map_id: str) -> None:
         with self._lock:
             self._live.pop(map_id, None)
             if not self._store.delete_map(map_id):
-                raise NotFound(f"there is no map {map_id!r}")
+                raise no_such_map(map_id)
 
     def get(self, map_id: str) -> LiveMap:
         """The live map, replayed from its log on first use."""
@@ -241,7 +241,7 @@ class MapRegistry:
             raise
         except sqlite3.IntegrityError as error:  # the map was deleted meanwhile
             self._evict(map_id, live)
-            raise NotFound(f"there is no map {map_id!r}") from error
+            raise no_such_map(map_id) from error
         except BaseException:
             self._evict(map_id, live)
             raise

@@ -3,9 +3,11 @@
     query     := "P" "(" concept "|" condition ")" [ "map" MAP_ID ]
     condition := "region" INT | "pose" INT | "objects" LABEL "=" INT ("," LABEL "=" INT)*
 
-``concept`` is any concept expression of the ontology language (``ontology.parse_concept``);
-it ends at the last ``|`` followed by a condition keyword, which no concept expression
-contains. Every syntax error carries the 1-based column where it was found.
+``concept`` is any concept expression of the ontology language (``ontology.parse_concept``,
+within the language's depth and size limits); it ends at the last ``|`` followed by a
+condition keyword, which no concept expression contains. Counts and labels are bounded as
+in the JSON API (``api.service.limits``). Every syntax error carries the 1-based column
+where it was found.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 
+from api.service.limits import MAX_INDEX_DIGITS, MAX_LABELS, MAX_OBJECT_COUNT
 from ontology import parse_concept
 from ontology.errors import OntologyError
 from ontology.syntax import Concept
@@ -26,7 +29,7 @@ _INTEGER = re.compile(r"[0-9]+")
 _WORD = re.compile(r"\S+")
 _KEYWORD = re.compile(r"(?:region|pose|objects)\b")
 _MAP_KEYWORD = re.compile(r"map\b")
-_MAX_INTEGER_DIGITS = 9
+_MAX_INDEX = 10**MAX_INDEX_DIGITS - 1
 
 
 class QuerySyntaxError(ValueError):
@@ -108,12 +111,15 @@ class _Parser:
         self.pos = match.end()
         return match.group()
 
-    def integer(self, what: str) -> int:
+    def integer(self, what: str, maximum: int) -> int:
+        """A non-negative integer up to ``maximum`` (compared digit by digit first, so an
+        absurd one is never even converted)."""
         self.skip_space()
         start = self.pos
-        digits = self.token(_INTEGER, what)
-        if len(digits) > _MAX_INTEGER_DIGITS:
-            raise self.fail(f"{what} {digits[:12]}... is too large", start)
+        digits = self.token(_INTEGER, what).lstrip("0") or "0"
+        if len(digits) > len(str(maximum)) or int(digits) > maximum:
+            shown = digits if len(digits) <= 12 else digits[:12] + "..."
+            raise self.fail(f"{what} {shown} is over the limit of {maximum}", start)
         return int(digits)
 
     # -- grammar -----------------------------------------------------------------
@@ -164,9 +170,9 @@ class _Parser:
     def condition(self) -> Condition:
         keyword = self.token(_KEYWORD, "region, pose or objects")
         if keyword == "region":
-            return RegionCondition(self.integer("a region number"))
+            return RegionCondition(self.integer("region number", _MAX_INDEX))
         if keyword == "pose":
-            return PoseCondition(self.integer("a pose index"))
+            return PoseCondition(self.integer("pose index", _MAX_INDEX))
         counts = dict([self.count()])
         while self.peek(","):
             self.expect(",")
@@ -175,13 +181,15 @@ class _Parser:
             label, count = self.count()
             if label in counts:
                 raise self.fail(f"object label {label} is given twice", start)
+            if len(counts) == MAX_LABELS:
+                raise self.fail(f"more than {MAX_LABELS} object labels", start)
             counts[label] = count
         return ObjectsCondition(tuple(counts.items()))
 
     def count(self) -> tuple[str, int]:
         label = self.token(_LABEL, "an object label")
         self.expect("=")
-        return label, self.integer(f"a count of {label}")
+        return label, self.integer(f"count of {label}", MAX_OBJECT_COUNT)
 
     def peek(self, literal: str) -> bool:
         self.skip_space()

@@ -43,11 +43,11 @@ class Services:
                 file=sys.stderr, flush=True,
             )
         store = Store(settings.database_path)
-        knowledge = KnowledgeBase(store, settings.ontology_path)
-        classifier = Classifier(knowledge)
+        knowledge = KnowledgeBase(store, settings.ontology_path, settings.limits)
+        classifier = Classifier(knowledge, settings.limits)
         maps = MapRegistry(store, knowledge, classifier, settings)
-        vision = Vision(settings.templates_dir, knowledge, settings.max_image_bytes,
-                        settings.max_pixels)
+        vision = Vision(settings.templates_dir, knowledge, settings.limits.max_image_bytes,
+                        settings.limits.max_pixels)
         return cls(settings, store, knowledge, classifier, maps, vision, token)
 
     def close(self) -> None:

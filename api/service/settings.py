@@ -11,7 +11,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from perception.limits import DEFAULT_MAX_PIXELS
+from api.service.limits import Limits
 
 DEFAULT_DATA_DIR = Path("var/credalmap")
 
@@ -28,14 +28,8 @@ class Settings:
     data_dir: Path = field(default_factory=lambda: _env_path("CREDALMAP_DATA") or DEFAULT_DATA_DIR)
     token_file: Path | None = field(default_factory=lambda: _env_path("CREDALMAP_TOKEN_FILE"))
     token: str | None = field(default_factory=lambda: os.environ.get("CREDALMAP_TOKEN") or None)
-    #: JSON and form bodies larger than this are refused with 413 before they are parsed.
-    max_body_bytes: int = 1 << 20
-    #: Multipart uploads (images, template libraries) may be larger than JSON bodies.
-    max_upload_bytes: int = 16 << 20
-    #: Any single uploaded image larger than this is refused with 413.
-    max_image_bytes: int = 8 << 20
-    #: Largest image (width x height) decoded: a small file can still be a huge bitmap.
-    max_pixels: int = DEFAULT_MAX_PIXELS
+    #: What one request may cost (``api.service.limits``).
+    limits: Limits = field(default_factory=Limits)
     #: How often (seconds) the ontology file in the data dir is checked for edits.
     watch_interval: float = 1.0
     #: The map a query without ``map M`` reads.

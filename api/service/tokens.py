@@ -14,7 +14,7 @@ import os
 import secrets
 from pathlib import Path
 
-from api.service.errors import Forbidden, Unauthorized
+from api.service.errors import no_such_map
 from api.service.settings import Settings
 
 TOKEN_BYTES = 32
@@ -65,11 +65,9 @@ def grants_write(token: str | None, write_token: str) -> bool:
 
 def check_map_reader(map_id: str, read_token_digest: str | None, token: str | None,
                      write_token: str) -> None:
-    """A private map is readable with its own read token or the write token:
-    ``Unauthorized`` without a token, ``Forbidden`` with another one."""
+    """A private map is readable with its own read token or the write token; to anyone
+    else it is absent: the ``NotFound`` of an unknown map, word for word."""
     if read_token_digest is None or grants_write(token, write_token):
         return
-    if token is None:
-        raise Unauthorized(f"map {map_id!r} is private: send its read token as a bearer token")
-    if not hmac.compare_digest(digest(token), read_token_digest):
-        raise Forbidden(f"the bearer token does not grant access to map {map_id!r}")
+    if token is None or not hmac.compare_digest(digest(token), read_token_digest):
+        raise no_such_map(map_id)

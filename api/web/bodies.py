@@ -6,7 +6,7 @@ from typing import Any
 
 from api.service.classifier import Evidence
 from api.service.observations import observation_payload, observed_evidence
-from api.web.models import ObjectsIn, ObservationIn, Pose2D
+from api.web.models import ObjectsIn, ObservationIn, Pose2D, PoseIn
 from credal.objects import ObjectEvidence
 from mapping.frame import Pose, RelativeMeasurement
 
@@ -27,5 +27,8 @@ def payload_of(body: ObservationIn) -> dict[str, Any]:
                                body.timestamp, body.label_text)
 
 
-def _pose(pose: Pose2D) -> Pose:
-    return (pose.x, pose.y, pose.theta)
+def _pose(pose: PoseIn) -> Pose:
+    """A pose in either form of the contract, as the map takes it."""
+    if isinstance(pose, Pose2D):
+        return (pose.x, pose.y, pose.theta)
+    return tuple(pose)

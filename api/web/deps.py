@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import Depends, Path, Request
+from fastapi import Depends, Path, Request, Security
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
 from api.service.errors import Forbidden, Unauthorized
 from api.service.live_maps import LiveMap
@@ -43,11 +44,22 @@ def bearer_token(request: Request) -> str | None:
 
 
 def is_writer(request: Request) -> bool:
+    """Whether the caller sent the write token."""
     return grants_write(bearer_token(request), _services(request).write_token)
 
 
-def require_writer(request: Request) -> None:
-    """Dependency of every write: 401 without a token, 403 with a wrong one."""
+#: The bearer scheme in the OpenAPI schema: the write routes declare it, so the
+#: interactive docs' Authorize button sends the token to them.
+BEARER = HTTPBearer(
+    scheme_name="bearer", auto_error=False,
+    description="the service's write token; or, to read a private map, its read token",
+)
+Bearer = Annotated[HTTPAuthorizationCredentials | None, Security(BEARER)]
+
+
+def require_writer(request: Request, _: Bearer = None) -> None:
+    """Dependency of every write: 401 without a token, 403 with a wrong one. Routes
+    check it before reading their body (``api.web.routing.TokenFirstRoute``)."""
     if bearer_token(request) is None:
         raise Unauthorized("this request changes data: send 'Authorization: Bearer <token>'")
     if not is_writer(request):
@@ -55,7 +67,8 @@ def require_writer(request: Request) -> None:
 
 
 def require_map_reader(request: Request, map_id: str, read_token_digest: str | None) -> None:
-    """A private map is readable with its own read token or the write token."""
+    """A private map is readable with its own read token or the write token; to anyone
+    else it is a 404, as a map that does not exist."""
     check_map_reader(map_id, read_token_digest, bearer_token(request),
                      _services(request).write_token)
 

@@ -1,7 +1,9 @@
 """The JSON contract of the REST service (pydantic models, published in the OpenAPI schema).
 
-Limits live in the types (lengths, ranges, patterns), so a request that breaks one is
-refused with 422 before any handler runs and before anything is written.
+Limits live in the types (lengths, ranges, patterns; values from ``api.service.limits``),
+so a request that breaks one is refused with 422 before any handler runs and before
+anything is written. Numbers and booleans are strict: ``"x": true`` or ``"x": "1.0"`` is
+a client's bug to report, not a number to guess.
 """
 
 from __future__ import annotations
@@ -10,19 +12,38 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
 
+from api.service.limits import (
+    MAX_ANGLE,
+    MAX_DETECTIONS,
+    MAX_DISTANCE,
+    MAX_LABELS,
+    MAX_LIKELIHOOD,
+    MAX_OBJECT_COUNT,
+    MAX_POSE_INDEX,
+    MAX_QUESTION_ID,
+    MAX_RELATIVE,
+    MAX_SEED,
+    MAX_SIGMA,
+    MAX_TEXT,
+    MAX_TIMESTAMP,
+    MIN_SIGMA,
+)
 from api.service.query import MAP_ID_PATTERN
 
-#: Largest count of one object label in a request: bounds the work one request causes.
-MAX_OBJECT_COUNT = 1000
-MAX_LABELS = 64
+
+def _real(low: float, high: float) -> object:
+    """A finite JSON number in [low, high]; an integer literal is a number too."""
+    return Field(ge=low, le=high, allow_inf_nan=False, strict=True)
+
 
 MapId = Annotated[str, StringConstraints(pattern=MAP_ID_PATTERN)]
 Label = Annotated[str, StringConstraints(pattern=r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")]
-Count = Annotated[int, Field(ge=0, le=MAX_OBJECT_COUNT)]
+Count = Annotated[int, Field(ge=0, le=MAX_OBJECT_COUNT, strict=True)]
 Probability = Annotated[float, Field(ge=0.0, le=1.0)]
-Distance = Annotated[float, Field(ge=-1e4, le=1e4, allow_inf_nan=False)]
-Angle = Annotated[float, Field(ge=-10.0, le=10.0, allow_inf_nan=False)]
-LikelihoodRatio = Annotated[float, Field(ge=0.0, le=1e9, allow_inf_nan=False)]
+Distance = Annotated[float, _real(-MAX_DISTANCE, MAX_DISTANCE)]
+Angle = Annotated[float, _real(-MAX_ANGLE, MAX_ANGLE)]
+LikelihoodRatio = Annotated[float, _real(0.0, MAX_LIKELIHOOD)]
+Flag = Annotated[bool, Field(strict=True)]
 
 
 class Strict(BaseModel):
@@ -68,7 +89,7 @@ class Detection(Strict):
 
 
 Counts = Annotated[dict[Label, Count], Field(max_length=MAX_LABELS)]
-Detections = Annotated[list[Detection], Field(max_length=MAX_OBJECT_COUNT)]
+Detections = Annotated[list[Detection], Field(max_length=MAX_DETECTIONS)]
 
 
 class ObjectsIn(Strict):
@@ -102,8 +123,8 @@ class ClassificationOut(BaseModel):
 # -- maps ----------------------------------------------------------------------
 class MapCreateIn(Strict):
     id: MapId
-    private: bool = Field(False, description="readable only with the read token returned now")
-    seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
+    private: Flag = Field(False, description="readable only with the read token returned now")
+    seed: Annotated[int, Field(ge=0, le=MAX_SEED, strict=True)] = 0
 
 
 class MapOut(BaseModel):
@@ -125,7 +146,12 @@ class Pose2D(Strict):
     theta: Angle
 
 
-Sigma = Annotated[float, Field(ge=1e-4, le=1e3, allow_inf_nan=False)]
+#: A pose as an object or as the list ``[x, y, theta]`` that recorded datasets use.
+PoseIn = Annotated[
+    Pose2D | tuple[Distance, Distance, Angle],
+    Field(description="{x, y, theta} or [x, y, theta]: metres and radians"),
+]
+Sigma = Annotated[float, _real(MIN_SIGMA, MAX_SIGMA)]
 
 
 class Sigmas(Strict):
@@ -137,8 +163,8 @@ class Sigmas(Strict):
 class RelativeMeasurementIn(Strict):
     """This pose measured in the frame of an older pose ``target`` (scan/image matching)."""
 
-    target: Annotated[int, Field(ge=0, le=10**9)]
-    pose: Pose2D
+    target: Annotated[int, Field(ge=0, le=MAX_POSE_INDEX, strict=True)]
+    pose: PoseIn
     sigmas: Sigmas = Sigmas()
 
 
@@ -146,12 +172,13 @@ class ObservationIn(ObjectsIn):
     """One stop of the robot: where odometry says it is, and what it saw there (counts,
     or detections whose likelihoods reach the region's classification)."""
 
-    odometry: Pose2D = Field(description="absolute odometry reading (as nav_msgs/Odometry)")
-    relative: Annotated[list[RelativeMeasurementIn], Field(max_length=16)] = []
-    timestamp: Annotated[float, Field(ge=0, le=1e12, allow_inf_nan=False)] | None = Field(
+    odometry: PoseIn = Field(description="absolute odometry reading (as nav_msgs/Odometry): "
+                             "{x, y, theta} or [x, y, theta]")
+    relative: Annotated[list[RelativeMeasurementIn], Field(max_length=MAX_RELATIVE)] = []
+    timestamp: Annotated[float, _real(0, MAX_TIMESTAMP)] | None = Field(
         None, description="seconds; the observation index when absent"
     )
-    label_text: Annotated[str, StringConstraints(max_length=500)] | None = Field(
+    label_text: Annotated[str, StringConstraints(max_length=MAX_TEXT)] | None = Field(
         None, description="egocentric language such as 'this is the kitchen' (stored)"
     )
 
@@ -206,7 +233,7 @@ class QueryOut(BaseModel):
 
 # -- language ------------------------------------------------------------------
 class DescriptionIn(Strict):
-    text: Annotated[str, StringConstraints(min_length=1, max_length=500)] = Field(
+    text: Annotated[str, StringConstraints(min_length=1, max_length=MAX_TEXT)] = Field(
         examples=["the office is down the hall"])
 
 
@@ -228,8 +255,8 @@ class QuestionOut(BaseModel):
 
 
 class AnswerIn(Strict):
-    question_id: Annotated[str, StringConstraints(min_length=1, max_length=64)]
-    yes: bool
+    question_id: Annotated[str, StringConstraints(min_length=1, max_length=MAX_QUESTION_ID)]
+    yes: Flag
 
 
 class GroundingOut(BaseModel):

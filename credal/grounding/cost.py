@@ -37,6 +37,14 @@ class GroundingCost:
     nodes: int
     depth: int
 
+    def too_deep(self) -> str | None:
+        """Why the compiler cannot follow this grounding, or None when it can."""
+        if self.depth <= MAX_GROUNDING_DEPTH:
+            return None
+        return (f"grounding nests {self.depth} concept expressions inside one another "
+                f"(through definitions and conditions); at most {MAX_GROUNDING_DEPTH} "
+                "can be grounded")
+
 
 def grounding_cost(vocabulary: Vocabulary, shape: Shape) -> GroundingCost:
     """Bounds for compiling ``vocabulary``'s ontology over evidence classes of ``shape``.

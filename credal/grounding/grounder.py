@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from credal.grounding.compiler import compile_template
-from credal.grounding.cost import MAX_GROUNDING_DEPTH, GroundingCost, grounding_cost
+from credal.grounding.cost import GroundingCost, grounding_cost
 from credal.grounding.domain import EvidenceClass, Objects, evidence_classes
 from credal.grounding.errors import GroundingError
 from credal.grounding.options import GroundingOptions, Vocabulary
@@ -55,12 +55,9 @@ class Grounder:
         shape = tuple(c.shape for c in classes)
         key = (shape, simplify)
         if key not in self._templates:
-            depth = self.cost(classes).depth
-            if depth > MAX_GROUNDING_DEPTH:
-                raise GroundingError(
-                    f"grounding nests {depth} concept expressions inside one another "
-                    f"(through definitions and conditions); at most {MAX_GROUNDING_DEPTH} "
-                    "can be grounded")
+            too_deep = self.cost(classes).too_deep()
+            if too_deep is not None:
+                raise GroundingError(too_deep)
             self._templates[key] = compile_template(self.vocabulary, shape, simplify)
         return self._templates[key]
 

@@ -9,14 +9,15 @@ from fastapi import APIRouter, File, Form, UploadFile
 
 from api.service.classifier import Evidence, counts_of
 from api.service.errors import BadRequest
+from api.service.limits import MAX_TEMPLATES
 from api.service.services import Services
 from api.web.bodies import evidence_of
 from api.web.deps import ServicesDep
-from api.web.errors import errors
+from api.web.errors import JSON_BODY_ERRORS, errors
 from api.web.models import ClassificationOut, IntervalOut, ObjectsIn
+from api.web.routing import TokenFirstRoute
 
-router = APIRouter(prefix="/classify", tags=["classification"])
-MAX_TEMPLATES = 64
+router = APIRouter(prefix="/classify", tags=["classification"], route_class=TokenFirstRoute)
 
 
 def classification_out(services: Services, evidence: Evidence) -> ClassificationOut:
@@ -33,7 +34,7 @@ def classification_out(services: Services, evidence: Evidence) -> Classification
     )
 
 
-@router.post("", response_model=ClassificationOut, responses=errors(400, 413, 422))
+@router.post("", response_model=ClassificationOut, responses=JSON_BODY_ERRORS)
 def classify_objects(body: ObjectsIn, services: ServicesDep) -> ClassificationOut:
     """Classify a place from object counts (``{"objects": {"Chair": 2}}``) or from a list
     of detections with optional likelihood-ratio intervals (soft evidence)."""
@@ -57,7 +58,7 @@ def classify_image(
         raise BadRequest(f"{len(uploads)} templates but {len(concepts)} template_concepts: "
                          "give one concept per template")
     if len(uploads) > MAX_TEMPLATES:
-        raise BadRequest(f"at most {MAX_TEMPLATES} templates per request")
+        raise BadRequest(f"{len(uploads)} templates: at most {MAX_TEMPLATES} per request")
     if uploads:
         library = services.vision.uploaded_library(
             [(c, u.file.read()) for c, u in zip(concepts, uploads, strict=True)])

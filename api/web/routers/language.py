@@ -14,7 +14,7 @@ from api.service.live_maps import LiveMap
 from api.service.map_language import Description
 from api.service.services import Services
 from api.web.deps import MapId, ReadableMap, ServicesDep, require_writer
-from api.web.errors import READ_ERRORS, WRITE_ERRORS, errors
+from api.web.errors import JSON_BODY_ERRORS, READ_ERRORS, WRITE_ERRORS, errors
 from api.web.map_views import regions_view
 from api.web.models import (
     AnswerIn,
@@ -24,10 +24,12 @@ from api.web.models import (
     LanguageOut,
     QuestionOut,
 )
+from api.web.routing import TokenFirstRoute
 from mapping.language import Grounding, Question
 
-router = APIRouter(prefix="/maps", tags=["language"])
+router = APIRouter(prefix="/maps", tags=["language"], route_class=TokenFirstRoute)
 LANGUAGE_WRITE_ERRORS = {**errors(400, 404, 409), **WRITE_ERRORS}
+LANGUAGE_BODY_ERRORS = {**LANGUAGE_WRITE_ERRORS, **JSON_BODY_ERRORS}
 
 
 def _description_out(description: Description) -> DescriptionOut:
@@ -52,7 +54,7 @@ def _language_out(live: LiveMap, services: Services) -> LanguageOut:
 
 @router.post("/{map_id}/descriptions", status_code=201, response_model=LanguageOut,
              dependencies=[Depends(require_writer)],
-             responses=LANGUAGE_WRITE_ERRORS)
+             responses=LANGUAGE_BODY_ERRORS)
 def describe(map_id: MapId, body: DescriptionIn, services: ServicesDep) -> LanguageOut:
     """Ground a description on the map's regions ("this is the office", "the classroom is
     down the hall"); 400 with the column where reading stopped, and nothing stored, for
@@ -93,7 +95,7 @@ def ask(map_id: MapId, services: ServicesDep) -> QuestionOut | None:
 
 
 @router.post("/{map_id}/answers", status_code=201, response_model=LanguageOut,
-             dependencies=[Depends(require_writer)], responses=LANGUAGE_WRITE_ERRORS)
+             dependencies=[Depends(require_writer)], responses=LANGUAGE_BODY_ERRORS)
 def answer(map_id: MapId, body: AnswerIn, services: ServicesDep) -> LanguageOut:
     """Answer a question: 400 if it was never asked, 409 if it was already answered."""
     services.maps.answer(map_id, body.question_id, body.yes)

@@ -13,9 +13,10 @@ from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.service.errors import NotFound
+from api.service.limits import MAX_ANGLE, MAX_DISTANCE, MAX_TEXT
 from api.service.services import Services
 from api.service.store import MapRecord
-from api.web.bodies import payload_of
+from api.web.bodies import evidence_of, payload_of
 from api.web.deps import (
     MapId,
     ReadableMap,
@@ -24,7 +25,7 @@ from api.web.deps import (
     require_map_reader,
     require_writer,
 )
-from api.web.errors import READ_ERRORS, WRITE_ERRORS, errors
+from api.web.errors import JSON_BODY_ERRORS, READ_ERRORS, WRITE_ERRORS, errors
 from api.web.map_views import regions_json, state_view
 from api.web.models import (
     Detection,
@@ -37,8 +38,9 @@ from api.web.models import (
     Pose2D,
     RegionOut,
 )
+from api.web.routing import TokenFirstRoute
 
-router = APIRouter(prefix="/maps", tags=["maps"])
+router = APIRouter(prefix="/maps", tags=["maps"], route_class=TokenFirstRoute)
 #: Matplotlib's pyplot is not thread-safe: one rendering at a time.
 _RENDER_LOCK = threading.Lock()
 EVENT_POLL_SECONDS = 0.25
@@ -51,7 +53,8 @@ def _map_out(record: MapRecord) -> MapOut:
 
 
 @router.post("", status_code=201, response_model=MapCreatedOut,
-             dependencies=[Depends(require_writer)], responses={**errors(409), **WRITE_ERRORS})
+             dependencies=[Depends(require_writer)],
+             responses={**errors(409), **WRITE_ERRORS, **JSON_BODY_ERRORS})
 def create_map(body: MapCreateIn, services: ServicesDep) -> MapCreatedOut:
     """Create an empty map. A private map's read token is in the answer, and only there."""
     record, token = services.maps.create(body.id, private=body.private, seed=body.seed)
@@ -107,10 +110,11 @@ async def get_regions(map_id: MapId, request: Request, services: ServicesDep) ->
 
 @router.post("/{map_id}/observations", status_code=201, response_model=ObservationOut,
              dependencies=[Depends(require_writer)],
-             responses={**errors(400, 404), **WRITE_ERRORS})
+             responses={**errors(404), **WRITE_ERRORS, **JSON_BODY_ERRORS})
 def add_observation(map_id: MapId, body: ObservationIn, services: ServicesDep
                     ) -> ObservationOut:
     """Add one stop of the robot. It is committed to the store before this answers."""
+    services.classifier.check_budget(evidence_of(body), "this observation's objects")
     accepted = services.maps.observe(map_id, payload_of(body), image=None)
     return ObservationOut(map=map_id, pose=accepted.pose, observations=accepted.observations,
                           region=accepted.region)
@@ -123,10 +127,10 @@ def add_image_observation(
     map_id: MapId,
     services: ServicesDep,
     image: Annotated[UploadFile, File(description="the camera frame at this stop")],
-    x: Annotated[float, Form(ge=-1e4, le=1e4, allow_inf_nan=False)],
-    y: Annotated[float, Form(ge=-1e4, le=1e4, allow_inf_nan=False)],
-    theta: Annotated[float, Form(ge=-10, le=10, allow_inf_nan=False)],
-    label_text: Annotated[str | None, Form(max_length=500)] = None,
+    x: Annotated[float, Form(ge=-MAX_DISTANCE, le=MAX_DISTANCE, allow_inf_nan=False)],
+    y: Annotated[float, Form(ge=-MAX_DISTANCE, le=MAX_DISTANCE, allow_inf_nan=False)],
+    theta: Annotated[float, Form(ge=-MAX_ANGLE, le=MAX_ANGLE, allow_inf_nan=False)],
+    label_text: Annotated[str | None, Form(max_length=MAX_TEXT)] = None,
 ) -> ObservationOut:
     """Add a stop from its image: objects are detected with the service's template library,
     each with its confidence as a likelihood (a doubtful detection moves the map less);
@@ -137,6 +141,7 @@ def add_image_observation(
     detections = [Detection(label=d.label, likelihood=d.likelihood) for d in detected]
     body = ObservationIn(odometry=Pose2D(x=x, y=y, theta=theta), detections=detections,
                          label_text=label_text)
+    services.classifier.check_budget(evidence_of(body), "the objects detected in this image")
     accepted = services.maps.observe(map_id, payload_of(body), image=data)
     return ObservationOut(map=map_id, pose=accepted.pose, observations=accepted.observations,
                           region=accepted.region)

@@ -15,9 +15,10 @@ from api.service.store import OntologyVersion
 from api.web.deps import ServicesDep, require_writer
 from api.web.errors import WRITE_ERRORS, errors
 from api.web.models import OntologyVersionOut
+from api.web.routing import TokenFirstRoute
 from ontology.errors import OntologyError
 
-router = APIRouter(prefix="/ontology", tags=["ontology"])
+router = APIRouter(prefix="/ontology", tags=["ontology"], route_class=TokenFirstRoute)
 TEXT = {"text/plain": {"schema": {"type": "string"}}}
 
 

@@ -16,22 +16,25 @@ from fastapi import APIRouter, Query, Request, Response
 from api.service.answers import Answer, answer, map_of, readable_record
 from api.service.cache import Computed
 from api.service.errors import BadRequest
+from api.service.limits import MAX_CONCEPT_DEPTH, MAX_OBJECT_COUNT, MAX_QUERY_LENGTH
 from api.service.query import QuerySyntaxError, parse_query
 from api.web.deps import ServicesDep, bearer_token
 from api.web.errors import errors
 from api.web.models import QueryOut
+from api.web.routing import TokenFirstRoute
 
-router = APIRouter(tags=["queries"])
+router = APIRouter(tags=["queries"], route_class=TokenFirstRoute)
 
 QUERY_HELP = (
     "P(C | region N), P(C | pose K) or P(C | objects Label=count,...), optionally followed "
-    "by 'map M' (default: the sample map). C is a concept of the ontology."
+    "by 'map M' (default: the sample map). C is a concept expression of the ontology "
+    f"(at most {MAX_CONCEPT_DEPTH} operators deep); counts are at most {MAX_OBJECT_COUNT}."
 )
 
 
-@router.get("/query", response_model=QueryOut, responses=errors(400, 401, 403, 404, 422))
+@router.get("/query", response_model=QueryOut, responses=errors(400, 404, 422))
 async def run_query(
-    q: Annotated[str, Query(max_length=2000, description=QUERY_HELP,
+    q: Annotated[str, Query(max_length=MAX_QUERY_LENGTH, description=QUERY_HELP,
                             examples=["P(Office | region 3)"])],
     request: Request,
     services: ServicesDep,

@@ -1,59 +1,94 @@
-"""Schemathesis over the published OpenAPI schema: generated requests, with and without
-the write token, never make the server fail (no 5xx)."""
+"""The service against its published OpenAPI schema: ``schemathesis run --checks all``
+(every check: no 5xx, statuses, content types, headers and bodies as documented,
+schema-invalid data refused, schema-valid data accepted, ``Allow`` on 405, auth not
+ignored, ...) on a real server, with the write token, a bounded number of examples.
+
+The run's configuration is derived from the schema, not tuned to pass: map ids in paths
+aim at a map that exists (a random id is almost never one); and an operation documents
+its 400 when the schema allows a request the service refuses (a malformed query, an
+unreadable sentence, an ontology that does not validate), so that status is among those
+``positive_data_acceptance`` expects for it.
+"""
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-import schemathesis
-from hypothesis import HealthCheck, given, settings
-from schemathesis.checks import not_a_server_error
 
 from tests.api_server import Server
+
+FUZZ_MAP = "fuzz"
+EXAMPLES = 15
+SEED = 20
+#: What positive_data_acceptance accepts by default (schemathesis' documented list).
+ACCEPTED = ["2xx", "3xx", "401", "403", "404", "409", "429", "5xx"]
 
 
 @pytest.fixture(scope="module")
 def api_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     srv = Server(Path(tmp_path_factory.mktemp("schema")) / "data").start()
+    created = srv.client.post("/maps", json={"id": FUZZ_MAP}, headers=srv.auth())
+    assert created.status_code == 201, created.text
+    for x in (0.0, 2.0, 4.0):  # poses, so that descriptions and questions have a map
+        stop = {"odometry": [x, 0.0, 0.0], "objects": {"Chair": 1, "Table": 1}}
+        assert srv.client.post(f"/maps/{FUZZ_MAP}/observations", json=stop,
+                               headers=srv.auth()).status_code == 201
     yield srv
     srv.close()
     srv.assert_no_server_errors()
 
 
-FUZZ_MAP = "fuzz"
+def schemathesis_config(schema: dict, map_id: str | None) -> str:
+    """The TOML configuration of a run (module docstring); ``map_id``: the map every path
+    but DELETE's names, or None to leave path ids to the run."""
+    lines = []
+    if map_id is not None:
+        # Deleting the map would leave every later request a 404.
+        lines += ["[[operations]]", 'exclude-name = "DELETE /maps/{map_id}"',
+                  f'parameters = {{ "path.map_id" = "{map_id}" }}', ""]
+    refusing = sorted(f"{method.upper()} {path}" for path, item in schema["paths"].items()
+                      for method, operation in item.items() if "400" in operation["responses"])
+    expected = ", ".join(f'"{status}"' for status in [*ACCEPTED, "400"])
+    lines += ["[[operations]]", f"include-name = {json.dumps(refusing)}",
+              f"checks.positive_data_acceptance.expected-statuses = [{expected}]"]
+    return "\n".join(lines) + "\n"
 
 
-@pytest.fixture(scope="module")
-def api_schema(api_server: Server):
-    created = api_server.client.post("/maps", json={"id": FUZZ_MAP}, headers=api_server.auth())
-    assert created.status_code == 201
-    # The event stream never ends by design; it has its own test.
-    return schemathesis.openapi.from_url(f"{api_server.url}/openapi.json").exclude(
-        path_regex=r"/events$"
-    )
+def schemathesis(server: Server, schema: dict, folder: Path, phases: str,
+                 map_id: str | None) -> str:
+    """Run ``schemathesis run --checks all`` for these phases; its report, once it passed."""
+    folder.mkdir()
+    config = folder / "schemathesis.toml"
+    config.write_text(schemathesis_config(schema, map_id))
+    command = [
+        str(Path(sys.executable).with_name("schemathesis")), "--config-file", str(config),
+        "run", f"{server.url}/openapi.json", "--checks", "all", "--phases", phases,
+        "--max-examples", str(EXAMPLES), "--seed", str(SEED), "--no-color",
+        "--generation-database", "none", "--request-timeout", "30",
+        # The event stream never ends by design; tests/test_api_service.py reads it.
+        "--exclude-path-regex", "/events$",
+        "--header", f"Authorization: Bearer {server.token}",
+    ]
+    run = subprocess.run(command, capture_output=True, text=True, cwd=folder, timeout=300)
+    report = run.stdout + run.stderr
+    assert run.returncode == 0, report[-6000:]
+    summary = report.split("SUMMARY")[-1]
+    assert " passed" in summary and "Failures:" not in summary, summary
+    return report
 
 
-def test_no_server_errors(api_schema, api_server: Server) -> None:
-    # schemathesis' pytest plugin does not support pytest 9 yet: drive its strategies
-    # with hypothesis directly, a few examples per operation to stay fast.
-    operations = [result.ok() for result in api_schema.get_all_operations()]
-    assert len(operations) >= 14
-    statuses: list[int] = []
-
-    for operation in operations:
-
-        @given(case=operation.as_strategy())
-        @settings(max_examples=8, deadline=None, database=None,
-                  suppress_health_check=list(HealthCheck))
-        def no_server_error(case) -> None:
-            if "map_id" in (case.path_parameters or {}) and case.method != "DELETE":
-                # Random ids are almost never a map: aim the bodies at one that exists.
-                case.path_parameters["map_id"] = FUZZ_MAP
-            response = case.call_and_validate(headers=api_server.auth(),
-                                              checks=[not_a_server_error])
-            statuses.append(response.status_code)
-
-        no_server_error()
-    assert len(statuses) >= 4 * len(operations)
+@pytest.mark.slow
+def test_the_service_is_what_its_schema_says(api_server: Server, tmp_path: Path) -> None:
+    schema = api_server.client.get("/openapi.json").json()
+    operations = sum(len(item) for item in schema["paths"].values()) - 1  # less the events
+    # Generated requests aimed at a map that exists, then sequences of requests on the
+    # maps the run creates itself (which a fixed map id would defeat).
+    report = schemathesis(api_server, schema, tmp_path / "requests", "examples,coverage,fuzzing",
+                          FUZZ_MAP)
+    assert f"Tested: {operations}" in report, report[-2000:]
+    schemathesis(api_server, schema, tmp_path / "sequences", "stateful", None)

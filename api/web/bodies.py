@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from api.service.classifier import Evidence
+from api.service.errors import BadRequest
 from api.service.observations import observation_payload, observed_evidence
 from api.web.models import ObjectsIn, ObservationIn, Pose2D, PoseIn
 from credal.objects import ObjectEvidence
@@ -12,7 +13,12 @@ from mapping.frame import Pose, RelativeMeasurement
 
 
 def evidence_of(body: ObjectsIn) -> Evidence:
-    """The counts, or one ``ObjectEvidence`` per detection, of ``body``."""
+    """The counts, or one ``ObjectEvidence`` per detection, of ``body``; ``BadRequest``
+    naming a detection whose likelihood bounds are out of order."""
+    for index, detection in enumerate(body.detections or ()):
+        if detection.likelihood is not None and detection.likelihood[0] > detection.likelihood[1]:
+            raise BadRequest(f"detections[{index}]: likelihood {list(detection.likelihood)} "
+                             "must be [lower, upper] with lower <= upper")
     detections = (None if body.detections is None
                   else [ObjectEvidence(d.label, d.likelihood) for d in body.detections])
     return observed_evidence(body.objects, detections)

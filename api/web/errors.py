@@ -125,6 +125,10 @@ def install_error_handlers(app: FastAPI) -> None:
             headers["Allow"] = ", ".join(allowed) or headers.get("Allow", "")
             return _error(405, f"method {request.method} is not allowed here; allowed: "
                                f"{headers['Allow']}", headers=headers)
+        if error.status_code == 404 and error.detail == "Not Found":  # no route matched
+            return _error(404, f"nothing is served at {request.url.path} (every route is in "
+                               "/openapi.json; a map id is lowercase letters, digits, '-' "
+                               "and '_')", headers=headers)
         # A body the framework could not read says why in its cause (multipart syntax).
         cause = [str(error.__cause__)] if error.status_code == 400 and error.__cause__ else []
         return _error(error.status_code, str(error.detail), cause, headers=headers)

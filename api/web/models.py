@@ -10,7 +10,15 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StringConstraints,
+    model_validator,
+)
+from pydantic.fields import FieldInfo
 
 from api.service.limits import (
     MAX_ANGLE,
@@ -31,14 +39,27 @@ from api.service.limits import (
 from api.service.query import MAP_ID_PATTERN
 
 
-def _real(low: float, high: float) -> object:
+def _real(low: float, high: float) -> FieldInfo:
     """A finite JSON number in [low, high]; an integer literal is a number too."""
     return Field(ge=low, le=high, allow_inf_nan=False, strict=True)
 
 
+def _json_integer(value: object) -> object:
+    """JSON Schema's integer: any number without a fraction (``3`` or ``3.0``), never a
+    boolean or a string."""
+    if isinstance(value, bool | str):
+        raise ValueError("must be a JSON integer, not a boolean or a string")
+    return value
+
+
+def _integer(low: int, high: int) -> tuple[FieldInfo, BeforeValidator]:
+    """The metadata of a JSON integer in [low, high] (the bounds stay in the schema)."""
+    return Field(ge=low, le=high), BeforeValidator(_json_integer)
+
+
 MapId = Annotated[str, StringConstraints(pattern=MAP_ID_PATTERN)]
 Label = Annotated[str, StringConstraints(pattern=r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")]
-Count = Annotated[int, Field(ge=0, le=MAX_OBJECT_COUNT, strict=True)]
+Count = Annotated[int, *_integer(0, MAX_OBJECT_COUNT)]
 Probability = Annotated[float, Field(ge=0.0, le=1.0)]
 Distance = Annotated[float, _real(-MAX_DISTANCE, MAX_DISTANCE)]
 Angle = Annotated[float, _real(-MAX_ANGLE, MAX_ANGLE)]
@@ -76,24 +97,28 @@ class OntologyVersionOut(BaseModel):
 
 # -- classification --------------------------------------------------------------
 class Detection(Strict):
-    """One detected object; ``likelihood`` bounds P(seen | is label) / P(seen | is not)."""
+    """One detected object; ``likelihood`` bounds P(seen | is label) / P(seen | is not),
+    lower first (a 400 otherwise: an order the schema cannot state)."""
 
     label: Label
     likelihood: tuple[LikelihoodRatio, LikelihoodRatio] | None = None
 
-    @model_validator(mode="after")
-    def _ordered(self) -> Detection:
-        if self.likelihood is not None and self.likelihood[0] > self.likelihood[1]:
-            raise ValueError("likelihood must be [lower, upper] with lower <= upper")
-        return self
 
-
-Counts = Annotated[dict[Label, Count], Field(max_length=MAX_LABELS)]
+# Keys are labels: the schema says so with patternProperties, and nothing else is allowed.
+Counts = Annotated[dict[Label, Count],
+                   Field(max_length=MAX_LABELS, json_schema_extra={"additionalProperties": False})]
 Detections = Annotated[list[Detection], Field(max_length=MAX_DETECTIONS)]
 
 
 class ObjectsIn(Strict):
-    """What was seen: counts per label, or a list of detections (not both)."""
+    """What was seen: counts per label, or a list of detections (not both; neither is
+    nothing seen)."""
+
+    # The rule below, in the schema: not an object of counts and a list of detections.
+    model_config = ConfigDict(json_schema_extra={"not": {
+        "required": ["objects", "detections"],
+        "properties": {"objects": {"type": "object"}, "detections": {"type": "array"}},
+    }})
 
     objects: Counts | None = Field(None, examples=[{"Chair": 2, "Table": 1}])
     detections: Detections | None = None
@@ -124,7 +149,7 @@ class ClassificationOut(BaseModel):
 class MapCreateIn(Strict):
     id: MapId
     private: Flag = Field(False, description="readable only with the read token returned now")
-    seed: Annotated[int, Field(ge=0, le=MAX_SEED, strict=True)] = 0
+    seed: Annotated[int, *_integer(0, MAX_SEED)] = 0
 
 
 class MapOut(BaseModel):
@@ -163,7 +188,7 @@ class Sigmas(Strict):
 class RelativeMeasurementIn(Strict):
     """This pose measured in the frame of an older pose ``target`` (scan/image matching)."""
 
-    target: Annotated[int, Field(ge=0, le=MAX_POSE_INDEX, strict=True)]
+    target: Annotated[int, *_integer(0, MAX_POSE_INDEX)]
     pose: PoseIn
     sigmas: Sigmas = Sigmas()
 

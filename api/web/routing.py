@@ -2,7 +2,8 @@
 
 Every router uses ``TokenFirstRoute``: a route that writes checks the caller's token
 before its body is read, so an unauthenticated write is a 401 whatever its body (a
-malformed one included). The body limit is the route's (``uploads``: a multipart upload
+malformed one included). Map ids in paths are matched as slugs (``MapIdConvertor``).
+The body limit is the route's (``uploads``: a multipart upload
 route, or not), never the client's content type. A 405 lists every method the path
 takes, from every route on it (``allowed_methods``).
 """
@@ -14,12 +15,31 @@ from typing import Any
 
 from fastapi import params
 from fastapi.routing import APIRoute
+from starlette.convertors import Convertor, register_url_convertor
 from starlette.requests import Request
 from starlette.responses import Response
 from starlette.routing import BaseRoute, Match
 from starlette.types import Scope
 
+from api.service.query import MAP_ID_PATTERN
 from api.web.deps import require_writer
+
+
+class MapIdConvertor(Convertor[str]):
+    """``{map_id:map_id}`` in a route matches only a map id (a slug), so routing and the
+    contract agree: ``/maps/lab.png`` is the picture of map ``lab`` and nothing else,
+    and a path that holds no map id is no route at all (404)."""
+
+    regex = MAP_ID_PATTERN.removeprefix("^").removesuffix("$")
+
+    def convert(self, value: str) -> str:
+        return value
+
+    def to_string(self, value: str) -> str:
+        return value
+
+
+register_url_convertor("map_id", MapIdConvertor())
 
 #: The methods a 405's ``Allow`` header can name.
 METHODS = ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS")

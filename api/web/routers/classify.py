@@ -45,15 +45,18 @@ def classify_objects(body: ObjectsIn, services: ServicesDep) -> ClassificationOu
 def classify_image(
     services: ServicesDep,
     image: Annotated[UploadFile, File(description="the camera frame (PNG, JPEG, ...)")],
-    templates: Annotated[list[UploadFile] | None, File(
-        description="template images to detect, instead of the service's library")] = None,
-    template_concepts: Annotated[list[str] | None, Form(
-        description="the concept of each uploaded template, in the same order")] = None,
+    # Plain lists, not optional ones: the schema of a list of files is then one a client
+    # (or a fuzzer) sends as files.
+    templates: Annotated[list[UploadFile], File(
+        default_factory=list,
+        description="template images to detect, instead of the service's library")],
+    template_concepts: Annotated[list[str], Form(
+        default_factory=list,
+        description="the concept of each uploaded template, in the same order")],
 ) -> ClassificationOut:
     """Detect objects in an image (SIFT templates; confident detections are hard
     evidence, doubtful ones soft) and classify the place they are in."""
-    uploads = templates or []
-    concepts = template_concepts or []
+    uploads, concepts = templates, template_concepts
     if len(uploads) != len(concepts):
         raise BadRequest(f"{len(uploads)} templates but {len(concepts)} template_concepts: "
                          "give one concept per template")

@@ -52,7 +52,7 @@ def _language_out(live: LiveMap, services: Services) -> LanguageOut:
         )
 
 
-@router.post("/{map_id}/descriptions", status_code=201, response_model=LanguageOut,
+@router.post("/{map_id:map_id}/descriptions", status_code=201, response_model=LanguageOut,
              dependencies=[Depends(require_writer)],
              responses=LANGUAGE_BODY_ERRORS)
 def describe(map_id: MapId, body: DescriptionIn, services: ServicesDep) -> LanguageOut:
@@ -63,7 +63,7 @@ def describe(map_id: MapId, body: DescriptionIn, services: ServicesDep) -> Langu
     return _language_out(services.maps.get(map_id), services)
 
 
-@router.get("/{map_id}/descriptions", response_model=LanguageOut, responses=READ_ERRORS)
+@router.get("/{map_id:map_id}/descriptions", response_model=LanguageOut, responses=READ_ERRORS)
 def descriptions(live: ReadableMap, services: ServicesDep) -> LanguageOut:
     """What was said to the map, where each place spoken of is believed to be, and the
     regions' label distributions."""
@@ -77,7 +77,7 @@ def _question_out(question: Question | None, asked: bool) -> QuestionOut | None:
                        gain=question.gain, cost=question.cost, asked=asked)
 
 
-@router.get("/{map_id}/question", response_model=QuestionOut | None, responses=READ_ERRORS)
+@router.get("/{map_id:map_id}/question", response_model=QuestionOut | None, responses=READ_ERRORS)
 def question(live: ReadableMap, services: ServicesDep) -> QuestionOut | None:
     """The yes/no question worth asking now, or null; reading it changes nothing. It is
     the open question if the map asked one and nothing changed since (``asked`` true),
@@ -85,7 +85,7 @@ def question(live: ReadableMap, services: ServicesDep) -> QuestionOut | None:
     return _question_out(*services.maps.suggested_question(live.record.id))
 
 
-@router.post("/{map_id}/question", response_model=QuestionOut | None,
+@router.post("/{map_id:map_id}/question", response_model=QuestionOut | None,
              dependencies=[Depends(require_writer)], responses=LANGUAGE_WRITE_ERRORS)
 def ask(map_id: MapId, services: ServicesDep) -> QuestionOut | None:
     """Ask the question worth asking now (logged, as an answer is: the cost of bothering
@@ -94,7 +94,7 @@ def ask(map_id: MapId, services: ServicesDep) -> QuestionOut | None:
     return _question_out(services.maps.ask(map_id), asked=True)
 
 
-@router.post("/{map_id}/answers", status_code=201, response_model=LanguageOut,
+@router.post("/{map_id:map_id}/answers", status_code=201, response_model=LanguageOut,
              dependencies=[Depends(require_writer)], responses=LANGUAGE_BODY_ERRORS)
 def answer(map_id: MapId, body: AnswerIn, services: ServicesDep) -> LanguageOut:
     """Answer a question: 400 if it was never asked, 409 if it was already answered."""

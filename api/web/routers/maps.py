@@ -69,7 +69,7 @@ def list_maps(request: Request, services: ServicesDep) -> list[MapOut]:
 
 
 # Declared before /{map_id} so that "sample.png" is not read as a map id.
-@router.get("/{map_id}.png", response_class=Response,
+@router.get("/{map_id:map_id}.png", response_class=Response,
             responses={200: {"content": {"image/png": {}}}, **READ_ERRORS})
 def map_png(live: ReadableMap) -> Response:
     """The most probable map drawn as a PNG (regions coloured by their label)."""
@@ -78,14 +78,14 @@ def map_png(live: ReadableMap) -> Response:
     return Response(png, media_type="image/png")
 
 
-@router.get("/{map_id}", response_model=MapStateOut, responses=READ_ERRORS)
+@router.get("/{map_id:map_id}", response_model=MapStateOut, responses=READ_ERRORS)
 def get_map(live: ReadableMap, services: ServicesDep) -> MapStateOut:
     """Poses of the most probable map, its edges, and its regions."""
     with live.lock:
         return state_view(live, services.classifier)
 
 
-@router.delete("/{map_id}", status_code=204, response_class=Response,
+@router.delete("/{map_id:map_id}", status_code=204, response_class=Response,
                dependencies=[Depends(require_writer)], responses={**errors(404), **WRITE_ERRORS})
 def delete_map(map_id: MapId, services: ServicesDep) -> Response:
     """Delete a map and its whole log."""
@@ -93,7 +93,7 @@ def delete_map(map_id: MapId, services: ServicesDep) -> Response:
     return Response(status_code=204)
 
 
-@router.get("/{map_id}/regions", response_model=list[RegionOut], responses=READ_ERRORS)
+@router.get("/{map_id:map_id}/regions", response_model=list[RegionOut], responses=READ_ERRORS)
 async def get_regions(map_id: MapId, request: Request, services: ServicesDep) -> Response:
     """Every region: posterior label distribution and credal intervals of its labels.
 
@@ -108,7 +108,7 @@ async def get_regions(map_id: MapId, request: Request, services: ServicesDep) ->
     return Response(body, media_type="application/json")
 
 
-@router.post("/{map_id}/observations", status_code=201, response_model=ObservationOut,
+@router.post("/{map_id:map_id}/observations", status_code=201, response_model=ObservationOut,
              dependencies=[Depends(require_writer)],
              responses={**errors(404), **WRITE_ERRORS, **JSON_BODY_ERRORS})
 def add_observation(map_id: MapId, body: ObservationIn, services: ServicesDep
@@ -120,7 +120,7 @@ def add_observation(map_id: MapId, body: ObservationIn, services: ServicesDep
                           region=accepted.region)
 
 
-@router.post("/{map_id}/observations/image", status_code=201, response_model=ObservationOut,
+@router.post("/{map_id:map_id}/observations/image", status_code=201, response_model=ObservationOut,
              dependencies=[Depends(require_writer)],
              responses={**errors(400, 404), **WRITE_ERRORS})
 def add_image_observation(
@@ -147,7 +147,7 @@ def add_image_observation(
                           region=accepted.region)
 
 
-@router.get("/{map_id}/events", response_class=StreamingResponse,
+@router.get("/{map_id:map_id}/events", response_class=StreamingResponse,
             responses={200: {"content": {"text/event-stream": {}}}, **READ_ERRORS})
 async def map_events(map_id: MapId, request: Request, services: ServicesDep
                      ) -> StreamingResponse:

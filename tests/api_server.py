@@ -7,11 +7,13 @@ tests exercise exactly what ``make run`` runs: uvicorn, the lifespan, the store 
 from __future__ import annotations
 
 import os
+import resource
 import signal
 import socket
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import httpx
@@ -27,11 +29,16 @@ def free_port() -> int:
 
 class Server:
     def __init__(self, data_dir: Path, *, sample: bool = False, watch_interval: float = 0.2,
-                 env: dict[str, str] | None = None) -> None:
+                 env: dict[str, str] | None = None, options: Sequence[str] = (),
+                 address_space: int | None = None) -> None:
+        """``options``: more ``credalmap serve`` flags; ``address_space``: bytes of virtual
+        memory the server process may map (``RLIMIT_AS``), None for no limit."""
         self.data_dir = data_dir
         self.sample = sample
         self.watch_interval = watch_interval
         self.env = env or {}
+        self.options = list(options)
+        self.address_space = address_space
         self.port = free_port()
         self.log_path = data_dir.parent / f"{data_dir.name}-server.log"
         self.process: subprocess.Popen[bytes] | None = None
@@ -47,11 +54,13 @@ class Server:
                    "--log-level", "warning"]
         if not self.sample:
             command.append("--no-sample")
+        command += self.options
         env = {k: v for k, v in os.environ.items() if not k.startswith("CREDALMAP_")}
         env.update(self.env)
         with self.log_path.open("ab") as log:
             self.process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                                            env=env, cwd=Path(__file__).parent.parent)
+                                            env=env, cwd=Path(__file__).parent.parent,
+                                            preexec_fn=self._limit_address_space)
         deadline = time.monotonic() + STARTUP_SECONDS
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
@@ -65,6 +74,11 @@ class Server:
         self.stop()
         raise RuntimeError(f"server did not answer /health in {STARTUP_SECONDS} s:\n{self.log}")
 
+    def _limit_address_space(self) -> None:
+        """Runs in the child before it execs the server."""
+        if self.address_space is not None:
+            resource.setrlimit(resource.RLIMIT_AS, (self.address_space, self.address_space))
+
     @property
     def log(self) -> str:
         return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
@@ -75,6 +89,10 @@ class Server:
 
     def auth(self, token: str | None = None) -> dict[str, str]:
         return {"Authorization": f"Bearer {token or self.token}"}
+
+    @property
+    def alive(self) -> bool:
+        return self.process is not None and self.process.poll() is None
 
     def kill(self) -> None:
         """kill -9: no shutdown handler runs, as in a crash or power cut."""

@@ -136,3 +136,32 @@ def test_page_shows_the_question_and_answers_it_with_the_write_token(server: Ser
     answered = server.client.post("/maps/talk/answers", headers=server.auth(),
                                   json={"question_id": question["id"], "yes": True})
     assert answered.status_code == 409  # the page's click asked it, then answered it
+
+
+def test_the_interactive_docs_render_offline_and_authorize_writes(server: Server,
+                                                                   browser) -> None:
+    """/docs (Swagger UI) and /redoc in a browser with no network: their assets come from
+    the service; the Authorize button takes the write token and a write sent from the
+    page carries it."""
+    from selenium.webdriver.common.by import By
+
+    server.client.post("/maps", json={"id": "from-docs"}, headers=server.auth())
+    browser.get(server.url + "/docs")
+    wait(browser, lambda d: d.find_elements(By.CSS_SELECTOR, ".opblock"))
+    browser.find_element(By.CSS_SELECTOR, "button.authorize").click()
+    field = wait(browser, lambda d: d.find_element(By.CSS_SELECTOR, ".modal-ux input"))
+    field.send_keys(server.token)
+    browser.find_element(By.CSS_SELECTOR, ".modal-ux button.authorize").click()
+    browser.find_element(By.CSS_SELECTOR, ".modal-ux button.btn-done").click()
+
+    ask = browser.find_element(By.ID, "operations-language-ask_maps__map_id__question_post")
+    ask.find_element(By.CSS_SELECTOR, ".opblock-summary").click()
+    wait(browser, lambda d: ask.find_element(By.CSS_SELECTOR, "button.try-out__btn")).click()
+    ask.find_element(By.CSS_SELECTOR, "input[placeholder='map_id']").send_keys("from-docs")
+    ask.find_element(By.CSS_SELECTOR, "button.execute").click()
+    status = wait(browser, lambda d: ask.find_element(
+        By.CSS_SELECTOR, ".live-responses-table tr.response .response-col_status"))
+    assert status.text.split()[0] == "200"  # with the token (without it: 401)
+
+    browser.get(server.url + "/redoc")
+    wait(browser, lambda d: "Create Map" in d.find_element(By.TAG_NAME, "body").text)

@@ -30,6 +30,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         choices=["critical", "error", "warning", "info", "debug"])
     parser.add_argument("--access-log", action="store_true",
                         help="log every request (costs about 15%% of the query throughput)")
+    parser.add_argument("--rate-limit", type=int, default=None, metavar="N",
+                        help="at most N requests per minute per client address without the "
+                             "write token (429 with Retry-After beyond); default: off")
+    parser.add_argument("--limit", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a limit of what one request may cost (repeatable), "
+                             "e.g. max_grounding_nodes=20000; the names: docs/service.md, "
+                             "Limits")
     parser.set_defaults(run=run)
 
 
@@ -54,6 +61,14 @@ def run(args: argparse.Namespace) -> int:
         overrides["data_dir"] = args.data
     if args.token_file is not None:
         overrides["token_file"] = args.token_file
+    assignments = list(args.limit)
+    if args.rate_limit is not None:
+        assignments.append(f"max_requests_per_minute={args.rate_limit}")
+    try:
+        overrides["limits"] = settings.limits.overridden(assignments)
+    except ValueError as error:
+        print(f"credalmap serve: --limit {error}", file=sys.stderr)
+        return 2
     settings = dataclasses.replace(settings, **overrides)
     try:
         app = create_app(settings)

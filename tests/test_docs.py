@@ -74,8 +74,9 @@ def app(tmp_path_factory: pytest.TempPathFactory):
 
 
 def served_routes(routes: list[BaseRoute], prefix: str = "") -> list[tuple[str, BaseRoute]]:
-    """Every route with its full path. FastAPI keeps an included router as one entry
-    (``original_router``, with the prefix it was included at): its routes are inside."""
+    """Every route with its full path, convertors left out. FastAPI keeps an included
+    router as one entry (``original_router``, with the prefix it was included at): its
+    routes are inside."""
     found = []
     for route in routes:
         inner = getattr(route, "original_router", None)
@@ -83,7 +84,9 @@ def served_routes(routes: list[BaseRoute], prefix: str = "") -> list[tuple[str, 
             context = getattr(route, "include_context", None)
             found += served_routes(inner.routes, prefix + getattr(context, "prefix", ""))
         else:
-            found.append((prefix + getattr(route, "path", ""), route))
+            # As the OpenAPI schema writes it: {map_id}, not {map_id:map_id}.
+            path = re.sub(r"\{(\w+):\w+\}", r"{\1}", prefix + getattr(route, "path", ""))
+            found.append((path, route))
     return found
 
 
@@ -98,11 +101,18 @@ def documented_routes() -> dict[tuple[str, str], list[str]]:
     return found
 
 
+def ours(route: BaseRoute) -> bool:
+    """A route one of the project's modules serves (the interactive docs' pages come from
+    the fastapi-offline package)."""
+    return (isinstance(route, APIRoute)
+            and route.endpoint.__module__.split(".")[0] in PACKAGES)
+
+
 def test_every_route_is_named_with_its_module(app) -> None:
     documented = documented_routes()
     served = set()
     for path, route in served_routes(app.routes):
-        if not isinstance(route, APIRoute):
+        if not ours(route):
             continue
         for method in sorted(route.methods - {"HEAD"}):
             served.add((method, path))
@@ -117,10 +127,9 @@ def test_every_route_is_named_with_its_module(app) -> None:
 
 
 def test_every_other_route_is_named(app) -> None:
-    """FastAPI's own pages and the static mount have no module of ours, but are named."""
+    """FastAPI's own pages and the static mounts have no module of ours, but are named."""
     named = set(code_spans(section("The REST service's routes")))
-    others = [path for path, route in served_routes(app.routes)
-              if not isinstance(route, APIRoute)]
+    others = [path for path, route in served_routes(app.routes) if not ours(route)]
     assert "/static" in others and "/openapi.json" in others
     for path in others:
         assert path in named, f"docs/architecture.md does not name {path}"

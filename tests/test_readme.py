@@ -47,24 +47,43 @@ def test_the_classify_example_matches_the_classifier() -> None:
         assert result.intervals[concept] == bounds, concept
 
 
+def write_camera_frame(frame: Path, library: Path) -> None:
+    """A synthetic camera frame with chairs and monitors, and their template library."""
+    import cv2
+
+    from perception.synthetic.scenes import make_scene, make_template_set
+    from tests.test_api_images import EASY
+
+    templates = make_template_set(["Chair", "Monitor"], seed=4)
+    templates.write(library)
+    ok, encoded = cv2.imencode(".png", make_scene(templates, seed=15, params=EASY).image)
+    assert ok
+    frame.write_bytes(encoded.tobytes())
+
+
 @pytest.mark.skipif(shutil.which("curl") is None, reason="the examples use curl")
 def test_the_service_examples_run(tmp_path: Path) -> None:
     """The Quick start query and every write example, in order, as a shell runs them,
-    against ``credalmap serve`` with the sample tour; curl fails on any 4xx or 5xx."""
+    against ``credalmap serve`` with the sample tour; curl fails on any 4xx or 5xx. The
+    shell runs where the README's files are: the ontology, a camera frame."""
     quick_start = indented_block_after("Then, with the service running:")
     writes = indented_block_after("## The service")
     server = Server(tmp_path / "data", sample=True).start()
+    here = tmp_path / "here"
+    (here / "ontology" / "data").mkdir(parents=True)
+    shutil.copy(ROOT / "ontology" / "data" / "indoor.cralc", here / "ontology" / "data")
+    write_camera_frame(here / "frame.png", server.data_dir / "templates")
     try:
         script = "\n".join(["set -euo pipefail", quick_start, writes])
         script = (script.replace("http://127.0.0.1:8000", server.url)
                   .replace("var/credalmap", str(server.data_dir))
                   .replace("curl ", "curl --fail-with-body "))
-        run = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True,
+        run = subprocess.run(["bash", "-c", script], cwd=here, capture_output=True,
                              text=True, timeout=120)
         assert run.returncode == 0, run.stdout + run.stderr
-        for shown in ('"map":"sample"', '"id":"lab"', '"pose":2', '"asked":true',
-                      '"groundings"', '"current":true',
-                      '"concept":"Office"'):
+        for shown in ('"map":"sample"', '"id":"lab"', '"pose":2', '"pose":3', '"pose":4',
+                      '"asked":true', '"groundings"', '"current":true',
+                      '"concept":"Office"', '"id":"scratch"'):
             assert shown in run.stdout, (shown, run.stdout)
         server.assert_no_server_errors()
     finally:

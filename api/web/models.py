@@ -14,8 +14,10 @@ from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
+    Discriminator,
     Field,
     StringConstraints,
+    Tag,
     model_validator,
 )
 from pydantic.fields import FieldInfo
@@ -171,9 +173,15 @@ class Pose2D(Strict):
     theta: Angle
 
 
+def _pose_form(value: object) -> str:
+    """Which form a pose was sent in, so that a refusal speaks of that form only."""
+    return "object" if isinstance(value, dict | Pose2D) else "list"
+
+
 #: A pose as an object or as the list ``[x, y, theta]`` that recorded datasets use.
 PoseIn = Annotated[
-    Pose2D | tuple[Distance, Distance, Angle],
+    Annotated[Pose2D, Tag("object")] | Annotated[tuple[Distance, Distance, Angle], Tag("list")],
+    Discriminator(_pose_form),
     Field(description="{x, y, theta} or [x, y, theta]: metres and radians"),
 ]
 Sigma = Annotated[float, _real(MIN_SIGMA, MAX_SIGMA)]

@@ -7,7 +7,7 @@ restriction pairs an individual with each of its successors. ``grounding_cost`` 
 the same expressions once per kind of individual (the place, an object) without
 building anything, and returns an upper bound of the nodes the compiler can create (the
 pruned template has at most as many) and of the depth of its recursion, so that a
-caller can refuse an absurd grounding before paying for it (docs/design.md §2.10).
+caller can refuse an absurd grounding before paying for it (docs/design.md §2.11).
 """
 
 from __future__ import annotations

@@ -158,7 +158,8 @@ def test_classify_counts_and_detections(server: Server) -> None:
         ({"objects": {"Chiar": 1}}, 400),
         ({"objects": {"Chair": -1}}, 422),
         ({"objects": {"Chair": 1}, "detections": []}, 422),
-        ({"detections": [{"label": "Chair", "likelihood": [3, 1]}]}, 422),
+        # Bounds out of order: a rule the schema cannot state, so a 400 (docs/service.md).
+        ({"detections": [{"label": "Chair", "likelihood": [3, 1]}]}, 400),
         ({"objects": {"Chair": 1}, "extra": True}, 422),
     ],
 )
@@ -301,8 +302,10 @@ def test_map_ids_are_slugs(server: Server) -> None:
     for bad in ("Upper", "a.b", "..", "../x", "x" * 80):
         assert server.client.post("/maps", json={"id": bad}, headers=server.auth()
                                   ).status_code == 422
+    # Routes match map ids as slugs: a path holding none is no route (and no map).
     for bad in ("Upper", "a.b", "x" * 80):
-        assert server.client.get(f"/maps/{bad}").status_code == 422
+        answer = server.client.get(f"/maps/{bad}")
+        assert answer.status_code == 404 and "nothing is served at" in answer.json()["error"]
     assert server.client.get("/maps/%2e%2e%2fwrite-token").status_code in (404, 422)
     assert new_map(server, "dup")["id"] == "dup"
     assert server.client.post("/maps", json={"id": "dup"}, headers=server.auth()

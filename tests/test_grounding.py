@@ -441,18 +441,9 @@ def test_two_lamps_polytree_l2u_equals_exact_equals_closed_form():
     assert lifted["Bright"] == pytest.approx(closed, abs=1e-12)
 
 
-STRICT = """
-concept Environment, Object, Lamp, Bulb, Strict
-role r
-P(Environment) in [0.6, 0.6]
-P(Object) in [0.7, 0.7]
-P(r) in [0.35, 0.35]
-Lamp sub Object
-P(Lamp | Object) in [0.4, 0.4]
-Bulb sub Object and not Lamp
-P(Bulb | Object and not Lamp) in [0.5, 0.5]
-Strict equiv Environment and only r.Bulb and only r.(Lamp or not Object)
-"""
+# GATES' primitives and role, and one place concept with two restrictions on one role.
+STRICT = (GATES.split("Lit equiv")[0].replace("Lit, Cosy, Bare, Odd", "Strict")
+          + "Strict equiv Environment and only r.Bulb and only r.(Lamp or not Object)\n")
 
 
 def test_two_restrictions_only_on_one_role_share_its_negation():

@@ -83,7 +83,8 @@ class ErrorOut(BaseModel):
 class Health(BaseModel):
     status: Literal["ok"]
     ontology_version: int
-    maps: int
+    maps: int = Field(description="the maps the caller can list: private ones only with the "
+                                  "write token")
     ontology_file_error: str | None = Field(
         description="why the last edit of the ontology file was rejected, if it was"
     )

@@ -21,15 +21,19 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
+
+import httpx
 
 from api.service.limits import Limits
 from credal.classify import classification_cost, classify, classify_concepts
+from credal.grounding import Objects
 from credal.objects import ObjectEvidence
 from ontology import default_ontology, parse_concept
 from ontology.printer import format_concept
 from ontology.syntax import And, Concept, ConceptName, Exists, Forall, Not, Or
-from tests.api_server import Server
+from tests.support.api_server import Server
 
 BUDGET = Limits().max_grounding_nodes
 LABELS = ("Chair", "Table", "Monitor", "Cabinet", "Door", "Board", "Sign", "Printer",
@@ -41,7 +45,7 @@ EVERY_LABEL = {label: 1 for label in LABELS}
 class Request:
     family: str
     size: int
-    objects: object
+    objects: Objects
     concept: Concept | None
 
 
@@ -136,17 +140,18 @@ def summary(name: str, measured: list[Measured]) -> None:
           f"under a second: {'met' if costliest.cpu_s < 1.0 else 'NOT met'}")
 
 
-HOSTILE = [
-    ("query, count 999999999", "GET", "/query", {"q": "P(Office|objects Chair=999999999)"}),
-    ("query, count 10000000", "GET", "/query", {"q": "P(Office|objects Chair=10000000)"}),
-    ("query, 330 nested not", "GET", "/query", {"q": "P(" + "not " * 330 + "Office|region 1)"}),
-    ("query, 140 x 'not some near.'", "GET", "/query",
-     {"q": "P(" + "not some near." * 140 + "Chair|region 3)"}),
-    ("query, 40 distinct restrictions", "GET", "/query",
-     {"q": "P(" + " or ".join(f"some near.only near.({a} or {b})" for a, b in
-                              list(itertools.permutations(LABELS, 2))[:40])
-           + "|objects " + ",".join(f"{label}=1" for label in LABELS) + ")"}),
+HOSTILE_QUERIES = [
+    ("query, count 999999999", "P(Office|objects Chair=999999999)"),
+    ("query, count 10000000", "P(Office|objects Chair=10000000)"),
+    ("query, 330 nested not", "P(" + "not " * 330 + "Office|region 1)"),
+    ("query, 140 x 'not some near.'", "P(" + "not some near." * 140 + "Chair|region 3)"),
+    ("query, 40 distinct restrictions",
+     "P(" + " or ".join(f"some near.only near.({a} or {b})"
+                        for a, b in list(itertools.permutations(LABELS, 2))[:40])
+     + "|objects " + ",".join(f"{label}=1" for label in LABELS) + ")"),
 ]
+DISTINCT_DETECTIONS = {"detections": [{"label": LABELS[k % 10], "likelihood": [1 + k / 1000, 5.0]}
+                                      for k in range(1000)]}
 
 
 def cpu_seconds(pid: int) -> float:
@@ -163,16 +168,14 @@ def hostile_table() -> None:
             assert server.process is not None
             pid = server.process.pid
             server.client.get("/query", params={"q": "P(Office|region 3)"})  # warm
-            soft = {"detections": [{"label": LABELS[k % 10], "likelihood": [1 + k / 1000, 5.0]}
-                                   for k in range(1000)]}
-            cases = [*HOSTILE, ("classify, 1000 distinct detections", "POST", "/classify",
-                                soft)]
-            for name, method, path, payload in cases:
+            sends: list[tuple[str, Callable[[], httpx.Response]]] = [
+                (name, partial(server.client.get, "/query", params={"q": text}))
+                for name, text in HOSTILE_QUERIES]
+            sends.append(("classify, 1000 distinct detections",
+                          partial(server.client.post, "/classify", json=DISTINCT_DETECTIONS)))
+            for name, send in sends:
                 before, start = cpu_seconds(pid), time.perf_counter()
-                if method == "GET":
-                    answer = server.client.get(path, params=payload)
-                else:
-                    answer = server.client.post(path, json=payload)
+                answer = send()
                 wall = time.perf_counter() - start
                 print(f"{name:36s} {answer.status_code:6d} {1e3 * wall:8.1f} "
                       f"{1e3 * (cpu_seconds(pid) - before):13.0f}", flush=True)

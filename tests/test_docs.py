@@ -18,8 +18,8 @@ from starlette.routing import BaseRoute
 from api.cli import build_parser
 from api.service.settings import Settings
 from api.web.app import create_app
+from tests.support import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 ARCHITECTURE = DOCS / "architecture.md"
 PACKAGES = ("ontology", "credal", "perception", "mapping", "api", "benchmarks")
@@ -236,9 +236,6 @@ def repository_files() -> tuple[Path, ...]:
 
 # Built from pieces so that this file does not match itself.
 OUTSIDE = ("DESIGN" + ".md", "../" + "shared", "/" + "work/")
-#: References still to fix, (file, needle): each must still be there, so that a fixed one
-#: is taken off this list.
-PENDING = {("credal/inference/l2u.py", OUTSIDE[0])}
 
 
 def hits_of(needle: str) -> list[str]:
@@ -251,13 +248,8 @@ def hits_of(needle: str) -> list[str]:
 
 @pytest.mark.parametrize("needle", OUTSIDE)
 def test_no_file_refers_outside_the_tree(needle: str) -> None:
-    pending = {file for file, pending_needle in PENDING if pending_needle == needle}
     hits = hits_of(needle)
-    assert not [hit for hit in hits if hit.partition(":")[0] not in pending], (
-        f"{needle!r} refers outside the repository: {hits}")
-    for file in pending:
-        assert any(hit.startswith(f"{file}:") for hit in hits), (
-            f"{file} does not refer to {needle!r}: take it off PENDING")
+    assert not hits, f"{needle!r} refers outside the repository: {hits}"
 
 
 def anchors_of(page: Path) -> set[str]:

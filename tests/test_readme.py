@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from ontology import default_ontology, parse
-from tests.api_server import Server
+from tests.support import ROOT
+from tests.support.api_server import Server
 
-ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
@@ -52,7 +52,7 @@ def write_camera_frame(frame: Path, library: Path) -> None:
     import cv2
 
     from perception.synthetic.scenes import make_scene, make_template_set
-    from tests.test_api_images import EASY
+    from tests.api.web.test_images import EASY
 
     templates = make_template_set(["Chair", "Monitor"], seed=4)
     templates.write(library)
@@ -62,6 +62,7 @@ def write_camera_frame(frame: Path, library: Path) -> None:
 
 
 @pytest.mark.skipif(shutil.which("curl") is None, reason="the examples use curl")
+@pytest.mark.slow
 def test_the_service_examples_run(tmp_path: Path) -> None:
     """The Quick start query and every write example, in order, as a shell runs them,
     against ``credalmap serve`` with the sample tour; curl fails on any 4xx or 5xx. The

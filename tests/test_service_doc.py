@@ -14,10 +14,10 @@ from pathlib import Path
 import pytest
 
 from ontology import DEFAULT_ONTOLOGY_PATH
-from tests.api_server import Server
+from tests.support import ROOT
+from tests.support.api_server import Server, running
 from tests.test_readme import write_camera_frame
 
-ROOT = Path(__file__).resolve().parents[1]
 DOC = (ROOT / "docs" / "service.md").read_text(encoding="utf-8")
 STATUS = re.compile(r"\s+\((\d{3})[^)]*\)$")
 
@@ -63,20 +63,21 @@ def test_the_page_shows_examples_of_every_write() -> None:
 
 
 @pytest.mark.skipif(shutil.which("curl") is None, reason="the examples use curl")
+@pytest.mark.slow
 def test_the_examples_answer_as_shown(tmp_path: Path) -> None:
-    server = Server(tmp_path / "data").start()
     here = tmp_path / "here"
     here.mkdir()
-    write_camera_frame(here / "frame.png", server.data_dir / "templates")
-    shutil.copy(next((server.data_dir / "templates" / "Chair").iterdir()), here / "Chair-1.png")
     bad = DOC.split("With `bad.cralc`\n\n")[1].split("\n\n")[0]
     (here / "bad.cralc").write_text("\n".join(line[4:] for line in bad.splitlines()) + "\n")
     (here / "indoor.cralc").write_text(DEFAULT_ONTOLOGY_PATH.read_text().replace(
         "P(contains) in [0.2, 0.8]", "P(contains) in [0.3, 0.8]"))
-    environment = (f'B={server.url}; A="Authorization: Bearer {server.token}"; '
-                   "J='Content-Type: application/json'; ")
     ran = 0
-    try:
+    with running(Server(tmp_path / "data")) as server:
+        write_camera_frame(here / "frame.png", server.data_dir / "templates")
+        shutil.copy(next((server.data_dir / "templates" / "Chair").iterdir()),
+                    here / "Chair-1.png")
+        environment = (f'B={server.url}; A="Authorization: Bearer {server.token}"; '
+                       "J='Content-Type: application/json'; ")
         for command, response in examples():
             if "…" in command or "-sN" in command:  # a placeholder; an endless stream
                 continue
@@ -91,7 +92,4 @@ def test_the_examples_answer_as_shown(tmp_path: Path) -> None:
                 assert json.loads(answer)["error"] == body["error"], command
             elif isinstance(body, dict):
                 assert set(json.loads(answer)) == set(body), command
-        assert ran >= 25
-        server.assert_no_server_errors()
-    finally:
-        server.close()
+    assert ran >= 25

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 from credal.grounding import MAX_GROUNDING_DEPTH, GroundingCost
 from ontology import MAX_CONCEPT_DEPTH, MAX_CONCEPT_SIZE
@@ -108,7 +109,7 @@ class Limits:
     def overridden(self, assignments: list[str]) -> Limits:
         """These limits with ``NAME=VALUE`` assignments applied (``none`` turns an
         optional one off); ``ValueError`` naming a bad one."""
-        changes: dict[str, int | None] = {}
+        changes: dict[str, Any] = {}
         for assignment in assignments:
             name, equals, text = assignment.partition("=")
             name = name.strip()

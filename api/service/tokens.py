@@ -14,13 +14,13 @@ import os
 import secrets
 from pathlib import Path
 
-from api.service.errors import no_such_map
+from api.service.errors import ServiceError, no_such_map
 from api.service.settings import Settings
 
 TOKEN_BYTES = 32
 
 
-class TokenFileError(OSError):
+class TokenFileError(ServiceError, OSError):
     """The token file exists but cannot be used (unreadable, empty, too open)."""
 
 

@@ -37,4 +37,5 @@ def _pose(pose: PoseIn) -> Pose:
     """A pose in either form of the contract, as the map takes it."""
     if isinstance(pose, Pose2D):
         return (pose.x, pose.y, pose.theta)
-    return tuple(pose)
+    x, y, theta = pose
+    return (x, y, theta)

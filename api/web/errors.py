@@ -1,16 +1,20 @@
 """Errors over HTTP: the handlers that give every refusal the same JSON body
 (``{"error": ..., "details": [...]}``), and the OpenAPI entries that document it.
 
-The service raises its own errors (``api.service.errors``, each with its status);
-FastAPI's validation errors and Starlette's HTTP errors get the same body, a body that
-is not JSON is a 400 saying where it broke (line and column), a 405 lists every method
-of the path in ``Allow``, and anything else is a bug: a 500, logged with its traceback.
+The service's refusals (``api.service.errors``) carry their status; the project's input
+errors (``InputError``) are a 400; FastAPI's validation errors and Starlette's HTTP errors
+get the same body, a body that is not JSON is a 400 saying where it broke (line and
+column), and a 405 lists every method of the path in ``Allow``. Anything else is a bug: a
+500 whose body and log line (with the traceback) carry one short random error id, so a
+report can be matched to its traceback.
 """
 
 from __future__ import annotations
 
 import json
 import logging
+import secrets
+from collections.abc import Sequence
 from typing import Any
 
 from fastapi import FastAPI, Request
@@ -22,6 +26,7 @@ from starlette.types import Send
 from api.service.errors import ApiError
 from api.web.models import ErrorOut
 from api.web.routing import allowed_methods
+from ontology.errors import InputError
 
 log = logging.getLogger("credalmap.api")
 
@@ -53,17 +58,22 @@ JSON_BODY_ERRORS = errors(400, 413, 415, 422)
 READ_ERRORS = errors(404, 422)
 
 
+ERROR_ID_BYTES = 6
+"""Random bytes of a 500's error id: 12 hex digits, unique among any server's logs."""
+
+
 def error_body(message: str, details: list[str] | None = None) -> dict[str, Any]:
     return {"error": message, "details": details or []}
 
 
 def _error(status: int, message: str, details: list[str] | None = None,
-           headers: dict[str, str] | None = None) -> JSONResponse:
-    return JSONResponse(error_body(message, details), status_code=status, headers=headers)
+           headers: dict[str, str] | None = None, **extra: str) -> JSONResponse:
+    return JSONResponse(error_body(message, details) | extra, status_code=status,
+                        headers=headers)
 
 
 async def send_error(send: Send, status: int, message: str,
-                     headers: list[tuple[bytes, bytes]] = ()) -> None:
+                     headers: Sequence[tuple[bytes, bytes]] = ()) -> None:
     """The same error body, sent by a pure ASGI middleware (before any route runs)."""
     payload = json.dumps(error_body(message)).encode()
     await send({
@@ -101,6 +111,10 @@ def install_error_handlers(app: FastAPI) -> None:
     async def api_error(_: Request, error: ApiError) -> JSONResponse:
         return _error(error.status, error.message, error.details)
 
+    @app.exception_handler(InputError)
+    async def input_error(_: Request, error: InputError) -> JSONResponse:
+        return _error(400, str(error))
+
     @app.exception_handler(RequestValidationError)
     async def invalid_request(request: Request, error: RequestValidationError) -> JSONResponse:
         not_json = json_error_message(error)
@@ -135,9 +149,13 @@ def install_error_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(Exception)
     async def bug(request: Request, error: Exception) -> JSONResponse:
-        # Only true bugs get here: every bad input is refused earlier with a 4xx.
-        log.exception("internal error on %s %s", request.method, request.url.path)
-        return _error(500, "internal error (logged on the server)")
+        # Only bugs get here (an InternalError, or any error that is not the project's
+        # input error): every bad input is refused above with a 4xx.
+        error_id = secrets.token_hex(ERROR_ID_BYTES)
+        log.error("internal error on %s %s (error id %s)", request.method, request.url.path,
+                  error_id, exc_info=error)
+        return _error(500, f"internal error {error_id} (logged on the server)",
+                      error_id=error_id)
 
 
 def documented_as_served(schema: dict[str, Any]) -> dict[str, Any]:

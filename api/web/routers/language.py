@@ -14,7 +14,7 @@ from api.service.live_maps import LiveMap
 from api.service.map_language import Description
 from api.service.services import Services
 from api.web.deps import MapId, ReadableMap, ServicesDep, require_writer
-from api.web.errors import READ_ERRORS, WRITE_ERRORS, errors
+from api.web.errors import JSON_BODY_ERRORS, READ_ERRORS, WRITE_ERRORS, errors
 from api.web.map_views import regions_view
 from api.web.models import (
     AnswerIn,
@@ -25,10 +25,12 @@ from api.web.models import (
     QuestionOut,
     SpeakerOut,
 )
+from api.web.routing import TokenFirstRoute
 from mapping.language import Grounding, Question
 
-router = APIRouter(prefix="/maps", tags=["language"])
+router = APIRouter(prefix="/maps", tags=["language"], route_class=TokenFirstRoute)
 LANGUAGE_WRITE_ERRORS = {**errors(400, 404, 409), **WRITE_ERRORS}
+LANGUAGE_BODY_ERRORS = {**LANGUAGE_WRITE_ERRORS, **JSON_BODY_ERRORS}
 
 
 def _description_out(description: Description) -> DescriptionOut:
@@ -54,9 +56,9 @@ def _language_out(live: LiveMap, services: Services) -> LanguageOut:
         )
 
 
-@router.post("/{map_id}/descriptions", status_code=201, response_model=LanguageOut,
+@router.post("/{map_id:map_id}/descriptions", status_code=201, response_model=LanguageOut,
              dependencies=[Depends(require_writer)],
-             responses=LANGUAGE_WRITE_ERRORS)
+             responses=LANGUAGE_BODY_ERRORS)
 def describe(map_id: MapId, body: DescriptionIn, services: ServicesDep) -> LanguageOut:
     """Ground a description on the map's regions ("this is the office", "okay, the
     classroom is down the hall on the left"); 400 with the column where reading stopped
@@ -66,7 +68,7 @@ def describe(map_id: MapId, body: DescriptionIn, services: ServicesDep) -> Langu
     return _language_out(services.maps.get(map_id), services)
 
 
-@router.get("/{map_id}/descriptions", response_model=LanguageOut, responses=READ_ERRORS)
+@router.get("/{map_id:map_id}/descriptions", response_model=LanguageOut, responses=READ_ERRORS)
 def descriptions(live: ReadableMap, services: ServicesDep) -> LanguageOut:
     """What was said to the map, where each place spoken of is believed to be, and the
     regions' label distributions."""
@@ -80,7 +82,7 @@ def _question_out(question: Question | None, asked: bool) -> QuestionOut | None:
                        gain=question.gain, cost=question.cost, asked=asked)
 
 
-@router.get("/{map_id}/question", response_model=QuestionOut | None, responses=READ_ERRORS)
+@router.get("/{map_id:map_id}/question", response_model=QuestionOut | None, responses=READ_ERRORS)
 def question(live: ReadableMap, services: ServicesDep) -> QuestionOut | None:
     """The yes/no question worth asking now, or null; reading it changes nothing. It is
     the open question if the map asked one and nothing changed since (``asked`` true),
@@ -88,7 +90,7 @@ def question(live: ReadableMap, services: ServicesDep) -> QuestionOut | None:
     return _question_out(*services.maps.suggested_question(live.record.id))
 
 
-@router.post("/{map_id}/question", response_model=QuestionOut | None,
+@router.post("/{map_id:map_id}/question", response_model=QuestionOut | None,
              dependencies=[Depends(require_writer)], responses=LANGUAGE_WRITE_ERRORS)
 def ask(map_id: MapId, services: ServicesDep) -> QuestionOut | None:
     """Ask the question worth asking now (logged, as an answer is: the cost of bothering
@@ -97,8 +99,8 @@ def ask(map_id: MapId, services: ServicesDep) -> QuestionOut | None:
     return _question_out(services.maps.ask(map_id), asked=True)
 
 
-@router.post("/{map_id}/answers", status_code=201, response_model=LanguageOut,
-             dependencies=[Depends(require_writer)], responses=LANGUAGE_WRITE_ERRORS)
+@router.post("/{map_id:map_id}/answers", status_code=201, response_model=LanguageOut,
+             dependencies=[Depends(require_writer)], responses=LANGUAGE_BODY_ERRORS)
 def answer(map_id: MapId, body: AnswerIn, services: ServicesDep) -> LanguageOut:
     """Answer a question: 400 if it was never asked, 409 if it was already answered."""
     services.maps.answer(map_id, body.question_id, body.yes)

@@ -95,3 +95,50 @@ def test_unwritable_output_is_an_error_not_a_traceback(
     target = tmp_path / "no" / "such" / "dir" / "out.ttl"
     assert main(["convert", str(DEFAULT_ONTOLOGY_PATH), str(target)]) == 1
     assert f"cannot write {target}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("how", ["same path", "another spelling", "symbolic link", "hard link"])
+def test_converting_a_file_onto_itself_is_refused_and_writes_nothing(
+    how: str, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    source = tmp_path / "house.cralc"
+    original = "# my comments\n" + DEFAULT_ONTOLOGY_PATH.read_text(encoding="utf-8")
+    source.write_text(original, encoding="utf-8")
+    target = {
+        "same path": source,
+        "another spelling": tmp_path / "." / "sub" / ".." / "house.cralc",
+        "symbolic link": tmp_path / "link.cralc",
+        "hard link": tmp_path / "hard.cralc",
+    }[how]
+    (tmp_path / "sub").mkdir()
+    if how == "symbolic link":
+        target.symlink_to(source)
+    elif how == "hard link":
+        target.hardlink_to(source)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert main(["convert", str(source), str(target)]) == 2
+    err = capsys.readouterr().err
+    assert "is the input file" in err and "would overwrite it" in err
+    assert source.read_text(encoding="utf-8") == original
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_a_converted_file_gets_the_umask_mode(tmp_path: Path) -> None:
+    import os
+
+    target = tmp_path / "indoor.ttl"
+    previous = os.umask(0o027)
+    try:
+        assert main(["convert", str(DEFAULT_ONTOLOGY_PATH), str(target)]) == 0
+    finally:
+        os.umask(previous)
+    assert target.stat().st_mode & 0o777 == 0o640
+
+
+def test_replacing_a_file_keeps_its_mode(tmp_path: Path) -> None:
+    target = tmp_path / "indoor.cralc"
+    target.write_text("old\n", encoding="utf-8")
+    target.chmod(0o604)
+    assert main(["convert", str(DEFAULT_ONTOLOGY_PATH), str(target)]) == 0
+    assert target.stat().st_mode & 0o777 == 0o604
+    assert text.read(target) == default_ontology()

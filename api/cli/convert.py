@@ -3,12 +3,14 @@
 Formats come from the extensions: ``.cralc``/``.txt`` (the text format), ``.owl``/``.rdf``
 (RDF/XML), ``.ttl`` (Turtle), ``.nt`` (N-Triples). The input is read and validated in full
 before anything is written, and the output is replaced atomically, so a bad input leaves
-OUT exactly as it was.
+OUT exactly as it was. OUT may not be IN itself (by path, symbolic link or hard link):
+a canonical rewrite would drop the comments and layout a person wrote.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -37,6 +39,10 @@ def run(args: argparse.Namespace) -> int:
     except UnknownFormatError as error:
         print(f"credalmap convert: {error}", file=sys.stderr)
         return 2
+    if _same_file(args.input, args.output):
+        print(f"credalmap convert: {args.output} is the input file {args.input}: converting "
+              "would overwrite it (and its comments); choose another OUT", file=sys.stderr)
+        return 2
     try:
         ontology = read_ontology(args.input)
     except OntologyError as error:
@@ -51,3 +57,13 @@ def run(args: argparse.Namespace) -> int:
         return 1
     print(f"wrote {args.output}: {len(ontology.concepts)} concepts, {len(ontology.roles)} roles")
     return 0
+
+
+def _same_file(first: Path, second: Path) -> bool:
+    """Whether two paths name one file: the same resolved path, or the same inode."""
+    if first.resolve() == second.resolve():
+        return True
+    try:
+        return os.path.samefile(first, second)
+    except OSError:  # one of them does not exist (yet)
+        return False

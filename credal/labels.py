@@ -35,6 +35,7 @@ from functools import lru_cache
 
 from credal.classify import Classification, classify_concepts
 from credal.grounding import GroundingOptions, Objects
+from ontology.grounding import place_leaves
 from ontology.model import Ontology
 from ontology.syntax import Concept, ConceptName
 
@@ -51,9 +52,7 @@ def region_labels(
 
 @lru_cache(maxsize=32)
 def _labels(ontology: Ontology, root: str) -> tuple[tuple[str, Concept], ...]:
-    places = [c for c in ontology.concepts_under(root) if c != root]
-    inner = {p for c in places for p in ontology.told_superconcepts(c)}
-    return tuple((c, ConceptName(c)) for c in places if c not in inner)
+    return tuple((c, ConceptName(c)) for c in place_leaves(ontology, root))
 
 
 def label_intervals(

@@ -3,7 +3,9 @@
 An ``Ontology`` can only exist valid: its constructor runs the full validation and
 raises ``OntologyError`` otherwise, so no caller ever holds a half-built ontology.
 Equality is by meaning, not by layout: axiom order and how declarations are grouped
-do not matter (RDF has neither), so text -> OWL -> text compares equal.
+do not matter (RDF has neither), so text -> OWL -> text compares equal. What is true
+but worth a person's attention (places that cannot be classified yet, region labels
+that may overlap) is in ``warnings``.
 """
 
 from __future__ import annotations
@@ -12,7 +14,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
 
+from ontology.errors import Diagnostic, OntologyError
+from ontology.grounding import GroundingRoles
 from ontology.syntax import (
+    GROUNDING_DECLARATIONS,
     And,
     Axiom,
     Concept,
@@ -21,6 +26,8 @@ from ontology.syntax import (
     Definition,
     Inclusion,
     Interval,
+    LabelDeclaration,
+    NegativeLabels,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
@@ -44,6 +51,9 @@ class Ontology:
 
         object.__setattr__(self, "axioms", tuple(self.axioms))
         validate(self.axioms)
+        errors, _ = self._grounding_check
+        if errors:
+            raise OntologyError(errors)
 
     @classmethod
     def of(cls, axioms: Iterable[Axiom], iri: str | None = None) -> Ontology:
@@ -52,13 +62,13 @@ class Ontology:
     # -- equality by meaning -------------------------------------------------
     @cached_property
     def _key(self) -> tuple[frozenset, ...]:
-        logical = frozenset(
-            a
-            for a in self.axioms
-            if not isinstance(a, ConceptDeclaration | RoleDeclaration | TypeDeclaration)
-        )
+        skipped = (ConceptDeclaration, RoleDeclaration, TypeDeclaration, *GROUNDING_DECLARATIONS)
+        logical = frozenset(a for a in self.axioms if not isinstance(a, skipped))
         types = frozenset((t.name, frozenset(t.concepts)) for t in self.types.values())
-        return (frozenset(self.concepts), frozenset(self.roles), types, logical)
+        grounding = frozenset(
+            _grounding_meaning(a) for a in self.axioms if isinstance(a, GROUNDING_DECLARATIONS)
+        )
+        return (frozenset(self.concepts), frozenset(self.roles), types, logical, grounding)
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Ontology) and self._key == other._key
@@ -82,6 +92,28 @@ class Ontology:
     @cached_property
     def types(self) -> dict[str, TypeDeclaration]:
         return {a.name: a for a in self.axioms if isinstance(a, TypeDeclaration)}
+
+    # -- grounding roles -------------------------------------------------------
+    @cached_property
+    def grounding(self) -> GroundingRoles:
+        """Which concepts are the place and object roots, the detector's and the regions'
+        labels, what a detection sets false: declared in the file or defaulted
+        (``ontology.grounding``)."""
+        from ontology.grounding import resolve
+
+        return resolve(self)
+
+    @property
+    def warnings(self) -> tuple[Diagnostic, ...]:
+        """What is valid but keeps the ontology from being used fully (e.g. no place root:
+        its places cannot be classified)."""
+        return tuple(self._grounding_check[1])
+
+    @cached_property
+    def _grounding_check(self) -> tuple[list[Diagnostic], list[Diagnostic]]:
+        from ontology.grounding import check
+
+        return check(self)
 
     # -- lookups by concept name ----------------------------------------------
     @cached_property
@@ -149,3 +181,14 @@ class Ontology:
     def concepts_under(self, root: str) -> tuple[str, ...]:
         """``root`` and every concept told to be under it, in declaration order."""
         return tuple(c for c in self.concepts if c == root or root in self.told_superconcepts(c))
+
+
+def _grounding_meaning(axiom: Axiom) -> tuple:
+    """A grounding declaration without the order of its lists (RDF keeps none)."""
+    match axiom:
+        case LabelDeclaration(kind=kind, names=names):
+            return ("labels", kind, frozenset(names))
+        case NegativeLabels(label=label, sets_false=sets_false, keeps=keeps):
+            listed = None if sets_false is None else frozenset(sets_false)
+            return ("negatives", label, listed, frozenset(keeps))
+    return ("axiom", axiom)

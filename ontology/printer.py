@@ -28,11 +28,14 @@ from ontology.syntax import (
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
+    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Top,
     TypeDeclaration,
 )
@@ -43,6 +46,16 @@ KEYWORDS = frozenset(
      "only", "top", "bottom", "in", "P"}
 )
 
+#: Words of the grounding declarations (``place root X``, ``detection of L sets false
+#: other labels except M``, ...). They are keywords only where such a declaration has
+#: them, so roles and types may still be named ``place`` or ``object``; a concept may not,
+#: because a concept name can start a statement (``place sub X``) or sit where ``other``
+#: and ``nothing`` may.
+GROUNDING_WORDS = frozenset(
+    {"place", "object", "root", "detector", "region", "labels", "detection", "of", "sets",
+     "false", "other", "except", "nothing"}
+)
+
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _IRI = re.compile(r"[^<>\s]*")
 _LINE_WIDTH = 100
@@ -51,9 +64,11 @@ _LINE_WIDTH = 100
 _OR, _AND, _PREFIX, _ATOM = 1, 2, 3, 4
 
 
-def is_name(text: str) -> bool:
-    """Whether ``text`` can be written as a concept, role or type name in the text format."""
-    return _NAME.fullmatch(text) is not None and text not in KEYWORDS
+def is_name(text: str, kind: str = "concept") -> bool:
+    """Whether ``text`` can be written as a name of ``kind`` (concept, role or type) in the
+    text format."""
+    reserved = KEYWORDS | GROUNDING_WORDS if kind == "concept" else KEYWORDS
+    return _NAME.fullmatch(text) is not None and text not in reserved
 
 
 def is_iri(text: str) -> bool:
@@ -122,7 +137,22 @@ def format_axiom(axiom: Axiom) -> str:
             return f"P({name}{condition}) in {format_interval(interval)}"
         case RoleAssessment(role=role, interval=interval):
             return f"P({role}) in {format_interval(interval)}"
+        case RootDeclaration(kind=kind, name=name):
+            return f"{kind} root {name}"
+        case LabelDeclaration(kind=kind, names=names):
+            return _listing(f"{kind} labels ", names)
+        case NegativeLabels():
+            return _negative_labels(axiom)
     raise TypeError(f"not an axiom: {axiom!r}")
+
+
+def _negative_labels(axiom: NegativeLabels) -> str:
+    head = "detection" + (f" of {axiom.label}" if axiom.label is not None else "") + " sets false "
+    if axiom.sets_false is None:
+        if not axiom.keeps:
+            return head + "other labels"
+        return _listing(head + "other labels except ", axiom.keeps)
+    return _listing(head, axiom.sets_false) if axiom.sets_false else head + "nothing"
 
 
 def _wrapped(head: str, body: Concept) -> str:

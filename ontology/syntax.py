@@ -10,6 +10,7 @@ meaning.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 
 @dataclass(frozen=True)
@@ -205,6 +206,56 @@ class RoleAssessment(Axiom):
     role: str
     interval: Interval
     span: Span | None = _span()
+
+
+# ---------------------------------------------------------------------------
+# Grounding declarations: the roles concepts play when places are classified
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RootDeclaration(Axiom):
+    """``place root Environment`` or ``object root Object``: the concept every place (every
+    detected object) is an instance of; the place and object concepts are those under it."""
+
+    kind: Literal["place", "object"]
+    name: str
+    span: Span | None = _span()
+    name_span: Span | None = _span()
+
+
+@dataclass(frozen=True)
+class LabelDeclaration(Axiom):
+    """``detector labels Table, Chair`` (what a detector reports) or ``region labels Office,
+    Hallway`` (the labels of a map's regions, which exclude each other)."""
+
+    kind: Literal["detector", "region"]
+    names: tuple[str, ...]
+    span: Span | None = _span()
+    name_spans: tuple[Span | None, ...] = _name_spans()
+
+
+@dataclass(frozen=True)
+class NegativeLabels(Axiom):
+    """``detection [of L] sets false ...``: the labels a detected object does not have.
+
+    ``label`` None is the rule for every detector label without one of its own.
+    ``sets_false`` lists the labels set false (``()`` for ``nothing``), or is None for
+    ``other labels``: every detector label but the detected one and those in ``keeps``
+    (``other labels except Board``). ``name_spans`` locates the names of ``sets_false``
+    or of ``keeps``.
+    """
+
+    label: str | None
+    sets_false: tuple[str, ...] | None
+    keeps: tuple[str, ...] = ()
+    span: Span | None = _span()
+    label_span: Span | None = _span()
+    name_spans: tuple[Span | None, ...] = _name_spans()
+
+
+#: The statements that declare grounding roles rather than say something about concepts.
+GROUNDING_DECLARATIONS = (RootDeclaration, LabelDeclaration, NegativeLabels)
 
 
 def concept_names_in(concept: Concept) -> set[str]:

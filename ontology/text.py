@@ -10,6 +10,12 @@ A file is a sequence of statements in any order, ``#`` comments to end of line::
     Table sub Object                              # an inclusion
     P(Table | Object) in [0.2, 0.8]               # a probabilistic inclusion
     Desk equiv Table and some near.Chair          # a definition
+    place root Environment                        # grounding roles (ontology.grounding)
+    object root Object
+    detector labels Table, Chair
+    region labels Office, Hallway
+    detection sets false other labels             # what a detection says of other labels
+    detection of Chair sets false nothing
 
 Operators, loosest first: ``or``, ``and``, then the prefix operators ``not``, ``some r.``,
 ``only r.`` (so ``some r.A and B`` is ``(some r.A) and B``); ``top`` and ``bottom``. The
@@ -17,9 +23,11 @@ Unicode symbols ⊑ ≡ ⊓ ⊔ ¬ ∃ ∀ ⊤ ⊥ ∈ may replace ``sub equiv a
 bottom in``.
 
 Parsing is a lark LALR grammar with positions on every node, so validation reports
-``file:line:col``. ``P(x) in [a, b]`` is a role assessment when ``x`` is declared as a
-role (declarations may come after the use), else a prior. Printing (``dumps``) is
-canonical, each concept and axiom printed by ``ontology.printer``.
+``file:line:col``; ``ontology.parsing`` feeds it tokens, words its syntax errors and
+resynchronises after one, so a file reports all of them. ``P(x) in [a, b]`` is a role
+assessment when ``x`` is declared as a role (declarations may come after the use), else a
+prior. Printing (``dumps``) is canonical, each concept and axiom printed by
+``ontology.printer``.
 """
 
 from __future__ import annotations
@@ -31,15 +39,16 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, Tree, UnexpectedCharacters, UnexpectedInput, v_args
-from lark.lexer import TerminalDef
+from lark import Lark, Token, Transformer, v_args
 from lark.tree import Meta
 
 from ontology.errors import Diagnostic, OntologyFormatError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
+from ontology.parsing import IRI_PATTERN, NAME_PATTERN, NUMBER_PATTERN, parse_tokens
 from ontology.printer import format_axiom, is_iri
 from ontology.syntax import (
+    GROUNDING_DECLARATIONS,
     And,
     Axiom,
     Bottom,
@@ -51,11 +60,14 @@ from ontology.syntax import (
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
+    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Span,
     Top,
     TypeDeclaration,
@@ -64,11 +76,13 @@ from ontology.syntax import (
 __all__ = ["dumps", "parse", "parse_concept", "read", "write"]
 
 _GRAMMAR = r"""
-start: _statement*
+statement: _statement
 concept_only: concept
 
 _statement: header | concept_declaration | role_declaration | type_declaration
           | inclusion | definition | probability
+          | place_root | object_root | detector_labels | region_labels
+          | default_negatives | label_negatives
 
 header: "ontology" IRI
 concept_declaration: "concept" _names
@@ -80,6 +94,18 @@ inclusion: concept _sub concept
 definition: concept _equiv concept
 probability: "P" "(" concept ["|" concept] ")" _in interval
 interval: "[" NUMBER "," NUMBER "]"
+
+place_root: "place" "root" NAME
+object_root: "object" "root" NAME
+detector_labels: "detector" "labels" _names
+region_labels: "region" "labels" _names
+default_negatives: "detection" "sets" "false" _negated
+label_negatives: "detection" "of" detected "sets" "false" _negated
+detected: _names
+_negated: listed_labels | other_labels | no_labels
+listed_labels: _names
+other_labels: "other" "labels" ("except" _names)?
+no_labels: "nothing"
 
 ?concept: conjunction
         | conjunction (_or conjunction)+ -> disjunction
@@ -105,43 +131,39 @@ _top: "top" | "⊤"
 _bottom: "bottom" | "⊥"
 _in: "in" | "∈"
 
-NAME: /[A-Za-z_][A-Za-z0-9_]*/
-NUMBER: /-?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?/
-IRI: /<[^<>\s]*>/
-COMMENT: /#[^\n]*/
-
-%import common.WS
-%ignore WS
-%ignore COMMENT
-"""
-
-# How terminals read in "expected one of: ..." (string keywords read as themselves).
-_TERMINAL_WORDS = {
-    "NAME": "a name",
-    "NUMBER": "a number",
-    "IRI": "an IRI in <...>",
-    "$END": "end of input",
-}
+NAME: /{name}/
+NUMBER: /{number}/
+IRI: /{iri}/
+""".replace("{name}", NAME_PATTERN).replace("{number}", NUMBER_PATTERN).replace(
+    "{iri}", IRI_PATTERN)
 
 
 @cache
 def _parser() -> Lark:
-    # One parser for files and one start symbol for lone concept expressions (queries).
+    # One start symbol for a statement of a file, one for a lone concept expression
+    # (queries).
+    # Its tables only: tokens come from ontology.parsing, which knows the soft keywords.
     return Lark(_GRAMMAR, parser="lalr", lexer="basic", propagate_positions=True,
                 maybe_placeholders=True,
-                start=["start", "concept_only"])
+                start=["statement", "concept_only"])
 
 
 def parse(text: str, source: str = "<string>") -> Ontology:
     """Parse the text of an ontology; ``source`` names it in error messages."""
     with _nesting_guard(source):
-        tree = _parse_tree(text, source, "start")
+        trees, diagnostics = parse_tokens(_parser(), text, source, "statement", recover=True)
         builder = _Builder(source)
-        statements = builder.transform(tree).children
+        statements = [builder.transform(tree).children[0] for tree in trees]
         axioms, iri = _resolve(statements, builder.diagnostics)
-        if builder.diagnostics:
-            raise OntologyFormatError(builder.diagnostics)
+        diagnostics += builder.diagnostics
+        if diagnostics:
+            raise OntologyFormatError(sorted(diagnostics, key=_position))
         return Ontology(tuple(axioms), iri)
+
+
+def _position(diagnostic: Diagnostic) -> tuple[int, int]:
+    span = diagnostic.span
+    return (span.line, span.column) if span is not None else (0, 0)
 
 
 def parse_concept(text: str, source: str = "<query>") -> Concept:
@@ -150,8 +172,11 @@ def parse_concept(text: str, source: str = "<query>") -> Concept:
     Only syntax is checked: whether the names exist depends on the ontology it is used with.
     """
     with _nesting_guard(source):
-        tree = _parse_tree(text, source, "concept_only")
-        return _Builder(source).transform(tree).children[0]
+        trees, diagnostics = parse_tokens(_parser(), text, source, "concept_only",
+                                          recover=False)
+        if diagnostics:
+            raise OntologyFormatError(diagnostics)
+        return _Builder(source).transform(trees[0]).children[0]
 
 
 @contextmanager
@@ -189,8 +214,9 @@ def read(path: str | os.PathLike[str]) -> Ontology:
 
 def dumps(ontology: Ontology) -> str:
     """The whole canonical text, one statement per line: the ``ontology`` header, one
-    ``concept`` and one ``role`` declaration, the ``type`` declarations, then every other
-    axiom in the ontology's order."""
+    ``concept`` and one ``role`` declaration, the ``type`` declarations, the grounding
+    declarations (roots, labels, then the default rule of negative labels before those of
+    single labels), then every other axiom in the ontology's order."""
     if ontology.iri is not None and not is_iri(ontology.iri):
         raise ValueError(f"IRI {ontology.iri!r} cannot be written in an ontology header")
     header = [f"ontology <{ontology.iri}>"] if ontology.iri is not None else []
@@ -200,65 +226,32 @@ def dumps(ontology: Ontology) -> str:
     if ontology.roles:
         declarations.append(format_axiom(RoleDeclaration(ontology.roles)))
     types = [format_axiom(t) for t in ontology.types.values()]
-    statements = [
-        format_axiom(a)
-        for a in ontology.axioms
-        if not isinstance(a, ConceptDeclaration | RoleDeclaration | TypeDeclaration)
-    ]
-    blocks = (header, declarations, types, statements)
+    grounding = [format_axiom(a) for a in _grounding_in_order(ontology)]
+    skipped = (ConceptDeclaration, RoleDeclaration, TypeDeclaration, *GROUNDING_DECLARATIONS)
+    statements = [format_axiom(a) for a in ontology.axioms if not isinstance(a, skipped)]
+    blocks = (header, declarations, types, grounding, statements)
     return "\n\n".join("\n".join(block) for block in blocks if block) + "\n"
+
+
+def _grounding_in_order(ontology: Ontology) -> list[Axiom]:
+    def rank(axiom: Axiom) -> int:
+        match axiom:
+            case RootDeclaration(kind=kind):
+                return 0 if kind == "place" else 1
+            case LabelDeclaration(kind=kind):
+                return 2 if kind == "detector" else 3
+            case NegativeLabels(label=label):
+                return 4 if label is None else 5
+        return 6
+
+    declared = [a for a in ontology.axioms if isinstance(a, GROUNDING_DECLARATIONS)]
+    return sorted(declared, key=rank)
 
 
 def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:
     """Write ``dumps(ontology)`` to ``path`` atomically: readers see the old or the new file,
     never half of one."""
     replace_atomically(path, dumps(ontology))
-
-
-# ---------------------------------------------------------------------------
-# Syntax errors
-# ---------------------------------------------------------------------------
-
-
-def _parse_tree(text: str, source: str, start: str) -> Tree:
-    try:
-        return _parser().parse(text, start=start)
-    except UnexpectedInput as error:
-        raise OntologyFormatError([_syntax_diagnostic(error, text, source)]) from error
-
-
-def _syntax_diagnostic(error: UnexpectedInput, text: str, source: str) -> Diagnostic:
-    """``unexpected 'x'; expected one of: ...`` with terminals named as people type them."""
-    token = getattr(error, "token", None)
-    if isinstance(error, UnexpectedCharacters):
-        found, line, column = repr(error.char), error.line, error.column
-    elif token is None or token.type == "$END":
-        # lark places the end of input on the last token; point just after the last text.
-        end = len(text.rstrip())
-        line = text.count("\n", 0, end) + 1
-        found, column = "end of input", end - text.rfind("\n", 0, end)
-    else:
-        found, line, column = repr(str(token)), error.line, error.column
-    state = getattr(error, "state", None)
-    expected = state.parse_conf.states[state.position] if state is not None else ()
-    words = sorted({_word(t) for t in expected if t in _terminals()} - {None})
-    message = f"unexpected {found}"
-    if words:
-        message += f"; expected one of: {', '.join(words)}"
-    return Diagnostic(Span(source, line, column), message)
-
-
-@cache
-def _terminals() -> dict[str, TerminalDef]:
-    return {t.name: t for t in _parser().terminals} | {"$END": None}
-
-
-def _word(terminal: str) -> str | None:
-    """The text a terminal stands for; None for the Unicode twin of an ASCII keyword."""
-    if terminal in _TERMINAL_WORDS:
-        return _TERMINAL_WORDS[terminal]
-    pattern = _terminals()[terminal].pattern
-    return repr(pattern.value) if pattern.value.isascii() else None
 
 
 # ---------------------------------------------------------------------------
@@ -280,6 +273,19 @@ class _Probability:
 class _Header:
     iri: str
     span: Span
+
+
+@dataclass(frozen=True)
+class _Negated:
+    """What ``sets false`` is followed by, before the rule knows its label."""
+
+    sets_false: tuple[str, ...] | None
+    keeps: tuple[str, ...]
+    name_spans: tuple[Span, ...]
+
+    def rule(self, label: str | None, label_span: Span | None, span: Span) -> NegativeLabels:
+        return NegativeLabels(label, self.sets_false, self.keeps, span, label_span,
+                              self.name_spans)
 
 
 class _Builder(Transformer):
@@ -321,6 +327,47 @@ class _Builder(Transformer):
         name, *concepts = children
         return TypeDeclaration(str(name), tuple(map(str, concepts)), self._at(meta),
                                tuple(self._at(c) for c in concepts))
+
+    @v_args(meta=True)
+    def place_root(self, meta: Meta, children: list[Token]) -> RootDeclaration:
+        return RootDeclaration("place", str(children[0]), self._at(meta), self._at(children[0]))
+
+    @v_args(meta=True)
+    def object_root(self, meta: Meta, children: list[Token]) -> RootDeclaration:
+        return RootDeclaration("object", str(children[0]), self._at(meta), self._at(children[0]))
+
+    @v_args(meta=True)
+    def detector_labels(self, meta: Meta, names: list[Token]) -> LabelDeclaration:
+        return LabelDeclaration("detector", tuple(map(str, names)), self._at(meta),
+                                tuple(self._at(n) for n in names))
+
+    @v_args(meta=True)
+    def region_labels(self, meta: Meta, names: list[Token]) -> LabelDeclaration:
+        return LabelDeclaration("region", tuple(map(str, names)), self._at(meta),
+                                tuple(self._at(n) for n in names))
+
+    @v_args(meta=True)
+    def default_negatives(self, meta: Meta, children: list[_Negated]) -> list[NegativeLabels]:
+        (negated,) = children
+        return [negated.rule(None, None, self._at(meta))]
+
+    @v_args(meta=True)
+    def label_negatives(self, meta: Meta, children: list) -> list[NegativeLabels]:
+        """``detection of A, B sets false ...`` is one rule per label, as it means."""
+        detected, negated = children
+        return [negated.rule(str(label), self._at(label), self._at(meta)) for label in detected]
+
+    def detected(self, names: list[Token]) -> list[Token]:
+        return names
+
+    def listed_labels(self, names: list[Token]) -> _Negated:
+        return _Negated(tuple(map(str, names)), (), tuple(self._at(n) for n in names))
+
+    def other_labels(self, names: list[Token]) -> _Negated:
+        return _Negated(None, tuple(map(str, names)), tuple(self._at(n) for n in names))
+
+    def no_labels(self, children: list) -> _Negated:
+        return _Negated((), (), ())
 
     @v_args(meta=True)
     def inclusion(self, meta: Meta, children: list[Concept]) -> Inclusion | None:
@@ -392,7 +439,9 @@ def _resolve(statements: list, diagnostics: list[Diagnostic]) -> tuple[list[Axio
     for statement in statements:
         if isinstance(statement, _Probability):
             statement = _probability_axiom(statement, roles, diagnostics)
-        if isinstance(statement, Axiom):
+        if isinstance(statement, list):  # the rules of negative labels
+            axioms += statement
+        elif isinstance(statement, Axiom):
             axioms.append(statement)
     return axioms, headers[0].iri if headers else None
 

@@ -12,7 +12,10 @@ a file sees all of them at once, each at its ``file:line:col``. The rules:
 - each role has exactly one assessment P(r);
 - the "uses" graph (definition bodies, superconcepts, conditions -> the concept they
   describe) is acyclic, each cycle reported once, named;
-- type declarations have unique names and list declared concepts.
+- type declarations have unique names and list declared concepts;
+- grounding declarations (``place root``, ``detector labels``, ...) name declared
+  concepts and are each made once (what they must say of the hierarchy is checked on the
+  valid ontology, ``ontology.grounding``).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 from ontology.errors import Diagnostic, OntologyError
+from ontology.grounding import declaration_problems
 from ontology.printer import format_concept, format_interval, is_name
 from ontology.syntax import (
     And,
@@ -34,11 +38,14 @@ from ontology.syntax import (
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
+    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Span,
     TypeDeclaration,
 )
@@ -53,6 +60,7 @@ def validate(axioms: Sequence[Axiom]) -> None:
     diagnostics += _check_probabilistic_shapes(axioms)
     diagnostics += _check_everything_has_a_probability(axioms, vocabulary)
     diagnostics += _check_acyclic(axioms)
+    diagnostics += declaration_problems(axioms)
     if diagnostics:
         raise OntologyError(sorted(diagnostics, key=_position))
 
@@ -80,7 +88,8 @@ class _DeclaredNames:
     roles: dict[str, Span | None]
 
 
-def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaration,
+def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaration
+                    | LabelDeclaration | NegativeLabels,
                     names: Sequence[str]) -> Iterator[tuple[str, Span | None]]:
     """Each name of a declaration with its own span (the declaration's when unknown)."""
     spans = axiom.name_spans if len(axiom.name_spans) == len(names) else ()
@@ -99,7 +108,7 @@ def _check_declarations(axioms: Sequence[Axiom]) -> tuple[_DeclaredNames, list[D
         else:
             continue
         for name, span in _declared_names(axiom, axiom.names):
-            if not is_name(name):
+            if not is_name(name, kind):
                 diagnostics.append(Diagnostic(span, _bad_name(kind, name)))
             if name in vocabulary.concepts:
                 earlier, first = "concept", vocabulary.concepts[name]
@@ -151,6 +160,17 @@ def _names_used_by(axiom: Axiom) -> Iterator[tuple[str, str, Span | None]]:
         case TypeDeclaration(concepts=concepts):
             for name, span in _declared_names(axiom, concepts):
                 yield "concept", name, span
+        case RootDeclaration(name=name):
+            yield "concept", name, axiom.name_span or axiom.span
+        case LabelDeclaration(names=names):
+            for name, span in _declared_names(axiom, names):
+                yield "concept", name, span
+        case NegativeLabels(label=label, sets_false=sets_false, keeps=keeps):
+            if label is not None:
+                yield "concept", label, axiom.label_span or axiom.span
+            listed = sets_false if sets_false is not None else keeps
+            for name, span in _declared_names(axiom, listed):
+                yield "concept", name, span
 
 
 def _check_names_used(axioms: Sequence[Axiom], vocabulary: _DeclaredNames) -> list[Diagnostic]:
@@ -198,7 +218,7 @@ def _check_types(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     for axiom in axioms:
         if not isinstance(axiom, TypeDeclaration):
             continue
-        if not is_name(axiom.name):
+        if not is_name(axiom.name, "type"):
             diagnostics.append(Diagnostic(axiom.span, _bad_name("type", axiom.name)))
         if axiom.name in seen:
             diagnostics.append(Diagnostic(

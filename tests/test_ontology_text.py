@@ -230,30 +230,110 @@ def format_error(text: str, parser=parse) -> str:
     return str(caught.value)
 
 
-def test_syntax_error_names_what_was_expected() -> None:
+def test_syntax_error_says_in_words_what_was_expected() -> None:
     assert format_error("concept A\nP(A) in [0.2 0.8]\n") == (
-        "f.cralc:2:14: unexpected '0.8'; expected one of: ','"
+        "f.cralc:2:14: unexpected `0.8`; expected `,`"
     )
     assert format_error("concept A\nA sub  \n\n") == (
-        "f.cralc:2:6: unexpected end of input; expected one of: "
-        "'(', 'bottom', 'not', 'only', 'some', 'top', a name"
+        "f.cralc:2:6: unexpected end of input; expected a concept"
     )
-    assert format_error("concept and\n") == "f.cralc:1:9: unexpected 'and'; expected one of: a name"
     assert format_error("role r\nP(r) in [0.2, 0.8]\nA sub some r A") == (
-        "f.cralc:3:14: unexpected 'A'; expected one of: '.'"
+        "f.cralc:3:14: unexpected `A`; expected `.`"
+    )
+    assert format_error("concept A\nA sub A )\n") == (
+        "f.cralc:2:9: unexpected `)`; expected `and`, `or`, a new statement or end of input"
+    )
+    assert format_error("concept A\nP(A | A in [0.2, 0.8]\n") == (
+        "f.cralc:2:9: unexpected `in`; expected `)`, `and` or `or`"
+    )
+
+
+def test_end_of_input_is_placed_after_the_last_token_not_after_a_comment() -> None:
+    assert format_error("concept A\nA sub   # nothing follows\n  # still nothing\n") == (
+        "f.cralc:2:6: unexpected end of input; expected a concept"
     )
 
 
 def test_unexpected_character() -> None:
-    message = format_error("concept A\nA sub A $ B\n")
-    assert message.startswith("f.cralc:2:9: unexpected '$'; expected one of: ")
-    assert "'and'" in message and "'sub'" in message and "a name" in message
+    assert format_error("concept A\nA sub A $ B\n") == (
+        "f.cralc:2:9: unexpected character `$`; expected `and`, `or`, a new statement or "
+        "end of input"
+    )
 
 
 def test_every_keyword_is_refused_as_a_name() -> None:
     for keyword in KEYWORDS:
         message = format_error(f"concept {keyword}\n")
-        assert message.startswith(f"f.cralc:1:9: unexpected {keyword!r}"), keyword
+        assert message == (
+            f"f.cralc:1:9: `{keyword}` is a keyword and cannot be a name; expected a name"
+        ), keyword
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    # `AND` reads as a name, so the parser only fails at the token after it: the report
+    # points at AND itself.
+    ("concept Room, Door\nrole contains\nRoom equiv Room AND some contains.Door\n",
+     "f.cralc:3:17: `AND` is not a keyword: keywords are lowercase: write `and`"),
+    ("concept A, B\nA SUB B\n", "f.cralc:2:3: `SUB` is not a keyword: keywords are lowercase: "
+                                  "write `sub`"),
+    ("concept A\nP(A) IN [0.2, 0.8]\n",
+     "f.cralc:2:6: `IN` is not a keyword: keywords are lowercase: write `in`"),
+    ("Concept A\n", "f.cralc:1:1: `Concept` is not a keyword: keywords are lowercase: "
+                     "write `concept`"),
+    ("concept A\nPlace root A\n", "f.cralc:2:1: `Place` is not a keyword: keywords are "
+                                    "lowercase: write `place`"),
+])
+def test_an_uppercase_keyword_is_reported_where_it_is_with_the_lowercase_spelling(
+    text: str, expected: str
+) -> None:
+    assert format_error(text) == expected
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("concept A, B C, D\n", "f.cralc:1:14: missing `,` between `B` and `C`"),
+    ("concept A B\n", "f.cralc:1:11: missing `,` between `A` and `B`"),
+    ("concept A, B\n  C, D\n", "f.cralc:2:3: missing `,` between `B` and `C`"),
+    ("concept A\ndetector labels A B\n", "f.cralc:2:19: missing `,` between `A` and `B`"),
+])
+def test_a_missing_comma_in_a_list_of_names_is_named(text: str, expected: str) -> None:
+    assert format_error(text) == expected
+
+
+def test_several_syntax_errors_are_reported_resynchronising_at_the_next_statement() -> None:
+    text = (
+        "concept Room, Door, Table\n"          # 1
+        "role contains\n"                      # 2
+        "P(contains) in [0.2 0.8]\n"           # 3: missing comma
+        "P(Door) in [0.2, 0.8]\n"              # 4: fine
+        "Room equiv Door AND\n"                # 5: uppercase keyword
+        "    some contains.Table\n"            # 6: (continuation, skipped with line 5)
+        "Table sub Door\n"                     # 7: fine
+        "P(Table | Door) in [0.2, 0.8\n"       # 8: missing ]
+        "Table sub\n"                          # 9: incomplete at the end of the file
+    )
+    assert format_error(text).splitlines() == [
+        "f.cralc:3:21: unexpected `0.8`; expected `,`",
+        "f.cralc:5:17: `AND` is not a keyword: keywords are lowercase: write `and`",
+        "f.cralc:9:1: unexpected `Table`; expected `]`",
+        "f.cralc:9:10: unexpected end of input; expected a concept",
+    ]
+
+
+def test_statements_between_syntax_errors_are_still_checked_for_left_sides() -> None:
+    text = "concept A, B\nP(A) in [0.2 0.8]\nA and B sub A\nP(B) in [0.2, 0.8\n"
+    assert format_error(text).splitlines() == [
+        "f.cralc:2:14: unexpected `0.8`; expected `,`",
+        "f.cralc:3:1: left side of an inclusion must be a concept name",
+        "f.cralc:4:18: unexpected end of input; expected `]`",
+    ]
+
+
+def test_a_file_of_many_errors_reports_each_once() -> None:
+    lines = [f"concept C{i}\nP(C{i}) in [0.2 0.8]" for i in range(50)]
+    errors = format_error("\n".join(lines) + "\n").splitlines()
+    assert len(errors) == 50
+    assert errors[0] == "f.cralc:2:15: unexpected `0.8`; expected `,`"
+    assert errors[-1] == "f.cralc:100:16: unexpected `0.8`; expected `,`"
 
 
 def test_left_sides_must_be_names() -> None:
@@ -272,7 +352,8 @@ def test_a_second_header_is_an_error() -> None:
 
 
 def test_parse_concept_reports_errors_in_the_query() -> None:
-    with pytest.raises(OntologyFormatError, match=r"^<query>:1:7: unexpected 'or'; expected"):
+    with pytest.raises(OntologyFormatError, match=r"^<query>:1:7: unexpected `or`; expected a "
+                                                  r"concept$"):
         parse_concept("A and or")
     with pytest.raises(OntologyFormatError, match=r"^<query>:1:6: unexpected end of input"):
         parse_concept("A and")

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from credal.grounding.errors import GroundingError
+from ontology.grounding import object_leaves
 from ontology.model import Ontology
 
 
@@ -92,13 +93,7 @@ class Vocabulary:
 def leaf_labels(ontology: Ontology, object_root: str) -> tuple[str, ...]:
     """The concepts under ``object_root`` that are not defined and have nothing under them:
     what a detector can tell apart (Table, Chair, ... in the bundled ontology)."""
-    undefined = [c for c in ontology.concepts if c not in ontology.definitions]
-    has_sub = set().union(*(ontology.told_superconcepts(c) for c in undefined))
-    return tuple(
-        c
-        for c in ontology.concepts_under(object_root)
-        if c != object_root and c in undefined and c not in has_sub
-    )
+    return object_leaves(ontology, object_root)
 
 
 def _labels(ontology: Ontology, options: GroundingOptions) -> tuple[str, ...]:

@@ -10,6 +10,7 @@ from functools import cache
 from pathlib import Path
 
 from ontology.errors import OntologyError, OntologyFormatError
+from ontology.grounding import GroundingRoles, NotClassifiableError, require_classifiable
 from ontology.model import Ontology
 from ontology.text import dumps, parse, parse_concept, read, write
 
@@ -26,6 +27,8 @@ def default_ontology() -> Ontology:
 
 __all__ = [
     "DEFAULT_ONTOLOGY_PATH",
+    "GroundingRoles",
+    "NotClassifiableError",
     "Ontology",
     "OntologyError",
     "OntologyFormatError",
@@ -34,5 +37,6 @@ __all__ = [
     "parse",
     "parse_concept",
     "read",
+    "require_classifiable",
     "write",
 ]

@@ -19,8 +19,16 @@ from ontology.model import Ontology
 from ontology.owl_vocabulary import (
     ANNOTATION_PROPERTIES,
     CONDITIONED_ON,
+    DETECTION_KEEPS,
+    DETECTION_SETS_FALSE,
+    DETECTOR_LABEL,
     INDIVIDUAL_TYPE,
     LOWER,
+    NO_LABEL,
+    OBJECT_ROOT,
+    OTHER_LABELS,
+    PLACE_ROOT,
+    REGION_LABEL,
     TYPE_CONCEPT,
     TYPE_INDIVIDUAL_PREFIX,
     UPPER,
@@ -39,10 +47,13 @@ from ontology.syntax import (
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
+    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
+    RootDeclaration,
     Top,
     TypeDeclaration,
 )
@@ -97,7 +108,28 @@ class _GraphWriter:
                     self._probabilistic_inclusion(axiom, crisp)
                 case RoleAssessment(role=role, interval=interval):
                     self._interval(self.name(role), interval)
+                case RootDeclaration(kind=kind, name=name):
+                    root = PLACE_ROOT if kind == "place" else OBJECT_ROOT
+                    self.graph.add((self.iri, root, self.name(name)))
+                case LabelDeclaration(kind=kind, names=names):
+                    label = DETECTOR_LABEL if kind == "detector" else REGION_LABEL
+                    for name in names:
+                        self.graph.add((self.iri, label, self.name(name)))
+                case NegativeLabels():
+                    self._negative_labels(axiom)
         return self.graph
+
+    def _negative_labels(self, rule: NegativeLabels) -> None:
+        """On the ontology (the default rule) or on the label's class (its own rule)."""
+        subject = self.iri if rule.label is None else self.name(rule.label)
+        if rule.sets_false is None:
+            self.graph.add((subject, DETECTION_SETS_FALSE, OTHER_LABELS))
+            for name in rule.keeps:
+                self.graph.add((subject, DETECTION_KEEPS, self.name(name)))
+        elif not rule.sets_false:
+            self.graph.add((subject, DETECTION_SETS_FALSE, NO_LABEL))
+        for name in rule.sets_false or ():
+            self.graph.add((subject, DETECTION_SETS_FALSE, self.name(name)))
 
     def name(self, local: str) -> URIRef:
         return URIRef(self.namespace + local)

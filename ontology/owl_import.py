@@ -22,8 +22,16 @@ from ontology.model import Ontology
 from ontology.owl_vocabulary import (
     ANNOTATION_PROPERTIES,
     CONDITIONED_ON,
+    DETECTION_KEEPS,
+    DETECTION_SETS_FALSE,
+    DETECTOR_LABEL,
     INDIVIDUAL_TYPE,
     LOWER,
+    NO_LABEL,
+    OBJECT_ROOT,
+    OTHER_LABELS,
+    PLACE_ROOT,
+    REGION_LABEL,
     TYPE_CONCEPT,
     UPPER,
     VOCABULARY,
@@ -43,11 +51,14 @@ from ontology.syntax import (
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
+    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Top,
     TypeDeclaration,
     concept_names_in,
@@ -143,6 +154,7 @@ class _GraphReader:
         concepts = sorted(self._declared(OWL.Class, "class"))
         roles = sorted(self._declared(OWL.ObjectProperty, "object property"))
         types = self._collect(self._types())
+        grounding = self._collect(self._grounding())
         inclusions = self._collect(self._inclusions())
         crisp = {(i.name, i.superconcept) for i in inclusions}
         logical: list[Axiom] = [
@@ -163,6 +175,7 @@ class _GraphReader:
         if roles:
             axioms.append(RoleDeclaration(tuple(roles)))
         axioms += sorted(types, key=lambda t: t.name)
+        axioms += [_in_concept_order(a, order) for a in grounding]
         axioms += sorted(logical, key=lambda a: _reading_order(a, order))
         try:
             return Ontology(tuple(axioms), self.iri)
@@ -428,6 +441,62 @@ class _GraphReader:
                 self._mark_reported(individual)
                 yield problem
 
+    def _grounding(self) -> Iterator[Axiom | _Unsupported]:
+        """Grounding declarations: roots and label lists on the owl:Ontology, rules of
+        negative labels on it (the default) or on a label's class."""
+        header = URIRef(self.iri)
+        for kind, prop in (("place", PLACE_ROOT), ("object", OBJECT_ROOT)):
+            where = f"the ontology's {self._show(prop)}"
+            try:
+                roots = [self._local(v, "class", where) for v in self._objects(header, prop)]
+            except _Unsupported as problem:
+                yield problem
+                continue
+            if len(roots) > 1:
+                yield _Unsupported(f"{where}: one class, found {len(roots)}: {', '.join(roots)}")
+            elif roots:
+                yield RootDeclaration(kind, roots[0])
+        for kind, prop in (("detector", DETECTOR_LABEL), ("region", REGION_LABEL)):
+            try:
+                names = self._locals(header, prop, f"the ontology's {self._show(prop)}")
+            except _Unsupported as problem:
+                yield problem
+                continue
+            if names:
+                yield LabelDeclaration(kind, names)
+        subjects = {*self.graph.subjects(DETECTION_SETS_FALSE, None),
+                    *self.graph.subjects(DETECTION_KEEPS, None)}
+        for subject in sorted(subjects):
+            try:
+                yield self._negative_labels(subject, header)
+            except _Unsupported as problem:
+                yield problem
+
+    def _negative_labels(self, subject: Node, header: URIRef) -> NegativeLabels:
+        label = None if subject == header else self._local(subject, "class", "cm:detectionSetsFalse")
+        where = "the ontology" if label is None else f"class {label}"
+        values = self._objects(subject, DETECTION_SETS_FALSE)
+        keeps = self._locals(subject, DETECTION_KEEPS, where)
+        markers = [v for v in values if v in (OTHER_LABELS, NO_LABEL)]
+        if markers and len(values) > 1 or not values:
+            raise _Unsupported(
+                f"{where}: cm:detectionSetsFalse takes classes, or cm:otherLabels alone, or "
+                f"cm:noLabel alone; found {', '.join(sorted(self._show(v) for v in values))}"
+                if values else f"{where}: cm:detectionKeeps needs cm:detectionSetsFalse "
+                               "cm:otherLabels")
+        if keeps and values != [OTHER_LABELS]:
+            raise _Unsupported(f"{where}: cm:detectionKeeps goes with cm:detectionSetsFalse "
+                               "cm:otherLabels only")
+        if values == [OTHER_LABELS]:
+            return NegativeLabels(label, None, keeps)
+        if values == [NO_LABEL]:
+            return NegativeLabels(label, ())
+        return NegativeLabels(label, self._locals(subject, DETECTION_SETS_FALSE, where))
+
+    def _locals(self, subject: Node, predicate: URIRef, where: str) -> tuple[str, ...]:
+        return tuple(sorted(self._local(v, "class", where) for v in self._objects(subject,
+                                                                                   predicate)))
+
     # -- intervals ----------------------------------------------------------------
     def _interval(self, subject: Node, where: str) -> Interval | None:
         lowers = self._objects(subject, LOWER)
@@ -525,6 +594,17 @@ def _parents_first(concepts: list[str], axioms: list[Axiom]) -> list[str]:
         return depths[name]
 
     return sorted(uses, key=lambda name: (depth(name), name))
+
+
+def _in_concept_order(axiom: Axiom, order: list[str]) -> Axiom:
+    """A grounding declaration with its lists in the order of the concept declaration."""
+    match axiom:
+        case LabelDeclaration(kind=kind, names=names):
+            return LabelDeclaration(kind, tuple(sorted(names, key=order.index)))
+        case NegativeLabels(label=label, sets_false=sets_false, keeps=keeps):
+            listed = None if sets_false is None else tuple(sorted(sets_false, key=order.index))
+            return NegativeLabels(label, listed, tuple(sorted(keeps, key=order.index)))
+    return axiom
 
 
 def _reading_order(axiom: Axiom, order: list[str]) -> tuple[int, int, str]:

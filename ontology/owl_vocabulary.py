@@ -27,7 +27,36 @@ TYPE_CONCEPT = URIRef(VOCABULARY + "typeConcept")
 INDIVIDUAL_TYPE = URIRef(VOCABULARY + "IndividualType")
 """Class of the named individuals that stand for CRALC type declarations."""
 
-ANNOTATION_PROPERTIES = (LOWER, UPPER, CONDITIONED_ON, TYPE_CONCEPT)
+PLACE_ROOT = URIRef(VOCABULARY + "placeRoot")
+"""On the owl:Ontology: the class every place is (``place root C``)."""
+
+OBJECT_ROOT = URIRef(VOCABULARY + "objectRoot")
+"""On the owl:Ontology: the class every detected object is (``object root C``)."""
+
+DETECTOR_LABEL = URIRef(VOCABULARY + "detectorLabel")
+"""On the owl:Ontology, once per label: a class the detector reports (``detector labels``)."""
+
+REGION_LABEL = URIRef(VOCABULARY + "regionLabel")
+"""On the owl:Ontology, once per label: a label of a map's regions (``region labels``)."""
+
+DETECTION_SETS_FALSE = URIRef(VOCABULARY + "detectionSetsFalse")
+"""What a detection sets false: on the owl:Ontology for every label (``detection sets
+false ...``), on a label's class for that label (``detection of L sets false ...``). Its
+values are classes, or OTHER_LABELS, or NO_LABEL."""
+
+DETECTION_KEEPS = URIRef(VOCABULARY + "detectionKeeps")
+"""With OTHER_LABELS, a label that is not set false (``other labels except L``)."""
+
+OTHER_LABELS = URIRef(VOCABULARY + "otherLabels")
+"""Value of DETECTION_SETS_FALSE: every detector label but the one detected."""
+
+NO_LABEL = URIRef(VOCABULARY + "noLabel")
+"""Value of DETECTION_SETS_FALSE: nothing (``sets false nothing``)."""
+
+GROUNDING_PROPERTIES = (PLACE_ROOT, OBJECT_ROOT, DETECTOR_LABEL, REGION_LABEL,
+                        DETECTION_SETS_FALSE, DETECTION_KEEPS)
+
+ANNOTATION_PROPERTIES = (LOWER, UPPER, CONDITIONED_ON, TYPE_CONCEPT, *GROUNDING_PROPERTIES)
 VOCABULARY_CLASSES = (INDIVIDUAL_TYPE,)
 
 DEFAULT_ONTOLOGY_BASE = "https://credalmap.org/ontology/"

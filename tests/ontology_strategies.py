@@ -6,6 +6,8 @@ Each concept gets one of the four shapes validation allows (prior; inclusion wit
 optional matching conditional; conditionals on D and optionally on not D; definition),
 expressions use every constructor, and intervals include floats that print awkwardly
 (0.1 + 0.2, subnormals, 1 - 2**-53) so that text and OWL round trips are really tested.
+Some declare grounding roots and a default rule of negative labels (declarations that hold
+whatever the hierarchy is).
 """
 
 from __future__ import annotations
@@ -28,11 +30,13 @@ from ontology.syntax import (
     Forall,
     Inclusion,
     Interval,
+    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Top,
     TypeDeclaration,
 )
@@ -119,6 +123,11 @@ def ontologies(draw: st.DrawFn, max_concepts: int = 8, max_roles: int = 3) -> On
                                                max_size=4, unique=True))))
         for t in type_names
     ]
+    if len(concept_names) >= 2 and draw(st.booleans()):
+        place, thing = draw(st.permutations(concept_names))[:2]
+        axioms += [RootDeclaration("place", place), RootDeclaration("object", thing)]
+    if draw(st.booleans()):
+        axioms.append(NegativeLabels(None, draw(st.sampled_from([None, ()]))))
     axioms += [ConceptDeclaration(group) for group in draw(_split(concept_names))]
     axioms += [RoleDeclaration(group) for group in draw(_split(role_names))]
     iri = draw(st.none() | st.sampled_from(["https://example.org/test#", "urn:x-test:onto#"]))

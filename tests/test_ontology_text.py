@@ -22,6 +22,7 @@ from ontology import (
 )
 from ontology.printer import KEYWORDS, format_concept
 from ontology.syntax import (
+    GROUNDING_DECLARATIONS,
     And,
     Bottom,
     ConceptName,
@@ -44,8 +45,11 @@ A, B, C, D = (ConceptName(n) for n in "ABCD")
 
 def logical_axioms(ontology: Ontology) -> list:
     """The axioms other than declarations, in order (order is not part of Ontology equality,
-    but the printer promises to keep it)."""
-    return [a for a in ontology.axioms if not type(a).__name__.endswith("Declaration")]
+    but the printer promises to keep it; it prints the grounding declarations in a block of
+    their own)."""
+    return [a for a in ontology.axioms
+            if not type(a).__name__.endswith("Declaration")
+            and not isinstance(a, GROUNDING_DECLARATIONS)]
 
 
 # ---------------------------------------------------------------------------

@@ -2,9 +2,13 @@
 
 Prints ``PATH: ok (N concepts, M roles, K axioms)`` for each valid file (K counts the
 statements other than declarations) and each problem of an invalid one as
-``file:line:col: what is wrong`` on stderr. Exit status 0 when every file is valid, else 1.
-OWL/RDF files (``.owl .rdf .ttl .nt``) are read through ``ontology.owl``, all others as
-CRALC text.
+``file:line:col: what is wrong`` on stderr; a warning (valid, but e.g. its places cannot be
+classified yet) as ``file:line:col: warning: ...``. When there was any problem, a last
+line sums them up. Exit status 0 when every file is valid, else 1.
+
+OWL/RDF files (``.owl .rdf .ttl .nt``) are read through ``ontology.owl``: the ALC part is
+imported and what is left out is reported as warnings, one line per kind of construct;
+``--strict`` refuses such a file instead. All other files are CRALC text.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    from ontology.errors import Diagnostic
     from ontology.model import Ontology
 
 
@@ -26,28 +31,41 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("files", nargs="+", type=Path, metavar="FILE",
                         help=".cralc text, or OWL as .owl/.rdf (RDF/XML), .ttl, .nt")
+    parser.add_argument("--strict", action="store_true",
+                        help="refuse an OWL file with anything outside CRALC (cardinalities, "
+                             "individuals, ...) instead of importing its ALC part")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ontology.errors import OntologyError
 
-    all_ok = True
+    errors = warnings = invalid = 0
     for path in args.files:
         try:
-            ontology = _read(path)
+            ontology, notes = _read(path, args.strict)
         except OntologyError as error:
-            all_ok = False
+            invalid += 1
+            errors += len(error.diagnostics)
             # Every reader names the file, in the span or else in the message.
             for diagnostic in error.diagnostics:
                 print(diagnostic, file=sys.stderr)
             continue
-        print(f"{path}: ok ({_summary(ontology)})")
-    return 0 if all_ok else 1
+        found = [*notes, *ontology.warnings]
+        warnings += len(found)
+        for warning in found:
+            print(_warning(path, warning), file=sys.stderr)
+        print(f"{path}: ok ({_summary(ontology)}{_count(len(found), 'warning', ', ')})")
+    if errors or warnings:
+        files = len(args.files)
+        print(f"{_count(errors, 'error')} and {_count(warnings, 'warning')} in "
+              f"{_count(files, 'file')}, {invalid} invalid", file=sys.stderr)
+    return 1 if invalid else 0
 
 
-def _read(path: Path) -> Ontology:
-    """The ontology in ``path``, read by the reader its suffix calls for."""
+def _read(path: Path, strict: bool) -> tuple[Ontology, list[Diagnostic]]:
+    """The ontology in ``path`` and the import's notes, read by the reader its suffix
+    calls for."""
     from ontology.errors import Diagnostic, OntologyFormatError
     from ontology.formats import OWL_EXTENSIONS
 
@@ -57,15 +75,33 @@ def _read(path: Path) -> Ontology:
     if path.suffix.lower() in OWL_EXTENSIONS:
         from ontology import owl
 
-        return owl.read(path)
+        imported = owl.import_file(path, strict=strict)
+        return imported.ontology, imported.report.notes()
     from ontology import text
 
-    return text.read(path)
+    return text.read(path), []
+
+
+def _warning(path: Path, warning: Diagnostic) -> str:
+    where = warning.span if warning.span is not None else path
+    return f"{where}: warning: {warning.message}"
+
+
+def _count(number: int, noun: str, lead: str = "") -> str:
+    """``3 errors``, ``1 warning``; nothing at all for 0 when ``lead`` is given."""
+    if lead and not number:
+        return ""
+    return f"{lead}{number} {noun}{'' if number == 1 else 's'}"
 
 
 def _summary(ontology: Ontology) -> str:
-    from ontology.syntax import ConceptDeclaration, RoleDeclaration, TypeDeclaration
+    from ontology.syntax import (
+        GROUNDING_DECLARATIONS,
+        ConceptDeclaration,
+        RoleDeclaration,
+        TypeDeclaration,
+    )
 
-    declarations = ConceptDeclaration | RoleDeclaration | TypeDeclaration
+    declarations = (ConceptDeclaration, RoleDeclaration, TypeDeclaration, *GROUNDING_DECLARATIONS)
     statements = sum(not isinstance(a, declarations) for a in ontology.axioms)
     return f"{len(ontology.concepts)} concepts, {len(ontology.roles)} roles, {statements} axioms"

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from ontology.errors import Diagnostic
 from ontology.model import Ontology
 
 TEXT_EXTENSIONS = (".cralc", ".txt")
@@ -44,6 +45,19 @@ def read_ontology(path: str | os.PathLike[str]) -> Ontology:
     from ontology import owl
 
     return owl.read(path)
+
+
+def import_ontology(path: str | os.PathLike[str],
+                    strict: bool = False) -> tuple[Ontology, list[Diagnostic]]:
+    """The ontology in ``path`` and what its import left out or changed: an OWL file's ALC
+    part unless ``strict`` (``ontology.owl.import_file``); a text file has nothing to say."""
+    check_extension(path)
+    if Path(path).suffix.lower() in TEXT_EXTENSIONS:
+        return read_ontology(path), []
+    from ontology import owl
+
+    imported = owl.import_file(path, strict=strict)
+    return imported.ontology, imported.notes()
 
 
 def write_ontology(ontology: Ontology, path: str | os.PathLike[str]) -> None:

@@ -2,6 +2,8 @@
 
 The mapping itself (docs/owl-annotations.md) lives in ``ontology.owl_export`` (``to_graph``)
 and ``ontology.owl_import`` (``from_graph``); this module moves graphs to and from files.
+``read`` is strict: the file must be a CRALC ontology in OWL. ``import_file`` takes the
+ALC part of any OWL 2 file, with the imports found beside it, and reports the rest.
 RDF/XML is written by owlready2, the library that OWL-minded Python users load it with, so
 what we ship is what it reads; everything is parsed with rdflib, because owlready2 cannot
 read Turtle and reports no positions for bad RDF.
@@ -20,17 +22,20 @@ from xml.etree import ElementTree
 
 from rdflib import Graph, URIRef
 from rdflib.exceptions import ParserError
+from rdflib.namespace import OWL, RDF
 from rdflib.term import Node
 
 from ontology.errors import Diagnostic, OntologyFormatError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
 from ontology.owl_export import to_graph
-from ontology.owl_import import from_graph
+from ontology.owl_import import DEFAULT_INTERVAL, Imported, from_graph, import_graph
+from ontology.owl_imports import resolve
+from ontology.owl_report import Finding
 from ontology.owl_vocabulary import ontology_iri
-from ontology.syntax import Span
+from ontology.syntax import Interval, Span
 
-__all__ = ["EXTENSIONS", "from_graph", "read", "to_graph", "write"]
+__all__ = ["EXTENSIONS", "Imported", "from_graph", "import_file", "read", "to_graph", "write"]
 
 #: rdflib parser/serialiser name of each OWL file extension.
 EXTENSIONS = {".owl": "xml", ".rdf": "xml", ".ttl": "turtle", ".nt": "nt"}
@@ -40,16 +45,40 @@ _OWL_XML_ROOT = "{http://www.w3.org/2002/07/owl#}Ontology"
 
 
 def read(path: str | os.PathLike[str]) -> Ontology:
-    """Read an OWL 2 ontology in RDF/XML, Turtle or N-Triples (by extension)."""
-    source = str(path)
-    rdf_format = _format_of(Path(path))
+    """Read a CRALC ontology in OWL 2, RDF/XML, Turtle or N-Triples (by extension),
+    strictly: anything outside the mapping of docs/owl-annotations.md is an error."""
+    return from_graph(_read_graph(Path(path)), str(path))
+
+
+def import_file(path: str | os.PathLike[str], strict: bool = False,
+                default_interval: Interval = DEFAULT_INTERVAL) -> Imported:
+    """The ontology of an OWL 2 file and the report of its import.
+
+    Leniently (the default) its ALC part, with the ``owl:imports`` found beside it
+    (``ontology.owl_imports``); strictly, as ``read``.
+    """
+    path = Path(path)
+    graph = _read_graph(path)
+    if strict:
+        return import_graph(graph, str(path), strict=True)
+    headers = sorted(h for h in graph.subjects(RDF.type, OWL.Ontology) if isinstance(h, URIRef))
+    findings: list[Finding] = []
+    if len(headers) == 1:
+        graph, findings = resolve(path, graph, _read_graph, tuple(EXTENSIONS))
+    return import_graph(graph, str(path), strict=False,
+                        header=headers[0] if len(headers) == 1 else None,
+                        findings=findings, default_interval=default_interval)
+
+
+def _read_graph(path: Path) -> Graph:
+    rdf_format = _format_of(path)
     try:
-        data = Path(path).read_bytes()
+        data = path.read_bytes()
     except OSError as error:
         raise OntologyFormatError(
-            [Diagnostic(None, f"{source}: cannot read: {error.strerror or error}")]
+            [Diagnostic(None, f"{path}: cannot read: {error.strerror or error}")]
         ) from error
-    return from_graph(_parse(data, rdf_format, Path(path)), source)
+    return _parse(data, rdf_format, path)
 
 
 def _parse(data: bytes, rdf_format: str, path: Path) -> Graph:

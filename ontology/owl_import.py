@@ -1,17 +1,34 @@
-"""OWL 2 RDF graph -> Ontology: the inverse of ``ontology.owl_export``.
+"""OWL 2 RDF graph -> Ontology: the inverse of ``ontology.owl_export``, and the ALC part of
+any OWL 2 file.
 
 The reader consumes triples: every triple it interprets is marked used, and whatever is
-left at the end is an OWL construct that CRALC cannot express (a cardinality restriction,
-disjoint classes, an individual, a data property, ...). Each one becomes a diagnostic that
-names the construct and where it was found, instead of being silently dropped: an ontology
-imported with a missing axiom would ground to a different network without anyone noticing.
+left at the end is an OWL construct that CRALC cannot express (an individual, a data
+property, a property axiom, ...). Nothing is dropped silently: each construct becomes a
+finding of the import's report (``ontology.owl_report``), one line per kind.
+
+**Strict** (``strict=True``, what ``owl.read`` does): the file must be exactly a CRALC
+ontology in OWL, as our exports are; any finding refuses it.
+
+**Lenient** (``credalmap check`` and ``convert`` unless ``--strict``): the ALC part of any
+OWL 2 file is imported. docs/owl-annotations.md lists what is done with what:
+
+- class expressions outside ALC are weakened soundly (``ontology.owl_expressions``); a
+  definition that cannot be read exactly becomes an inclusion;
+- several superclass axioms of one class become one inclusion, with ``and``;
+- a class with a definition keeps it, and its inclusion is left out: CRALC gives each
+  concept its probability one way;
+- disjointness A/B is folded into an inclusion, A sub ... and not B, of whichever class
+  has one, oriented so that no cycle arises (``ontology.owl_folding``);
+- an axiom that would close a cycle is left out;
+- classes and properties of other namespaces are named by their local names
+  (``ontology.owl_names``); a class or role without an interval gets DEFAULT_INTERVAL.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
-from typing import TypeVar
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
 
 from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
@@ -19,8 +36,12 @@ from rdflib.term import Node
 
 from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
 from ontology.model import Ontology
+from ontology.owl_expressions import EXACT, POSITIVE, ExpressionReader, Inexact, Unreadable
+from ontology.owl_folding import Shapes
+from ontology.owl_leftovers import HUMAN_ANNOTATIONS, describe_leftovers
+from ontology.owl_names import Namer
+from ontology.owl_report import Finding, ImportReport
 from ontology.owl_vocabulary import (
-    ANNOTATION_PROPERTIES,
     CONDITIONED_ON,
     DETECTION_KEEPS,
     DETECTION_SETS_FALSE,
@@ -38,23 +59,16 @@ from ontology.owl_vocabulary import (
     VOCABULARY_CLASSES,
     namespace_of,
 )
-from ontology.printer import format_concept
+from ontology.printer import format_concept, format_interval
 from ontology.syntax import (
-    And,
     Axiom,
-    Bottom,
     Concept,
     ConceptDeclaration,
-    ConceptName,
     Definition,
-    Exists,
-    Forall,
     Inclusion,
     Interval,
     LabelDeclaration,
     NegativeLabels,
-    Not,
-    Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
@@ -64,110 +78,109 @@ from ontology.syntax import (
     concept_names_in,
 )
 
-Triple = tuple[Node, Node, Node]
-AxiomT = TypeVar("AxiomT", bound=Axiom)
+__all__ = ["DEFAULT_INTERVAL", "Imported", "from_graph", "import_graph"]
 
-#: Annotations for people (labels, comments, ...): allowed on any entity or axiom, ignored.
-HUMAN_ANNOTATIONS = frozenset({
-    RDFS.label, RDFS.comment, RDFS.seeAlso, RDFS.isDefinedBy, OWL.versionInfo, OWL.deprecated,
-    OWL.priorVersion, OWL.backwardCompatibleWith, OWL.incompatibleWith,
-})
+#: The interval of a primitive class or an object property that has none, in a lenient
+#: import: imprecise, like the bundled ontology's, and strictly inside (0, 1). [0, 1]
+#: would say as little, but at its extreme P(C) = 0 every detection of a C is
+#: impossible, and classifying fails with "the evidence has probability zero".
+DEFAULT_INTERVAL = Interval(0.2, 0.8)
 
 #: Numerals accepted for cm:lower / cm:upper: the xsd:decimal and xsd:double lexical forms
 #: (Python's float() alone would also take "1_0", "inf" or "nan").
 _NUMERAL = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?")
 _NUMERIC_TYPES = frozenset({XSD.decimal, XSD.double, XSD.float, XSD.integer, XSD.string})
+_VOCABULARIES = (str(OWL), str(RDF), str(RDFS), str(XSD), VOCABULARY)
+#: Predicates whose subjects or objects are classes or properties (to name them all).
+_ENTITY_POSITIONS = (RDFS.subClassOf, OWL.equivalentClass, OWL.disjointWith,
+                     OWL.someValuesFrom, OWL.allValuesFrom, OWL.onClass, OWL.complementOf,
+                     OWL.onProperty, RDF.first, OWL.disjointUnionOf)
+_DISJOINT = "disjoint classes"
 
-#: What to call an OWL construct that CRALC cannot express, by predicate ...
-_UNSUPPORTED_PREDICATES = {
-    OWL.hasValue: "owl:hasValue restriction (individuals)",
-    OWL.hasSelf: "owl:hasSelf restriction",
-    OWL.cardinality: "cardinality restriction (owl:cardinality)",
-    OWL.minCardinality: "cardinality restriction (owl:minCardinality)",
-    OWL.maxCardinality: "cardinality restriction (owl:maxCardinality)",
-    OWL.qualifiedCardinality: "cardinality restriction (owl:qualifiedCardinality)",
-    OWL.minQualifiedCardinality: "cardinality restriction (owl:minQualifiedCardinality)",
-    OWL.maxQualifiedCardinality: "cardinality restriction (owl:maxQualifiedCardinality)",
-    OWL.oneOf: "enumeration of individuals (owl:oneOf)",
-    OWL.onProperties: "n-ary data restriction (owl:onProperties)",
-    OWL.disjointWith: "disjoint classes (owl:disjointWith)",
-    OWL.disjointUnionOf: "disjoint union (owl:disjointUnionOf)",
-    OWL.members: "n-ary axiom (owl:members)",
-    OWL.imports: "import of another ontology (owl:imports)",
-    RDFS.domain: "property domain (rdfs:domain)",
-    RDFS.range: "property range (rdfs:range)",
-    RDFS.subPropertyOf: "property hierarchy (rdfs:subPropertyOf)",
-    OWL.inverseOf: "inverse property (owl:inverseOf)",
-    OWL.equivalentProperty: "equivalent properties (owl:equivalentProperty)",
-    OWL.propertyDisjointWith: "disjoint properties (owl:propertyDisjointWith)",
-    OWL.propertyChainAxiom: "property chain (owl:propertyChainAxiom)",
-    OWL.sameAs: "individual equality (owl:sameAs)",
-    OWL.differentFrom: "individual inequality (owl:differentFrom)",
-    OWL.hasKey: "key (owl:hasKey)",
-}
-#: ... and by the class in an rdf:type triple.
-_UNSUPPORTED_TYPES = {
-    OWL.DatatypeProperty: "data property",
-    OWL.NamedIndividual: "individual",
-    OWL.FunctionalProperty: "functional property",
-    OWL.InverseFunctionalProperty: "inverse-functional property",
-    OWL.TransitiveProperty: "transitive property",
-    OWL.SymmetricProperty: "symmetric property",
-    OWL.AsymmetricProperty: "asymmetric property",
-    OWL.ReflexiveProperty: "reflexive property",
-    OWL.IrreflexiveProperty: "irreflexive property",
-    OWL.AllDisjointClasses: "disjoint classes (owl:AllDisjointClasses)",
-    OWL.AllDifferent: "distinct individuals (owl:AllDifferent)",
-    OWL.NegativePropertyAssertion: "negative property assertion",
-    RDFS.Datatype: "datatype definition",
-}
-_PREFIXES = {str(OWL): "owl:", str(RDF): "rdf:", str(RDFS): "rdfs:", str(XSD): "xsd:",
-             VOCABULARY: "cm:"}
-_CONSTRUCTORS = (
-    OWL.intersectionOf, OWL.unionOf, OWL.complementOf, OWL.someValuesFrom, OWL.allValuesFrom,
-)
+
+@dataclass(frozen=True)
+class Imported:
+    """An imported ontology and the report of what the import did (empty when strict)."""
+
+    ontology: Ontology
+    report: ImportReport
+
+    def notes(self) -> list[Diagnostic]:
+        """The report as warnings: one line per kind, then a summary; nothing if there is
+        nothing to say."""
+        if not self.report:
+            return []
+        statements = sum(not isinstance(a, ConceptDeclaration | RoleDeclaration)
+                         for a in self.ontology.axioms)
+        summary = self.report.summary(len(self.ontology.concepts), len(self.ontology.roles),
+                                      statements)
+        return [Diagnostic(None, line) for line in [*self.report.lines(), summary]]
 
 
 def from_graph(graph: Graph, source: str) -> Ontology:
-    """The Ontology that ``graph`` (an OWL 2 RDF graph read from ``source``) describes.
-
-    Raises OntologyFormatError listing every construct that CRALC cannot express, and
-    OntologyError (from the Ontology constructor) if what it does express is invalid.
-    """
-    return _GraphReader(graph, source).read()
+    """The Ontology that ``graph`` (an OWL 2 RDF graph read from ``source``) describes,
+    strictly: OntologyFormatError lists every kind of construct CRALC cannot express, and
+    OntologyError (from the Ontology constructor) says what is invalid in the rest."""
+    return import_graph(graph, source, strict=True).ontology
 
 
-class _Unsupported(Exception):
-    """One problem found while reading; the reader collects them and reports them together."""
+def import_graph(graph: Graph, source: str, *, strict: bool = False,
+                 header: URIRef | None = None, findings: Iterable[Finding] = (),
+                 default_interval: Interval = DEFAULT_INTERVAL) -> Imported:
+    """Import ``graph`` strictly or leniently (module docstring). ``header`` is the
+    owl:Ontology of the file itself when ``graph`` also holds its imports; ``findings``
+    come from reading the file (its imports)."""
+    reader = _GraphReader(graph, source, strict, header, default_interval)
+    for finding in findings:
+        reader.report.add(finding)
+    return reader.read()
 
 
 class _GraphReader:
-    def __init__(self, graph: Graph, source: str) -> None:
+    def __init__(self, graph: Graph, source: str, strict: bool, header: URIRef | None,
+                 default_interval: Interval) -> None:
         self.graph = graph
         self.source = source
-        self.used: set[Triple] = set()
-        self.problems: list[str] = []
-        self.iri = self._ontology_iri()
+        self.strict = strict
+        self.default_interval = default_interval
+        self.used: set[tuple[Node, Node, Node]] = set()
+        self.report = ImportReport(source)
+        self.header = header if header is not None else self._header()
+        self.iri = str(self.header)
         self.namespace = namespace_of(self.iri)
+        self._mark_headers()
+        self.data_properties = {s for s in graph.subjects(RDF.type, OWL.DatatypeProperty)}
+        prefixes = {str(ns): prefix for prefix, ns in graph.namespace_manager.namespaces()
+                    if prefix}
+        self.namer = Namer(self.namespace, self._entities(), prefixes)
+        self.classes: set[str] = set()
+        self.home_classes: set[str] = set()  # named in the ontology's namespace
+        self.properties: set[str] = set()
+        self.expressions = ExpressionReader(graph, self._class, self._role,
+                                            lambda p: p in self.data_properties, self.used)
 
-    def read(self) -> Ontology:
-        concepts = sorted(self._declared(OWL.Class, "class"))
-        roles = sorted(self._declared(OWL.ObjectProperty, "object property"))
-        types = self._collect(self._types())
-        grounding = self._collect(self._grounding())
-        inclusions = self._collect(self._inclusions())
-        crisp = {(i.name, i.superconcept) for i in inclusions}
-        logical: list[Axiom] = [
-            *inclusions,
-            *self._collect(self._definitions()),
-            *self._collect(self._priors(concepts)),
-            *self._collect(self._conditionals(crisp)),
-            *self._collect(self._role_assessments(roles)),
-        ]
-        self._report_leftovers()
-        if self.problems:
-            located = [Diagnostic(None, f"{self.source}: {p}") for p in self.problems]
-            raise OntologyFormatError(located)
+    # -- the whole import ---------------------------------------------------------------
+    def read(self) -> Imported:
+        declared = self._declared(OWL.Class) + self._declared(RDFS.Class)
+        declared_roles = self._declared(OWL.ObjectProperty)
+        shapes = Shapes(self.report, lenient=not self.strict)
+        types = list(self._collect(self._types()))
+        grounding = list(self._collect(self._grounding()))
+        self._equivalences(shapes)
+        self._subclasses(shapes)
+        self._disjointness(shapes)
+        self._annotated_axioms(shapes)
+        logical = shapes.axioms()
+        for name in sorted(self.home_classes - set(declared)):
+            self._note("class used but not declared", name, "declared")
+        for finding in self.namer.findings:
+            self.report.add(finding)
+        concepts = sorted(self.classes | set(declared))
+        roles = sorted(self.properties | set(declared_roles))
+        logical += self._intervals(concepts, roles, shapes)
+        self._leftovers()
+        if self.strict and self.report:
+            raise OntologyFormatError(self.report.errors())
         order = _parents_first(concepts, logical)
         axioms: list[Axiom] = []
         if concepts:
@@ -178,56 +191,36 @@ class _GraphReader:
         axioms += [_in_concept_order(a, order) for a in grounding]
         axioms += sorted(logical, key=lambda a: _reading_order(a, order))
         try:
-            return Ontology(tuple(axioms), self.iri)
+            return Imported(Ontology(tuple(axioms), self.iri), self.report)
         except OntologyError as err:
             located = [Diagnostic(d.span, f"{self.source}: {d.message}") for d in err.diagnostics]
             raise OntologyError(located) from err
 
-    # -- bookkeeping ------------------------------------------------------------
-    def _collect(self, found: Iterator[AxiomT | _Unsupported]) -> list[AxiomT]:
-        """The axioms that a reading step yields; its problems go to ``self.problems``."""
-        axioms: list[AxiomT] = []
+    # -- bookkeeping ----------------------------------------------------------------------
+    def _note(self, kind: str, example: str, change: str | None = None) -> None:
+        self.report.add(Finding(kind, example, change))
+
+    def _collect(self, found: Iterable[Axiom | Finding]) -> Iterator[Axiom]:
         for item in found:
-            if isinstance(item, _Unsupported):
-                self.problems.append(str(item))
+            if isinstance(item, Finding):
+                self.report.add(item)
             else:
-                axioms.append(item)
-        return axioms
+                yield item
 
     def _objects(self, subject: Node, predicate: URIRef) -> list[Node]:
         """All objects of (subject, predicate, ?), marked used."""
-        objects = list(self.graph.objects(subject, predicate))
-        self.used.update((subject, predicate, o) for o in objects)
-        return objects
-
-    def _one(self, subject: Node, predicate: URIRef, where: str) -> Node:
-        objects = self._objects(subject, predicate)
-        if len(objects) != 1:
-            raise _Unsupported(
-                f"{where}: expected exactly one {self._show(predicate)}, found {len(objects)}"
-            )
-        return objects[0]
-
-    def _mark_reported(self, node: Node) -> None:
-        """Mark the triples of ``node`` (and of the blank nodes under it) used once its
-        problem is reported, so that the leftover report does not describe them again."""
-        stack = [node]
-        while stack:
-            for triple in self.graph.triples((stack.pop(), None, None)):
-                if triple not in self.used:
-                    self.used.add(triple)
-                    if isinstance(triple[2], BNode):
-                        stack.append(triple[2])
+        found = list(self.graph.objects(subject, predicate))
+        self.used.update((subject, predicate, o) for o in found)
+        return found
 
     def _show(self, node: Node) -> str:
-        """A node as a person reads it: a local name, a prefixed name, or an anonymous node.
-
-        The prefixes are ours, not the file's: owlready2 calls cm: ``voca:``.
-        """
+        """A node as a person reads it: a local name, a prefixed name, or an anonymous node."""
         if isinstance(node, URIRef):
             if node.startswith(self.namespace):
                 return node[len(self.namespace):]
-            for namespace, prefix in _PREFIXES.items():
+            prefixes = {str(OWL): "owl:", str(RDF): "rdf:", str(RDFS): "rdfs:",
+                        str(XSD): "xsd:", VOCABULARY: "cm:"}
+            for namespace, prefix in prefixes.items():
                 if node.startswith(namespace):
                     return prefix + node[len(namespace):]
             return node.n3()
@@ -237,274 +230,248 @@ class _GraphReader:
             return f'"{node}"^^{self._show(node.datatype)}'
         return node.n3()
 
-    def _local(self, node: Node, kind: str, where: str) -> str:
-        """The name of an entity of the ontology's namespace."""
-        if isinstance(node, URIRef) and node.startswith(self.namespace):
-            local = node[len(self.namespace):]
-            if local:
-                return local
-        raise _Unsupported(
-            f"{where}: {kind} {node.n3()} is not a name in the ontology's namespace "
-            f"<{self.namespace}>"
-        )
+    def _class(self, iri: URIRef) -> str:
+        name = self.namer.name(iri)
+        self.classes.add(name)
+        if self.namer.is_home(iri):
+            self.home_classes.add(name)
+        return name
 
-    # -- header and declarations ------------------------------------------------
-    def _ontology_iri(self) -> str:
+    def _role(self, iri: URIRef) -> str:
+        name = self.namer.name(iri)
+        self.properties.add(name)
+        return name
+
+    def _named_class(self, node: Node, what: str) -> str | None:
+        """The name of a named class, or None (after a finding) for a class expression."""
+        if isinstance(node, URIRef) and node not in (OWL.Thing, OWL.Nothing):
+            return self._class(node)
+        if isinstance(node, BNode):
+            self.expressions.mark(node)
+        self._note(f"general class axiom ({what} with a class expression on its left)",
+                   self._show(node) if isinstance(node, URIRef) else f"an anonymous {what}")
+        return None
+
+    def _translate(self, node: Node, where: str, polarity: int) -> Concept | None:
+        """The concept of ``node`` (None: nothing of it is left), its findings reported."""
+        named = len(self.namer.findings)
+        try:
+            translation = self.expressions.read(node, where, polarity)
+        except Unreadable as problem:
+            self._note("malformed class expression", str(problem))
+            return None
+        for finding in translation.findings:
+            self.report.add(finding)
+        if self.strict and (translation.findings or len(self.namer.findings) > named):
+            return None  # refused already: nothing follows from it
+        return translation.concept
+
+    # -- header and declarations ------------------------------------------------------------
+    def _header(self) -> URIRef:
         headers = [h for h in self.graph.subjects(RDF.type, OWL.Ontology) if isinstance(h, URIRef)]
         if len(headers) != 1:
             raise OntologyFormatError([Diagnostic(None, (
                 f"{self.source}: expected one owl:Ontology with an IRI (it names the namespace "
                 f"of the classes and properties), found {len(headers)}"
             ))])
-        self.used.add((headers[0], RDF.type, OWL.Ontology))
-        self._objects(headers[0], OWL.versionIRI)
-        return str(headers[0])
+        return headers[0]
 
-    def _declared(self, kind: URIRef, what: str) -> Iterator[str]:
-        """Names of the ontology's entities declared as ``kind`` (cm: and owl: terms skipped)."""
-        for subject in list(self.graph.subjects(RDF.type, kind)):
+    def _mark_headers(self) -> None:
+        """The owl:Ontology of the file and of its imports (read already, or reported)."""
+        for header in list(self.graph.subjects(RDF.type, OWL.Ontology)):
+            self.used.add((header, RDF.type, OWL.Ontology))
+            self._objects(header, OWL.versionIRI)
+            if not self.strict:
+                self._objects(header, OWL.imports)
+
+    def _entities(self) -> set[URIRef]:
+        """Every IRI that may be a class or a property, to be named before any is used."""
+        found: set[URIRef] = set()
+        for kind in (OWL.Class, RDFS.Class, OWL.ObjectProperty, OWL.DatatypeProperty):
+            found.update(s for s in self.graph.subjects(RDF.type, kind) if isinstance(s, URIRef))
+        for predicate in _ENTITY_POSITIONS:
+            for subject, obj in self.graph.subject_objects(predicate):
+                found.update(n for n in (subject, obj) if isinstance(n, URIRef))
+        return {n for n in found if not str(n).startswith(_VOCABULARIES)}
+
+    def _declared(self, kind: URIRef) -> list[str]:
+        """Names of the entities declared as ``kind`` (cm: and owl: terms skipped)."""
+        names = []
+        for subject in sorted(self.graph.subjects(RDF.type, kind)):
             if isinstance(subject, BNode):
                 continue  # an anonymous class expression: read where it is used
             self.used.add((subject, RDF.type, kind))
             if subject in (OWL.Thing, OWL.Nothing) or subject in VOCABULARY_CLASSES:
                 continue
-            try:
-                yield self._local(subject, what, f"declaration of {subject.n3()}")
-            except _Unsupported as problem:
-                self.problems.append(str(problem))
+            if kind == RDFS.Class and (subject, RDF.type, OWL.Class) not in self.graph:
+                self._note("rdfs:Class that is no owl:Class", self._show(subject), "read as one")
+            names.append(self._role(subject) if kind == OWL.ObjectProperty
+                         else self._class(subject))
+        return names
 
-    # -- class expressions ------------------------------------------------------
-    def _concept(self, node: Node, where: str, path: tuple[Node, ...] = ()) -> Concept:
-        """The concept that ``node`` denotes; ``path`` guards against cyclic blank nodes."""
-        if node == OWL.Thing:
-            return Top()
-        if node == OWL.Nothing:
-            return Bottom()
-        if isinstance(node, URIRef):
-            return ConceptName(self._local(node, "class", where))
-        if not isinstance(node, BNode):
-            raise _Unsupported(f"{where}: {node.n3()} is not a class")
-        if node in path:
-            raise _Unsupported(f"{where}: a class expression contains itself")
-        path = (*path, node)
-        for kind in self._objects(node, RDF.type):
-            if kind not in (OWL.Class, OWL.Restriction):
-                raise _Unsupported(f"{where}: an anonymous {self._show(kind)} is not a class")
-        for predicate in set(self.graph.predicates(node, None)):
-            if predicate in _UNSUPPORTED_PREDICATES:
-                raise _Unsupported(
-                    f"{where}: {_UNSUPPORTED_PREDICATES[predicate]} is not supported"
-                )
-            if predicate not in (RDF.type, OWL.onProperty, *_CONSTRUCTORS):
-                raise _Unsupported(
-                    f"{where}: {self._show(predicate)} on a class expression is not supported"
-                )
-        constructors = [p for p in _CONSTRUCTORS if (node, p, None) in self.graph]
-        if len(constructors) != 1:
-            found = ", ".join(self._show(p) for p in constructors) or "none"
-            raise _Unsupported(
-                f"{where}: an anonymous class needs exactly one of owl:intersectionOf, "
-                f"owl:unionOf, owl:complementOf, owl:someValuesFrom, owl:allValuesFrom "
-                f"(found {found})"
-            )
-        constructor = constructors[0]
-        argument = self._one(node, constructor, where)
-        if constructor in (OWL.intersectionOf, OWL.unionOf):
-            items = self._items(argument, where)
-            operands = tuple(self._concept(item, where, path) for item in items)
-            if len(operands) < 2:
-                raise _Unsupported(f"{where}: {self._show(constructor)} needs at least 2 classes")
-            return And(operands) if constructor == OWL.intersectionOf else Or(operands)
-        if constructor == OWL.complementOf:
-            return Not(self._concept(argument, where, path))
-        prop = self._one(node, OWL.onProperty, where)
-        if isinstance(prop, BNode):
-            raise _Unsupported(f"{where}: a property expression (owl:inverseOf) is not supported")
-        role = self._local(prop, "object property", where)
-        filler = self._concept(argument, where, path)
-        return Exists(role, filler) if constructor == OWL.someValuesFrom else Forall(role, filler)
-
-    def _items(self, head: Node, where: str) -> list[Node]:
-        """The members of an RDF list, in order."""
-        items: list[Node] = []
-        seen: set[Node] = set()
-        while head != RDF.nil:
-            if head in seen or not isinstance(head, BNode):
-                raise _Unsupported(f"{where}: malformed RDF list")
-            seen.add(head)
-            items.append(self._one(head, RDF.first, where))
-            head = self._one(head, RDF.rest, where)
-        return items
-
-    # -- axioms -------------------------------------------------------------------
-    def _definitions(self) -> Iterator[Definition | _Unsupported]:
-        for subject, body in list(self.graph.subject_objects(OWL.equivalentClass)):
+    # -- axioms ---------------------------------------------------------------------------
+    def _equivalences(self, shapes: Shapes) -> None:
+        for subject, body in sorted(self.graph.subject_objects(OWL.equivalentClass)):
             self.used.add((subject, OWL.equivalentClass, body))
+            if isinstance(subject, BNode) and isinstance(body, URIRef) and not self.strict:
+                subject, body = body, subject  # equivalence is symmetric: name on the left
+            name = self._named_class(subject, "owl:equivalentClass")
+            if name is None:
+                continue
+            if isinstance(body, URIRef) and body not in (OWL.Thing, OWL.Nothing):
+                shapes.named_equivalence(name, self._class(body))
+                continue
+            where = f"the definition of {name}"
             try:
-                name = self._named_class(subject, "owl:equivalentClass")
-                yield Definition(name, self._concept(body, f"the definition of {name}"))
-            except _Unsupported as problem:
-                yield problem
+                concept = self.expressions.read(body, where, EXACT).concept
+            except Inexact:
+                weakened = self._translate(body, where, POSITIVE)
+                if not self.strict:
+                    self._note("definition with a part outside ALC", name,
+                               "weakened to an inclusion")
+                if weakened is not None:
+                    shapes.superclass(name, weakened)
+                continue
+            except Unreadable as problem:
+                self._note("malformed class expression", str(problem))
+                continue
+            if concept is not None:
+                shapes.definition(name, concept)
 
-    def _inclusions(self) -> Iterator[Inclusion | _Unsupported]:
-        for subject, superclass in list(self.graph.subject_objects(RDFS.subClassOf)):
+    def _subclasses(self, shapes: Shapes) -> None:
+        for subject, superclass in sorted(self.graph.subject_objects(RDFS.subClassOf)):
             self.used.add((subject, RDFS.subClassOf, superclass))
-            try:
-                name = self._named_class(subject, "rdfs:subClassOf")
-                yield Inclusion(name, self._concept(superclass, f"the superclass of {name}"))
-            except _Unsupported as problem:
-                yield problem
-
-    def _named_class(self, subject: Node, axiom: str) -> str:
-        if isinstance(subject, BNode):
-            self._mark_reported(subject)
-            raise _Unsupported(
-                f"{axiom} with a class expression on its left (a general class axiom): "
-                "the left side must be a named class"
-            )
-        return self._local(subject, "class", f"{axiom} axiom of {subject.n3()}")
-
-    def _priors(self, concepts: list[str]) -> Iterator[ProbabilisticInclusion | _Unsupported]:
-        for name in concepts:
-            try:
-                interval = self._interval(URIRef(self.namespace + name), f"class {name}")
-            except _Unsupported as problem:
-                yield problem
+            name = self._named_class(subject, "rdfs:subClassOf")
+            if name is None:
                 continue
-            if interval is not None:
-                yield ProbabilisticInclusion(name, Top(), interval)
+            concept = self._translate(superclass, f"the superclass of {name}", POSITIVE)
+            if concept is not None:
+                shapes.superclass(name, concept)
 
-    def _role_assessments(self, roles: list[str]) -> Iterator[RoleAssessment | _Unsupported]:
-        for role in roles:
-            try:
-                interval = self._interval(URIRef(self.namespace + role), f"object property {role}")
-            except _Unsupported as problem:
-                yield problem
-                continue
-            if interval is not None:
-                yield RoleAssessment(role, interval)
+    def _disjointness(self, shapes: Shapes) -> None:
+        """owl:disjointWith, owl:AllDisjointClasses and owl:disjointUnionOf, as pairs."""
+        for first, second in sorted(self.graph.subject_objects(OWL.disjointWith)):
+            self.used.add((first, OWL.disjointWith, second))
+            self._disjoint_pair(shapes, first, second, "owl:disjointWith")
+        for node in sorted(self.graph.subjects(RDF.type, OWL.AllDisjointClasses)):
+            self.used.add((node, RDF.type, OWL.AllDisjointClasses))
+            self._disjoint_members(shapes, node, self._members(node, OWL.members),
+                                   "owl:AllDisjointClasses")
+        for subject, head in sorted(self.graph.subject_objects(OWL.disjointUnionOf)):
+            self.used.add((subject, OWL.disjointUnionOf, head))
+            members = self._members(head, None)
+            self._note("disjoint union (owl:disjointUnionOf): that the members cover the class",
+                       self._show(subject))
+            self._disjoint_members(shapes, subject, members, "owl:disjointUnionOf")
 
-    def _conditionals(
-        self, inclusions: set[tuple[str, Concept]]
-    ) -> Iterator[ProbabilisticInclusion | _Unsupported]:
-        """P(C | D) from owl:Axiom nodes: on a subclass axiom that exists, or on cm:conditionedOn.
+    def _members(self, node: Node, predicate: URIRef | None) -> list[Node]:
+        try:
+            head = node if predicate is None else self.expressions.one(node, predicate, "")
+            self.expressions.mark(head)
+            return self.expressions.items(head, "")
+        except Unreadable:
+            self._note("malformed class expression", f"the members of {self._show(node)}")
+            return []
 
-        The annotated target is a copy of the superclass's blank nodes (in our files and in
-        owlready2's), so the match with the crisp inclusion is by meaning, not by node.
-        """
-        for node in list(self.graph.subjects(RDF.type, OWL.Axiom)):
+    def _disjoint_members(self, shapes: Shapes, node: Node, members: list[Node],
+                          how: str) -> None:
+        self.expressions.mark(node)
+        for index, first in enumerate(members):
+            for second in members[index + 1:]:
+                self._disjoint_pair(shapes, first, second, how)
+
+    def _disjoint_pair(self, shapes: Shapes, first: Node, second: Node, how: str) -> None:
+        names = [self._class(n) if isinstance(n, URIRef) and n not in (OWL.Thing, OWL.Nothing)
+                 else None for n in (first, second)]
+        if None in names:
+            for node in (first, second):
+                if isinstance(node, BNode):
+                    self.expressions.mark(node)
+            self._note(f"{_DISJOINT} with a class expression ({how})",
+                       f"{self._show(first)} / {self._show(second)}")
+            return
+        if self.strict:
+            self._note(f"{_DISJOINT} ({how})", f"{names[0]} / {names[1]}")
+            return
+        shapes.disjoint(names[0], names[1])
+
+    def _annotated_axioms(self, shapes: Shapes) -> None:
+        """owl:Axiom nodes: intervals P(C | D) on a subclass axiom or on cm:conditionedOn;
+        people's annotations on any axiom are ignored."""
+        for node in sorted(self.graph.subjects(RDF.type, OWL.Axiom)):
             self.used.add((node, RDF.type, OWL.Axiom))
             where = "an owl:Axiom annotation"
             try:
-                name = self._named_class(self._one(node, OWL.annotatedSource, where), where)
-                where = f"the owl:Axiom annotation on {name}"
-                prop = self._one(node, OWL.annotatedProperty, where)
-                target = self._one(node, OWL.annotatedTarget, where)
+                source = self.expressions.one(node, OWL.annotatedSource, where)
+                prop = self.expressions.one(node, OWL.annotatedProperty, where)
+                target = self.expressions.one(node, OWL.annotatedTarget, where)
                 interval = self._interval(node, where)
-                if prop not in (RDFS.subClassOf, CONDITIONED_ON, OWL.equivalentClass):
-                    raise _Unsupported(
-                        f"{where}: annotations on {self._show(prop)} axioms are not supported"
-                    )
-                given = self._concept(target, where)
-                if interval is None:
-                    if prop == CONDITIONED_ON:
-                        raise _Unsupported(f"{where}: cm:conditionedOn needs cm:lower and cm:upper")
-                    continue  # a comment or label on a crisp axiom
-                if prop == OWL.equivalentClass:
-                    raise _Unsupported(
-                        f"{where}: an interval on an owl:equivalentClass axiom has no meaning "
-                        "(a definition is deterministic)"
-                    )
-                if prop == RDFS.subClassOf and (name, given) not in inclusions:
-                    raise _Unsupported(
-                        f"{where}: it annotates {name} rdfs:subClassOf {format_concept(given)}, "
-                        "but the ontology has no such subclass axiom; use cm:conditionedOn "
-                        "for a conditional without a crisp inclusion"
-                    )
-                yield ProbabilisticInclusion(name, given, interval)
-            except _Unsupported as problem:
-                self._mark_reported(node)
-                yield problem
-
-    def _types(self) -> Iterator[TypeDeclaration | _Unsupported]:
-        for individual in list(self.graph.subjects(RDF.type, INDIVIDUAL_TYPE)):
-            self.used.add((individual, RDF.type, INDIVIDUAL_TYPE))
-            self.used.add((individual, RDF.type, OWL.NamedIndividual))
-            where = f"individual type {self._show(individual)}"
-            try:
-                label = self._one(individual, RDFS.label, where)
-                concepts = [
-                    self._local(c, "class", where) for c in self._objects(individual, TYPE_CONCEPT)
-                ]
-                yield TypeDeclaration(str(label), tuple(sorted(concepts)))
-            except _Unsupported as problem:
-                self._mark_reported(individual)
-                yield problem
-
-    def _grounding(self) -> Iterator[Axiom | _Unsupported]:
-        """Grounding declarations: roots and label lists on the owl:Ontology, rules of
-        negative labels on it (the default) or on a label's class."""
-        header = URIRef(self.iri)
-        for kind, prop in (("place", PLACE_ROOT), ("object", OBJECT_ROOT)):
-            where = f"the ontology's {self._show(prop)}"
-            try:
-                roots = [self._local(v, "class", where) for v in self._objects(header, prop)]
-            except _Unsupported as problem:
-                yield problem
+            except (Unreadable, _BadInterval) as problem:
+                self.expressions.mark(node)
+                self._note("malformed interval annotation", str(problem))
                 continue
-            if len(roots) > 1:
-                yield _Unsupported(f"{where}: one class, found {len(roots)}: {', '.join(roots)}")
-            elif roots:
-                yield RootDeclaration(kind, roots[0])
-        for kind, prop in (("detector", DETECTOR_LABEL), ("region", REGION_LABEL)):
-            try:
-                names = self._locals(header, prop, f"the ontology's {self._show(prop)}")
-            except _Unsupported as problem:
-                yield problem
+            self.expressions.mark(target)
+            if interval is None:
+                if prop == CONDITIONED_ON:
+                    self._note("malformed interval annotation",
+                               f"{where}: cm:conditionedOn needs cm:lower and cm:upper")
+                continue  # a comment or label on an axiom
+            if prop not in (RDFS.subClassOf, CONDITIONED_ON) or not isinstance(source, URIRef):
+                what = ("an owl:equivalentClass axiom (a definition is deterministic)"
+                        if prop == OWL.equivalentClass else f"{self._show(prop)} axioms")
+                self._note(f"interval on {what}", self._show(source))
                 continue
-            if names:
-                yield LabelDeclaration(kind, names)
-        subjects = {*self.graph.subjects(DETECTION_SETS_FALSE, None),
-                    *self.graph.subjects(DETECTION_KEEPS, None)}
-        for subject in sorted(subjects):
-            try:
-                yield self._negative_labels(subject, header)
-            except _Unsupported as problem:
-                yield problem
+            name = self._class(source)
+            given = self._translate(target, f"the owl:Axiom annotation on {name}", POSITIVE)
+            if given is None:
+                continue
+            if prop == CONDITIONED_ON:
+                shapes.conditional(name, given, interval)
+            else:
+                shapes.subclass_interval(name, given, interval)
 
-    def _negative_labels(self, subject: Node, header: URIRef) -> NegativeLabels:
-        label = None if subject == header else self._local(subject, "class", "cm:detectionSetsFalse")
-        where = "the ontology" if label is None else f"class {label}"
-        values = self._objects(subject, DETECTION_SETS_FALSE)
-        keeps = self._locals(subject, DETECTION_KEEPS, where)
-        markers = [v for v in values if v in (OTHER_LABELS, NO_LABEL)]
-        if markers and len(values) > 1 or not values:
-            raise _Unsupported(
-                f"{where}: cm:detectionSetsFalse takes classes, or cm:otherLabels alone, or "
-                f"cm:noLabel alone; found {', '.join(sorted(self._show(v) for v in values))}"
-                if values else f"{where}: cm:detectionKeeps needs cm:detectionSetsFalse "
-                               "cm:otherLabels")
-        if keeps and values != [OTHER_LABELS]:
-            raise _Unsupported(f"{where}: cm:detectionKeeps goes with cm:detectionSetsFalse "
-                               "cm:otherLabels only")
-        if values == [OTHER_LABELS]:
-            return NegativeLabels(label, None, keeps)
-        if values == [NO_LABEL]:
-            return NegativeLabels(label, ())
-        return NegativeLabels(label, self._locals(subject, DETECTION_SETS_FALSE, where))
+    # -- intervals --------------------------------------------------------------------------
+    def _intervals(self, concepts: list[str], roles: list[str], shapes: Shapes) -> list[Axiom]:
+        """Priors of primitive classes and the intervals of roles (defaults when lenient)."""
+        axioms: list[Axiom] = []
+        for name in concepts:
+            interval = self._entity_interval(name, f"class {name}")
+            if interval is not None and not (self.strict or shapes.takes_prior(name)):
+                self._note("prior of a class that has an inclusion or a definition", name)
+                continue
+            if interval is None and not self.strict and not shapes.is_described(name):
+                interval = self.default_interval
+                self._note("class without an interval",
+                           name, f"given the prior {format_interval(interval)}")
+            if interval is not None:
+                axioms.append(ProbabilisticInclusion(name, Top(), interval))
+        for role in roles:
+            interval = self._entity_interval(role, f"object property {role}")
+            if interval is None and not self.strict:
+                interval = self.default_interval
+                self._note("object property without an interval",
+                           role, f"given {format_interval(interval)}")
+            if interval is not None:
+                axioms.append(RoleAssessment(role, interval))
+        return axioms
 
-    def _locals(self, subject: Node, predicate: URIRef, where: str) -> tuple[str, ...]:
-        return tuple(sorted(self._local(v, "class", where) for v in self._objects(subject,
-                                                                                   predicate)))
+    def _entity_interval(self, name: str, where: str) -> Interval | None:
+        iri = next((i for i, n in self.namer.names.items() if n == name), None)
+        if iri is None:
+            return None
+        try:
+            return self._interval(iri, where)
+        except _BadInterval as problem:
+            self._note("malformed interval annotation", str(problem))
+            return None
 
-    # -- intervals ----------------------------------------------------------------
     def _interval(self, subject: Node, where: str) -> Interval | None:
         lowers = self._objects(subject, LOWER)
         uppers = self._objects(subject, UPPER)
         if not lowers and not uppers:
             return None
         if len(lowers) != 1 or len(uppers) != 1:
-            raise _Unsupported(
+            raise _BadInterval(
                 f"{where}: an interval needs one cm:lower and one cm:upper, found "
                 f"{len(lowers)} cm:lower and {len(uppers)} cm:upper"
             )
@@ -518,61 +485,84 @@ class _GraphReader:
             value.datatype in _NUMERIC_TYPES or value.datatype is None
         )
         if not numeric or not _NUMERAL.fullmatch(str(value).strip()):
-            raise _Unsupported(f"{where}: {self._show(value)} is not a number")
+            raise _BadInterval(f"{where}: {self._show(value)} is not a number")
         return float(str(value).strip())
 
-    # -- what is left -------------------------------------------------------------
-    def _report_leftovers(self) -> None:
-        """Describe every triple nothing above interpreted (people's annotations excepted).
-
-        Only the root of an uninterpreted structure is described, and nothing under a
-        blank node that an axiom reader already visited: that reader reported it.
-        """
-        ignorable = HUMAN_ANNOTATIONS | {
-            p for p in self.graph.subjects(RDF.type, OWL.AnnotationProperty)
-            if not p.startswith(VOCABULARY)
-        }
-        visited = {o for _, _, o in self.used if isinstance(o, BNode)}
-        leftover = [
-            t for t in self.graph if t not in self.used and not self._harmless(t, ignorable)
-        ]
-        referenced = {o for _, _, o in leftover if isinstance(o, BNode)} | visited
-        described: set[Node] = set()
-        # rdf:type first: it names the construct best, and an anonymous one is told once.
-        for subject, predicate, obj in sorted(leftover, key=lambda t: (t[0], t[1] != RDF.type, t)):
-            if subject in referenced or (isinstance(subject, BNode) and subject in described):
+    # -- the cm: vocabulary beyond intervals ---------------------------------------------------
+    def _types(self) -> Iterator[TypeDeclaration | Finding]:
+        for individual in sorted(self.graph.subjects(RDF.type, INDIVIDUAL_TYPE)):
+            self.used.add((individual, RDF.type, INDIVIDUAL_TYPE))
+            self.used.add((individual, RDF.type, OWL.NamedIndividual))
+            labels = self._objects(individual, RDFS.label)
+            classes = self._objects(individual, TYPE_CONCEPT)
+            if len(labels) != 1:
+                yield Finding("malformed individual type",
+                              f"{self._show(individual)}: expected one rdfs:label, found "
+                              f"{len(labels)}")
                 continue
-            described.add(subject)
-            self.problems.append(self._describe(subject, predicate, obj))
+            names = [self._class(c) for c in classes if isinstance(c, URIRef)]
+            yield TypeDeclaration(str(labels[0]), tuple(sorted(names)))
 
-    def _harmless(self, triple: Triple, ignorable: set[Node]) -> bool:
-        """Annotation property declarations, and people's annotations on entities and axioms."""
-        subject, predicate, obj = triple
-        if predicate == RDF.type and obj == OWL.AnnotationProperty:
-            return not subject.startswith(VOCABULARY) or subject in ANNOTATION_PROPERTIES
-        return predicate in ignorable and (isinstance(subject, URIRef) or self._is_axiom(subject))
+    def _grounding(self) -> Iterator[Axiom | Finding]:
+        """Grounding declarations: roots and label lists on the owl:Ontology, rules of
+        negative labels on it (the default) or on a label's class."""
+        for kind, prop in (("place", PLACE_ROOT), ("object", OBJECT_ROOT)):
+            roots = self._classes_of(self.header, prop)
+            if len(roots) > 1:
+                yield Finding("malformed grounding declaration",
+                              f"the ontology's {self._show(prop)}: one class, found "
+                              f"{len(roots)}: {', '.join(roots)}")
+            elif roots:
+                yield RootDeclaration(kind, roots[0])
+        for kind, prop in (("detector", DETECTOR_LABEL), ("region", REGION_LABEL)):
+            names = self._classes_of(self.header, prop)
+            if names:
+                yield LabelDeclaration(kind, tuple(names))
+        subjects = {*self.graph.subjects(DETECTION_SETS_FALSE, None),
+                    *self.graph.subjects(DETECTION_KEEPS, None)}
+        for subject in sorted(subjects):
+            yield self._negative_labels(subject)
 
-    def _is_axiom(self, node: Node) -> bool:
-        return (node, RDF.type, OWL.Axiom) in self.graph
+    def _negative_labels(self, subject: Node) -> NegativeLabels | Finding:
+        label = None if subject == self.header or not isinstance(subject, URIRef) else \
+            self._class(subject)
+        where = "the ontology" if label is None else f"class {label}"
+        values = self._objects(subject, DETECTION_SETS_FALSE)
+        keeps = self._classes_of(subject, DETECTION_KEEPS)
+        markers = [v for v in values if v in (OTHER_LABELS, NO_LABEL)]
+        if not values:
+            problem = "cm:detectionKeeps needs cm:detectionSetsFalse cm:otherLabels"
+        elif markers and len(values) > 1:
+            problem = ("cm:detectionSetsFalse takes classes, or cm:otherLabels alone, or "
+                       "cm:noLabel alone; found "
+                       + ", ".join(sorted(self._show(v) for v in values)))
+        elif keeps and values != [OTHER_LABELS]:
+            problem = "cm:detectionKeeps goes with cm:detectionSetsFalse cm:otherLabels only"
+        elif values == [OTHER_LABELS]:
+            return NegativeLabels(label, None, tuple(keeps))
+        elif values == [NO_LABEL]:
+            return NegativeLabels(label, ())
+        else:
+            return NegativeLabels(label, tuple(self._classes_of(subject, DETECTION_SETS_FALSE)))
+        return Finding("malformed grounding declaration", f"{where}: {problem}")
 
-    def _describe(self, subject: Node, predicate: Node, obj: Node) -> str:
-        entity = self._show(subject)
-        if predicate == RDF.type and obj in _UNSUPPORTED_TYPES:
-            return f"{entity}: {_UNSUPPORTED_TYPES[obj]} is not supported"
-        if predicate in _UNSUPPORTED_PREDICATES:
-            return f"{entity}: {_UNSUPPORTED_PREDICATES[predicate]} is not supported"
-        if predicate == RDF.type and isinstance(obj, URIRef) and obj.startswith(self.namespace):
-            member = self._show(obj)
-            return f"{entity}: individuals in classes ({entity} is a {member}) are not supported"
-        if isinstance(predicate, URIRef) and predicate.startswith(VOCABULARY):
-            if predicate not in ANNOTATION_PROPERTIES:
-                known = ", ".join(self._show(p) for p in ANNOTATION_PROPERTIES)
-                return f"{entity}: unknown CredalMap term {self._show(predicate)} (known: {known})"
-            return (
-                f"{entity}: {self._show(predicate)} is not used as docs/owl-annotations.md says "
-                "(intervals go on classes, object properties and owl:Axiom nodes)"
-            )
-        return f"{entity}: unsupported OWL construct {self._show(predicate)} {self._show(obj)}"
+    def _classes_of(self, subject: Node, predicate: URIRef) -> list[str]:
+        return sorted(self._class(v) for v in self._objects(subject, predicate)
+                      if isinstance(v, URIRef))
+
+    # -- what is left -----------------------------------------------------------------------
+    def _leftovers(self) -> None:
+        ignorable = set(HUMAN_ANNOTATIONS) | {
+            p for p in self.graph.subjects(RDF.type, OWL.AnnotationProperty)
+            if not str(p).startswith(VOCABULARY)
+        }
+        for finding in describe_leftovers(self.graph, self.used, ignorable, self._show,
+                                          lenient=not self.strict):
+            self.report.add(finding)
+
+
+class _BadInterval(Exception):
+    """cm:lower / cm:upper that are not one number each."""
 
 
 def _parents_first(concepts: list[str], axioms: list[Axiom]) -> list[str]:
@@ -587,13 +577,25 @@ def _parents_first(concepts: list[str], axioms: list[Axiom]) -> list[str]:
                 uses.setdefault(name, set()).update(concept_names_in(given))
     depths: dict[str, int] = {}
 
-    def depth(name: str, visiting: frozenset[str] = frozenset()) -> int:
-        if name not in depths:
-            parents = uses.get(name, set()) - visiting - {name}  # a cycle counts as a root
-            depths[name] = 1 + max((depth(p, visiting | {name}) for p in parents), default=-1)
+    def depth(name: str) -> int:
+        # Iterative: a hierarchy of thousands of classes must not exhaust the stack. A
+        # parent on the current path (a cycle, which validation reports) is not counted.
+        stack = [(name, iter(sorted(uses.get(name, ()))))]
+        on_path = {name}
+        while stack:
+            node, parents = stack[-1]
+            parent = next(parents, None)
+            if parent is None:
+                stack.pop()
+                on_path.discard(node)
+                depths[node] = 1 + max((depths[p] for p in uses.get(node, ()) if p in depths),
+                                       default=-1)
+            elif parent not in depths and parent not in on_path:
+                on_path.add(parent)
+                stack.append((parent, iter(sorted(uses.get(parent, ())))))
         return depths[name]
 
-    return sorted(uses, key=lambda name: (depth(name), name))
+    return sorted(uses, key=lambda name: (depths.get(name) or depth(name), name))
 
 
 def _in_concept_order(axiom: Axiom, order: list[str]) -> Axiom:
@@ -620,3 +622,4 @@ def _reading_order(axiom: Axiom, order: list[str]) -> tuple[int, int, str]:
         case RoleAssessment(role=role):
             return (len(order), 3, role)
     return (len(order), 4, "")
+

@@ -57,18 +57,40 @@ def test_bad_text_input_prints_diagnostics_and_leaves_out_alone(
     )
 
 
-def test_unsupported_owl_input_fails_without_output(
-    tmp_path: Path, capsys: pytest.CaptureFixture
-) -> None:
-    source, target = tmp_path / "in.ttl", tmp_path / "out.cralc"
+def _with_disjointness(tmp_path: Path) -> Path:
+    source = tmp_path / "in.ttl"
     owl.write(default_ontology(), source)
     ns = default_ontology().iri.removesuffix("#") + "#"
     with source.open("a", encoding="utf-8") as stream:
         stream.write(f"<{ns}Office> <http://www.w3.org/2002/07/owl#disjointWith> <{ns}Hallway> .\n")
-    assert main(["convert", str(source), str(target)]) == 1
+    return source
+
+
+def test_strict_refuses_an_owl_input_outside_cralc_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    source, target = _with_disjointness(tmp_path), tmp_path / "out.cralc"
+    assert main(["convert", "--strict", str(source), str(target)]) == 1
     err = capsys.readouterr().err
-    assert "Office: disjoint classes (owl:disjointWith) is not supported" in err
+    assert err == f"{source}: not supported: disjoint classes (owl:disjointWith): 1, e.g. " \
+                  "Office / Hallway\n"
     assert not target.exists()
+
+
+def test_without_strict_the_alc_part_is_imported_and_what_changed_reported(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    source, target = _with_disjointness(tmp_path), tmp_path / "out.cralc"
+    assert main(["convert", str(source), str(target)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    # Office and Hallway are defined: there is no inclusion to fold the disjointness into.
+    assert err == [
+        f"{source}: left out: disjoint classes, neither with an inclusion to fold it into: 1, "
+        "e.g. Hallway / Office",
+        f"{source}: imported the ALC part: 23 concepts, 3 roles, 45 axioms; 1 construct left "
+        "out and 0 changed, of 1 kind",
+    ]
+    assert text.read(target) == default_ontology()
 
 
 def test_missing_input(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

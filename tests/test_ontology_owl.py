@@ -259,22 +259,22 @@ def test_hand_written_turtle_imports(tmp_path: Path) -> None:
         (":Hall a owl:Class ; owl:equivalentClass [ a owl:Restriction ; "
          "owl:onProperty :contains ; owl:hasValue :chair1 ] .",
          ["definition of Hall", "owl:hasValue"]),
-        (":kitchen1 a :Kitchen .", ["kitchen1", "individuals in classes", "Kitchen"]),
+        (":kitchen1 a :Kitchen .", ["individual", "kitchen1 (a Kitchen)"]),
         (":area a owl:DatatypeProperty .", ["area", "data property"]),
-        (":Room owl:disjointWith :Object .", ["Room", "owl:disjointWith"]),
+        (":Room owl:disjointWith :Object .", ["Room / Object", "owl:disjointWith"]),
         ("[ owl:unionOf ( :Room :Kitchen ) ] rdfs:subClassOf :Place .", ["general class axiom"]),
         (":Room rdfs:subClassOf <http://other.org/Thing> .",
-         ["superclass of Room", "not a name in the ontology's namespace"]),
-        (":Place cm:lowr 0.2 .", ["Place", "unknown CredalMap term cm:lowr"]),
+         ["<http://other.org/Thing>", "outside the ontology's namespace"]),
+        (":Place cm:lowr 0.2 .", ["unknown CredalMap term", "Place: cm:lowr"]),
         ("[] a owl:Axiom ; owl:annotatedSource :Kitchen ; owl:annotatedProperty rdfs:subClassOf ;"
          " owl:annotatedTarget :Place ; cm:lower 0.1 ; cm:upper 0.2 .",
-         ["Kitchen", "no such subclass axiom", "cm:conditionedOn"]),
-        (":contains a owl:TransitiveProperty .", ["contains", "transitive property"]),
+         ["P(Kitchen | Place)", "subclass axiom the ontology does not have", "cm:conditionedOn"]),
+        (":contains a owl:TransitiveProperty .", ["contains: transitive", "characteristic"]),
         (":Hall a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; owl:onProperty "
          "[ owl:inverseOf :contains ] ; owl:someValuesFrom :Object ] .",
          ["superclass of Hall", "owl:inverseOf"]),
         ("[] a owl:AllDisjointClasses ; owl:members ( :Room :Kitchen ) .",
-         ["anonymous", "owl:AllDisjointClasses"]),
+         ["Room / Kitchen", "owl:AllDisjointClasses"]),
         ("<http://example.org/house> owl:imports <http://example.org/garden> .",
          ["<http://example.org/house>", "owl:imports"]),
         (":Room rdfs:subClassOf [ owl:intersectionOf ( :Place ) ] .",
@@ -287,7 +287,8 @@ def test_unsupported_constructs_are_named_with_where_they_are(
     with pytest.raises(OntologyFormatError) as caught:
         owl.read(_turtle(tmp_path, HOUSE + addition + "\n"))
     (diagnostic,) = caught.value.diagnostics  # one construct, one message, no noise
-    assert str(diagnostic).startswith(str(tmp_path / "house.ttl"))
+    assert diagnostic.message.startswith(f"{tmp_path / 'house.ttl'}: not supported: ")
+    assert ": 1, e.g. " in diagnostic.message
     for fragment in expected:
         assert fragment in diagnostic.message
 

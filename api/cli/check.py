@@ -57,26 +57,22 @@ def run(args: argparse.Namespace) -> int:
             print(_warning(path, warning), file=sys.stderr)
         print(f"{path}: ok ({_summary(ontology)}{_count(len(found), 'warning', ', ')})")
     if errors or warnings:
-        files = len(args.files)
-        print(f"{_count(errors, 'error')} and {_count(warnings, 'warning')} in "
-              f"{_count(files, 'file')}, {invalid} invalid", file=sys.stderr)
+        print(f"check: {_count(errors, 'error')}, {_count(warnings, 'warning')}; {invalid} of "
+              f"{_count(len(args.files), 'file')} invalid", file=sys.stderr)
     return 1 if invalid else 0
 
 
 def _read(path: Path, strict: bool) -> tuple[Ontology, list[Diagnostic]]:
     """The ontology in ``path`` and the import's notes, read by the reader its suffix
-    calls for."""
+    calls for (any suffix but OWL's is the text format)."""
     from ontology.errors import Diagnostic, OntologyFormatError
-    from ontology.formats import OWL_EXTENSIONS
+    from ontology.formats import OWL_EXTENSIONS, import_ontology
 
     if not path.is_file():
         problem = "is a directory" if path.is_dir() else "no such file"
         raise OntologyFormatError([Diagnostic(None, f"{path}: {problem}")])
     if path.suffix.lower() in OWL_EXTENSIONS:
-        from ontology import owl
-
-        imported = owl.import_file(path, strict=strict)
-        return imported.ontology, imported.report.notes()
+        return import_ontology(path, strict)
     from ontology import text
 
     return text.read(path), []

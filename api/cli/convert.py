@@ -5,6 +5,10 @@ Formats come from the extensions: ``.cralc``/``.txt`` (the text format), ``.owl`
 before anything is written, and the output is replaced atomically, so a bad input leaves
 OUT exactly as it was. OUT may not be IN itself (by path, symbolic link or hard link):
 a canonical rewrite would drop the comments and layout a person wrote.
+
+An OWL input is imported leniently: its ALC part is written, and what was left out or
+changed is reported on stderr, one line per kind of construct, then a summary.
+``--strict`` refuses such an input instead.
 """
 
 from __future__ import annotations
@@ -26,12 +30,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("input", metavar="IN", type=Path, help="ontology file to read")
     parser.add_argument("output", metavar="OUT", type=Path, help="ontology file to write")
+    parser.add_argument("--strict", action="store_true",
+                        help="refuse an OWL input with anything outside CRALC (cardinalities, "
+                             "individuals, ...) instead of importing its ALC part")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ontology.errors import OntologyError
-    from ontology.formats import UnknownFormatError, check_extension, read_ontology, write_ontology
+    from ontology.formats import (
+        UnknownFormatError,
+        check_extension,
+        import_ontology,
+        write_ontology,
+    )
 
     try:
         check_extension(args.input)
@@ -44,11 +56,13 @@ def run(args: argparse.Namespace) -> int:
               "would overwrite it (and its comments); choose another OUT", file=sys.stderr)
         return 2
     try:
-        ontology = read_ontology(args.input)
+        ontology, notes = import_ontology(args.input, strict=args.strict)
     except OntologyError as error:
         for diagnostic in error.diagnostics:
             print(diagnostic, file=sys.stderr)
         return 1
+    for note in notes:
+        print(f"{args.input}: {note.message}", file=sys.stderr)
     try:
         write_ontology(ontology, args.output)
     except (OSError, ValueError) as error:

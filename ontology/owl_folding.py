@@ -1,0 +1,315 @@
+"""The shape of every imported class: what an OWL file says of it, made into what CRALC
+allows, one way to give each concept its probability and no cycle.
+
+An OWL file may give a class several superclass axioms, a definition and superclasses,
+two definitions, equivalences between named classes stated both ways, disjointness, and
+cycles (A sub B, B sub A). ``Shapes`` collects what the reader found and ``axioms()``
+settles it, reporting each decision (``ontology.owl_report``):
+
+1. a class keeps its first definition; a named equivalence A = B defines whichever of
+   the two has no definition yet;
+2. a defined class keeps its definition, and its superclasses are left out (CRALC gives
+   each concept its probability one way: a definition is deterministic);
+3. the superclasses of a class become one inclusion, joined with ``and``;
+4. axioms are added definitions first, then inclusions, then conditionals; one whose
+   "uses" arcs would close a cycle is left out;
+5. disjointness A/B becomes ``not B`` in A's inclusion or ``not A`` in B's: the class later
+   in a parents-first order takes it, so the new arc follows the order and closes no
+   cycle; if only the earlier one has an inclusion, it takes it when that closes no cycle;
+   a pair where neither has an inclusion is left out;
+6. an interval annotated on a superclass axiom conditions on the whole inclusion.
+
+A strict import makes none of these decisions: what it would have to decide is a
+finding, which refuses the file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from ontology.owl_report import Finding, ImportReport
+from ontology.printer import format_axiom, format_concept
+from ontology.syntax import (
+    And,
+    Axiom,
+    Concept,
+    ConceptName,
+    Definition,
+    Inclusion,
+    Interval,
+    Not,
+    ProbabilisticInclusion,
+    Top,
+    concept_names_in,
+)
+
+
+@dataclass
+class _Uses:
+    """The "uses" graph of concepts (a concept -> the concepts its axioms mention)."""
+
+    arcs: dict[str, set[str]] = field(default_factory=dict)
+
+    def path(self, start: str, goal: str) -> list[str] | None:
+        """A path start -> ... -> goal, or None."""
+        came_from: dict[str, str | None] = {start: None}
+        stack = [start]
+        while stack:
+            node = stack.pop()
+            if node == goal:
+                path = [node]
+                while (previous := came_from[path[-1]]) is not None:
+                    path.append(previous)
+                return path[::-1]
+            for successor in self.arcs.get(node, ()):
+                if successor not in came_from:
+                    came_from[successor] = node
+                    stack.append(successor)
+        return None
+
+    def cycle_if_added(self, child: str, parents: Iterable[str]) -> list[str] | None:
+        """The cycle that arcs child -> parents would close, or None."""
+        for parent in sorted(parents):
+            path = [child] if parent == child else self.path(parent, child)
+            if path is not None:
+                return [child, *path]
+        return None
+
+    def add(self, child: str, parents: Iterable[str]) -> None:
+        self.arcs.setdefault(child, set()).update(parents)
+
+    def order(self, names: Iterable[str]) -> dict[str, int]:
+        """A parents-first rank of ``names`` (the graph is acyclic)."""
+        rank: dict[str, int] = {}
+
+        def visit(name: str) -> None:
+            stack = [(name, iter(sorted(self.arcs.get(name, ()))))]
+            seen = {name}
+            while stack:
+                node, parents = stack[-1]
+                parent = next(parents, None)
+                if parent is None:
+                    stack.pop()
+                    rank.setdefault(node, len(rank))
+                elif parent not in rank and parent not in seen:
+                    seen.add(parent)
+                    stack.append((parent, iter(sorted(self.arcs.get(parent, ())))))
+
+        for name in sorted(names):
+            if name not in rank:
+                visit(name)
+        return rank
+
+
+@dataclass
+class Shapes:
+    report: ImportReport
+    lenient: bool
+    definitions: dict[str, list[Concept]] = field(default_factory=dict)
+    equivalences: list[tuple[str, str]] = field(default_factory=list)
+    superclasses: dict[str, list[Concept]] = field(default_factory=dict)
+    disjoint_pairs: list[tuple[str, str]] = field(default_factory=list)
+    subclass_intervals: dict[str, list[tuple[Concept, Interval]]] = field(default_factory=dict)
+    conditionals: list[ProbabilisticInclusion] = field(default_factory=list)
+    _settled: list[Axiom] = field(default_factory=list)
+
+    # -- what the reader found -------------------------------------------------------------
+    def definition(self, name: str, body: Concept) -> None:
+        self.definitions.setdefault(name, []).append(body)
+
+    def named_equivalence(self, name: str, other: str) -> None:
+        if name != other:
+            self.equivalences.append((name, other))
+
+    def superclass(self, name: str, concept: Concept) -> None:
+        found = self.superclasses.setdefault(name, [])
+        if concept not in found:
+            found.append(concept)
+
+    def disjoint(self, first: str, second: str) -> None:
+        self.disjoint_pairs.append((first, second))
+
+    def subclass_interval(self, name: str, given: Concept, interval: Interval) -> None:
+        self.subclass_intervals.setdefault(name, []).append((given, interval))
+
+    def conditional(self, name: str, given: Concept, interval: Interval) -> None:
+        self.conditionals.append(ProbabilisticInclusion(name, given, interval))
+
+    def is_described(self, name: str) -> bool:
+        """Whether ``name`` has a definition, an inclusion or a conditional, once
+        ``axioms()`` has settled them."""
+        return any(a.name == name for a in self._settled)
+
+    def takes_prior(self, name: str) -> bool:
+        """Whether P(name) fits the settled axioms of ``name``: it has none, or only an
+        inclusion under top (P(C | top) is a prior)."""
+        return all(isinstance(a, Inclusion) and isinstance(a.superconcept, Top)
+                   for a in self._settled if a.name == name)
+
+    # -- settling -----------------------------------------------------------------------
+    def _finding(self, kind: str, example: str, change: str | None = None) -> None:
+        self.report.add(Finding(kind, example, change))
+
+    def axioms(self) -> list[Axiom]:
+        definitions = self._definitions()
+        inclusions = self._inclusions(definitions)
+        conditionals = [c for c in self.conditionals if self._conditional_fits(c, definitions,
+                                                                               inclusions)]
+        if self.lenient:
+            uses = self._without_cycles(definitions, inclusions, conditionals)
+            self._fold_disjointness(definitions, inclusions, uses)
+        elif self.disjoint_pairs:
+            raise AssertionError("a strict reader reports disjointness itself")
+        axioms: list[Axiom] = [Definition(n, b) for n, b in definitions.items()]
+        for name, conjuncts in inclusions.items():
+            superconcept = conjuncts[0] if len(conjuncts) == 1 else And(tuple(conjuncts))
+            axioms.append(Inclusion(name, superconcept))
+            axioms += self._subclass_interval(name, superconcept)
+        for name, found in self.subclass_intervals.items():
+            if name in inclusions:
+                continue
+            kind = ("interval on a superclass axiom that is left out" if name in self.superclasses
+                    else "interval on a subclass axiom the ontology does not have "
+                         "(cm:conditionedOn marks a conditional without one)")
+            self._finding(kind, f"P({name} | {format_concept(found[0][0])})")
+        axioms += conditionals
+        self._settled = axioms
+        return axioms
+
+    def _definitions(self) -> dict[str, Concept]:
+        definitions: dict[str, Concept] = {}
+        for name, bodies in self.definitions.items():
+            definitions[name] = bodies[0]
+            for body in bodies[1:]:
+                self._finding("second definition of a class", format_axiom(Definition(name, body)))
+        for first, second in dict.fromkeys(tuple(sorted(p)) for p in self.equivalences):
+            pair = (first, second) if (first, second) in self.equivalences else (second, first)
+            if not self.lenient:
+                name, other = pair
+                if name in definitions:
+                    self._finding("second definition of a class", f"{name} equiv {other}")
+                else:
+                    definitions[name] = ConceptName(other)
+                continue
+            free = [(a, b) for a, b in (pair, pair[::-1]) if a not in definitions]
+            if free:
+                name, other = free[0]
+                definitions[name] = ConceptName(other)
+            else:
+                self._finding("equivalence of two defined classes", f"{first} / {second}")
+        return definitions
+
+    def _inclusions(self, definitions: dict[str, Concept]) -> dict[str, list[Concept]]:
+        inclusions: dict[str, list[Concept]] = {}
+        for name, conjuncts in self.superclasses.items():
+            if name in definitions:
+                for conjunct in conjuncts:
+                    self._finding("superclass of a defined class",
+                                  f"{name} sub {format_concept(conjunct)}")
+                continue
+            kept = [c for c in conjuncts if not isinstance(c, Top)] or conjuncts[:1]
+            if len(kept) > 1:
+                self._finding("several superclasses of one class", name,
+                              "combined with `and` into one inclusion" if self.lenient else None)
+            inclusions[name] = kept
+        return inclusions
+
+    def _conditional_fits(self, conditional: ProbabilisticInclusion,
+                          definitions: dict[str, Concept],
+                          inclusions: dict[str, list[Concept]]) -> bool:
+        """A conditional without a crisp inclusion needs a class with neither an inclusion
+        nor a definition (strictly, validation says so; leniently, it is left out)."""
+        if not self.lenient or (conditional.name not in definitions
+                                and conditional.name not in inclusions):
+            return True
+        self._finding("conditional (cm:conditionedOn) of a class with an inclusion or a "
+                      "definition", conditional.name)
+        return False
+
+    def _subclass_interval(self, name: str, superconcept: Concept) -> list[Axiom]:
+        found = self.subclass_intervals.get(name, [])
+        if not found:
+            return []
+        exact = [item for item in found if item[0] == superconcept]
+        chosen = (exact or found)[0]
+        for item in found:
+            if item is not chosen:
+                self._finding("second interval on the superclass axioms of one class",
+                              f"P({name} | {format_concept(item[0])})")
+        if not exact:
+            if not self.lenient:
+                self._finding("interval on a subclass axiom the ontology does not have "
+                              "(cm:conditionedOn marks a conditional without one)",
+                              f"P({name} | {format_concept(chosen[0])})")
+                return []
+            self._finding("interval on one of several superclass axioms",
+                          f"P({name} | {format_concept(chosen[0])})",
+                          "conditioned on the whole inclusion")
+        return [ProbabilisticInclusion(name, superconcept, chosen[1])]
+
+    def _without_cycles(self, definitions: dict[str, Concept],
+                        inclusions: dict[str, list[Concept]],
+                        conditionals: list[ProbabilisticInclusion]) -> _Uses:
+        """Leave out, in place, every axiom (or superclass conjunct) that closes a cycle."""
+        uses = _Uses()
+        for name in sorted(definitions):
+            cycle = uses.cycle_if_added(name, concept_names_in(definitions[name]))
+            if cycle is None:
+                uses.add(name, concept_names_in(definitions[name]))
+            else:
+                self._cycle(format_axiom(Definition(name, definitions.pop(name))), cycle)
+        for name in sorted(inclusions):
+            kept = []
+            for conjunct in inclusions[name]:
+                cycle = uses.cycle_if_added(name, concept_names_in(conjunct))
+                if cycle is None:
+                    uses.add(name, concept_names_in(conjunct))
+                    kept.append(conjunct)
+                else:
+                    self._cycle(f"{name} sub {format_concept(conjunct)}", cycle)
+            if kept:
+                inclusions[name] = kept
+            else:
+                del inclusions[name]
+        for conditional in list(conditionals):
+            cycle = uses.cycle_if_added(conditional.name, concept_names_in(conditional.given))
+            if cycle is None:
+                uses.add(conditional.name, concept_names_in(conditional.given))
+            else:
+                conditionals.remove(conditional)
+                self._cycle(format_axiom(conditional), cycle)
+        return uses
+
+    def _cycle(self, axiom: str, cycle: list[str]) -> None:
+        self._finding("axiom that would make a cycle", f"{axiom} ({' -> '.join(cycle)})")
+
+    def _fold_disjointness(self, definitions: dict[str, Concept],
+                           inclusions: dict[str, list[Concept]], uses: _Uses) -> None:
+        pairs = list(dict.fromkeys(tuple(sorted(p)) for p in self.disjoint_pairs))
+        rank = uses.order({n for pair in pairs for n in pair} | set(uses.arcs))
+        folded = "folded into an inclusion (A sub ... and not B)"
+        for first, second in pairs:
+            example = f"{first} / {second}"
+            if first == second:
+                self._finding("class disjoint with itself", first)
+                continue
+            holders = sorted((first, second), key=lambda n: rank.get(n, -1), reverse=True)
+            for holder in holders:
+                other = second if holder == first else first
+                if holder not in inclusions or holder in definitions:
+                    continue
+                negation = Not(ConceptName(other))
+                if negation in inclusions[holder]:
+                    break
+                if uses.cycle_if_added(holder, [other]) is None:
+                    uses.add(holder, [other])
+                    inclusions[holder].append(negation)
+                    self._finding("disjoint classes", example, folded)
+                    break
+            else:
+                without = not any(n in inclusions and n not in definitions
+                                  for n in (first, second))
+                kind = ("disjoint classes, neither with an inclusion to fold it into" if without
+                        else "disjoint classes that would make a cycle folded")
+                self._finding(kind, example)

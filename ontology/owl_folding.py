@@ -180,8 +180,9 @@ class Shapes:
     def _definitions(self) -> dict[str, Concept]:
         definitions: dict[str, Concept] = {}
         for name, bodies in self.definitions.items():
-            definitions[name] = bodies[0]
-            for body in bodies[1:]:
+            first, *others = sorted(bodies, key=format_concept)  # RDF keeps no order
+            definitions[name] = first
+            for body in others:
                 self._finding("second definition of a class", format_axiom(Definition(name, body)))
         for first, second in dict.fromkeys(tuple(sorted(p)) for p in self.equivalences):
             pair = (first, second) if (first, second) in self.equivalences else (second, first)
@@ -208,7 +209,8 @@ class Shapes:
                     self._finding("superclass of a defined class",
                                   f"{name} sub {format_concept(conjunct)}")
                 continue
-            kept = [c for c in conjuncts if not isinstance(c, Top)] or conjuncts[:1]
+            kept = sorted((c for c in conjuncts if not isinstance(c, Top)), key=_conjunct_order)
+            kept = kept or conjuncts[:1]
             if len(kept) > 1:
                 self._finding("several superclasses of one class", name,
                               "combined with `and` into one inclusion" if self.lenient else None)
@@ -228,7 +230,8 @@ class Shapes:
         return False
 
     def _subclass_interval(self, name: str, superconcept: Concept) -> list[Axiom]:
-        found = self.subclass_intervals.get(name, [])
+        found = sorted(self.subclass_intervals.get(name, []),
+                       key=lambda item: format_concept(item[0]))
         if not found:
             return []
         exact = [item for item in found if item[0] == superconcept]
@@ -313,3 +316,8 @@ class Shapes:
                 kind = ("disjoint classes, neither with an inclusion to fold it into" if without
                         else "disjoint classes that would make a cycle folded")
                 self._finding(kind, example)
+
+
+def _conjunct_order(concept: Concept) -> tuple[bool, str]:
+    """Named superclasses first, then the others by their text: RDF keeps no order."""
+    return (not isinstance(concept, ConceptName), format_concept(concept))

@@ -223,9 +223,10 @@ class _GraphReader:
             for namespace, prefix in prefixes.items():
                 if node.startswith(namespace):
                     return prefix + node[len(namespace):]
-            return node.n3()
+            return node.n3(self.graph.namespace_manager)
         if isinstance(node, BNode):
-            return "an anonymous node"
+            kinds = sorted(self._show(t) for t in self.graph.objects(node, RDF.type))
+            return f"an anonymous {kinds[0]}" if kinds else "an anonymous node"
         if isinstance(node, Literal) and node.datatype is not None:
             return f'"{node}"^^{self._show(node.datatype)}'
         return node.n3()
@@ -242,15 +243,29 @@ class _GraphReader:
         self.properties.add(name)
         return name
 
-    def _named_class(self, node: Node, what: str) -> str | None:
-        """The name of a named class, or None (after a finding) for a class expression."""
+    def _named_class(self, node: Node, what: str, other: Node) -> str | None:
+        """The name of a named class, or None (after a finding) for a class expression
+        (``other`` is the right side of the axiom, for the example)."""
         if isinstance(node, URIRef) and node not in (OWL.Thing, OWL.Nothing):
             return self._class(node)
-        if isinstance(node, BNode):
-            self.expressions.mark(node)
+        word = "sub" if what == "rdfs:subClassOf" else "equiv"
         self._note(f"general class axiom ({what} with a class expression on its left)",
-                   self._show(node) if isinstance(node, URIRef) else f"an anonymous {what}")
+                   f"{self._text(node)} {word} {self._text(other)}")
         return None
+
+    def _text(self, node: Node) -> str:
+        """A class expression as text, for an example (its own findings are not kept)."""
+        try:
+            concept = self.expressions.read(node, "", POSITIVE).concept
+        except Unreadable:
+            concept = None
+        finally:
+            if isinstance(node, BNode):
+                self.expressions.mark(node)
+        if concept is None:
+            return self._show(node)
+        text = format_concept(concept)
+        return text if isinstance(concept, ConceptName) else f"({text})"
 
     def _translate(self, node: Node, where: str, polarity: int) -> Concept | None:
         """The concept of ``node`` (None: nothing of it is left), its findings reported."""
@@ -312,10 +327,12 @@ class _GraphReader:
     # -- axioms ---------------------------------------------------------------------------
     def _equivalences(self, shapes: Shapes) -> None:
         for subject, body in sorted(self.graph.subject_objects(OWL.equivalentClass)):
+            if (subject, RDF.type, RDFS.Datatype) in self.graph:
+                continue  # a datatype definition, described with what is left
             self.used.add((subject, OWL.equivalentClass, body))
             if isinstance(subject, BNode) and isinstance(body, URIRef) and not self.strict:
                 subject, body = body, subject  # equivalence is symmetric: name on the left
-            name = self._named_class(subject, "owl:equivalentClass")
+            name = self._named_class(subject, "owl:equivalentClass", body)
             if name is None:
                 continue
             if isinstance(body, URIRef) and body not in (OWL.Thing, OWL.Nothing):
@@ -341,7 +358,7 @@ class _GraphReader:
     def _subclasses(self, shapes: Shapes) -> None:
         for subject, superclass in sorted(self.graph.subject_objects(RDFS.subClassOf)):
             self.used.add((subject, RDFS.subClassOf, superclass))
-            name = self._named_class(subject, "rdfs:subClassOf")
+            name = self._named_class(subject, "rdfs:subClassOf", superclass)
             if name is None:
                 continue
             concept = self._translate(superclass, f"the superclass of {name}", POSITIVE)

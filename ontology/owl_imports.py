@@ -34,8 +34,7 @@ def resolve(path: Path, graph: Graph, parse: Parser,
     folder = path.parent
     resolver = _Resolver(folder, parse, extensions, path)
     merged = Graph()
-    for triple in graph:
-        merged.add(triple)
+    _merge(merged, graph)
     findings: list[Finding] = []
     seen: set[str] = set()
     pending = _imports_of(graph)
@@ -51,10 +50,19 @@ def resolve(path: Path, graph: Graph, parse: Parser,
         imported = resolver.read(found)
         findings.append(Finding("owl:imports", f"<{iri}> from {found.name}",
                                 "read from the file beside it"))
-        for triple in imported:
-            merged.add(triple)
+        _merge(merged, imported)
         pending += _imports_of(imported)
     return merged, findings
+
+
+def _merge(into: Graph, graph: Graph) -> None:
+    """Add the triples of ``graph`` and its prefixes (which name foreign classes on a
+    clash), the first file's binding of a prefix winning."""
+    for prefix, namespace in graph.namespaces():
+        if prefix not in dict(into.namespaces()):
+            into.bind(prefix, namespace, override=False)
+    for triple in graph:
+        into.add(triple)
 
 
 def _imports_of(graph: Graph) -> list[str]:

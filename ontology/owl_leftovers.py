@@ -43,6 +43,7 @@ _KINDS_BY_TYPE = {
     OWL.AllDifferent: _EQUALITY,
     OWL.NegativePropertyAssertion: _INDIVIDUAL,
     RDFS.Datatype: "datatype definition",
+    OWL.Axiom: "annotated axiom that is left out",
     OWL.AllDisjointProperties: _PROPERTY_AXIOM,
 }
 _KINDS_BY_PREDICATE = {
@@ -97,22 +98,23 @@ class _Leftovers:
             yield from self._subject(subject, by_subject[subject])
 
     def _subject(self, subject: Node, triples: list) -> Iterator[Finding]:
-        """The findings of one entity's leftover triples: one per kind it belongs to."""
+        """The findings of one entity's leftover triples: one for an entity that is a
+        construct as a whole (an individual, a data property, a datatype, an anonymous
+        structure), else one per triple (a property's characteristics and axioms)."""
         name = self.show(subject)
         types = {o for _, p, o in triples if p == RDF.type}
         if OWL.DatatypeProperty in types or subject in self.data_properties:
             yield Finding(_DATA_PROPERTY, name)
-            return
-        if self._is_individual(subject, types, triples):
-            classes = [self.show(t) for t in sorted(types) if not str(t).startswith(_VOCABULARIES)]
+        elif self._is_individual(subject, types, triples):
+            classes = [self.show(t) for t in sorted(types)
+                       if not str(t).startswith(_VOCABULARIES)]
             yield Finding(_INDIVIDUAL, f"{name} (a {', '.join(classes)})" if classes else name)
-            return
-        reported: set[str] = set()
-        for _, predicate, obj in sorted(triples, key=lambda t: (t[1] != RDF.type, t)):
-            kind, example = self._kind(subject, predicate, obj)
-            if kind not in reported or kind in (_CHARACTERISTIC, _PROPERTY_AXIOM):
-                reported.add(kind)
-                yield Finding(kind, example)
+        elif isinstance(subject, BNode) or types & set(_KINDS_BY_TYPE):
+            first = sorted(triples, key=lambda t: (t[1] != RDF.type, t))[0]
+            yield Finding(*self._kind(subject, first[1], first[2]))
+        else:
+            for _, predicate, obj in sorted(triples, key=lambda t: (t[1] != RDF.type, t)):
+                yield Finding(*self._kind(subject, predicate, obj))
 
     def _is_individual(self, subject: Node, types: set[Node], triples: list) -> bool:
         if OWL.NamedIndividual in types or any(
@@ -130,7 +132,8 @@ class _Leftovers:
         if predicate in _PROPERTY_AXIOMS:
             return _PROPERTY_AXIOM, f"{entity} {self.show(predicate)} {self.show(obj)}"
         if predicate in _KINDS_BY_PREDICATE:
-            return _KINDS_BY_PREDICATE[predicate], f"{entity} {self.show(obj)}"
+            target = f" {self.show(obj)}" if isinstance(obj, URIRef) else ""
+            return _KINDS_BY_PREDICATE[predicate], entity + target
         if isinstance(predicate, URIRef) and predicate.startswith(VOCABULARY):
             if predicate not in ANNOTATION_PROPERTIES:
                 return "unknown CredalMap term", f"{entity}: {self.show(predicate)}"

@@ -64,6 +64,7 @@ from ontology.syntax import (
     Axiom,
     Concept,
     ConceptDeclaration,
+    ConceptName,
     Definition,
     Inclusion,
     Interval,

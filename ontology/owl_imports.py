@@ -36,11 +36,12 @@ def resolve(path: Path, graph: Graph, parse: Parser,
     merged = Graph()
     _merge(merged, graph)
     findings: list[Finding] = []
+    read = [graph]  # an import of one of these (back to the file itself) is there already
     seen: set[str] = set()
     pending = _imports_of(graph)
     while pending:
         iri = pending.pop(0)
-        if iri in seen:
+        if iri in seen or any(_names_ontology(g, iri) for g in read):
             continue
         seen.add(iri)
         found = resolver.find(iri)
@@ -50,6 +51,7 @@ def resolve(path: Path, graph: Graph, parse: Parser,
         imported = resolver.read(found)
         findings.append(Finding("owl:imports", f"<{iri}> from {found.name}",
                                 "read from the file beside it"))
+        read.append(imported)
         _merge(merged, imported)
         pending += _imports_of(imported)
     return merged, findings

@@ -23,23 +23,22 @@ classifies places runs first.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from ontology.errors import Diagnostic, OntologyError
 from ontology.exclusion import overlapping_pairs
 from ontology.syntax import (
     Axiom,
     Concept,
+    Definition,
+    Inclusion,
     LabelDeclaration,
     NegativeLabels,
     RootDeclaration,
     Span,
 )
-
-if TYPE_CHECKING:
-    from ontology.model import Ontology
 
 __all__ = [
     "OBJECT_ROOT",
@@ -50,6 +49,24 @@ __all__ = [
     "place_leaves",
     "require_classifiable",
 ]
+
+class Ontology(Protocol):
+    """What grounding roles are read from: a valid ``ontology.model.Ontology`` (named by
+    what it offers, as the model itself resolves its roles with this module)."""
+
+    axioms: tuple[Axiom, ...]
+
+    @property
+    def concepts(self) -> tuple[str, ...]: ...
+    @property
+    def definitions(self) -> Mapping[str, Definition]: ...
+    @property
+    def inclusions(self) -> Mapping[str, Inclusion]: ...
+    @property
+    def grounding(self) -> GroundingRoles: ...
+    def told_superconcepts(self, name: str) -> set[str]: ...
+    def concepts_under(self, root: str) -> tuple[str, ...]: ...
+
 
 #: The root names taken when a file declares none (and has a concept of that name).
 PLACE_ROOT = "Environment"

@@ -334,8 +334,8 @@ def _label_problems(ontology: Ontology, roles: GroundingRoles, declared: _Declar
                                              f"the {kind} labels: every {root_kind} is one"))
         elif name not in under:
             problems.append(Diagnostic(span, f"{kind} label {name} is not under the "
-                                             f"{root_kind} root {root}: nothing tells that "
-                                             f"every {name} is a {root}"))
+                                             f"{root_kind} root {root}: no definition, "
+                                             f"inclusion or condition puts it there"))
     if kind == "region":
         for name, span in named:
             for other in ontology.told_superconcepts(name) & set(declaration.names):

@@ -61,7 +61,7 @@ class _Raw:
     first_on_line: bool
 
 
-class Vocabulary:
+class Terminals:
     """The terminals of one grammar: which text each keyword and symbol is, by name."""
 
     def __init__(self, parser: Lark) -> None:
@@ -106,15 +106,15 @@ class Vocabulary:
 
 
 @cache
-def _vocabulary(parser: Lark) -> Vocabulary:
-    return Vocabulary(parser)
+def _terminals(parser: Lark) -> Terminals:
+    return Terminals(parser)
 
 
-def tokens(text: str, vocabulary: Vocabulary) -> list[_Raw]:
+def tokens(text: str, terminals: Terminals) -> list[_Raw]:
     """Every token of ``text`` (spaces and comments dropped), with positions."""
     found: list[_Raw] = []
     line, line_start, last_line = 1, 0, 0
-    for match in vocabulary.token_pattern.finditer(text):
+    for match in terminals.token_pattern.finditer(text):
         kind, value, start = match.lastgroup or "bad", match.group(), match.start()
         if kind not in ("space", "comment"):
             end = match.end()
@@ -136,7 +136,7 @@ def parse_tokens(parser: Lark, text: str, source: str, start: str,
     sequence of statements (``start`` parses one), one tree each, and every statement an
     error does not touch is parsed; without, ``text`` is one ``start`` and the first
     error stops."""
-    return _Driver(parser, _vocabulary(parser), source, start, recover).run(text)
+    return _Driver(parser, _terminals(parser), source, start, recover).run(text)
 
 
 class _Driver:
@@ -148,17 +148,17 @@ class _Driver:
     small and makes resuming after an error a fresh start.
     """
 
-    def __init__(self, parser: Lark, vocabulary: Vocabulary, source: str, start: str,
+    def __init__(self, parser: Lark, terminals: Terminals, source: str, start: str,
                  recover: bool) -> None:
         self.parser = parser
-        self.vocabulary = vocabulary
+        self.terminals = terminals
         self.source = source
         self.start = start
         self.recover = recover
         self.errors: list[Diagnostic] = []
 
     def run(self, text: str) -> tuple[list[Tree], list[Diagnostic]]:
-        raw = tokens(text, self.vocabulary)
+        raw = tokens(text, self.terminals)
         trees: list[Tree] = []
         state, first, recovering = self._fresh(), 0, False
         for index, token in enumerate(raw):
@@ -231,7 +231,7 @@ class _Driver:
         """The lark token that ``token`` is where ``state`` stands (None: a bad character)."""
         kind = {"number": "NUMBER", "iri": "IRI"}.get(token.kind)
         if token.kind == "word":
-            keyword = self.vocabulary.by_text.get(token.text)
+            keyword = self.terminals.by_text.get(token.text)
             if keyword is None or (token.text not in KEYWORDS and token.text in GROUNDING_WORDS
                                    and keyword not in state.choices()
                                    and "NAME" in state.choices()):
@@ -239,7 +239,7 @@ class _Driver:
             else:
                 kind = keyword
         elif token.kind == "symbol":
-            kind = self.vocabulary.by_text[token.text]
+            kind = self.terminals.by_text[token.text]
         if kind is None:
             return None
         return Token(kind, token.text, token.start, token.line, token.column, token.end_line,
@@ -261,7 +261,7 @@ class _Driver:
     def _diagnose(self, failure: _Failure, raw: list[_Raw], index: int,
                   statement_start: int) -> Diagnostic:
         """The diagnostic of a failure at ``raw[index]`` (``index == len(raw)``: the end)."""
-        expected = self.vocabulary.expected(failure.expected())
+        expected = self.terminals.expected(failure.expected())
         found = failure.token
         previous = raw[index - 1] if index > 0 else None
         for suspect in (found, previous):
@@ -279,7 +279,7 @@ class _Driver:
         if found.kind == "bad":
             return self._at(found, f"unexpected character `{found.text}`; expected {expected}")
         only_names = "NAME" in failure.expected() and not (
-            self.vocabulary.concept_start <= failure.expected())
+            self.terminals.concept_start <= failure.expected())
         if found.text in KEYWORDS and only_names:
             return self._at(found, f"`{found.text}` is a keyword and cannot be a name; "
                                    f"expected {expected}")
@@ -296,7 +296,7 @@ class _Driver:
         found = raw[index] if index < len(raw) else None
         continues_list = found is None or found.text == "," or found.kind == "word"
         if (first.kind == "word" and before.kind == "word" and continues_list
-                and self.vocabulary.by_text.get(opener.text) in self.vocabulary.list_words):
+                and self.terminals.by_text.get(opener.text) in self.terminals.list_words):
             return self._at(first, f"missing `,` between `{before.text}` and `{first.text}`")
         return None
 

@@ -106,26 +106,22 @@ class GroundingRoles:
     def missing_by_root(self) -> tuple[tuple[str, str], ...]:
         """``missing()``, each reason with the root it is about (place or object)."""
         reasons = []
-        if self.place_root is None:
-            reasons.append(("place", (
-                "places cannot be classified until a place root is declared: add "
-                f"`place root C` naming the concept every place is (there is no concept "
-                f"{PLACE_ROOT} to take by default)")))
-        elif not self.region_labels:
-            reasons.append(("place", (
-                f"places cannot be classified: no place concept is under the place root "
-                f"{self.place_root}, so there are no region labels (define or include "
-                f"concepts under it, or declare `region labels ...`)")))
-        if self.object_root is None:
-            reasons.append(("object", (
-                "places cannot be classified until an object root is declared: add "
-                f"`object root C` naming the concept every detected object is (there is no "
-                f"concept {OBJECT_ROOT} to take by default)")))
-        elif not self.detector_labels:
-            reasons.append(("object", (
-                f"places cannot be classified: no concept under the object root "
-                f"{self.object_root} can be a detector label (include concepts under it, "
-                f"or declare `detector labels ...`)")))
+        for kind, root, labels, default, individual, label_kind in (
+            ("place", self.place_root, self.region_labels, PLACE_ROOT, "place", "region"),
+            ("object", self.object_root, self.detector_labels, OBJECT_ROOT, "detected object",
+             "detector"),
+        ):
+            if root is None:
+                article = "an" if kind[0] in "aeiou" else "a"
+                reasons.append((kind, (
+                    f"places cannot be classified until {article} {kind} root is declared: "
+                    f"add `{kind} root C` naming the concept every {individual} is (there is "
+                    f"no concept {default} to take by default)")))
+            elif not labels:
+                reasons.append((kind, (
+                    f"places cannot be classified: no {kind} concept under the {kind} root "
+                    f"{root} can be a {label_kind} label (define or include concepts under "
+                    f"it, or declare `{label_kind} labels ...`)")))
         return tuple(reasons)
 
 

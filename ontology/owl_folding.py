@@ -28,6 +28,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+from ontology.dependencies import parents_first, path
 from ontology.owl_report import Finding, ImportReport
 from ontology.printer import format_axiom, format_concept
 from ontology.syntax import (
@@ -51,55 +52,20 @@ class _Uses:
 
     arcs: dict[str, set[str]] = field(default_factory=dict)
 
-    def path(self, start: str, goal: str) -> list[str] | None:
-        """A path start -> ... -> goal, or None."""
-        came_from: dict[str, str | None] = {start: None}
-        stack = [start]
-        while stack:
-            node = stack.pop()
-            if node == goal:
-                path = [node]
-                while (previous := came_from[path[-1]]) is not None:
-                    path.append(previous)
-                return path[::-1]
-            for successor in self.arcs.get(node, ()):
-                if successor not in came_from:
-                    came_from[successor] = node
-                    stack.append(successor)
-        return None
-
     def cycle_if_added(self, child: str, parents: Iterable[str]) -> list[str] | None:
         """The cycle that arcs child -> parents would close, or None."""
         for parent in sorted(parents):
-            path = [child] if parent == child else self.path(parent, child)
-            if path is not None:
-                return [child, *path]
+            back = [child] if parent == child else path(self.arcs, parent, child)
+            if back is not None:
+                return [child, *back]
         return None
 
     def add(self, child: str, parents: Iterable[str]) -> None:
         self.arcs.setdefault(child, set()).update(parents)
 
     def order(self, names: Iterable[str]) -> dict[str, int]:
-        """A parents-first rank of ``names`` (the graph is acyclic)."""
-        rank: dict[str, int] = {}
-
-        def visit(name: str) -> None:
-            stack = [(name, iter(sorted(self.arcs.get(name, ()))))]
-            seen = {name}
-            while stack:
-                node, parents = stack[-1]
-                parent = next(parents, None)
-                if parent is None:
-                    stack.pop()
-                    rank.setdefault(node, len(rank))
-                elif parent not in rank and parent not in seen:
-                    seen.add(parent)
-                    stack.append((parent, iter(sorted(self.arcs.get(parent, ())))))
-
-        for name in sorted(names):
-            if name not in rank:
-                visit(name)
-        return rank
+        """A parents-first rank of ``names`` and what they use."""
+        return {name: rank for rank, name in enumerate(parents_first(self.arcs, names))}
 
 
 @dataclass

@@ -34,6 +34,7 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
+from ontology.dependencies import parents_first
 from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
 from ontology.model import Ontology
 from ontology.owl_expressions import EXACT, POSITIVE, ExpressionReader, Inexact, Unreadable
@@ -182,10 +183,10 @@ class _GraphReader:
         self._leftovers()
         if self.strict and self.report:
             raise OntologyFormatError(self.report.errors())
-        order = _parents_first(concepts, logical)
+        order = {name: rank for rank, name in enumerate(_parents_first(concepts, logical))}
         axioms: list[Axiom] = []
         if concepts:
-            axioms.append(ConceptDeclaration(tuple(sorted(concepts, key=order.index))))
+            axioms.append(ConceptDeclaration(tuple(sorted(concepts, key=order.__getitem__))))
         if roles:
             axioms.append(RoleDeclaration(tuple(roles)))
         axioms += sorted(types, key=lambda t: t.name)
@@ -594,49 +595,34 @@ def _parents_first(concepts: list[str], axioms: list[Axiom]) -> list[str]:
             case ProbabilisticInclusion(name=name, given=given):
                 uses.setdefault(name, set()).update(concept_names_in(given))
     depths: dict[str, int] = {}
-
-    def depth(name: str) -> int:
-        # Iterative: a hierarchy of thousands of classes must not exhaust the stack. A
-        # parent on the current path (a cycle, which validation reports) is not counted.
-        stack = [(name, iter(sorted(uses.get(name, ()))))]
-        on_path = {name}
-        while stack:
-            node, parents = stack[-1]
-            parent = next(parents, None)
-            if parent is None:
-                stack.pop()
-                on_path.discard(node)
-                depths[node] = 1 + max((depths[p] for p in uses.get(node, ()) if p in depths),
-                                       default=-1)
-            elif parent not in depths and parent not in on_path:
-                on_path.add(parent)
-                stack.append((parent, iter(sorted(uses.get(parent, ())))))
-        return depths[name]
-
-    return sorted(uses, key=lambda name: (depths.get(name) or depth(name), name))
+    for name in parents_first(uses, uses):  # a parent on a cycle does not count
+        depths[name] = 1 + max((depths[p] for p in uses.get(name, ()) if p in depths and p != name),
+                               default=-1)
+    return sorted(uses, key=lambda name: (depths[name], name))
 
 
-def _in_concept_order(axiom: Axiom, order: list[str]) -> Axiom:
+def _in_concept_order(axiom: Axiom, order: dict[str, int]) -> Axiom:
     """A grounding declaration with its lists in the order of the concept declaration."""
+    rank = order.__getitem__
     match axiom:
         case LabelDeclaration(kind=kind, names=names):
-            return LabelDeclaration(kind, tuple(sorted(names, key=order.index)))
+            return LabelDeclaration(kind, tuple(sorted(names, key=rank)))
         case NegativeLabels(label=label, sets_false=sets_false, keeps=keeps):
-            listed = None if sets_false is None else tuple(sorted(sets_false, key=order.index))
-            return NegativeLabels(label, listed, tuple(sorted(keeps, key=order.index)))
+            listed = None if sets_false is None else tuple(sorted(sets_false, key=rank))
+            return NegativeLabels(label, listed, tuple(sorted(keeps, key=rank)))
     return axiom
 
 
-def _reading_order(axiom: Axiom, order: list[str]) -> tuple[int, int, str]:
+def _reading_order(axiom: Axiom, order: dict[str, int]) -> tuple[int, int, str]:
     """Sort key of imported axioms: by concept, parents first, crisp before probabilistic;
     role assessments last."""
     match axiom:
         case Definition(name=name, body=body):
-            return (order.index(name), 0, format_concept(body))
+            return (order[name], 0, format_concept(body))
         case Inclusion(name=name, superconcept=body):
-            return (order.index(name), 1, format_concept(body))
+            return (order[name], 1, format_concept(body))
         case ProbabilisticInclusion(name=name, given=given):
-            return (order.index(name), 2, format_concept(given))
+            return (order[name], 2, format_concept(given))
         case RoleAssessment(role=role):
             return (len(order), 3, role)
     return (len(order), 4, "")

@@ -24,6 +24,7 @@ import difflib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+from ontology.dependencies import path
 from ontology.errors import Diagnostic, OntologyError
 from ontology.grounding import declaration_problems
 from ontology.printer import format_concept, format_interval, is_name
@@ -403,7 +404,7 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     diagnostics = []
     for axiom, parent in arcs:
         child = axiom.name
-        path_back = _path(uses, parent, child)
+        path_back = path(uses, parent, child)
         if path_back is None:
             uses.setdefault(child, []).append(parent)
         else:
@@ -432,21 +433,3 @@ def _is_acyclic(arcs: list[tuple[Axiom, str]]) -> bool:
             if pending[child] == 0:
                 ready.append(child)
     return removed == len(uses)
-
-
-def _path(uses: dict[str, list[str]], start: str, goal: str) -> list[str] | None:
-    """A path start -> ... -> goal along "uses" arcs, or None (depth-first search)."""
-    came_from: dict[str, str | None] = {start: None}
-    stack = [start]
-    while stack:
-        node = stack.pop()
-        if node == goal:
-            path = [node]
-            while (previous := came_from[path[-1]]) is not None:
-                path.append(previous)
-            return path[::-1]
-        for successor in uses.get(node, ()):
-            if successor not in came_from:
-                came_from[successor] = node
-                stack.append(successor)
-    return None

@@ -266,7 +266,7 @@ def test_a_root_with_nothing_under_it_is_located_at_its_declaration() -> None:
     house = parse(text, "house.cralc")
     (warning,) = house.warnings
     assert str(warning.span) == f"house.cralc:{line_of(text, 'place root')}:1"
-    assert "no place concept is under the place root Stove" in warning.message
+    assert "no place concept under the place root Stove can be a region label" in warning.message
 
 
 def test_region_labels_that_may_overlap_are_a_warning() -> None:

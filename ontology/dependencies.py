@@ -50,3 +50,24 @@ def parents_first(uses: Mapping[str, Collection[str]], names: Iterable[str]) -> 
                 on_path.add(parent)
                 stack.append((parent, iter(sorted(uses.get(parent, ())))))
     return order
+
+
+def is_acyclic(uses: Mapping[str, Collection[str]]) -> bool:
+    """Kahn's algorithm: the graph is a DAG iff repeatedly removing nodes that use nothing
+    (still present) removes every node. Linear, so a valid ontology costs little."""
+    nodes = set(uses) | {p for parents in uses.values() for p in parents}
+    pending = {node: len(set(uses.get(node, ()))) for node in nodes}
+    used_by: dict[str, list[str]] = {}
+    for child, parents in uses.items():
+        for parent in set(parents):
+            used_by.setdefault(parent, []).append(child)
+    ready = [node for node, count in pending.items() if count == 0]
+    removed = 0
+    while ready:
+        node = ready.pop()
+        removed += 1
+        for child in used_by.get(node, ()):
+            pending[child] -= 1
+            if pending[child] == 0:
+                ready.append(child)
+    return removed == len(nodes)

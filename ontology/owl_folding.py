@@ -28,7 +28,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from ontology.dependencies import parents_first, path
+from ontology.dependencies import is_acyclic, parents_first, path
 from ontology.owl_report import Finding, ImportReport
 from ontology.printer import format_axiom, format_concept
 from ontology.syntax import (
@@ -78,7 +78,7 @@ class Shapes:
     disjoint_pairs: list[tuple[str, str]] = field(default_factory=list)
     subclass_intervals: dict[str, list[tuple[Concept, Interval]]] = field(default_factory=dict)
     conditionals: list[ProbabilisticInclusion] = field(default_factory=list)
-    _settled: list[Axiom] = field(default_factory=list)
+    _settled: dict[str, list[Axiom]] = field(default_factory=dict)
 
     # -- what the reader found -------------------------------------------------------------
     def definition(self, name: str, body: Concept) -> None:
@@ -105,13 +105,13 @@ class Shapes:
     def is_described(self, name: str) -> bool:
         """Whether ``name`` has a definition, an inclusion or a conditional, once
         ``axioms()`` has settled them."""
-        return any(a.name == name for a in self._settled)
+        return name in self._settled
 
     def takes_prior(self, name: str) -> bool:
         """Whether P(name) fits the settled axioms of ``name``: it has none, or only an
         inclusion under top (P(C | top) is a prior)."""
         return all(isinstance(a, Inclusion) and isinstance(a.superconcept, Top)
-                   for a in self._settled if a.name == name)
+                   for a in self._settled.get(name, ()))
 
     # -- settling -----------------------------------------------------------------------
     def _finding(self, kind: str, example: str, change: str | None = None) -> None:
@@ -140,7 +140,8 @@ class Shapes:
                          "(cm:conditionedOn marks a conditional without one)")
             self._finding(kind, f"P({name} | {format_concept(found[0][0])})")
         axioms += conditionals
-        self._settled = axioms
+        for axiom in axioms:
+            self._settled.setdefault(axiom.name, []).append(axiom)
         return axioms
 
     def _definitions(self) -> dict[str, Concept]:
@@ -220,7 +221,17 @@ class Shapes:
     def _without_cycles(self, definitions: dict[str, Concept],
                         inclusions: dict[str, list[Concept]],
                         conditionals: list[ProbabilisticInclusion]) -> _Uses:
-        """Leave out, in place, every axiom (or superclass conjunct) that closes a cycle."""
+        """Leave out, in place, every axiom (or superclass conjunct) that closes a cycle.
+
+        Most files have none: that is checked at once, in linear time, before the arc by
+        arc search that names each cycle."""
+        everything = _Uses()
+        bodies = [*definitions.items(), *((n, And(tuple(c))) for n, c in inclusions.items()),
+                  *((c.name, c.given) for c in conditionals)]
+        for name, body in bodies:
+            everything.add(name, concept_names_in(body))
+        if is_acyclic(everything.arcs):
+            return everything
         uses = _Uses()
         for name in sorted(definitions):
             cycle = uses.cycle_if_added(name, concept_names_in(definitions[name]))
@@ -255,33 +266,43 @@ class Shapes:
 
     def _fold_disjointness(self, definitions: dict[str, Concept],
                            inclusions: dict[str, list[Concept]], uses: _Uses) -> None:
+        """Rule 5 of the module docstring. Folding into the later class adds an arc that
+        follows the parents-first order, so it needs no search; the few folds into the
+        earlier class come after, each checked for the cycle it could close."""
         pairs = list(dict.fromkeys(tuple(sorted(p)) for p in self.disjoint_pairs))
         rank = uses.order({n for pair in pairs for n in pair} | set(uses.arcs))
-        folded = "folded into an inclusion (A sub ... and not B)"
+
+        def holds(name: str) -> bool:
+            return name in inclusions and name not in definitions
+
+        against_order = []
         for first, second in pairs:
-            example = f"{first} / {second}"
             if first == second:
                 self._finding("class disjoint with itself", first)
                 continue
-            holders = sorted((first, second), key=lambda n: rank.get(n, -1), reverse=True)
-            for holder in holders:
-                other = second if holder == first else first
-                if holder not in inclusions or holder in definitions:
-                    continue
-                negation = Not(ConceptName(other))
-                if negation in inclusions[holder]:
-                    break
-                if uses.cycle_if_added(holder, [other]) is None:
-                    uses.add(holder, [other])
-                    inclusions[holder].append(negation)
-                    self._finding("disjoint classes", example, folded)
-                    break
+            earlier, later = sorted((first, second), key=rank.__getitem__)
+            if holds(later):
+                self._fold(later, earlier, inclusions, uses)
             else:
-                without = not any(n in inclusions and n not in definitions
-                                  for n in (first, second))
-                kind = ("disjoint classes, neither with an inclusion to fold it into" if without
-                        else "disjoint classes that would make a cycle folded")
+                against_order.append((earlier, later))
+        for earlier, later in against_order:
+            example = " / ".join(sorted((earlier, later)))
+            if not holds(earlier):
+                kind = "disjoint classes, neither with an inclusion to fold it into"
                 self._finding(kind, example)
+            elif uses.cycle_if_added(earlier, [later]) is not None:
+                self._finding("disjoint classes that a fold would make a cycle", example)
+            else:
+                self._fold(earlier, later, inclusions, uses)
+
+    def _fold(self, holder: str, other: str, inclusions: dict[str, list[Concept]],
+              uses: _Uses) -> None:
+        negation = Not(ConceptName(other))
+        if negation not in inclusions[holder]:
+            uses.add(holder, [other])
+            inclusions[holder].append(negation)
+        self._finding("disjoint classes", " / ".join(sorted((holder, other))),
+                      "folded into an inclusion (A sub ... and not B)")
 
 
 def _conjunct_order(concept: Concept) -> tuple[bool, str]:

@@ -475,7 +475,7 @@ class _GraphReader:
         return axioms
 
     def _entity_interval(self, name: str, where: str) -> Interval | None:
-        iri = next((i for i, n in self.namer.names.items() if n == name), None)
+        iri = self.namer.iri_of(name)
         if iri is None:
             return None
         try:

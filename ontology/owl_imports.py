@@ -31,6 +31,9 @@ def resolve(path: Path, graph: Graph, parse: Parser,
             extensions: tuple[str, ...]) -> tuple[Graph, list[Finding]]:
     """``graph`` (read from ``path``) with every import found beside it merged in, and
     the findings: each import read, each not found."""
+    pending = _imports_of(graph)
+    if not pending:
+        return graph, []
     folder = path.parent
     resolver = _Resolver(folder, parse, extensions, path)
     merged = Graph()
@@ -38,7 +41,6 @@ def resolve(path: Path, graph: Graph, parse: Parser,
     findings: list[Finding] = []
     read = [graph]  # an import of one of these (back to the file itself) is there already
     seen: set[str] = set()
-    pending = _imports_of(graph)
     while pending:
         iri = pending.pop(0)
         if iri in seen or any(_names_ontology(g, iri) for g in read):

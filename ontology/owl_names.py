@@ -49,6 +49,7 @@ class Namer:
         self.names: dict[URIRef, str] = {}
         self.findings: list[Finding] = []
         self._pending: dict[URIRef, list[Finding]] = {}
+        self._iris: dict[str, URIRef] = {}
         taken: set[str] = set()
         home = sorted(e for e in set(entities) if self.is_home(e))
         foreign = sorted(e for e in set(entities) if not self.is_home(e))
@@ -56,6 +57,12 @@ class Namer:
             self._pending[iri] = []
             self.names[iri] = self._choose(iri, taken)
             taken.add(self.names[iri])
+
+    def iri_of(self, name: str) -> URIRef | None:
+        """The IRI named ``name`` (None if there is none)."""
+        if len(self._iris) != len(self.names):
+            self._iris = {n: i for i, n in self.names.items()}
+        return self._iris.get(name)
 
     def is_home(self, iri: URIRef) -> bool:
         return iri.startswith(self.namespace) and len(iri) > len(self.namespace)

@@ -24,7 +24,7 @@ import difflib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
-from ontology.dependencies import path
+from ontology.dependencies import is_acyclic, path
 from ontology.errors import Diagnostic, OntologyError
 from ontology.grounding import declaration_problems
 from ontology.printer import format_concept, format_interval, is_name
@@ -414,22 +414,7 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
 
 
 def _is_acyclic(arcs: list[tuple[Axiom, str]]) -> bool:
-    """Kahn's algorithm: the graph is a DAG iff repeatedly removing nodes that use nothing
-    (still present) removes every node."""
     uses: dict[str, set[str]] = {}
-    used_by: dict[str, set[str]] = {}
     for axiom, parent in arcs:
         uses.setdefault(axiom.name, set()).add(parent)
-        uses.setdefault(parent, set())
-        used_by.setdefault(parent, set()).add(axiom.name)
-    pending = {node: len(parents) for node, parents in uses.items()}
-    ready = [node for node, count in pending.items() if count == 0]
-    removed = 0
-    while ready:
-        node = ready.pop()
-        removed += 1
-        for child in used_by.get(node, ()):
-            pending[child] -= 1
-            if pending[child] == 0:
-                ready.append(child)
-    return removed == len(uses)
+    return is_acyclic(uses)

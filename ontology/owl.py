@@ -17,6 +17,7 @@ from __future__ import annotations
 import io
 import os
 import xml.sax
+from collections import Counter
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -31,6 +32,7 @@ from ontology.model import Ontology
 from ontology.owl_export import to_graph
 from ontology.owl_import import DEFAULT_INTERVAL, Imported, from_graph, import_graph
 from ontology.owl_imports import resolve
+from ontology.owl_names import local_name
 from ontology.owl_report import Finding
 from ontology.owl_vocabulary import ontology_iri
 from ontology.syntax import Interval, Span
@@ -61,13 +63,33 @@ def import_file(path: str | os.PathLike[str], strict: bool = False,
     graph = _read_graph(path)
     if strict:
         return import_graph(graph, str(path), strict=True)
+    header, findings = _main_header(graph)
+    graph, imported = resolve(path, graph, _read_graph, tuple(EXTENSIONS))
+    return import_graph(graph, str(path), strict=False, header=header,
+                        findings=[*findings, *imported], default_interval=default_interval)
+
+
+def _main_header(graph: Graph) -> tuple[URIRef | None, list[Finding]]:
+    """The file's own owl:Ontology (its IRI names the namespace of its classes): the one
+    header, else the one no other header imports, else, with no header at all, the
+    namespace most of the file's classes and properties are in (None: the reader says
+    what is wrong)."""
     headers = sorted(h for h in graph.subjects(RDF.type, OWL.Ontology) if isinstance(h, URIRef))
-    findings: list[Finding] = []
-    if len(headers) == 1:
-        graph, findings = resolve(path, graph, _read_graph, tuple(EXTENSIONS))
-    return import_graph(graph, str(path), strict=False,
-                        header=headers[0] if len(headers) == 1 else None,
-                        findings=findings, default_interval=default_interval)
+    imported = set(graph.objects(None, OWL.imports))
+    if len(headers) > 1:
+        own = [h for h in headers if h not in imported] or headers
+        return own[0], [Finding("several owl:Ontology headers in one file", f"<{own[0]}>",
+                                "the first one no other imports names the ontology")]
+    if headers:
+        return headers[0], []
+    entities = [str(s) for kind in (OWL.Class, OWL.ObjectProperty)
+                for s in graph.subjects(RDF.type, kind) if isinstance(s, URIRef)]
+    namespaces = Counter(e[: len(e) - len(local_name(e))] for e in entities)
+    if not namespaces:
+        return None, []
+    namespace = min(namespaces, key=lambda n: (-namespaces[n], n))
+    return URIRef(namespace), [Finding("no owl:Ontology header", f"<{namespace}>",
+                                       "named by the namespace of most of its classes")]
 
 
 def _read_graph(path: Path) -> Graph:
@@ -89,6 +111,12 @@ def _parse(data: bytes, rdf_format: str, path: Path) -> Graph:
             f"{source}: this is OWL/XML syntax, which is not supported: save it as RDF/XML "
             "or Turtle (Protégé: File > Save as... > RDF/XML Syntax)"
         ))])
+    syntax = _other_owl_syntax(data)
+    if syntax is not None:
+        raise OntologyFormatError([Diagnostic(None, (
+            f"{source}: this is OWL {syntax} syntax, which is not supported: save it as "
+            "RDF/XML or Turtle (Protégé: File > Save as... > RDF/XML Syntax)"
+        ))])
     graph = Graph()
     try:
         graph.parse(data=data, format=rdf_format, publicID=path.absolute().as_uri())
@@ -97,6 +125,17 @@ def _parse(data: bytes, rdf_format: str, path: Path) -> Graph:
     if root is not None:
         graph = _resolve_fragments(graph, root.get(_XML_BASE, ""))
     return graph
+
+
+def _other_owl_syntax(data: bytes) -> str | None:
+    """"Manchester" or "functional" when the file starts as those OWL syntaxes do."""
+    lines = (line.strip() for line in data.splitlines())
+    first = next((line for line in lines if line and not line.startswith((b"#", b"//"))), b"")
+    if first.startswith((b"Prefix:", b"Ontology:")):
+        return "Manchester"
+    if first.startswith((b"Prefix(", b"Ontology(")):
+        return "functional"
+    return None
 
 
 def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:

@@ -78,6 +78,8 @@ class Shapes:
     disjoint_pairs: list[tuple[str, str]] = field(default_factory=list)
     subclass_intervals: dict[str, list[tuple[Concept, Interval]]] = field(default_factory=dict)
     conditionals: list[ProbabilisticInclusion] = field(default_factory=list)
+    #: The classes with an interval annotated on themselves (a prior, or P(C | top)).
+    with_prior: set[str] = field(default_factory=set)
     _settled: dict[str, list[Axiom]] = field(default_factory=dict)
 
     # -- what the reader found -------------------------------------------------------------
@@ -177,6 +179,12 @@ class Shapes:
                                   f"{name} sub {format_concept(conjunct)}")
                 continue
             kept = sorted((c for c in conjuncts if not isinstance(c, Top)), key=_conjunct_order)
+            if not kept and self.lenient and name not in self.with_prior | set(
+                    self.subclass_intervals):
+                # "every A is a Thing" says nothing; without an interval it would leave
+                # P(A | top) anything in [0, 1]: A is a primitive, with the default prior
+                self._finding("superclass owl:Thing alone", name, "read as a primitive class")
+                continue
             kept = kept or conjuncts[:1]
             if len(kept) > 1:
                 self._finding("several superclasses of one class", name,

@@ -172,6 +172,8 @@ class _GraphReader:
         self._subclasses(shapes)
         self._disjointness(shapes)
         self._annotated_axioms(shapes)
+        shapes.with_prior = {self.namer.names[s] for s in self.graph.subjects(LOWER, None)
+                             if s in self.namer.names}
         logical = shapes.axioms()
         for name in sorted(self.home_classes - set(declared)):
             self._note("class used but not declared", name, "declared")

@@ -377,3 +377,71 @@ def test_a_malformed_owl_file_changes_nothing(tmp_path: Path,
     assert target.read_text(encoding="utf-8") == "previous\n"
     with pytest.raises(OntologyError):
         owl.import_file(source)
+
+
+def _ttl(tmp_path: Path, body: str, name: str = "t.ttl") -> Path:
+    path = tmp_path / name
+    path.write_text(
+        "@prefix : <http://x.org/t#> .\n@prefix owl: <http://www.w3.org/2002/07/owl#> .\n"
+        "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n" + body, encoding="utf-8")
+    return path
+
+
+def test_a_file_without_an_ontology_header_is_named_by_its_classes(tmp_path: Path) -> None:
+    path = _ttl(tmp_path, ":A a owl:Class .\n:B a owl:Class ; rdfs:subClassOf :A .\n"
+                          "<http://y.org/other#C> a owl:Class .\n")
+    imported = owl.import_file(path)
+    assert imported.ontology.iri == "http://x.org/t#"
+    assert text_of(imported.ontology, "B") == "B sub A"
+    assert "changed: no owl:Ontology header, named by the namespace of most of its " \
+           "classes: 1, e.g. <http://x.org/t#>" in imported.report.lines()
+    with pytest.raises(OntologyFormatError, match="expected one owl:Ontology"):
+        owl.read(path)
+
+
+def test_of_several_headers_the_one_nobody_imports_is_the_file_s(tmp_path: Path) -> None:
+    path = _ttl(tmp_path, "<http://x.org/t> a owl:Ontology ; owl:imports <http://x.org/u> .\n"
+                          "<http://x.org/u> a owl:Ontology .\n:A a owl:Class .\n")
+    imported = owl.import_file(path)
+    assert imported.ontology.iri == "http://x.org/t"
+    assert imported.ontology.concepts == ("A",)
+
+
+@pytest.mark.parametrize(("text", "syntax"), [
+    ("Prefix: : <http://x.org/t#>\nOntology: <http://x.org/t>\nClass: A\n", "Manchester"),
+    ("# a comment\nPrefix(:=<http://x.org/t#>)\nOntology(<http://x.org/t>)\n", "functional"),
+])
+def test_other_owl_syntaxes_are_named_with_a_hint(text: str, syntax: str,
+                                                  tmp_path: Path) -> None:
+    path = tmp_path / "t.owl"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(OntologyFormatError,
+                       match=f"this is OWL {syntax} syntax, which is not supported: save it as"):
+        owl.import_file(path)
+
+
+def test_owl_thing_as_the_only_superclass_makes_a_primitive(tmp_path: Path) -> None:
+    path = _ttl(tmp_path, "<http://x.org/t> a owl:Ontology .\n"
+                          ":A a owl:Class ; rdfs:subClassOf owl:Thing .\n")
+    imported = owl.import_file(path)
+    assert imported.ontology.prior("A") == owl.DEFAULT_INTERVAL
+    assert "A" not in imported.ontology.inclusions
+    # our own `A sub top` with P(A | top) comes back as it was
+    ours = parse("concept A\nA sub top\nP(A | top) in [0.2, 0.4]\n")
+    written = tmp_path / "ours.ttl"
+    owl.write(ours, written)
+    assert owl.import_file(written).ontology == ours
+
+
+def test_names_that_are_not_cralc_names_are_made_into_ones(tmp_path: Path) -> None:
+    path = _ttl(tmp_path, "<http://x.org/t> a owl:Ontology .\n"
+                          ":has-part a owl:ObjectProperty .\n:3DPrinter a owl:Class .\n"
+                          ":and a owl:Class .\n:Café a owl:Class .\n"
+                          ":Shop a owl:Class ; rdfs:subClassOf [ a owl:Restriction ; "
+                          "owl:onProperty :has-part ; owl:someValuesFrom :3DPrinter ] .\n")
+    imported = owl.import_file(path)
+    assert set(imported.ontology.concepts) == {"_3DPrinter", "and_", "Caf_", "Shop"}
+    assert text_of(imported.ontology, "Shop") == "Shop sub some has_part._3DPrinter"
+    assert any(line.startswith("changed: name that is not a CRALC name, renamed: 4, e.g. ")
+               for line in imported.report.lines())
+    assert main(["check", str(path)]) == 0

@@ -1,12 +1,10 @@
 """``credalmap label`` throughput: frames per second end to end, in-process and on a Dask
-LocalCluster of 1 and 2 worker processes, on the sample tour with rendered frames
-(objects detected with SIFT in every frame, then classified, mapped and reported).
+LocalCluster of 1 and 2 worker processes, on the sample tour with rendered frames.
 
-"end to end" is the wall time of the whole run (cluster start, filter, metric maps and
-outputs included) over the frames; "frame stage" is the distributable part alone. The
-per-area and whole-graph pose-graph optimisation times of the in-process run are
-printed too (the seed's Table 2). On a machine with fewer free cores than workers the
-2-worker figure measures contention, not scaling: the core count is printed with it.
+"end to end" is the wall time of the whole run over the frames, "frame stage" the
+distributable part alone; the per-area and whole pose-graph optimisation times are
+printed too. On fewer free cores than workers the 2-worker figure measures contention
+(docs/benchmarks.md, "label").
 """
 
 from __future__ import annotations
@@ -35,7 +33,7 @@ def main() -> None:
         print(f"sample tour: {frames} rendered frames, {len(os.sched_getaffinity(0))} "
               f"usable cores")
         print(f"{'run':<16} {'end to end':>12} {'frame stage':>12}")
-        first_timings = None
+        all_timings = []
         for name, workers in CONFIGURATIONS:
             out = root / f"out-{workers or 0}"
             start = time.perf_counter()
@@ -43,9 +41,10 @@ def main() -> None:
                                           workers=workers), io.StringIO())
             seconds = time.perf_counter() - start
             timings = json.loads((out / "timings.json").read_text())
-            first_timings = first_timings or timings
+            all_timings.append(timings)
             print(f"{name:<16} {frames / seconds:>8.2f} f/s "
                   f"{timings['frames_per_second']:>8.2f} f/s", flush=True)
+        first_timings = all_timings[0]
         print(f"pose graphs (in-process): {len(first_timings['areas'])} areas, sum "
               f"{first_timings['area_seconds_sum'] * 1e3:.2f} ms, largest "
               f"{first_timings['area_seconds_max'] * 1e3:.2f} ms; whole graph "

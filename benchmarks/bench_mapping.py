@@ -1,63 +1,23 @@
 """The topological particle map on seeded simulated tours: full filter against the baseline.
 
-For each scenario and prior source, per seeded tour and averaged: posterior mass on the
-true topology (exact partition of the stops into places), topological accuracy (share
-of stops whose MAP place is exactly right), region Jaccard, label accuracy, ATE of the
-MAP particle and of raw odometry (metres), and milliseconds per step. "full" is the
-filter with spatial and semantic proposals, "baseline" the same filter without semantic
-proposals (semantic_weight = 0). Both see the same tours with the same filter seed.
-
-Scenarios: ``default`` (15 m x 9 m hallway ring, six rooms, two laps), ``hard`` (more
-heading drift, three times the false matches, one proposal per step less) and ``drift``
-(three times the heading drift and the false matches, two proposals per step: lap
-closures sit near the gate and a step's few proposals decide whether they are found).
-Replay (``replay``): what the service pays to rebuild a map of 100 observations (20
-particles, table prior, ``regions()`` after each observation as the service answers),
-against restoring a snapshot of it (``TopologicalMap.snapshot``/``restore``).
-
-Scale (``scale``): milliseconds per step (wall and CPU time of the process, as the
-machine may be shared) at 10 and 100 particles around node 100 and node 1000 of a long
-simulated tour (target from the issue: 100 particles x 1000 nodes <= 50 ms mean on one
-core), and memory per particle. Builds of the map up to the timed window (whose steps
-are then timed with the full settings, proposals on):
-
-* ``full``: the N-particle filter itself up to the window, with as many distinct states
-  as it really keeps: the honest figure (about 30 s to build 1000 nodes at 100
-  particles, with a progress bar);
-* ``closed``: one particle ran the full filter, and the map was snapshotted, its particle
-  copied N times in the snapshot JSON (identical particles, as right after a
-  resampling) and restored: its loops closed all along, but the copies start in one
-  state;
-* ``fast``: the same copies of one particle that ran without proposals (odometry and
-  regions only), so the graph has no loop closures before the window: every stop is a
-  place of its own, drift is large and the particles part at once; the figure of the
-  first versions.
-
-A cell stops early when its window exceeds a time budget, and says so. Memory per
-particle: "KB/copy" is the heap growth (Python and gtsam's native memory, glibc
-``mallinfo2``) per independent ``Particle.copy()`` (its own iSAM2 and regions), what
-resampling used to make; it no longer does
-(copies share their state, ``mapping.particle``), so "KB/particle" is what the filter
-really holds: the heap the map frees when it is dropped after the window (its states,
-their shared solvers and covariance columns, the frames), over the particle count. The
-process RSS is printed too.
-
-Prior sources: the hand-written interval table (``mapping.table_prior``, labels Office,
-Classroom, Hallway, Room) and the real credal classifier on the bundled ontology (labels
-Office, Classroom, Hallway, as its Room overlaps Office and Classroom; rooms in those
-tours are offices and classrooms only).
+Quality per scenario (``default``, ``hard``, ``drift``) and prior source, the full filter
+against the spatial-only baseline on the same tours; replay against restoring a snapshot
+(``replay``); milliseconds per step and memory per particle at 10 and 100 particles
+around node 100 and node 1000, on three builds of the map (``full``, ``closed``,
+``fast``; ``scale``). What each column means: docs/benchmarks.md, "mapping".
 """
 
 from __future__ import annotations
 
 import ctypes
+import functools
 import gc
 import json
 import os
 import statistics
 import sys
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import asdict, fields, replace
 from pathlib import Path
 
@@ -66,6 +26,7 @@ from tqdm import tqdm
 from mapping.dirichlet import Interval
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
+from mapping.label_prior import Objects, PriorSource
 from mapping.metrics import TourScore, score_tour
 from mapping.particle import distinct_states
 from mapping.simulator import SimulationSettings, simulate_tour
@@ -99,13 +60,13 @@ CLASSIFIER_LABELS = ("Office", "Classroom", "Hallway")
 CLASSIFIER_ROOMS = ("Office", "Classroom", "Office", "Classroom", "Office", "Classroom")
 
 
-def credal_prior() -> Callable[[Mapping[str, int]], dict[str, Interval]]:
+def credal_prior() -> Callable[[Objects], dict[str, Interval]]:
     from credal.classify import classify
     from ontology import default_ontology
 
     ontology = default_ontology()
 
-    def prior_of(objects: Mapping[str, int]) -> dict[str, Interval]:
+    def prior_of(objects: Objects) -> dict[str, Interval]:
         intervals = classify(ontology, objects).intervals
         return {label: intervals[label] for label in CLASSIFIER_LABELS}
 
@@ -114,6 +75,7 @@ def credal_prior() -> Callable[[Mapping[str, int]], dict[str, Interval]]:
 
 def run(scenario: str, prior_name: str) -> None:
     simulation, settings = SCENARIOS[scenario]
+    prior_of: PriorSource
     if prior_name == "table":
         prior_of, labels = table_prior, None
     else:
@@ -187,21 +149,14 @@ def scale() -> None:
             for build in (*builds, "closed", "fast"):
                 cell = replace(settings, particles=particles)
                 start = nodes - SCALE_WINDOW // 2
+                make: Callable[[], TopologicalMap]
                 if build == "full":
-                    def make(cell: FilterSettings = cell, start: int = start) -> TopologicalMap:
-                        built = TopologicalMap(tour.labels, table_prior, seed=0, settings=cell)
-                        for frame in tqdm(tour.frames[:start], leave=False, file=sys.stderr,
-                                          desc=f"building {cell.particles} x {start} (full)"):
-                            built.observe_frame(frame)
-                        return built
+                    make = functools.partial(_built, tour.frames[:start], tour.labels, cell)
                 else:
                     if (nodes, build) not in singles:
                         singles[nodes, build] = _single(tour.frames[:start], tour.labels,
                                                         cell, build == "closed")
-
-                    def make(cell: FilterSettings = cell,
-                             single: bytes = singles[nodes, build]) -> TopologicalMap:
-                        return _copied(single, tour.labels, cell)
+                    make = functools.partial(_copied, singles[nodes, build], tour.labels, cell)
                 print(_scale_row(make, tour.frames[start:start + SCALE_WINDOW], nodes, build),
                       flush=True)
     print(f"   target: 100 particles x 1000 nodes <= 50 ms mean per step on one core; a "
@@ -245,6 +200,16 @@ def _scale_row(make_map: Callable[[], TopologicalMap], window: tuple[Frame, ...]
              f"{per_copy / 1e3:.1f}",
              f"{held / particles / 1e3:.1f}", f"{rss / 1e6:.0f}"]
     return "  ".join(f"{c:>11}" for c in cells)
+
+
+def _built(frames: tuple[Frame, ...], labels: tuple[str, ...],
+           settings: FilterSettings) -> TopologicalMap:
+    """The map of ``frames`` built step by step (the "full" build)."""
+    built = TopologicalMap(labels, table_prior, seed=0, settings=settings)
+    for frame in tqdm(frames, leave=False, file=sys.stderr,
+                      desc=f"building {settings.particles} x {len(frames)} (full)"):
+        built.observe_frame(frame)
+    return built
 
 
 def _single(frames: tuple[Frame, ...], labels: tuple[str, ...], settings: FilterSettings,

@@ -1,20 +1,19 @@
 """Sparse Cholesky factorisation of an information matrix, by CHOLMOD (through cvxopt).
 
 The covariance columns (``mapping.covariance``) are solves with the information matrix
-of a looped pose graph, whose factor fills in heavily (a place revisited on every lap
-ties all its visits together). CHOLMOD's supernodal Cholesky with its AMD ordering
-factorises the 1000-node benchmark map in about 8 ms, where SuperLU (scipy's only
-sparse direct solver) takes 35 ms with the same fill, and solves a column about a
-third faster: a symmetric positive definite matrix needs no pivoting, and a
-supernodal factor runs on dense BLAS blocks.
+of a looped pose graph, whose factor fills in heavily; CHOLMOD's supernodal Cholesky with
+its AMD ordering is several times faster there than scipy's SuperLU (docs/design.md
+§6.11).
 """
 
 from __future__ import annotations
 
-import cvxopt
+import cvxopt  # type: ignore[import-untyped]  # cvxopt has no type stubs
 import numpy as np
 import scipy.sparse
 from cvxopt import cholmod
+
+from ontology.errors import InternalError
 
 
 class SparseCholesky:
@@ -32,8 +31,8 @@ class SparseCholesky:
         try:
             cholmod.numeric(self._matrix, self._factor)
         except ArithmeticError as error:
-            raise ValueError(f"the {self.size} x {self.size} information matrix is not "
-                             f"positive definite ({error})") from error
+            raise InternalError(f"the {self.size} x {self.size} information matrix is not "
+                                f"positive definite ({error})") from error
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """X with A X = ``rhs`` ((size, k), left unchanged)."""

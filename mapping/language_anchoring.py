@@ -1,13 +1,9 @@
 """Language evidence anchored to nodes, so that it survives particles and region merges.
 
-The language model speaks about the regions ``TopologicalMap.regions()`` reports: the
-most probable particle's, whose ids mean nothing in the other particles and change when
-regions merge. So each ``LabelEvidence`` item is anchored to the nodes of its region at
-the time it is given (``anchor``). In a particle, an item's ``weight`` pseudo-counts go
-to the regions holding its anchor nodes, shared in proportion to how many anchor nodes
-each holds (``language_counts``): all of it to one region when the particle agrees with
-the most probable one, and, because the share is additive, a merge of two regions simply
-adds their language parts (``mapping.regions``).
+Each ``LabelEvidence`` item is anchored to the nodes of its region when it is given
+(``anchor``); in a particle its ``weight`` pseudo-counts go to the regions holding those
+nodes, in proportion to how many each holds (``language_counts``), so a merge of two
+regions adds their language parts. Why: docs/design.md §7.7.
 """
 
 from __future__ import annotations
@@ -18,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mapping.errors import MapInputError
 from mapping.particle import MapState
 
 
@@ -54,13 +51,13 @@ def anchor(
     for position, item in enumerate(evidence):
         where = f"language evidence item {position} ({item})"
         if item.region_id not in region_nodes:
-            raise ValueError(f"{where}: no region {item.region_id}; regions are "
-                             f"{sorted(region_nodes)}")
+            raise MapInputError(f"{where}: no region {item.region_id}; regions are "
+                                f"{sorted(region_nodes)}")
         if item.label not in column:
-            raise ValueError(f"{where}: label {item.label!r} is not one of {list(labels)}")
+            raise MapInputError(f"{where}: label {item.label!r} is not one of {list(labels)}")
         if not (math.isfinite(item.weight) and item.weight >= 0.0):
-            raise ValueError(f"{where}: weight must be finite and non-negative, "
-                             f"got {item.weight}")
+            raise MapInputError(f"{where}: weight must be finite and non-negative, "
+                                f"got {item.weight}")
         anchored.append(AnchoredEvidence(tuple(sorted(region_nodes[item.region_id])),
                                          column[item.label], float(item.weight)))
     return tuple(anchored)

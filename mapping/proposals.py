@@ -20,7 +20,7 @@ look-alike room) cannot take the budget from the spatially likely closure, and t
 semantic part moves the rest only among candidates the poses allow.
 
 Why not a semantic part of its own: proposing a region by label similarity alone, anywhere
-on the map, and a node inside it by the kernel (the earlier design) spends β of the
+on the map, and a node inside it by the kernel, spends β of the
 budget far from the robot, mostly on small regions (a lone room stop takes a whole
 region's share), where all a validator can return is perceptual aliasing. On the states
 of the ``hard`` benchmark tours (0-5) the chance that a step's proposals include a revisit
@@ -51,6 +51,7 @@ import numpy as np
 from mapping.gaussian import read_only
 from mapping.geometry import GAMMA, expected_spatial_kernel, relative_positions
 from mapping.particle import MapState
+from ontology.errors import InternalError
 
 
 def spatial_kernel(
@@ -171,8 +172,8 @@ class Proposal:
         of uniforms against the cumulative sum, drawn ones removed after each round),
         without recomputing the cumulative sum in the first round."""
         if not 0 <= count <= self.support:
-            raise ValueError(f"cannot draw {count} distinct candidates from "
-                             f"{self.support} with a positive probability")
+            raise InternalError(f"cannot draw {count} distinct candidates from "
+                                f"{self.support} with a positive probability")
         found = np.zeros(0, dtype=np.int64)
         cumulative = self.cumulative
         while len(found) < count:

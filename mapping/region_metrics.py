@@ -1,22 +1,11 @@
 """How well a map's regions and places match the truth: the measures of the regions
 benchmark, on top of ``mapping.metrics``.
 
-* label accuracy overall and per true label: the share of stops whose most probable
-  label is the true one; a stop whose label distribution is flat (a region without
-  evidence) is ``unknown`` and never right;
-* adjusted Rand index of the map's regions against the true regions, over stops: the
-  pair-counting agreement corrected for chance (1 for identical partitions, about 0 for
-  independent ones, negative for worse than chance);
-* best-match Jaccard (``mapping.metrics.region_jaccard``);
-* same-place pairs: of the pairs of stops at one true place, how many the map's MAP
-  topology joins (recall), and of the pairs it joins, how many are at one place
-  (precision); kept as counts so that tours pool;
-* mass on the true topology, and on the reachable topology: the true partition as far
-  as the recorded measurements can reveal it (the stops joined by true measurements,
-  transitively). A revisit without a measurement can never be joined by a map whose
-  validator reads the recorded measurements, so where some revisits have none the true
-  topology is out of reach and the reachable one is the best such a map can find;
-* the number of regions predicted and true.
+Label accuracy overall and per true label (a flat distribution is ``unknown``, never
+right), the adjusted Rand index and best-match Jaccard of the regions, same-place pair
+precision and recall (as counts, so that tours pool), mass on the true and on the
+reachable topology, and region counts. Each measure: docs/region-test-ground.md,
+"Measures".
 """
 
 from __future__ import annotations
@@ -29,7 +18,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from mapping import metrics
-from mapping.frame import Frame, FrameTruth
+from mapping.errors import MapInputError
+from mapping.frame import Frame, truths_of
 from mapping.topological_map import TopologicalMap
 
 UNKNOWN = "unknown"
@@ -46,7 +36,7 @@ def predicted_label(distribution: Mapping[str, float]) -> str:
 def contingency(a: Sequence[Hashable], b: Sequence[Hashable]) -> np.ndarray:
     """Counts n_ij of items in class i of ``a`` and class j of ``b``."""
     if len(a) != len(b):
-        raise ValueError(f"partitions of {len(a)} and {len(b)} items")
+        raise MapInputError(f"partitions of {len(a)} and {len(b)} items")
     _, rows = np.unique(np.asarray(a), return_inverse=True)
     _, columns = np.unique(np.asarray(b), return_inverse=True)
     table = np.zeros((rows.max(initial=-1) + 1, columns.max(initial=-1) + 1), dtype=np.int64)
@@ -172,9 +162,3 @@ def score_regions(topological_map: TopologicalMap, frames: Sequence[Frame]) -> R
     )
 
 
-def truths_of(frames: Sequence[Frame]) -> list[FrameTruth]:
-    """The frames' ground truth; ValueError when a frame has none."""
-    missing = [f.index for f in frames if f.truth is None]
-    if missing:
-        raise ValueError(f"frames {missing[:5]} have no ground truth to score against")
-    return [f.truth for f in frames]  # type: ignore[misc]

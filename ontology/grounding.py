@@ -54,8 +54,8 @@ class Ontology(Protocol):
     """What grounding roles are read from: a valid ``ontology.model.Ontology`` (named by
     what it offers, as the model itself resolves its roles with this module)."""
 
-    axioms: tuple[Axiom, ...]
-
+    @property
+    def axioms(self) -> tuple[Axiom, ...]: ...
     @property
     def concepts(self) -> tuple[str, ...]: ...
     @property
@@ -244,7 +244,8 @@ def declaration_problems(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     """What is wrong with the grounding declarations on their own (before the ontology is
     known to be valid): something declared twice, a name listed twice."""
     diagnostics = []
-    first: dict[tuple, Span | None] = {}
+    first: dict[tuple[str, str | None], Span | None] = {}
+    key: tuple[str, str | None]
     for axiom in axioms:
         match axiom:
             case RootDeclaration(kind=kind):
@@ -303,7 +304,8 @@ def check(ontology: Ontology) -> tuple[list[Diagnostic], list[Diagnostic]]:
 def _root_problems(roles: GroundingRoles, declared: _Declarations) -> list[Diagnostic]:
     if roles.place_root is None or roles.place_root != roles.object_root:
         return []
-    span = (declared.root_declaration("object") or declared.root_declaration("place")).span
+    declaration = declared.root_declaration("object") or declared.root_declaration("place")
+    span = declaration.span if declaration is not None else None
     return [Diagnostic(span, f"{roles.place_root} cannot be both the place root and the "
                              "object root: places and objects are different individuals")]
 

@@ -61,7 +61,7 @@ class Ontology:
 
     # -- equality by meaning -------------------------------------------------
     @cached_property
-    def _key(self) -> tuple[frozenset, ...]:
+    def _key(self) -> tuple[frozenset[object], ...]:
         skipped = (ConceptDeclaration, RoleDeclaration, TypeDeclaration, *GROUNDING_DECLARATIONS)
         logical = frozenset(a for a in self.axioms if not isinstance(a, skipped))
         types = frozenset((t.name, frozenset(t.concepts)) for t in self.types.values())
@@ -183,7 +183,7 @@ class Ontology:
         return tuple(c for c in self.concepts if c == root or root in self.told_superconcepts(c))
 
 
-def _grounding_meaning(axiom: Axiom) -> tuple:
+def _grounding_meaning(axiom: Axiom) -> tuple[object, ...]:
     """A grounding declaration without the order of its lists (RDF keeps none)."""
     match axiom:
         case LabelDeclaration(kind=kind, names=names):

@@ -22,16 +22,19 @@ from rdflib import BNode, Graph, Literal, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
+from ontology.errors import Diagnostic, OntologyError
 from ontology.owl_report import Finding
 from ontology.syntax import And, Bottom, Concept, ConceptName, Exists, Forall, Not, Or, Top
+
+Triple = tuple[Node, Node, Node]
 
 #: Where a class expression stands: positive (may be weakened), negative (may be
 #: strengthened) or exact (a definition: may not change).
 POSITIVE, NEGATIVE, EXACT = 1, -1, 0
 
-_MIN = {OWL.minCardinality, OWL.minQualifiedCardinality}
-_MAX = {OWL.maxCardinality, OWL.maxQualifiedCardinality}
-_EXACTLY = {OWL.cardinality, OWL.qualifiedCardinality}
+_MIN: set[Node] = {OWL.minCardinality, OWL.minQualifiedCardinality}
+_MAX: set[Node] = {OWL.maxCardinality, OWL.maxQualifiedCardinality}
+_EXACTLY: set[Node] = {OWL.cardinality, OWL.qualifiedCardinality}
 _CARDINALITIES = _MIN | _MAX | _EXACTLY
 _CONSTRUCTORS = (OWL.intersectionOf, OWL.unionOf, OWL.complementOf, OWL.someValuesFrom,
                  OWL.allValuesFrom)
@@ -43,11 +46,19 @@ _OUTSIDE_ALC = {
 }
 
 
-class Inexact(Exception):
-    """An exact translation was asked for and the expression is outside ALC."""
+class _ExpressionError(OntologyError):
+    """A class expression the import cannot take as it is; one message, no position."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__([Diagnostic(None, message)])
 
 
-class Unreadable(Exception):
+class Inexact(_ExpressionError):
+    """An exact translation was asked for and the expression is outside ALC (the reader
+    then weakens the definition to an inclusion)."""
+
+
+class Unreadable(_ExpressionError):
     """Not a class expression at all (a malformed list, a literal, a cycle of nodes)."""
 
 
@@ -70,7 +81,7 @@ class ExpressionReader:
 
     def __init__(self, graph: Graph, class_name: Callable[[URIRef], str],
                  role_name: Callable[[URIRef], str],
-                 is_data_property: Callable[[URIRef], bool], used: set) -> None:
+                 is_data_property: Callable[[URIRef], bool], used: set[Triple]) -> None:
         self.graph = graph
         self.class_name = class_name
         self.role_name = role_name
@@ -196,12 +207,12 @@ class _Walk:
             return None
         return self.reader.role_name(prop)
 
-    def cardinality(self, node: Node, found: set[URIRef], polarity: int,
+    def cardinality(self, node: Node, found: set[Node], polarity: int,
                     path: tuple[Node, ...]) -> Concept | None:
         """``min/max/exactly n r.C``: exact for min 1 (some) and max 0 / exactly 0 (only
         not); min n and exactly n (n >= 1) weakened to ``some`` where positive; dropped
         otherwise."""
-        (predicate,) = sorted(found)[:1]
+        predicate = URIRef(str(min(found, key=str)))
         kind = f"cardinality restriction ({_show(predicate)})"
         number = self.reader.one(node, predicate, self.where)
         role = self.role(node, polarity)

@@ -33,7 +33,6 @@ from ontology.owl_report import Finding, ImportReport
 from ontology.printer import format_axiom, format_concept
 from ontology.syntax import (
     And,
-    Axiom,
     Concept,
     ConceptName,
     Definition,
@@ -80,7 +79,8 @@ class Shapes:
     conditionals: list[ProbabilisticInclusion] = field(default_factory=list)
     #: The classes with an interval annotated on themselves (a prior, or P(C | top)).
     with_prior: set[str] = field(default_factory=set)
-    _settled: dict[str, list[Axiom]] = field(default_factory=dict)
+    _settled: dict[str, list[Definition | Inclusion | ProbabilisticInclusion]] = field(
+        default_factory=dict)
 
     # -- what the reader found -------------------------------------------------------------
     def definition(self, name: str, body: Concept) -> None:
@@ -119,7 +119,7 @@ class Shapes:
     def _finding(self, kind: str, example: str, change: str | None = None) -> None:
         self.report.add(Finding(kind, example, change))
 
-    def axioms(self) -> list[Axiom]:
+    def axioms(self) -> list[Definition | Inclusion | ProbabilisticInclusion]:
         definitions = self._definitions()
         inclusions = self._inclusions(definitions)
         conditionals = [c for c in self.conditionals if self._conditional_fits(c, definitions,
@@ -129,7 +129,8 @@ class Shapes:
             self._fold_disjointness(definitions, inclusions, uses)
         elif self.disjoint_pairs:
             raise AssertionError("a strict reader reports disjointness itself")
-        axioms: list[Axiom] = [Definition(n, b) for n, b in definitions.items()]
+        axioms: list[Definition | Inclusion | ProbabilisticInclusion] = [
+            Definition(n, b) for n, b in definitions.items()]
         for name, conjuncts in inclusions.items():
             superconcept = conjuncts[0] if len(conjuncts) == 1 else And(tuple(conjuncts))
             axioms.append(Inclusion(name, superconcept))
@@ -149,11 +150,11 @@ class Shapes:
     def _definitions(self) -> dict[str, Concept]:
         definitions: dict[str, Concept] = {}
         for name, bodies in self.definitions.items():
-            first, *others = sorted(bodies, key=format_concept)  # RDF keeps no order
-            definitions[name] = first
+            chosen, *others = sorted(bodies, key=format_concept)  # RDF keeps no order
+            definitions[name] = chosen
             for body in others:
                 self._finding("second definition of a class", format_axiom(Definition(name, body)))
-        for first, second in dict.fromkeys(tuple(sorted(p)) for p in self.equivalences):
+        for first, second in dict.fromkeys(_pair(a, b) for a, b in self.equivalences):
             pair = (first, second) if (first, second) in self.equivalences else (second, first)
             if not self.lenient:
                 name, other = pair
@@ -204,7 +205,8 @@ class Shapes:
                       "definition", conditional.name)
         return False
 
-    def _subclass_interval(self, name: str, superconcept: Concept) -> list[Axiom]:
+    def _subclass_interval(self, name: str,
+                           superconcept: Concept) -> list[ProbabilisticInclusion]:
         found = sorted(self.subclass_intervals.get(name, []),
                        key=lambda item: format_concept(item[0]))
         if not found:
@@ -277,7 +279,7 @@ class Shapes:
         """Rule 5 of the module docstring. Folding into the later class adds an arc that
         follows the parents-first order, so it needs no search; the few folds into the
         earlier class come after, each checked for the cycle it could close."""
-        pairs = list(dict.fromkeys(tuple(sorted(p)) for p in self.disjoint_pairs))
+        pairs = list(dict.fromkeys(_pair(a, b) for a, b in self.disjoint_pairs))
         rank = uses.order({n for pair in pairs for n in pair} | set(uses.arcs))
 
         def holds(name: str) -> bool:
@@ -311,6 +313,11 @@ class Shapes:
             inclusions[holder].append(negation)
         self._finding("disjoint classes", " / ".join(sorted((holder, other))),
                       "folded into an inclusion (A sub ... and not B)")
+
+
+def _pair(first: str, second: str) -> tuple[str, str]:
+    """A pair of names in one order, whatever order it was found in."""
+    return (first, second) if first <= second else (second, first)
 
 
 def _conjunct_order(concept: Concept) -> tuple[bool, str]:

@@ -27,7 +27,8 @@ OWL 2 file is imported. docs/owl-annotations.md lists what is done with what:
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Iterator
+import typing
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 
 from rdflib import BNode, Graph, Literal, URIRef
@@ -81,6 +82,8 @@ from ontology.syntax import (
 )
 
 __all__ = ["DEFAULT_INTERVAL", "Imported", "from_graph", "import_graph"]
+
+AxiomT = typing.TypeVar("AxiomT", bound=Axiom)
 
 #: The interval of a primitive class or an object property that has none, in a lenient
 #: import: imprecise, like the bundled ontology's, and strictly inside (0, 1). [0, 1]
@@ -173,8 +176,8 @@ class _GraphReader:
         self._disjointness(shapes)
         self._annotated_axioms(shapes)
         shapes.with_prior = {self.namer.names[s] for s in self.graph.subjects(LOWER, None)
-                             if s in self.namer.names}
-        logical = shapes.axioms()
+                             if isinstance(s, URIRef) and s in self.namer.names}
+        logical: list[Axiom] = list(shapes.axioms())
         for name in sorted(self.home_classes - set(declared)):
             self._note("class used but not declared", name, "declared")
         for finding in self.namer.findings:
@@ -204,7 +207,7 @@ class _GraphReader:
     def _note(self, kind: str, example: str, change: str | None = None) -> None:
         self.report.add(Finding(kind, example, change))
 
-    def _collect(self, found: Iterable[Axiom | Finding]) -> Iterator[Axiom]:
+    def _collect(self, found: Iterable[AxiomT | Finding]) -> Iterator[AxiomT]:
         for item in found:
             if isinstance(item, Finding):
                 self.report.add(item)
@@ -316,8 +319,8 @@ class _GraphReader:
     def _declared(self, kind: URIRef) -> list[str]:
         """Names of the entities declared as ``kind`` (cm: and owl: terms skipped)."""
         names = []
-        for subject in sorted(self.graph.subjects(RDF.type, kind)):
-            if isinstance(subject, BNode):
+        for subject in sorted(self.graph.subjects(RDF.type, kind), key=str):
+            if not isinstance(subject, URIRef):
                 continue  # an anonymous class expression: read where it is used
             self.used.add((subject, RDF.type, kind))
             if subject in (OWL.Thing, OWL.Nothing) or subject in VOCABULARY_CLASSES:
@@ -374,7 +377,7 @@ class _GraphReader:
         for first, second in sorted(self.graph.subject_objects(OWL.disjointWith)):
             self.used.add((first, OWL.disjointWith, second))
             self._disjoint_pair(shapes, first, second, "owl:disjointWith")
-        for node in sorted(self.graph.subjects(RDF.type, OWL.AllDisjointClasses)):
+        for node in sorted(self.graph.subjects(RDF.type, OWL.AllDisjointClasses), key=str):
             self.used.add((node, RDF.type, OWL.AllDisjointClasses))
             self._disjoint_members(shapes, node, self._members(node, OWL.members),
                                    "owl:AllDisjointClasses")
@@ -402,15 +405,15 @@ class _GraphReader:
                 self._disjoint_pair(shapes, first, second, how)
 
     def _disjoint_pair(self, shapes: Shapes, first: Node, second: Node, how: str) -> None:
-        names = [self._class(n) if isinstance(n, URIRef) and n not in (OWL.Thing, OWL.Nothing)
-                 else None for n in (first, second)]
-        if None in names:
+        if not all(isinstance(n, URIRef) and n not in (OWL.Thing, OWL.Nothing)
+                   for n in (first, second)):
             for node in (first, second):
                 if isinstance(node, BNode):
                     self.expressions.mark(node)
             self._note(f"{_DISJOINT} with a class expression ({how})",
                        f"{self._show(first)} / {self._show(second)}")
             return
+        names = [self._class(n) for n in (first, second) if isinstance(n, URIRef)]
         if self.strict:
             self._note(f"{_DISJOINT} ({how})", f"{names[0]} / {names[1]}")
             return
@@ -419,7 +422,7 @@ class _GraphReader:
     def _annotated_axioms(self, shapes: Shapes) -> None:
         """owl:Axiom nodes: intervals P(C | D) on a subclass axiom or on cm:conditionedOn;
         people's annotations on any axiom are ignored."""
-        for node in sorted(self.graph.subjects(RDF.type, OWL.Axiom)):
+        for node in sorted(self.graph.subjects(RDF.type, OWL.Axiom), key=str):
             self.used.add((node, RDF.type, OWL.Axiom))
             where = "an owl:Axiom annotation"
             try:
@@ -511,7 +514,7 @@ class _GraphReader:
 
     # -- the cm: vocabulary beyond intervals ---------------------------------------------------
     def _types(self) -> Iterator[TypeDeclaration | Finding]:
-        for individual in sorted(self.graph.subjects(RDF.type, INDIVIDUAL_TYPE)):
+        for individual in sorted(self.graph.subjects(RDF.type, INDIVIDUAL_TYPE), key=str):
             self.used.add((individual, RDF.type, INDIVIDUAL_TYPE))
             self.used.add((individual, RDF.type, OWL.NamedIndividual))
             labels = self._objects(individual, RDFS.label)
@@ -527,21 +530,25 @@ class _GraphReader:
     def _grounding(self) -> Iterator[Axiom | Finding]:
         """Grounding declarations: roots and label lists on the owl:Ontology, rules of
         negative labels on it (the default) or on a label's class."""
-        for kind, prop in (("place", PLACE_ROOT), ("object", OBJECT_ROOT)):
+        root_kinds: tuple[tuple[typing.Literal["place", "object"], URIRef], ...] = (
+            ("place", PLACE_ROOT), ("object", OBJECT_ROOT))
+        for root_kind, prop in root_kinds:
             roots = self._classes_of(self.header, prop)
             if len(roots) > 1:
                 yield Finding("malformed grounding declaration",
                               f"the ontology's {self._show(prop)}: one class, found "
                               f"{len(roots)}: {', '.join(roots)}")
             elif roots:
-                yield RootDeclaration(kind, roots[0])
-        for kind, prop in (("detector", DETECTOR_LABEL), ("region", REGION_LABEL)):
+                yield RootDeclaration(root_kind, roots[0])
+        label_kinds: tuple[tuple[typing.Literal["detector", "region"], URIRef], ...] = (
+            ("detector", DETECTOR_LABEL), ("region", REGION_LABEL))
+        for label_kind, prop in label_kinds:
             names = self._classes_of(self.header, prop)
             if names:
-                yield LabelDeclaration(kind, tuple(names))
+                yield LabelDeclaration(label_kind, tuple(names))
         subjects = {*self.graph.subjects(DETECTION_SETS_FALSE, None),
                     *self.graph.subjects(DETECTION_KEEPS, None)}
-        for subject in sorted(subjects):
+        for subject in sorted(subjects, key=str):
             yield self._negative_labels(subject)
 
     def _negative_labels(self, subject: Node) -> NegativeLabels | Finding:
@@ -586,7 +593,7 @@ class _BadInterval(Exception):
     """cm:lower / cm:upper that are not one number each."""
 
 
-def _parents_first(concepts: list[str], axioms: list[Axiom]) -> list[str]:
+def _parents_first(concepts: list[str], axioms: Sequence[Axiom]) -> list[str]:
     """Concept names by depth (primitives first, then what they describe, ...), alphabetical
     within a depth: RDF has no order, and this is how a person would write the file."""
     uses: dict[str, set[str]] = {name: set() for name in concepts}

@@ -129,8 +129,9 @@ def _catalog(path: Path) -> dict[str, str]:
         root = ElementTree.parse(path).getroot()
     except ElementTree.ParseError:
         return {}
-    entries = {}
+    entries: dict[str, str] = {}
     for element in root.iter():
-        if element.tag.rsplit("}", 1)[-1] == "uri" and element.get("name") and element.get("uri"):
-            entries[element.get("name")] = element.get("uri")
+        name, target = element.get("name"), element.get("uri")
+        if element.tag.rsplit("}", 1)[-1] == "uri" and name and target:
+            entries[name] = target
     return entries

@@ -16,6 +16,7 @@ from rdflib import BNode, Graph, URIRef
 from rdflib.namespace import OWL, RDF, RDFS, XSD
 from rdflib.term import Node
 
+from ontology.owl_expressions import Triple
 from ontology.owl_report import Finding
 from ontology.owl_vocabulary import ANNOTATION_PROPERTIES, VOCABULARY
 
@@ -31,29 +32,29 @@ _EQUALITY = "individual equality or inequality (owl:sameAs, owl:differentFrom, o
 _DATA_PROPERTY = "data property (with its domain, range and characteristics)"
 _PROPERTY_AXIOM = "object property axiom (domain, range, hierarchy, inverse, chain)"
 _CHARACTERISTIC = "object property characteristic (functional, transitive, ...)"
-_CHARACTERISTICS = {
+_CHARACTERISTICS: dict[Node, str] = {
     OWL.FunctionalProperty: "functional", OWL.InverseFunctionalProperty: "inverse-functional",
     OWL.TransitiveProperty: "transitive", OWL.SymmetricProperty: "symmetric",
     OWL.AsymmetricProperty: "asymmetric", OWL.ReflexiveProperty: "reflexive",
     OWL.IrreflexiveProperty: "irreflexive",
 }
-_PROPERTY_AXIOMS = {RDFS.domain, RDFS.range, RDFS.subPropertyOf, OWL.inverseOf,
+_PROPERTY_AXIOMS: set[Node] = {RDFS.domain, RDFS.range, RDFS.subPropertyOf, OWL.inverseOf,
                     OWL.equivalentProperty, OWL.propertyDisjointWith, OWL.propertyChainAxiom}
-_KINDS_BY_TYPE = {
+_KINDS_BY_TYPE: dict[Node, str] = {
     OWL.AllDifferent: _EQUALITY,
     OWL.NegativePropertyAssertion: _INDIVIDUAL,
     RDFS.Datatype: "datatype definition",
     OWL.Axiom: "annotated axiom that is left out",
     OWL.AllDisjointProperties: _PROPERTY_AXIOM,
 }
-_KINDS_BY_PREDICATE = {
+_KINDS_BY_PREDICATE: dict[Node, str] = {
     OWL.sameAs: _EQUALITY, OWL.differentFrom: _EQUALITY,
     OWL.hasKey: "key (owl:hasKey)",
     OWL.imports: "import of another ontology (owl:imports)",
 }
 
 
-def describe_leftovers(graph: Graph, used: set, ignorable: set[Node],
+def describe_leftovers(graph: Graph, used: set[Triple], ignorable: set[Node],
                        show: Callable[[Node], str], lenient: bool) -> Iterator[Finding]:
     """A finding for every construct among the triples of ``graph`` not in ``used``."""
     described = _Leftovers(graph, used, ignorable, show, lenient)
@@ -61,7 +62,7 @@ def describe_leftovers(graph: Graph, used: set, ignorable: set[Node],
 
 
 class _Leftovers:
-    def __init__(self, graph: Graph, used: set, ignorable: set[Node],
+    def __init__(self, graph: Graph, used: set[Triple], ignorable: set[Node],
                  show: Callable[[Node], str], lenient: bool) -> None:
         self.graph = graph
         self.show = show
@@ -97,7 +98,7 @@ class _Leftovers:
                 continue  # part of a structure described at its root
             yield from self._subject(subject, by_subject[subject])
 
-    def _subject(self, subject: Node, triples: list) -> Iterator[Finding]:
+    def _subject(self, subject: Node, triples: list[Triple]) -> Iterator[Finding]:
         """The findings of one entity's leftover triples: one for an entity that is a
         construct as a whole (an individual, a data property, a datatype, an anonymous
         structure), else one per triple (a property's characteristics and axioms)."""
@@ -106,7 +107,7 @@ class _Leftovers:
         if OWL.DatatypeProperty in types or subject in self.data_properties:
             yield Finding(_DATA_PROPERTY, name)
         elif self._is_individual(subject, types, triples):
-            classes = [self.show(t) for t in sorted(types)
+            classes = [self.show(t) for t in sorted(types, key=str)
                        if not str(t).startswith(_VOCABULARIES)]
             yield Finding(_INDIVIDUAL, f"{name} (a {', '.join(classes)})" if classes else name)
         elif isinstance(subject, BNode) or types & set(_KINDS_BY_TYPE):
@@ -116,7 +117,7 @@ class _Leftovers:
             for _, predicate, obj in sorted(triples, key=lambda t: (t[1] != RDF.type, t)):
                 yield Finding(*self._kind(subject, predicate, obj))
 
-    def _is_individual(self, subject: Node, types: set[Node], triples: list) -> bool:
+    def _is_individual(self, subject: Node, types: set[Node], triples: list[Triple]) -> bool:
         if OWL.NamedIndividual in types or any(
             isinstance(t, URIRef) and not str(t).startswith(_VOCABULARIES) for t in types
         ):

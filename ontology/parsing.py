@@ -96,8 +96,8 @@ class Terminals:
             groups.append("a name")
         spelled = sorted(f"`{self.spelling[t]}`" for t in rest
                          if t in self.spelling and self.spelling[t].isascii())
-        words = {"NUMBER": "a number", "IRI": "an IRI in <...>"}
-        phrases = spelled + [words[t] for t in sorted(rest) if t in words] + groups
+        patterns = {"NUMBER": "a number", "IRI": "an IRI in <...>"}
+        phrases = spelled + [patterns[t] for t in sorted(rest) if t in patterns] + groups
         if "$END" in rest:
             phrases.append("end of input")
         if len(phrases) <= 1:
@@ -131,7 +131,7 @@ def tokens(text: str, terminals: Terminals) -> list[_Raw]:
 
 
 def parse_tokens(parser: Lark, text: str, source: str, start: str,
-                 recover: bool) -> tuple[list[Tree], list[Diagnostic]]:
+                 recover: bool) -> tuple[list[Tree[Token]], list[Diagnostic]]:
     """The parse trees of ``text`` and its syntax errors. With ``recover``, ``text`` is a
     sequence of statements (``start`` parses one), one tree each, and every statement an
     error does not touch is parsed; without, ``text`` is one ``start`` and the first
@@ -157,9 +157,9 @@ class _Driver:
         self.recover = recover
         self.errors: list[Diagnostic] = []
 
-    def run(self, text: str) -> tuple[list[Tree], list[Diagnostic]]:
+    def run(self, text: str) -> tuple[list[Tree[Token]], list[Diagnostic]]:
         raw = tokens(text, self.terminals)
-        trees: list[Tree] = []
+        trees: list[Tree[Token]] = []
         state, first, recovering = self._fresh(), 0, False
         for index, token in enumerate(raw):
             if recovering:
@@ -168,7 +168,7 @@ class _Driver:
                 state, first, recovering = self._fresh(), index, False
             failure = self._feed(state, token)
             if failure is not None and self.recover and index > first and self._can_end(state):
-                ended = state.copy(deepcopy_values=False)  # for a message, should it fail
+                ended = _copy(state)  # for a message, should the token fail
                 trees.append(state.feed_token(_end_token(None)))
                 state, first = self._fresh(), index
                 again = self._feed(state, token)
@@ -205,7 +205,7 @@ class _Driver:
 
     def _can_end(self, state: InteractiveParser) -> bool:
         """Whether the statement in ``state`` is complete: the end of input is accepted."""
-        return "$END" in state.choices() and self._probe(state, _end_token(None))
+        return "$END" in _choices(state) and self._probe(state, _end_token(None))
 
     @staticmethod
     def _probe(state: InteractiveParser, token: Token) -> bool:
@@ -233,8 +233,8 @@ class _Driver:
         if token.kind == "word":
             keyword = self.terminals.by_text.get(token.text)
             if keyword is None or (token.text not in KEYWORDS and token.text in GROUNDING_WORDS
-                                   and keyword not in state.choices()
-                                   and "NAME" in state.choices()):
+                                   and keyword not in _choices(state)
+                                   and "NAME" in _choices(state)):
                 kind = "NAME"
             else:
                 kind = keyword
@@ -266,7 +266,7 @@ class _Driver:
         previous = raw[index - 1] if index > 0 else None
         for suspect in (found, previous):
             hint = _uppercase_keyword(suspect)
-            if hint:
+            if suspect is not None and hint:
                 return self._at(suspect, hint)
         comma = self._missing_comma(raw, index, statement_start)
         if comma:
@@ -316,7 +316,29 @@ class _Failure:
     def expected(self) -> set[str]:
         """The terminals those states take. (lark's own report lists the merged LALR
         state's lookaheads, some of which would fail too; ``accepts`` tries each.)"""
-        return set().union(*(state.accepts() for state in self.states))
+        return set().union(*(_accepts(state) for state in self.states))
+
+
+# lark's InteractiveParser has no annotations: its three calls used here, typed.
+
+
+def _choices(state: InteractiveParser) -> dict[str, object]:
+    """The terminals and rules the parser state has an action for."""
+    choices: dict[str, object] = state.choices()  # type: ignore[no-untyped-call]
+    return choices
+
+
+def _accepts(state: InteractiveParser) -> set[str]:
+    """The terminals the parser state takes (each tried on a copy)."""
+    accepted: set[str] = state.accepts()  # type: ignore[no-untyped-call]
+    return accepted
+
+
+def _copy(state: InteractiveParser) -> InteractiveParser:
+    """A copy that shares the values (parse trees nobody changes afterwards)."""
+    copied: InteractiveParser = state.copy(  # type: ignore[no-untyped-call]
+        deepcopy_values=False)
+    return copied
 
 
 def _uppercase_keyword(token: _Raw | None) -> str | None:

@@ -40,9 +40,10 @@ def _name_spans() -> tuple[Span | None, ...]:
 
 
 class Concept:
-    """Base of all concept expressions (ALC)."""
+    """Base of all concept expressions (ALC); each subclass has a ``span`` field."""
 
     __slots__ = ()
+    span: Span | None
 
 
 @dataclass(frozen=True)
@@ -126,9 +127,10 @@ class Interval:
 
 
 class Axiom:
-    """Base of all axioms."""
+    """Base of all axioms; each subclass has a ``span`` field."""
 
     __slots__ = ()
+    span: Span | None
 
 
 @dataclass(frozen=True)

@@ -33,16 +33,16 @@ prior. Printing (``dumps``) is canonical, each concept and axiom printed by
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer, Tree, v_args
 from lark.tree import Meta
 
-from ontology.errors import Diagnostic, OntologyFormatError
+from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
 from ontology.parsing import IRI_PATTERN, NAME_PATTERN, NUMBER_PATTERN, parse_tokens
@@ -176,7 +176,9 @@ def parse_concept(text: str, source: str = "<query>") -> Concept:
                                           recover=False)
         if diagnostics:
             raise OntologyFormatError(diagnostics)
-        return _Builder(source).transform(trees[0]).children[0]
+        concept = _Builder(source).transform(trees[0]).children[0]
+        assert isinstance(concept, Concept), "the concept_only rule builds one concept"
+        return concept
 
 
 @contextmanager
@@ -218,7 +220,8 @@ def dumps(ontology: Ontology) -> str:
     declarations (roots, labels, then the default rule of negative labels before those of
     single labels), then every other axiom in the ontology's order."""
     if ontology.iri is not None and not is_iri(ontology.iri):
-        raise ValueError(f"IRI {ontology.iri!r} cannot be written in an ontology header")
+        raise OntologyError([Diagnostic(
+            None, f"IRI {ontology.iri!r} cannot be written in an ontology header")])
     header = [f"ontology <{ontology.iri}>"] if ontology.iri is not None else []
     declarations = []
     if ontology.concepts:
@@ -288,7 +291,7 @@ class _Negated:
                               self.name_spans)
 
 
-class _Builder(Transformer):
+class _Builder(Transformer[Token, Tree[object]]):
     """Builds syntax nodes with spans; collects (does not raise) left-side errors."""
 
     def __init__(self, source: str) -> None:
@@ -297,13 +300,15 @@ class _Builder(Transformer):
         self.diagnostics: list[Diagnostic] = []
 
     def _at(self, item: Meta | Token) -> Span:
+        # Every node and token of a parse has a position (propagate_positions).
+        assert item.line is not None and item.column is not None
         return Span(self.source, item.line, item.column)
 
     def _name(self, side: Concept, what: str) -> str | None:
         if isinstance(side, ConceptName):
             return side.name
         self.diagnostics.append(Diagnostic(
-            getattr(side, "span", None), f"left side of {what} must be a concept name"
+            side.span, f"left side of {what} must be a concept name"
         ))
         return None
 
@@ -352,7 +357,8 @@ class _Builder(Transformer):
         return [negated.rule(None, None, self._at(meta))]
 
     @v_args(meta=True)
-    def label_negatives(self, meta: Meta, children: list) -> list[NegativeLabels]:
+    def label_negatives(self, meta: Meta,
+                        children: tuple[list[Token], _Negated]) -> list[NegativeLabels]:
         """``detection of A, B sets false ...`` is one rule per label, as it means."""
         detected, negated = children
         return [negated.rule(str(label), self._at(label), self._at(meta)) for label in detected]
@@ -366,7 +372,7 @@ class _Builder(Transformer):
     def other_labels(self, names: list[Token]) -> _Negated:
         return _Negated(None, tuple(map(str, names)), tuple(self._at(n) for n in names))
 
-    def no_labels(self, children: list) -> _Negated:
+    def no_labels(self, children: list[Token]) -> _Negated:
         return _Negated((), (), ())
 
     @v_args(meta=True)
@@ -379,9 +385,9 @@ class _Builder(Transformer):
         name = self._name(children[0], "a definition")
         return None if name is None else Definition(name, children[1], self._at(meta))
 
-    @v_args(meta=True)
-    def probability(self, meta: Meta, children: list) -> _Probability:
-        subject, given, interval = children
+    @v_args(meta=True, inline=True)
+    def probability(self, meta: Meta, subject: Concept, given: Concept | None,
+                    interval: Interval) -> _Probability:
         return _Probability(subject, given, interval, self._at(meta))
 
     @v_args(meta=True)
@@ -401,14 +407,12 @@ class _Builder(Transformer):
     def negation(self, meta: Meta, children: list[Concept]) -> Not:
         return Not(children[0], self._at(meta))
 
-    @v_args(meta=True)
-    def exists(self, meta: Meta, children: list) -> Exists:
-        role, filler = children
+    @v_args(meta=True, inline=True)
+    def exists(self, meta: Meta, role: Token, filler: Concept) -> Exists:
         return Exists(str(role), filler, self._at(meta), self._at(role))
 
-    @v_args(meta=True)
-    def forall(self, meta: Meta, children: list) -> Forall:
-        role, filler = children
+    @v_args(meta=True, inline=True)
+    def forall(self, meta: Meta, role: Token, filler: Concept) -> Forall:
         return Forall(str(role), filler, self._at(meta), self._at(role))
 
     @v_args(meta=True)
@@ -416,15 +420,16 @@ class _Builder(Transformer):
         return ConceptName(str(children[0]), self._at(children[0]))
 
     @v_args(meta=True)
-    def top(self, meta: Meta, children: list) -> Top:
+    def top(self, meta: Meta, children: list[Token]) -> Top:
         return Top(self._at(meta))
 
     @v_args(meta=True)
-    def bottom(self, meta: Meta, children: list) -> Bottom:
+    def bottom(self, meta: Meta, children: list[Token]) -> Bottom:
         return Bottom(self._at(meta))
 
 
-def _resolve(statements: list, diagnostics: list[Diagnostic]) -> tuple[list[Axiom], str | None]:
+def _resolve(statements: Sequence[object], diagnostics: list[Diagnostic]
+             ) -> tuple[list[Axiom], str | None]:
     """Turn ``P(x) in [a, b]`` into a role assessment or a probabilistic inclusion, now that
     all role declarations are known; pick up the (single) header."""
     concepts = {n for s in statements if isinstance(s, ConceptDeclaration) for n in s.names}

@@ -1,21 +1,12 @@
 """Validation of CRALC axioms: everything that must hold before an ontology can be grounded.
 
-``validate`` collects every problem rather than stopping at the first, so a person editing
-a file sees all of them at once, each at its ``file:line:col``. The rules:
-
-- every name is declared once, as a concept or as a role, and is a legal text-format name;
-- every used concept/role name is declared (with a "did you mean" for typos);
-- every interval satisfies 0 <= a <= b <= 1;
-- each concept has exactly one probabilistic shape: a prior P(C) (a primitive); an
-  inclusion C sub D with at most P(C | D); conditionals P(C | D) and optionally
-  P(C | not D); or a definition (deterministic, so nothing else);
-- each role has exactly one assessment P(r);
-- the "uses" graph (definition bodies, superconcepts, conditions -> the concept they
-  describe) is acyclic, each cycle reported once, named;
-- type declarations have unique names and list declared concepts;
-- grounding declarations (``place root``, ``detector labels``, ...) name declared
-  concepts and are each made once (what they must say of the hierarchy is checked on the
-  valid ontology, ``ontology.grounding``).
+``validate`` collects every problem rather than stopping at the first, each at its
+``file:line:col``: names declared once and legal, every used name declared (with a "did
+you mean"), intervals inside [0, 1], one probabilistic shape per concept and one
+assessment per role, acyclic definitions, well-formed types, grounding declarations
+of declared concepts made once (what they must say of the hierarchy is checked on the
+valid ontology, ``ontology.grounding``). The rules:
+docs/ontology-language.md, "Rules a file must satisfy"; why: docs/design.md §1.3-1.4.
 """
 
 from __future__ import annotations
@@ -66,7 +57,7 @@ def validate(axioms: Sequence[Axiom]) -> None:
         raise OntologyError(sorted(diagnostics, key=_position))
 
 
-def _position(diagnostic: Diagnostic) -> tuple:
+def _position(diagnostic: Diagnostic) -> tuple[int, str, int, int]:
     """Sort key: located diagnostics in file order, then the unlocated ones as found."""
     span = diagnostic.span
     return (0, span.source, span.line, span.column) if span else (1, "", 0, 0)
@@ -265,19 +256,19 @@ def _check_probabilistic_shapes(axioms: Sequence[Axiom]) -> list[Diagnostic]:
             Diagnostic(d.span, f"concept {name!r} is defined twice (first{_where(found[0].span)})")
             for d in found[1:]
         ]
-    for name, found in inclusions.items():
+    for name, included in inclusions.items():
         diagnostics += [
             Diagnostic(
                 i.span,
-                f"concept {name!r} has a second inclusion (first{_where(found[0].span)}): "
+                f"concept {name!r} has a second inclusion (first{_where(included[0].span)}): "
                 f"combine them with `and` into one `{name} sub ...`",
             )
-            for i in found[1:]
+            for i in included[1:]
         ]
-    for role, found in assessments.items():
+    for role, assessed in assessments.items():
         diagnostics += [
-            Diagnostic(a.span, f"P({role}) is given twice (first{_where(found[0].span)})")
-            for a in found[1:]
+            Diagnostic(a.span, f"P({role}) is given twice (first{_where(assessed[0].span)})")
+            for a in assessed[1:]
         ]
     for name in dict.fromkeys([*definitions, *inclusions, *probabilities]):
         diagnostics += _check_concept_shape(
@@ -371,7 +362,11 @@ def _check_everything_has_a_probability(axioms: Sequence[Axiom],
 # ---------------------------------------------------------------------------
 
 
-def _parents_used(axiom: Axiom) -> list[str]:
+# The axioms that describe a named concept in terms of others: the arcs of the "uses" graph.
+_DescribingAxiom = Definition | Inclusion | ProbabilisticInclusion
+
+
+def _parents_used(axiom: _DescribingAxiom) -> list[str]:
     """Concept names that ``axiom`` describes its concept with, in order of appearance.
 
     Roles never have incoming arcs (no axiom describes a role in terms of concepts), so
@@ -397,7 +392,8 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     Valid ontologies, the usual case, are recognised in linear time first; the arc-by-arc
     search only runs when there is a cycle to name.
     """
-    arcs = [(axiom, parent) for axiom in axioms for parent in _parents_used(axiom)]
+    arcs = [(axiom, parent) for axiom in axioms if isinstance(axiom, _DescribingAxiom)
+            for parent in _parents_used(axiom)]
     if _is_acyclic(arcs):
         return []
     uses: dict[str, list[str]] = {}
@@ -413,7 +409,7 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     return diagnostics
 
 
-def _is_acyclic(arcs: list[tuple[Axiom, str]]) -> bool:
+def _is_acyclic(arcs: list[tuple[_DescribingAxiom, str]]) -> bool:
     uses: dict[str, set[str]] = {}
     for axiom, parent in arcs:
         uses.setdefault(axiom.name, set()).add(parent)

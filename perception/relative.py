@@ -1,14 +1,9 @@
 """Matching two frames with the detector's SIFT pipeline, for loop-closure checks.
 
-When a data set has no relative-pose measurement between two places, the mapping layer
-can still ask whether two frames show the same scene: enough RANSAC inliers say yes,
-and the 2-D similarity (shift, rotation, scale) fitted to those inliers says how the
-view moved in the image. Frames of a 3-D scene are not related by one exact
-homography, so unlike template detection there is no outline sanity check; the
-inlier count alone decides.
-
-``relative_transform_matcher`` reads such a match as the robot's motion, for a camera
-looking straight up or down: the image matcher the map's loop-closure validator takes.
+``relative_transform`` fits a 2-D similarity to the RANSAC inliers of two frames (the
+inlier count alone decides a match: no outline check); ``relative_transform_matcher``
+reads it as the robot's motion for a camera looking straight up or down, the image
+matcher the map's loop-closure validator takes (docs/design.md §4.6).
 """
 
 from __future__ import annotations
@@ -21,6 +16,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from perception.errors import PerceptionInputError
 from perception.features import SiftParams, compute_features
 from perception.images import decode_gray, read_gray
 from perception.limits import DEFAULT_MAX_PIXELS
@@ -111,7 +107,8 @@ def relative_transform(
 def _gray(image: str | Path | np.ndarray, params: RelativeParams) -> np.ndarray:
     if isinstance(image, np.ndarray):
         if image.ndim != 2 or image.dtype != np.uint8:
-            raise ValueError(f"expected a 2-D uint8 image, got {image.dtype} {image.shape}")
+            raise PerceptionInputError(
+                f"expected a 2-D uint8 image, got {image.dtype} {image.shape}")
         return image
     return read_gray(image, params.max_pixels)
 
@@ -134,7 +131,7 @@ def relative_transform_matcher(
     encoded bytes (``Frame.image``).
     """
     if not metres_per_pixel > 0.0:
-        raise ValueError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
+        raise PerceptionInputError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
 
     def match(old_image: object, new_image: object) -> tuple[float, float, float] | None:
         found = relative_transform(_image(old_image), _image(new_image), params)

@@ -2,21 +2,10 @@
 
 A ``FrameTask`` is what a worker needs about one frame (its recorded objects and, when
 there are templates, its encoded image); ``FramePerceiver`` turns a batch of tasks into
-``FrameResult``s. Tasks and perceiver are plain picklable data so that the same code
-runs in-process, in a Dask worker thread or in a Dask worker on another machine: the
-image travels as bytes, so no shared file system is assumed.
-
-A frame that cannot be used (an image that does not decode, an object concept the
-ontology does not know) gives a result with ``error`` set instead of raising, so one
-bad frame never loses the batch it came in.
-
-Classification goes through the process-wide cached classifier of ``credal.classify``,
-which reuses and rewrites compiled groundings in place; Dask worker threads of one
-process therefore classify under ``_CLASSIFY_LOCK`` (detection, in OpenCV without the
-GIL, still runs in parallel).
-
-Detection is the same in every worker, thread or process: perception seeds FLANN's
-random kd-trees itself when it builds an index.
+``FrameResult``s. Both are plain picklable data, so the same code runs in-process or in
+any Dask worker. A frame that cannot be used gives a result with ``error`` set, so one
+bad frame never loses its batch. Classification runs under a lock, detection in
+parallel (docs/design.md §8.8).
 """
 
 from __future__ import annotations
@@ -32,7 +21,7 @@ from credal.labels import label_intervals
 from credal.objects import ObjectEvidence
 from ontology.model import Ontology
 from perception.detector import Detector
-from perception.errors import PerceptionError
+from perception.errors import PerceptionInputError
 from perception.images import decode_gray
 from perception.library import TemplateLibrary
 from perception.likelihoods import counts, to_evidence
@@ -81,7 +70,7 @@ class FrameResult:
                                   "intervals": {c: list(b) for c, b in self.intervals.items()},
                                   "labels": {c: list(b) for c, b in self.labels.items()},
                                   "detected": self.detected}
-        if self.detections is not None:  # absent in journals written before they were kept
+        if self.detections is not None:  # only when some detection was doubtful
             record["detections"] = [[d.label, None if d.likelihood is None
                                      else list(d.likelihood)] for d in self.detections]
         if self.error is not None:
@@ -123,7 +112,7 @@ class FramePerceiver:
         return {"ontology": self.ontology, "library": self.library}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(state["ontology"], state["library"])
+        FramePerceiver.__init__(self, state["ontology"], state["library"])
 
     def perceive(self, tasks: Sequence[FrameTask]) -> list[FrameResult]:
         return [self.perceive_one(task) for task in tasks]
@@ -134,12 +123,13 @@ class FramePerceiver:
             with _CLASSIFY_LOCK:
                 intervals = classify(self.ontology, evidence).intervals
                 labels = label_intervals(self.ontology, evidence).intervals
-        except (PerceptionError, GroundingError, InferenceError) as error:
+        except (PerceptionInputError, GroundingError, InferenceError) as error:
             return FrameResult(task.index, {}, {}, error=str(error))
-        doubtful = not isinstance(evidence, dict) and any(
-            d.likelihood is not None for d in evidence)
+        doubtful = None
+        if not isinstance(evidence, dict) and any(d.likelihood is not None for d in evidence):
+            doubtful = tuple(evidence)
         return FrameResult(task.index, objects, intervals, detected, labels=labels,
-                           detections=tuple(evidence) if doubtful else None)
+                           detections=doubtful)
 
     def _objects(
         self, task: FrameTask
@@ -148,13 +138,13 @@ class FramePerceiver:
         if self.library is None or task.image is None:
             return task.objects, task.objects, False
         gray = decode_gray(task.image, task.image_name or f"frame {task.index}")
-        detections = self._detector_built().detect(gray)
+        detections = self._detector_built(self.library).detect(gray)
         return to_evidence(detections), dict(sorted(counts(detections).items())), True
 
-    def _detector_built(self) -> Detector:
+    def _detector_built(self, library: TemplateLibrary) -> Detector:
         with self._detector_lock:
             if self._detector is None:
-                self._detector = Detector(self.library)
+                self._detector = Detector(library)
             return self._detector
 
 

@@ -1,27 +1,10 @@
 """The maps the service serves: each one a ``TopologicalMap`` rebuilt from its log.
 
-A map's state of record is its observation log. An observation is applied to the
-live map and then committed, before the answer; if either step fails the live map is
-dropped and rebuilt from the log, so the log and the map never disagree and a refused
-observation writes nothing. After a restart a map is rebuilt on first use by replaying
-its log (the map is deterministic given its seed), and a checkpoint digest of the map's
-JSON, recorded every ``checkpoint_every`` observations, proves the replay reached the
-same state; a mismatch is logged loudly.
-
-Replaying a whole log costs time quadratic in its length, so at every checkpoint the
-map is also snapshotted (``TopologicalMap.snapshot`` with ``MapLanguage.state``), just
-after the observation is committed. A restart restores the newest snapshot that passes
-its checks (it reads, its map JSON has the checkpoint digest recorded with it, its last
-observation has the ontology version the log gives, its language replays) and replays
-only the log after it; a snapshot that fails is logged and skipped, down to a full
-replay, since the snapshot only ever accelerates what the log determines.
-
-What people say to a map (descriptions, answers, and the questions it asked) is logged
-next to the observations with the number of observations before it
-(``LanguageEvent.after``), and replay puts every event back at that point, so a restart
-regrounds the same sentences on the same regions (``api.service.map_language``).
-
-A map's labels and priors are the ontology's exclusive region labels (``credal.labels``).
+``MapRegistry`` applies an observation to the live map, then commits it to the log
+before the answer; if either fails the live map is dropped and rebuilt from the log.
+Every ``checkpoint_every`` observations it records a checkpoint digest and a snapshot,
+and a restart restores the newest snapshot that passes its checks and replays the rest;
+language events are replayed at the point they were made. Why: docs/design.md §8.2-8.4.
 """
 
 from __future__ import annotations
@@ -40,7 +23,7 @@ from typing import Any
 from api.service.classifier import Classifier
 from api.service.errors import ApiError, BadRequest, Conflict, NotFound
 from api.service.knowledge import KnowledgeBase
-from api.service.map_language import MapLanguage, check_readable
+from api.service.map_language import LanguageStateError, MapLanguage, check_readable
 from api.service.observations import map_objects_of
 from api.service.settings import Settings
 from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
@@ -52,6 +35,7 @@ from mapping.label_prior import Objects, PriorSource
 from mapping.language import Question
 from mapping.snapshot import SnapshotError
 from mapping.topological_map import RegionSummary, TopologicalMap
+from ontology.errors import InputError, InternalError
 
 log = logging.getLogger("credalmap.maps")
 
@@ -71,13 +55,13 @@ class LiveMap:
     def ready(self) -> TopologicalMap:
         """The map, which exists once ``MapRegistry.get`` has replayed it."""
         if self.topological_map is None:
-            raise RuntimeError(f"map {self.record.id!r} was used before its replay")
+            raise InternalError(f"map {self.record.id!r} was used before its replay")
         return self.topological_map
 
     def said(self) -> MapLanguage:
         """The map's language state, which exists once the map does."""
         if self.language is None:
-            raise RuntimeError(f"map {self.record.id!r} was used before its replay")
+            raise InternalError(f"map {self.record.id!r} was used before its replay")
         return self.language
 
     def region(self, region_id: int) -> RegionSummary:
@@ -299,9 +283,11 @@ class MapRegistry:
                 image=image,
                 timestamp=payload["timestamp"],
             )
-        except ValueError as error:  # the map's own checks (e.g. a measurement target)
+        except InputError as error:  # the map's own checks (e.g. a measurement target)
             raise BadRequest(str(error)) from error
         except RuntimeError as error:
+            if type(error) is not RuntimeError:  # InternalError, RecursionError: bugs
+                raise
             # gtsam's only exception type: an ill-posed pose problem (e.g. a huge odometry
             # jump next to centimetre noise). The observation is refused, not the map.
             log.warning("map %r: observation refused by the pose solver", live.record.id,
@@ -349,7 +335,7 @@ class MapRegistry:
                 self._replay_event(live, event)
             try:
                 self._apply(live, entry.payload, entry.image, entry.ontology_version)
-            except BadRequest:  # a label_text logged before descriptions were read
+            except BadRequest:  # a logged label_text the grammar cannot read
                 log.warning("map %r: observation %d: its label_text was not taken on "
                             "replay", live.record.id, entry.seq, exc_info=True)
             if checkpoint and entry.seq == checkpoint[0] and state_digest(live) != checkpoint[1]:
@@ -368,7 +354,8 @@ class MapRegistry:
         for observations in self._store.snapshot_points(map_id):
             try:
                 restored = self._restored(live, self._store.snapshot(map_id, observations))
-            except (ValueError, KeyError) as error:  # SnapshotError, LanguageStateError, JSON
+            except (SnapshotError, LanguageStateError, json.JSONDecodeError, KeyError) as error:
+                # KeyError: the snapshot was deleted meanwhile (``Store.snapshot``)
                 log.warning("map %r: snapshot at %d observations ignored: %s", map_id,
                             observations, error)
                 continue

@@ -3,12 +3,9 @@
     query     := "P" "(" concept "|" condition ")" [ "map" MAP_ID ]
     condition := "region" INT | "pose" INT | "objects" LABEL "=" INT ("," LABEL "=" INT)*
 
-``concept`` is any concept expression of the ontology language, parsed by
-``ontology.parse_concept``, so a query can ask about ``Office`` or about
-``Room ⊓ ¬∃contains.Board`` with the same syntax the ontology files use. The concept
-ends at the last ``|`` that is followed by a condition keyword, which is unambiguous
-because no concept expression contains one. Every syntax error carries the 1-based
-column of the query text where it was found.
+``concept`` is any concept expression of the ontology language (``ontology.parse_concept``);
+it ends at the last ``|`` followed by a condition keyword, which no concept expression
+contains. Every syntax error carries the 1-based column where it was found.
 """
 
 from __future__ import annotations
@@ -17,8 +14,9 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 
+from api.service.errors import ServiceError
 from ontology import parse_concept
-from ontology.errors import OntologyError
+from ontology.errors import InputError, OntologyError
 from ontology.syntax import Concept
 
 MAP_ID_PATTERN = r"^[a-z0-9][a-z0-9_-]{0,63}$"
@@ -32,7 +30,7 @@ _MAP_KEYWORD = re.compile(r"map\b")
 _MAX_INTEGER_DIGITS = 9
 
 
-class QuerySyntaxError(ValueError):
+class QuerySyntaxError(ServiceError, InputError):
     """A query that does not parse; ``column`` is 1-based in the query text."""
 
     def __init__(self, message: str, column: int) -> None:

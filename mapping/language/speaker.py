@@ -1,16 +1,10 @@
 """A simulated floor and a scripted person who describes it and answers questions.
 
-For tests and benchmarks: ``simulated_layout`` takes the floor plan of
-``mapping.simulator`` (a hallway ring, rooms off it), makes one region per room and one
-for the hallway (positions: centroids of their places), and gives each region a noisy
-"without language" label distribution, Dirichlet(1 + confidence · onehot(true label)),
-like a credal prior from few objects: often right, sometimes confused.
-
-The ``Speaker`` knows the truth and judges relations with crisp rules of its own, not
-the model's soft ones (so tests do not check the model against itself): a region is in
-front of / behind / left of / right of the robot when its bearing is within 45° of that
-direction, near when closer than ``near_distance``. It names each room "<owner>'s
-<label word>", so its sentences carry the room's label and a name to ask about.
+For tests and benchmarks: ``simulated_layout`` makes a region per room of
+``mapping.simulator``'s floor plan (and one for the hallway) with a noisy label
+distribution; the ``Speaker`` knows the truth, judges relations with crisp rules of its
+own (so tests do not check the model against itself) and names each room
+"<owner>'s <label word>" (docs/benchmarks.md, "language").
 """
 
 from __future__ import annotations
@@ -25,6 +19,7 @@ from mapping.language.questions import Question
 from mapping.language.sentences import Relation
 from mapping.language.view import MapView, Pose, Position, RegionView, fuse
 from mapping.simulator import LABELS, SimulationSettings, floor_plan
+from ontology.errors import InternalError
 
 HALLWAY_REGION = 0
 OWNERS = ("Ana", "Bo", "Chen", "Dara", "Eli", "Femi", "Gus", "Hana", "Ivo", "Jun")
@@ -114,7 +109,7 @@ class Speaker:
             offset = _angle(self._bearing(target, pose) - pose[2] - _SIDES[question.relation])
             return abs(offset) <= np.pi / 4
         if question.relation is not Relation.NEAR:
-            raise ValueError(f"the speaker only judges 'near' landmarks: {question.text}")
+            raise InternalError(f"the speaker only judges 'near' landmarks: {question.text}")
         return any(self._distance(target, self.layout.positions[other]) < self.near_distance
                    for other in self._landmark_regions(question.landmark) if other != target)
 
@@ -185,14 +180,14 @@ def scripted_session(
         model.describe(speaker.allocentric(room, pose), view)
         key = speaker.name_of(room).lower()
         described[key] = room
-        trace = [model.groundings(view)[key].entropy]
+        trace = [_entropy_of(model, view, key)]
         for _ in range(questions):
             now += seconds_between_questions
             question = model.best_question(view, now)
             if question is not None:
                 model.answer(question.id, speaker.answer(question, pose, HALLWAY_REGION), view)
-            trace.append(model.groundings(view)[key].entropy)
-        traces.append(tuple(float(h) for h in trace))
+            trace.append(_entropy_of(model, view, key))
+        traces.append(tuple(trace))
     final = layout.view(layout.stops[0])
     stale = fuse(final, layout.labels, model.evidence)
     stale_true = _true_region_probability(model.groundings(seen.view(layout.stops[0])),
@@ -205,6 +200,13 @@ def scripted_session(
 
 
 IN_SIGHT = 9.0
+
+
+def _entropy_of(model: LanguageModel, view: MapView, key: str) -> float:
+    """The entropy of the grounding of a referent that was described, hence grounded."""
+    entropy = model.groundings(view)[key].entropy
+    assert entropy is not None, f"{key!r} was described, so it has a posterior"
+    return entropy
 
 
 def _as_seen(pose: Pose, layout: Layout, seen: Layout) -> Pose:

@@ -1,18 +1,10 @@
 """What the places of a simulated building contain: a furnishing table, given as data.
 
-A table maps each kind of place (its true label: Office, Classroom, Hallway) to a
-``Furnishing``: for every object concept, the probabilities of 0, 1, 2, ... instances,
-drawn independently. The table is plain data (numbers per label and concept), so that
-another source, such as an ontology's intervals turned into count distributions, can
-supply it; the generators only ever read it through ``furnish``.
-
-Doors are no furniture: the floor plan puts one at every entrance (``floorplan``).
-
-``DEFAULT_FURNISHING`` furnishes each kind of place as the bundled ontology defines it
-(an office has a desk, a cabinet and a monitor; a classroom a board and no office
-equipment; a corridor signs, extinguishers and switchboxes and nothing of a room's), so
-a room seen whole is what its label says; what makes the tours hard is that no stop
-sees a room whole (``sensing``).
+A table maps each kind of place (its true label) to a ``Furnishing``: for every object
+concept, the probabilities of 0, 1, 2, ... instances, drawn independently; generators
+read it only through ``furnish``. Doors are no furniture (``floorplan`` puts them).
+``DEFAULT_FURNISHING`` furnishes each kind as the bundled ontology defines it
+(docs/region-test-ground.md, "Furnishing").
 """
 
 from __future__ import annotations
@@ -21,6 +13,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+
+from mapping.errors import MapInputError
 
 CountDistribution = tuple[float, ...]
 """P(0 instances), P(1), P(2), ...: non-negative, summing to one."""
@@ -43,12 +37,12 @@ class Furnishing:
         for concept, distribution in self.counts.items():
             if (not distribution or any(p < 0 for p in distribution)
                     or not np.isclose(sum(distribution), 1.0)):
-                raise ValueError(f"furnishing of {concept}: count probabilities must be "
-                                 f"non-negative and sum to 1, got {distribution}")
+                raise MapInputError(f"furnishing of {concept}: count probabilities must be "
+                                    f"non-negative and sum to 1, got {distribution}")
         if self.at_most is not None and self.at_most < self.at_least:
-            raise ValueError(f"at_most {self.at_most} is below at_least {self.at_least}")
+            raise MapInputError(f"at_most {self.at_most} is below at_least {self.at_least}")
         if self.at_least > sum(len(d) - 1 for d in self.counts.values()):
-            raise ValueError(f"at_least {self.at_least} instances can never be drawn")
+            raise MapInputError(f"at_least {self.at_least} instances can never be drawn")
 
 
 FurnishingTable = Mapping[str, Furnishing]

@@ -33,9 +33,9 @@ from ontology.syntax import (
     Axiom,
     Concept,
     Definition,
+    DetectionRule,
     Inclusion,
     LabelDeclaration,
-    NegativeLabels,
     RootDeclaration,
     Span,
 )
@@ -196,7 +196,7 @@ def resolve(ontology: Ontology) -> GroundingRoles:
                           declared.fields())
 
 
-def _negated(rule: NegativeLabels | None, label: str,
+def _negated(rule: DetectionRule | None, label: str,
              labels: tuple[str, ...]) -> frozenset[str]:
     if rule is not None and rule.sets_false is not None:
         return frozenset(rule.sets_false) - {label}
@@ -210,7 +210,7 @@ class _Declarations:
     def __init__(self, axioms: Sequence[Axiom]) -> None:
         self.roots = [a for a in axioms if isinstance(a, RootDeclaration)]
         self.label_lists = [a for a in axioms if isinstance(a, LabelDeclaration)]
-        self.rules = [a for a in axioms if isinstance(a, NegativeLabels)]
+        self.rules = [a for a in axioms if isinstance(a, DetectionRule)]
 
     def root(self, kind: str) -> str | None:
         return next((r.name for r in self.roots if r.kind == kind), None)
@@ -225,7 +225,7 @@ class _Declarations:
     def label_declaration(self, kind: str) -> LabelDeclaration | None:
         return next((a for a in self.label_lists if a.kind == kind), None)
 
-    def rule_for(self, label: str) -> NegativeLabels | None:
+    def rule_for(self, label: str) -> DetectionRule | None:
         own = next((r for r in self.rules if r.label == label), None)
         return own or next((r for r in self.rules if r.label is None), None)
 
@@ -252,7 +252,7 @@ def declaration_problems(axioms: Sequence[Axiom]) -> list[Diagnostic]:
                 key, what = ("root", kind), f"`{kind} root`"
             case LabelDeclaration(kind=kind):
                 key, what = ("labels", kind), f"`{kind} labels`"
-            case NegativeLabels(label=label):
+            case DetectionRule(label=label):
                 key = ("negatives", label)
                 what = "the default `detection sets false`" if label is None else \
                     f"`detection of {label}`"
@@ -270,7 +270,7 @@ def declaration_problems(axioms: Sequence[Axiom]) -> list[Diagnostic]:
 def _listed_twice(axiom: Axiom) -> Iterator[Diagnostic]:
     if isinstance(axiom, LabelDeclaration):
         names = axiom.names
-    elif isinstance(axiom, NegativeLabels):
+    elif isinstance(axiom, DetectionRule):
         names = axiom.sets_false if axiom.sets_false is not None else axiom.keeps
     else:
         return

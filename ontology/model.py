@@ -24,10 +24,10 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Inclusion,
     Interval,
     LabelDeclaration,
-    NegativeLabels,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
@@ -188,7 +188,7 @@ def _grounding_meaning(axiom: Axiom) -> tuple[object, ...]:
     match axiom:
         case LabelDeclaration(kind=kind, names=names):
             return ("labels", kind, frozenset(names))
-        case NegativeLabels(label=label, sets_false=sets_false, keeps=keeps):
+        case DetectionRule(label=label, sets_false=sets_false, keeps=keeps):
             listed = None if sets_false is None else frozenset(sets_false)
             return ("negatives", label, listed, frozenset(keeps))
     return ("axiom", axiom)

@@ -43,12 +43,12 @@ from ontology.syntax import (
     Concept,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
     LabelDeclaration,
-    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
@@ -115,11 +115,11 @@ class _GraphWriter:
                     label = DETECTOR_LABEL if kind == "detector" else REGION_LABEL
                     for name in names:
                         self.graph.add((self.iri, label, self.name(name)))
-                case NegativeLabels():
-                    self._negative_labels(axiom)
+                case DetectionRule():
+                    self._detection_rule(axiom)
         return self.graph
 
-    def _negative_labels(self, rule: NegativeLabels) -> None:
+    def _detection_rule(self, rule: DetectionRule) -> None:
         """On the ontology (the default rule) or on the label's class (its own rule)."""
         subject = self.iri if rule.label is None else self.name(rule.label)
         if rule.sets_false is None:

@@ -68,10 +68,10 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Inclusion,
     Interval,
     LabelDeclaration,
-    NegativeLabels,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
@@ -549,9 +549,9 @@ class _GraphReader:
         subjects = {*self.graph.subjects(DETECTION_SETS_FALSE, None),
                     *self.graph.subjects(DETECTION_KEEPS, None)}
         for subject in sorted(subjects, key=str):
-            yield self._negative_labels(subject)
+            yield self._detection_rule(subject)
 
-    def _negative_labels(self, subject: Node) -> NegativeLabels | Finding:
+    def _detection_rule(self, subject: Node) -> DetectionRule | Finding:
         label = None if subject == self.header or not isinstance(subject, URIRef) else \
             self._class(subject)
         where = "the ontology" if label is None else f"class {label}"
@@ -567,11 +567,11 @@ class _GraphReader:
         elif keeps and values != [OTHER_LABELS]:
             problem = "cm:detectionKeeps goes with cm:detectionSetsFalse cm:otherLabels only"
         elif values == [OTHER_LABELS]:
-            return NegativeLabels(label, None, tuple(keeps))
+            return DetectionRule(label, None, tuple(keeps))
         elif values == [NO_LABEL]:
-            return NegativeLabels(label, ())
+            return DetectionRule(label, ())
         else:
-            return NegativeLabels(label, tuple(self._classes_of(subject, DETECTION_SETS_FALSE)))
+            return DetectionRule(label, tuple(self._classes_of(subject, DETECTION_SETS_FALSE)))
         return Finding("malformed grounding declaration", f"{where}: {problem}")
 
     def _classes_of(self, subject: Node, predicate: URIRef) -> list[str]:
@@ -616,9 +616,9 @@ def _in_concept_order(axiom: Axiom, order: dict[str, int]) -> Axiom:
     match axiom:
         case LabelDeclaration(kind=kind, names=names):
             return LabelDeclaration(kind, tuple(sorted(names, key=rank)))
-        case NegativeLabels(label=label, sets_false=sets_false, keeps=keeps):
+        case DetectionRule(label=label, sets_false=sets_false, keeps=keeps):
             listed = None if sets_false is None else tuple(sorted(sets_false, key=rank))
-            return NegativeLabels(label, listed, tuple(sorted(keeps, key=rank)))
+            return DetectionRule(label, listed, tuple(sorted(keeps, key=rank)))
     return axiom
 
 

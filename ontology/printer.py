@@ -20,12 +20,12 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
     LabelDeclaration,
-    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
@@ -137,12 +137,12 @@ def format_axiom(axiom: Axiom) -> str:
             return f"{kind} root {name}"
         case LabelDeclaration(kind=kind, names=names):
             return _listing(f"{kind} labels ", names)
-        case NegativeLabels():
-            return _negative_labels(axiom)
+        case DetectionRule():
+            return _detection_rule(axiom)
     raise TypeError(f"not an axiom: {axiom!r}")
 
 
-def _negative_labels(axiom: NegativeLabels) -> str:
+def _detection_rule(axiom: DetectionRule) -> str:
     head = "detection" + (f" of {axiom.label}" if axiom.label is not None else "") + " sets false "
     if axiom.sets_false is None:
         if not axiom.keeps:

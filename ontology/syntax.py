@@ -238,7 +238,7 @@ class LabelDeclaration(Axiom):
 
 
 @dataclass(frozen=True)
-class NegativeLabels(Axiom):
+class DetectionRule(Axiom):
     """``detection [of L] sets false ...``: the labels a detected object does not have.
 
     ``label`` None is the rule for every detector label without one of its own.
@@ -257,7 +257,7 @@ class NegativeLabels(Axiom):
 
 
 #: The statements that declare grounding roles rather than say something about concepts.
-GROUNDING_DECLARATIONS = (RootDeclaration, LabelDeclaration, NegativeLabels)
+GROUNDING_DECLARATIONS = (RootDeclaration, LabelDeclaration, DetectionRule)
 
 
 def concept_names_in(concept: Concept) -> set[str]:

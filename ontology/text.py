@@ -56,12 +56,12 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
     LabelDeclaration,
-    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
@@ -243,7 +243,7 @@ def _grounding_in_order(ontology: Ontology) -> list[Axiom]:
                 return 0 if kind == "place" else 1
             case LabelDeclaration(kind=kind):
                 return 2 if kind == "detector" else 3
-            case NegativeLabels(label=label):
+            case DetectionRule(label=label):
                 return 4 if label is None else 5
         return 6
 
@@ -286,8 +286,8 @@ class _Negated:
     keeps: tuple[str, ...]
     name_spans: tuple[Span, ...]
 
-    def rule(self, label: str | None, label_span: Span | None, span: Span) -> NegativeLabels:
-        return NegativeLabels(label, self.sets_false, self.keeps, span, label_span,
+    def rule(self, label: str | None, label_span: Span | None, span: Span) -> DetectionRule:
+        return DetectionRule(label, self.sets_false, self.keeps, span, label_span,
                               self.name_spans)
 
 
@@ -352,13 +352,13 @@ class _Builder(Transformer[Token, Tree[object]]):
                                 tuple(self._at(n) for n in names))
 
     @v_args(meta=True)
-    def default_negatives(self, meta: Meta, children: list[_Negated]) -> list[NegativeLabels]:
+    def default_negatives(self, meta: Meta, children: list[_Negated]) -> list[DetectionRule]:
         (negated,) = children
         return [negated.rule(None, None, self._at(meta))]
 
     @v_args(meta=True)
     def label_negatives(self, meta: Meta,
-                        children: tuple[list[Token], _Negated]) -> list[NegativeLabels]:
+                        children: tuple[list[Token], _Negated]) -> list[DetectionRule]:
         """``detection of A, B sets false ...`` is one rule per label, as it means."""
         detected, negated = children
         return [negated.rule(str(label), self._at(label), self._at(meta)) for label in detected]

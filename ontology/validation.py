@@ -26,12 +26,12 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
     LabelDeclaration,
-    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
@@ -81,7 +81,7 @@ class _DeclaredNames:
 
 
 def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaration
-                    | LabelDeclaration | NegativeLabels,
+                    | LabelDeclaration | DetectionRule,
                     names: Sequence[str]) -> Iterator[tuple[str, Span | None]]:
     """Each name of a declaration with its own span (the declaration's when unknown)."""
     spans = axiom.name_spans if len(axiom.name_spans) == len(names) else ()
@@ -157,7 +157,7 @@ def _names_used_by(axiom: Axiom) -> Iterator[tuple[str, str, Span | None]]:
         case LabelDeclaration(names=names):
             for name, span in _declared_names(axiom, names):
                 yield "concept", name, span
-        case NegativeLabels(label=label, sets_false=sets_false, keeps=keeps):
+        case DetectionRule(label=label, sets_false=sets_false, keeps=keeps):
             if label is not None:
                 yield "concept", label, axiom.label_span or axiom.span
             listed = sets_false if sets_false is not None else keeps

@@ -26,11 +26,11 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
-    NegativeLabels,
     Not,
     Or,
     ProbabilisticInclusion,
@@ -127,7 +127,7 @@ def ontologies(draw: st.DrawFn, max_concepts: int = 8, max_roles: int = 3) -> On
         place, thing = draw(st.permutations(concept_names))[:2]
         axioms += [RootDeclaration("place", place), RootDeclaration("object", thing)]
     if draw(st.booleans()):
-        axioms.append(NegativeLabels(None, draw(st.sampled_from([None, ()]))))
+        axioms.append(DetectionRule(None, draw(st.sampled_from([None, ()]))))
     axioms += [ConceptDeclaration(group) for group in draw(_split(concept_names))]
     axioms += [RoleDeclaration(group) for group in draw(_split(role_names))]
     iri = draw(st.none() | st.sampled_from(["https://example.org/test#", "urn:x-test:onto#"]))

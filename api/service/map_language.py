@@ -16,20 +16,24 @@ from typing import Any, Literal
 from api.service.errors import ApiError, BadRequest, Conflict, ServiceError
 from api.service.view_json import view_from_json, view_to_json
 from mapping.language import (
+    DEFAULT_SPEAKER,
     DescriptionError,
     Grounding,
+    LanguageError,
     LanguageModel,
     MapView,
     Question,
     QuestionError,
+    SpeakerReliability,
     ViewError,
     parse,
+    understand,
     view_of_map,
 )
 from mapping.topological_map import TopologicalMap
 from ontology.errors import InputError
 
-STATE_VERSION = 1
+STATE_VERSION = 2
 """Version of ``MapLanguage.state()``; ``replayed`` refuses any other."""
 
 
@@ -53,11 +57,13 @@ def _source(value: object) -> DescriptionSource:
 @dataclass(frozen=True)
 class Description:
     """A sentence the map took, after its first ``after`` observations; ``source`` is
-    ``description`` (POSTed) or ``observation`` (an observation's ``label_text``)."""
+    ``description`` (POSTed) or ``observation`` (an observation's ``label_text``);
+    ``speaker`` is who said it."""
 
     text: str
     after: int
     source: DescriptionSource
+    speaker: str = DEFAULT_SPEAKER
 
 
 def check_readable(text: str) -> None:
@@ -71,7 +77,8 @@ def check_readable(text: str) -> None:
 
 def refusal(error: DescriptionError) -> BadRequest:
     return BadRequest(f"cannot read the description: column {error.column}: {error.reason}",
-                      details=[f"column {error.column}", f"text: {error.text}"])
+                      details=[f"column {error.column}", f"text: {error.text}",
+                               f"kind: {error.kind}"])
 
 
 class MapLanguage:
@@ -89,10 +96,19 @@ class MapLanguage:
         """Every model call that changed the model, with its inputs (see ``state``)."""
 
     # -- what the service calls -------------------------------------------------------
+    def check(self, text: str) -> None:
+        """``BadRequest`` (with the column and why) if ``text`` is no description this map
+        can take, names it learned included; nothing is changed either way."""
+        try:
+            understand(text, self.model.lexicon, self.model.names)
+        except DescriptionError as error:
+            raise refusal(error) from error
+
     def describe(self, topological_map: TopologicalMap, text: str, after: int,
-                 source: DescriptionSource = "description") -> None:
+                 source: DescriptionSource = "description",
+                 speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground ``text`` on the map and apply the model's complete evidence."""
-        self._describe(_view(topological_map), text, after, source)
+        self._describe(_view(topological_map), text, after, source, speaker)
         self._changed(topological_map)
 
     def answer(self, topological_map: TopologicalMap, question_id: str, yes: bool) -> None:
@@ -125,6 +141,10 @@ class MapLanguage:
         if topological_map.node_count == 0:
             return []
         return list(self.model.groundings(_view(topological_map)).values())
+
+    def speakers(self) -> list[SpeakerReliability]:
+        """Each speaker's reliability as of the last grounding, by name."""
+        return [self.model.speakers[name] for name in sorted(self.model.speakers)]
 
     # -- state -------------------------------------------------------------------------
     def state(self) -> dict[str, Any]:
@@ -163,7 +183,8 @@ class MapLanguage:
     def _replay_call(self, call: dict[str, Any]) -> Question | None:
         view = view_from_json(call["view"])
         if call["call"] == "describe":
-            self._describe(view, str(call["text"]), int(call["after"]), _source(call["source"]))
+            self._describe(view, str(call["text"]), int(call["after"]), _source(call["source"]),
+                           str(call["speaker"]))
         elif call["call"] == "answer":
             self._answer(view, str(call["question_id"]), bool(call["yes"]))
         elif call["call"] == "ask":
@@ -177,15 +198,17 @@ class MapLanguage:
         return None
 
     # -- model calls, on a view ----------------------------------------------------------
-    def _describe(self, view: MapView, text: str, after: int,
-                  source: DescriptionSource) -> None:
+    def _describe(self, view: MapView, text: str, after: int, source: DescriptionSource,
+                  speaker: str) -> None:
         try:
-            self.model.describe(text, view)
+            self.model.describe(text, view, speaker)
         except DescriptionError as error:
             raise refusal(error) from error
-        self.descriptions.append(Description(text, after, source))
-        self._record({"call": "describe", "text": text, "after": after, "source": source},
-                     view)
+        except LanguageError as error:
+            raise BadRequest(f"cannot take the description: {error}") from error
+        self.descriptions.append(Description(text, after, source, speaker))
+        self._record({"call": "describe", "text": text, "after": after, "source": source,
+                      "speaker": speaker}, view)
 
     def _answer(self, view: MapView, question_id: str, yes: bool) -> None:
         try:

@@ -10,6 +10,7 @@ from functools import cache
 from pathlib import Path
 
 from ontology.errors import OntologyError, OntologyFormatError
+from ontology.grounding import GroundingRoles, NotClassifiableError, require_classifiable
 from ontology.model import Ontology
 from ontology.text import (
     MAX_CONCEPT_DEPTH,
@@ -34,8 +35,10 @@ def default_ontology() -> Ontology:
 
 __all__ = [
     "DEFAULT_ONTOLOGY_PATH",
+    "GroundingRoles",
     "MAX_CONCEPT_DEPTH",
     "MAX_CONCEPT_SIZE",
+    "NotClassifiableError",
     "Ontology",
     "OntologyError",
     "OntologyFormatError",
@@ -44,5 +47,6 @@ __all__ = [
     "parse",
     "parse_concept",
     "read",
+    "require_classifiable",
     "write",
 ]

@@ -57,18 +57,40 @@ def test_bad_text_input_prints_diagnostics_and_leaves_out_alone(
     )
 
 
-def test_unsupported_owl_input_fails_without_output(
-    tmp_path: Path, capsys: pytest.CaptureFixture
-) -> None:
-    source, target = tmp_path / "in.ttl", tmp_path / "out.cralc"
+def _with_disjointness(tmp_path: Path) -> Path:
+    source = tmp_path / "in.ttl"
     owl.write(default_ontology(), source)
     ns = default_ontology().iri.removesuffix("#") + "#"
     with source.open("a", encoding="utf-8") as stream:
         stream.write(f"<{ns}Office> <http://www.w3.org/2002/07/owl#disjointWith> <{ns}Hallway> .\n")
-    assert main(["convert", str(source), str(target)]) == 1
+    return source
+
+
+def test_strict_refuses_an_owl_input_outside_cralc_and_writes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    source, target = _with_disjointness(tmp_path), tmp_path / "out.cralc"
+    assert main(["convert", "--strict", str(source), str(target)]) == 1
     err = capsys.readouterr().err
-    assert "Office: disjoint classes (owl:disjointWith) is not supported" in err
+    assert err == f"{source}: not supported: disjoint classes (owl:disjointWith): 1, e.g. " \
+                  "Office / Hallway\n"
     assert not target.exists()
+
+
+def test_without_strict_the_alc_part_is_imported_and_what_changed_reported(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    source, target = _with_disjointness(tmp_path), tmp_path / "out.cralc"
+    assert main(["convert", str(source), str(target)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    # Office and Hallway are defined: there is no inclusion to fold the disjointness into.
+    assert err == [
+        f"{source}: left out: disjoint classes, neither with an inclusion to fold it into: 1, "
+        "e.g. Hallway / Office",
+        f"{source}: imported the ALC part: 23 concepts, 3 roles, 45 axioms; 1 construct left "
+        "out and 0 changed, of 1 kind",
+    ]
+    assert text.read(target) == default_ontology()
 
 
 def test_missing_input(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -95,3 +117,50 @@ def test_unwritable_output_is_an_error_not_a_traceback(
     target = tmp_path / "no" / "such" / "dir" / "out.ttl"
     assert main(["convert", str(DEFAULT_ONTOLOGY_PATH), str(target)]) == 1
     assert f"cannot write {target}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("how", ["same path", "another spelling", "symbolic link", "hard link"])
+def test_converting_a_file_onto_itself_is_refused_and_writes_nothing(
+    how: str, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    source = tmp_path / "house.cralc"
+    original = "# my comments\n" + DEFAULT_ONTOLOGY_PATH.read_text(encoding="utf-8")
+    source.write_text(original, encoding="utf-8")
+    target = {
+        "same path": source,
+        "another spelling": tmp_path / "." / "sub" / ".." / "house.cralc",
+        "symbolic link": tmp_path / "link.cralc",
+        "hard link": tmp_path / "hard.cralc",
+    }[how]
+    (tmp_path / "sub").mkdir()
+    if how == "symbolic link":
+        target.symlink_to(source)
+    elif how == "hard link":
+        target.hardlink_to(source)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert main(["convert", str(source), str(target)]) == 2
+    err = capsys.readouterr().err
+    assert "is the input file" in err and "would overwrite it" in err
+    assert source.read_text(encoding="utf-8") == original
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_a_converted_file_gets_the_umask_mode(tmp_path: Path) -> None:
+    import os
+
+    target = tmp_path / "indoor.ttl"
+    previous = os.umask(0o027)
+    try:
+        assert main(["convert", str(DEFAULT_ONTOLOGY_PATH), str(target)]) == 0
+    finally:
+        os.umask(previous)
+    assert target.stat().st_mode & 0o777 == 0o640
+
+
+def test_replacing_a_file_keeps_its_mode(tmp_path: Path) -> None:
+    target = tmp_path / "indoor.cralc"
+    target.write_text("old\n", encoding="utf-8")
+    target.chmod(0o604)
+    assert main(["convert", str(DEFAULT_ONTOLOGY_PATH), str(target)]) == 0
+    assert target.stat().st_mode & 0o777 == 0o604
+    assert text.read(target) == default_ontology()

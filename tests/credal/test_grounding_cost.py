@@ -46,6 +46,7 @@ class _Measured(_Compiler):
         return super().value(concept, individual)
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(query=concepts(CONCEPT_NAMES, ROLES, max_depth=4), classes=evidence_classes,
        simplify=st.booleans(), self_pairs=st.booleans(), lift=st.booleans())

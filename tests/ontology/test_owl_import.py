@@ -196,6 +196,7 @@ def test_no_definition_is_circular_and_classes_without_intervals_get_the_default
     assert all(ontology.role_intervals[r] == owl.DEFAULT_INTERVAL for r in ontology.roles)
 
 
+@pytest.mark.slow
 def test_the_import_is_the_same_whatever_the_hash_seed(tmp_path: Path) -> None:
     script = ("import sys; from ontology import dumps, owl\n"
               "sys.stdout.write(dumps(owl.import_file(sys.argv[1]).ontology))\n"

@@ -26,6 +26,7 @@ from api.labeling import LabelingOptions, label_dataset
 from api.labeling.sample import write_sample_tour
 from mapping.closure_validation import ViewCriteria
 from mapping.simulator import SimulationSettings
+from ontology.errors import InternalError
 
 GROUPS = (
     ("ring, tuning", SimulationSettings(laps=2), (0, 1, 2)),
@@ -85,6 +86,8 @@ def _labelled(sample, matching: bool, criteria: ViewCriteria, out: Path) -> Row:
     place = [frames[i].truth.place for i in document["frames"]]
     false = sum(place[a] != place[b] for a, b in document["loop_closures"])
     scores = summary.accuracy
+    if scores is None:
+        raise InternalError("a sample tour has ground truth on every frame")
     return Row(len(document["loop_closures"]), false, scores["topological_accuracy"],
                scores["segmentation_jaccard"], scores["label_accuracy"], summary.regions, cpu)
 

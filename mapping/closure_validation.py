@@ -102,7 +102,8 @@ class ImageMatchValidator:
             return None
         if found.pose is None:
             return RelativeMeasurement(old.index, (0.0, 0.0, 0.0), c.same_place_sigmas)
-        return RelativeMeasurement(old.index, tuple(float(v) for v in found.pose),
+        x, y, theta = found.pose
+        return RelativeMeasurement(old.index, (float(x), float(y), float(theta)),
                                    c.metric_sigmas)
 
     def clearly_best(self, new: Frame, chosen: Frame, rivals: Sequence[Frame]) -> bool:
@@ -130,7 +131,7 @@ class FirstOf:
     def clearly_best(self, new: Frame, chosen: Frame, rivals: Sequence[Frame]) -> bool:
         """The ratio test of the validator that confirmed the pair, if it has one."""
         name = self.confirmed_by.get((new.index, chosen.index))
-        validator = dict(self.validators).get(name)
+        validator = None if name is None else dict(self.validators).get(name)
         if isinstance(validator, RankingValidator):
             return validator.clearly_best(new, chosen, rivals)
         return True

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import gtsam
 import numpy as np
 
+from mapping.errors import MapInputError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
 from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
 
@@ -68,8 +69,8 @@ class SimulationSettings:
     def __post_init__(self) -> None:
         unknown = [room for room in self.rooms if room not in FURNITURE]
         if unknown:
-            raise ValueError(f"rooms {unknown} are not kinds of room the simulator "
-                             f"furnishes ({', '.join(FURNITURE)})")
+            raise MapInputError(f"rooms {unknown} are not kinds of room the simulator "
+                                f"furnishes ({', '.join(FURNITURE)})")
 
 
 @dataclass(frozen=True)
@@ -160,8 +161,9 @@ def _frames(
         objects = _detect(place.objects, settings, rng)
         relative = _matches(t, place, true_poses, visits, places, route, settings, rng)
         visits.setdefault(place_id, []).append(t)
-        truth = FrameTruth(place.region, place.label, place.id, _tuple(true_poses[t]))
-        image = render_frame(place, truth.pose, objects) if render_frame else None
+        true_pose = _tuple(true_poses[t])
+        truth = FrameTruth(place.region, place.label, place.id, true_pose)
+        image = render_frame(place, true_pose, objects) if render_frame else None
         yield Frame(t, float(t), _tuple(odometry), objects, relative, image, truth)
 
 

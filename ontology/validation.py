@@ -3,7 +3,9 @@
 ``validate`` collects every problem rather than stopping at the first, each at its
 ``file:line:col``: names declared once and legal, every used name declared (with a "did
 you mean"), intervals inside [0, 1], one probabilistic shape per concept and one
-assessment per role, acyclic definitions, well-formed types. The rules:
+assessment per role, acyclic definitions, well-formed types, grounding declarations
+of declared concepts made once (what they must say of the hierarchy is checked on the
+valid ontology, ``ontology.grounding``). The rules:
 docs/ontology-language.md, "Rules a file must satisfy"; why: docs/design.md §1.3-1.4.
 """
 
@@ -13,7 +15,9 @@ import difflib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+from ontology.dependencies import is_acyclic, path
 from ontology.errors import Diagnostic, OntologyError
+from ontology.grounding import declaration_problems
 from ontology.printer import format_concept, format_interval, is_name
 from ontology.syntax import (
     And,
@@ -22,15 +26,18 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Span,
     TypeDeclaration,
 )
@@ -45,11 +52,12 @@ def validate(axioms: Sequence[Axiom]) -> None:
     diagnostics += _check_probabilistic_shapes(axioms)
     diagnostics += _check_everything_has_a_probability(axioms, vocabulary)
     diagnostics += _check_acyclic(axioms)
+    diagnostics += declaration_problems(axioms)
     if diagnostics:
         raise OntologyError(sorted(diagnostics, key=_position))
 
 
-def _position(diagnostic: Diagnostic) -> tuple:
+def _position(diagnostic: Diagnostic) -> tuple[int, str, int, int]:
     """Sort key: located diagnostics in file order, then the unlocated ones as found."""
     span = diagnostic.span
     return (0, span.source, span.line, span.column) if span else (1, "", 0, 0)
@@ -72,7 +80,8 @@ class _DeclaredNames:
     roles: dict[str, Span | None]
 
 
-def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaration,
+def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaration
+                    | LabelDeclaration | DetectionRule,
                     names: Sequence[str]) -> Iterator[tuple[str, Span | None]]:
     """Each name of a declaration with its own span (the declaration's when unknown)."""
     spans = axiom.name_spans if len(axiom.name_spans) == len(names) else ()
@@ -91,7 +100,7 @@ def _check_declarations(axioms: Sequence[Axiom]) -> tuple[_DeclaredNames, list[D
         else:
             continue
         for name, span in _declared_names(axiom, axiom.names):
-            if not is_name(name):
+            if not is_name(name, kind):
                 diagnostics.append(Diagnostic(span, _bad_name(kind, name)))
             if name in vocabulary.concepts:
                 earlier, first = "concept", vocabulary.concepts[name]
@@ -143,6 +152,17 @@ def _names_used_by(axiom: Axiom) -> Iterator[tuple[str, str, Span | None]]:
         case TypeDeclaration(concepts=concepts):
             for name, span in _declared_names(axiom, concepts):
                 yield "concept", name, span
+        case RootDeclaration(name=name):
+            yield "concept", name, axiom.name_span or axiom.span
+        case LabelDeclaration(names=names):
+            for name, span in _declared_names(axiom, names):
+                yield "concept", name, span
+        case DetectionRule(label=label, sets_false=sets_false, keeps=keeps):
+            if label is not None:
+                yield "concept", label, axiom.label_span or axiom.span
+            listed = sets_false if sets_false is not None else keeps
+            for name, span in _declared_names(axiom, listed):
+                yield "concept", name, span
 
 
 def _check_names_used(axioms: Sequence[Axiom], vocabulary: _DeclaredNames) -> list[Diagnostic]:
@@ -190,7 +210,7 @@ def _check_types(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     for axiom in axioms:
         if not isinstance(axiom, TypeDeclaration):
             continue
-        if not is_name(axiom.name):
+        if not is_name(axiom.name, "type"):
             diagnostics.append(Diagnostic(axiom.span, _bad_name("type", axiom.name)))
         if axiom.name in seen:
             diagnostics.append(Diagnostic(
@@ -236,19 +256,19 @@ def _check_probabilistic_shapes(axioms: Sequence[Axiom]) -> list[Diagnostic]:
             Diagnostic(d.span, f"concept {name!r} is defined twice (first{_where(found[0].span)})")
             for d in found[1:]
         ]
-    for name, found in inclusions.items():
+    for name, included in inclusions.items():
         diagnostics += [
             Diagnostic(
                 i.span,
-                f"concept {name!r} has a second inclusion (first{_where(found[0].span)}): "
+                f"concept {name!r} has a second inclusion (first{_where(included[0].span)}): "
                 f"combine them with `and` into one `{name} sub ...`",
             )
-            for i in found[1:]
+            for i in included[1:]
         ]
-    for role, found in assessments.items():
+    for role, assessed in assessments.items():
         diagnostics += [
-            Diagnostic(a.span, f"P({role}) is given twice (first{_where(found[0].span)})")
-            for a in found[1:]
+            Diagnostic(a.span, f"P({role}) is given twice (first{_where(assessed[0].span)})")
+            for a in assessed[1:]
         ]
     for name in dict.fromkeys([*definitions, *inclusions, *probabilities]):
         diagnostics += _check_concept_shape(
@@ -342,7 +362,11 @@ def _check_everything_has_a_probability(axioms: Sequence[Axiom],
 # ---------------------------------------------------------------------------
 
 
-def _parents_used(axiom: Axiom) -> list[str]:
+# The axioms that describe a named concept in terms of others: the arcs of the "uses" graph.
+_DescribingAxiom = Definition | Inclusion | ProbabilisticInclusion
+
+
+def _parents_used(axiom: _DescribingAxiom) -> list[str]:
     """Concept names that ``axiom`` describes its concept with, in order of appearance.
 
     Roles never have incoming arcs (no axiom describes a role in terms of concepts), so
@@ -368,14 +392,15 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     Valid ontologies, the usual case, are recognised in linear time first; the arc-by-arc
     search only runs when there is a cycle to name.
     """
-    arcs = [(axiom, parent) for axiom in axioms for parent in _parents_used(axiom)]
+    arcs = [(axiom, parent) for axiom in axioms if isinstance(axiom, _DescribingAxiom)
+            for parent in _parents_used(axiom)]
     if _is_acyclic(arcs):
         return []
     uses: dict[str, list[str]] = {}
     diagnostics = []
     for axiom, parent in arcs:
         child = axiom.name
-        path_back = _path(uses, parent, child)
+        path_back = path(uses, parent, child)
         if path_back is None:
             uses.setdefault(child, []).append(parent)
         else:
@@ -384,41 +409,8 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     return diagnostics
 
 
-def _is_acyclic(arcs: list[tuple[Axiom, str]]) -> bool:
-    """Kahn's algorithm: the graph is a DAG iff repeatedly removing nodes that use nothing
-    (still present) removes every node."""
+def _is_acyclic(arcs: list[tuple[_DescribingAxiom, str]]) -> bool:
     uses: dict[str, set[str]] = {}
-    used_by: dict[str, set[str]] = {}
     for axiom, parent in arcs:
         uses.setdefault(axiom.name, set()).add(parent)
-        uses.setdefault(parent, set())
-        used_by.setdefault(parent, set()).add(axiom.name)
-    pending = {node: len(parents) for node, parents in uses.items()}
-    ready = [node for node, count in pending.items() if count == 0]
-    removed = 0
-    while ready:
-        node = ready.pop()
-        removed += 1
-        for child in used_by.get(node, ()):
-            pending[child] -= 1
-            if pending[child] == 0:
-                ready.append(child)
-    return removed == len(uses)
-
-
-def _path(uses: dict[str, list[str]], start: str, goal: str) -> list[str] | None:
-    """A path start -> ... -> goal along "uses" arcs, or None (depth-first search)."""
-    came_from: dict[str, str | None] = {start: None}
-    stack = [start]
-    while stack:
-        node = stack.pop()
-        if node == goal:
-            path = [node]
-            while (previous := came_from[path[-1]]) is not None:
-                path.append(previous)
-            return path[::-1]
-        for successor in uses.get(node, ()):
-            if successor not in came_from:
-                came_from[successor] = node
-                stack.append(successor)
-    return None
+    return is_acyclic(uses)

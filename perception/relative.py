@@ -19,6 +19,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from perception.errors import PerceptionInputError
 from perception.features import Features, SiftParams, compute_features
 from perception.images import decode_gray, read_gray
 from perception.limits import DEFAULT_MAX_PIXELS
@@ -166,7 +167,8 @@ class FrameMatcher:
 def _gray(image: str | Path | np.ndarray, params: RelativeParams) -> np.ndarray:
     if isinstance(image, np.ndarray):
         if image.ndim != 2 or image.dtype != np.uint8:
-            raise ValueError(f"expected a 2-D uint8 image, got {image.dtype} {image.shape}")
+            raise PerceptionInputError(
+                f"expected a 2-D uint8 image, got {image.dtype} {image.shape}")
         return image
     return read_gray(image, params.max_pixels)
 
@@ -186,7 +188,7 @@ def downward_motion(
     ``max_scale_change`` cannot be such a view (the camera's height does not change).
     """
     if not metres_per_pixel > 0.0:
-        raise ValueError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
+        raise PerceptionInputError(f"metres_per_pixel must be positive, got {metres_per_pixel}")
     if (not similarity.scale > 0.0  # a degenerate fit
             or abs(math.log(similarity.scale)) > math.log1p(max_scale_change)):
         return None

@@ -30,6 +30,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         choices=["critical", "error", "warning", "info", "debug"])
     parser.add_argument("--access-log", action="store_true",
                         help="log every request (costs about 15%% of the query throughput)")
+    parser.add_argument("--rate-limit", type=int, default=None, metavar="N",
+                        help="at most N requests per minute per client address without the "
+                             "write token (429 with Retry-After beyond); default: off")
+    parser.add_argument("--limit", action="append", default=[], metavar="NAME=VALUE",
+                        help="override a limit of what one request may cost (repeatable), "
+                             "e.g. max_grounding_nodes=20000; the names: docs/service.md, "
+                             "Limits")
     parser.set_defaults(run=run)
 
 
@@ -45,16 +52,21 @@ def run(args: argparse.Namespace) -> int:
 
     logging.basicConfig(level=args.log_level.upper(),
                         format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-    settings = Settings()
-    overrides: dict[str, object] = {
-        "load_sample": not args.no_sample,
-        "watch_interval": args.watch_interval,
-    }
+    settings = dataclasses.replace(Settings(), load_sample=not args.no_sample,
+                                   watch_interval=args.watch_interval)
     if args.data is not None:
-        overrides["data_dir"] = args.data
+        settings = dataclasses.replace(settings, data_dir=args.data)
     if args.token_file is not None:
-        overrides["token_file"] = args.token_file
-    settings = dataclasses.replace(settings, **overrides)
+        settings = dataclasses.replace(settings, token_file=args.token_file)
+    assignments = list(args.limit)
+    if args.rate_limit is not None:
+        assignments.append(f"max_requests_per_minute={args.rate_limit}")
+    try:
+        settings = dataclasses.replace(settings,
+                                       limits=settings.limits.overridden(assignments))
+    except ValueError as error:
+        print(f"credalmap serve: --limit {error}", file=sys.stderr)
+        return 2
     try:
         app = create_app(settings)
     except (OSError, sqlite3.Error) as error:  # data dir, token file or database unusable

@@ -213,13 +213,13 @@ def load_ontology(path: Path | None) -> Ontology:
 
 
 def load_library(path: Path | None, ontology: Ontology) -> TemplateLibrary | None:
-    from perception.errors import PerceptionError
+    from perception.errors import PerceptionInputError
 
     if path is None:
         return None
     try:
         return TemplateLibrary.load(path, ontology.concepts)
-    except PerceptionError as error:
+    except PerceptionInputError as error:
         raise LabelingError(str(error)) from error
 
 
@@ -304,7 +304,7 @@ def pairing_warnings(dataset: Dataset, pairing: Pairing | None, slop: float) -> 
     if pairing is None or pairing.images == 0:
         return []
     found = []
-    if dataset.layout.record_count and pairing.with_record == 0:
+    if dataset.layout is not None and dataset.layout.record_count and pairing.with_record == 0:
         found.append(f"none of the {pairing.images} images of {dataset.path} was paired with "
                      f"a detections record within {slop:g} s; the records are labelled from "
                      "their recorded objects. A detector stamps each record (its "

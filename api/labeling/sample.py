@@ -25,6 +25,7 @@ import numpy as np
 from mapping.dataset import write_bag, write_folder
 from mapping.frame import Pose
 from mapping.simulator import Place, SimulationSettings, Tour, simulate_tour
+from ontology.errors import InternalError
 
 RENDERED_CONCEPTS = ("Chair", "Table", "Monitor", "Cabinet", "Board", "Door", "Sign",
                      "Extinguisher")
@@ -78,7 +79,7 @@ class PlaceRenderer:
         view = self._view(self._walls[key], np.random.default_rng((self.seed, self._visits)))
         ok, encoded = cv2.imencode(".png", view)
         if not ok:
-            raise RuntimeError("could not PNG-encode a rendered frame")
+            raise InternalError("could not PNG-encode a rendered frame")
         return encoded.tobytes()
 
     def _wall(self, place: Place, wall: int) -> np.ndarray:
@@ -122,8 +123,9 @@ class PlaceRenderer:
         lit differently, with sensor noise."""
         v = self.viewpoint
         height, width = wall.shape
-        matrix = cv2.getRotationMatrix2D((width / 2, height / 2), rng.uniform(-v.turn, v.turn),
-                                         1.0 + rng.uniform(-v.zoom, v.zoom))
+        matrix = np.asarray(cv2.getRotationMatrix2D(
+            (width / 2, height / 2), rng.uniform(-v.turn, v.turn),
+            1.0 + rng.uniform(-v.zoom, v.zoom)), dtype=np.float64)
         matrix[:, 2] += rng.uniform(-v.shift, v.shift, 2) * (width, height)
         seen = cv2.warpAffine(wall.astype(np.float32), matrix, (width, height),
                               flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)

@@ -101,7 +101,7 @@ class Dataset:
         into ``pairing`` as the items are read."""
         if self.kind == "folder":
             return _folder_items(self.path)
-        return _bag_items(self.path, self.reading, pairing)
+        return _bag_items(self.path, self.reading or BagReading(), pairing)
 
     def data_files(self) -> list[Path]:
         """The files the frames are read from (images aside): what a resumed run must

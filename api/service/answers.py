@@ -59,9 +59,9 @@ def readable_record(map_id: str, token: str | None, services: Services) -> MapRe
     (None: no token), may read it."""
     try:
         record = services.maps.record(map_id)
+        check_map_reader(map_id, record.read_token_hash, token, services.write_token)
     except NotFound as error:
         raise NotFound(f"{error.message} (the query names map {map_id!r})") from error
-    check_map_reader(map_id, record.read_token_hash, token, services.write_token)
     return record
 
 
@@ -74,6 +74,7 @@ def answer(query: Query, services: Services) -> Computed[Answer]:
     region: int | None = None
     pose: int | None = None
     posterior: float | None = None
+    objects: Evidence
     if isinstance(condition, ObjectsCondition):
         objects = dict(condition.counts)
         stamp = stamp_of(None, version)

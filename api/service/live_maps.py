@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from api.service.classifier import Classifier
-from api.service.errors import ApiError, BadRequest, Conflict, NotFound
+from api.service.errors import ApiError, BadRequest, Conflict, NotFound, no_such_map
 from api.service.knowledge import KnowledgeBase
-from api.service.map_language import MapLanguage, check_readable
+from api.service.map_language import LanguageStateError, MapLanguage, check_readable
 from api.service.observations import map_objects_of
 from api.service.settings import Settings
 from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
@@ -32,9 +32,10 @@ from credal.labels import region_labels
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
 from mapping.label_prior import Objects, PriorSource
-from mapping.language import Question
+from mapping.language import DEFAULT_SPEAKER, Question
 from mapping.snapshot import SnapshotError
 from mapping.topological_map import RegionSummary, TopologicalMap
+from ontology.errors import InputError, InternalError
 
 log = logging.getLogger("credalmap.maps")
 
@@ -54,13 +55,13 @@ class LiveMap:
     def ready(self) -> TopologicalMap:
         """The map, which exists once ``MapRegistry.get`` has replayed it."""
         if self.topological_map is None:
-            raise RuntimeError(f"map {self.record.id!r} was used before its replay")
+            raise InternalError(f"map {self.record.id!r} was used before its replay")
         return self.topological_map
 
     def said(self) -> MapLanguage:
         """The map's language state, which exists once the map does."""
         if self.language is None:
-            raise RuntimeError(f"map {self.record.id!r} was used before its replay")
+            raise InternalError(f"map {self.record.id!r} was used before its replay")
         return self.language
 
     def region(self, region_id: int) -> RegionSummary:
@@ -113,14 +114,14 @@ class MapRegistry:
     def record(self, map_id: str) -> MapRecord:
         record = self._store.get_map(map_id)
         if record is None:
-            raise NotFound(f"there is no map {map_id!r}")
+            raise no_such_map(map_id)
         return record
 
     def delete(self, map_id: str) -> None:
         with self._lock:
             self._live.pop(map_id, None)
             if not self._store.delete_map(map_id):
-                raise NotFound(f"there is no map {map_id!r}")
+                raise no_such_map(map_id)
 
     def get(self, map_id: str) -> LiveMap:
         """The live map, replayed from its log on first use."""
@@ -157,7 +158,7 @@ class MapRegistry:
                                      f"0..{seq - 1} exist before pose {seq}")
             version = self._knowledge.current.version
             if payload.get("label_text"):
-                check_readable(payload["label_text"])
+                live.said().check(payload["label_text"])
             # Unknown labels are refused here, before the log or the map is touched.
             self._classifier.classify(
                 {k: v for k, v in payload["objects"].items() if v > 0}, version
@@ -179,13 +180,14 @@ class MapRegistry:
         return Accepted(seq, seq + 1, region)
 
     # -- language --------------------------------------------------------------------
-    def describe(self, map_id: str, text: str) -> None:
+    def describe(self, map_id: str, text: str, speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground and apply a description, then log it; a refused one writes nothing."""
         check_readable(text)
 
         def apply(live: LiveMap) -> LanguageEvent:
-            live.said().describe(live.ready(), text, live.observations)
-            return LanguageEvent(live.observations, "description", {"text": text})
+            live.said().describe(live.ready(), text, live.observations, speaker=speaker)
+            return LanguageEvent(live.observations, "description",
+                                 {"text": text, "speaker": speaker})
 
         self._said(map_id, apply)
 
@@ -241,7 +243,7 @@ class MapRegistry:
             raise
         except sqlite3.IntegrityError as error:  # the map was deleted meanwhile
             self._evict(map_id, live)
-            raise NotFound(f"there is no map {map_id!r}") from error
+            raise no_such_map(map_id) from error
         except BaseException:
             self._evict(map_id, live)
             raise
@@ -282,9 +284,11 @@ class MapRegistry:
                 image=image,
                 timestamp=payload["timestamp"],
             )
-        except ValueError as error:  # the map's own checks (e.g. a measurement target)
+        except InputError as error:  # the map's own checks (e.g. a measurement target)
             raise BadRequest(str(error)) from error
         except RuntimeError as error:
+            if type(error) is not RuntimeError:  # InternalError, RecursionError: bugs
+                raise
             # gtsam's only exception type: an ill-posed pose problem (e.g. a huge odometry
             # jump next to centimetre noise). The observation is refused, not the map.
             log.warning("map %r: observation refused by the pose solver", live.record.id,
@@ -351,7 +355,8 @@ class MapRegistry:
         for observations in self._store.snapshot_points(map_id):
             try:
                 restored = self._restored(live, self._store.snapshot(map_id, observations))
-            except (ValueError, KeyError) as error:  # SnapshotError, LanguageStateError, JSON
+            except (SnapshotError, LanguageStateError, json.JSONDecodeError, KeyError) as error:
+                # KeyError: the snapshot was deleted meanwhile (``Store.snapshot``)
                 log.warning("map %r: snapshot at %d observations ignored: %s", map_id,
                             observations, error)
                 continue
@@ -384,7 +389,8 @@ class MapRegistry:
         language, topological_map = live.said(), live.ready()
         try:
             if event.kind == "description":
-                language.describe(topological_map, event.payload["text"], event.after)
+                language.describe(topological_map, event.payload["text"], event.after,
+                                  speaker=event.payload.get("speaker", DEFAULT_SPEAKER))
             elif event.kind == "answer":
                 language.answer(topological_map, event.payload["question_id"],
                                 event.payload["yes"])

@@ -27,6 +27,7 @@ from credal.grounding.template import (
     Template,
 )
 from credal.network import Kind
+from ontology.errors import InternalError
 from ontology.printer import format_concept
 from ontology.syntax import (
     And,
@@ -77,6 +78,13 @@ class Term:
     fanout: Count = ONE
 
 
+def _node_of(term: Term) -> int:
+    """The node of a gate input left after folding: every constant is absorbing or neutral."""
+    if isinstance(term.value, Fixed):
+        raise InternalError(f"the constant {term.value} was left among a gate's inputs")
+    return term.value
+
+
 def compile_template(vocabulary: Vocabulary, shape: Shape, simplify: bool) -> Template:
     """The template of a place whose objects form evidence classes of this ``shape``."""
     return _Compiler(vocabulary, shape, simplify).template()
@@ -96,6 +104,7 @@ class _Compiler:
         self.nodes: list[NodeSpec] = []
         self.values: dict[tuple[Concept, str], Value] = {}
         self.roles: dict[tuple[str, str, str], Value] = {}
+        self.negated_roles: dict[Value, Term] = {}
         self.rules: dict[str, CptRule] = {}
         self.in_progress: list[tuple[Concept, str]] = []
         self.hard: dict[int, int] = {}
@@ -231,13 +240,20 @@ class _Compiler:
                     Kind.AND, [Term(role), filler_term], f"[{role_text} and {filler_text}]", True
                 )
             else:
-                negated = self._gate(Kind.NOT, [Term(role)], f"[not {role_text}]")
+                negated = self._negated_role(role, role_text)
                 pair = self._gate(
                     Kind.OR, [negated, filler_term], f"[not {role_text} or {filler_text}]", True
                 )
             terms.append(Term(pair.value, pair.multiplicity * successor.multiplicity,
                               pair.fanout))
         return self._gate(Kind.OR if exists else Kind.AND, terms, name).value
+
+    def _negated_role(self, role: Value, role_text: str) -> Term:
+        """not r(a, b), one node for every ``only r.`` at a: two restrictions on the same
+        role share it (they would otherwise make two nodes of one name)."""
+        if role not in self.negated_roles:
+            self.negated_roles[role] = self._gate(Kind.NOT, [Term(role)], f"[not {role_text}]")
+        return self.negated_roles[role]
 
     def _successors(self, individual: Individual) -> list[Successor]:
         out = []
@@ -301,7 +317,7 @@ class _Compiler:
             (term,) = inputs
             if term.multiplicity == ONE and (pair or term.fanout == ONE):
                 return term
-        edges = tuple(EdgeSpec(t.value, t.multiplicity, t.fanout) for t in inputs)
+        edges = tuple(EdgeSpec(_node_of(t), t.multiplicity, t.fanout) for t in inputs)
         return Term(self._add(NodeSpec(name, kind, edges)))
 
     def _add(self, spec: NodeSpec) -> int:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from credal.network import CredalNetwork, Kind, Node
+from ontology.errors import InternalError
 
 CPT = 0
 AND = 1
@@ -65,7 +66,7 @@ class Plan:
     def with_counts(self, multiplicity: np.ndarray, fanout: np.ndarray) -> Plan:
         """The same plan with new edge counts, (E,) each in edge order; no flattening."""
         if multiplicity.shape != (self.edges,) or fanout.shape != (self.edges,):
-            raise ValueError(f"edge counts must have shape ({self.edges},)")
+            raise InternalError(f"edge counts must have shape ({self.edges},)")
         # fresh writable float arrays: numba compiles the kernels anew for any other type
         return replace(
             self,
@@ -97,7 +98,7 @@ def _same_node(a: Node, b: Node) -> bool:
         and a.parent_indices == b.parent_indices
         and (
             a.kind is not Kind.CPT
-            or (np.array_equal(a.lower, b.lower) and np.array_equal(a.upper, b.upper))
+            or all(np.array_equal(x, y) for x, y in zip(a.rows, b.rows, strict=True))
         )
     )
 

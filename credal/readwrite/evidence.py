@@ -17,7 +17,7 @@ import os
 from pathlib import Path
 
 from credal.network import CredalNetwork, Evidence
-from credal.readwrite.errors import EvidenceFormatError
+from credal.readwrite.errors import EvidenceFormatError, UnsupportedNetworkError
 from credal.readwrite.tokens import TokenStream
 from credal.readwrite.uai import variable_ids
 
@@ -39,7 +39,7 @@ def loads(text: str, network: CredalNetwork, source: str = "<string>") -> Eviden
     if len(stream.tokens) % 2 == 0 and stream.tokens and stream.tokens[0].text == "1":
         stream.take("the number of evidence samples")
     observed, count_token = stream.integer("the number of observed variables")
-    hard: dict[int, int] = {}
+    hard: dict[int | str, int] = {}
     for number in range(observed):
         if stream.peek() is None:
             raise stream.error(
@@ -71,7 +71,8 @@ def dumps(evidence: Evidence, network: CredalNetwork) -> str:
     """
     resolved = evidence.resolved(network)
     if resolved.soft:
-        raise ValueError("soft evidence cannot be written in the UAI evidence format")
+        raise UnsupportedNetworkError("soft evidence cannot be written in the UAI evidence "
+                                      "format")
     ids = variable_ids(network)
     pairs = sorted((ids[node], value) for node, value in resolved.hard.items())
     return " ".join(map(str, [len(pairs), *(x for pair in pairs for x in pair)])) + "\n"

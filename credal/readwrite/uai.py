@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from credal.network import CredalNetwork
+from credal.network import CredalNetwork, FloatArray
 from credal.readwrite.errors import UAIFormatError
 from credal.readwrite.rows import interval_rows, parent_states, require_unlifted
 from credal.readwrite.tokens import Token, TokenStream
@@ -285,9 +285,9 @@ def _tightened(
     return lower, upper
 
 
-def _complements(pairs: np.ndarray) -> np.ndarray:
+def _complements(pairs: FloatArray) -> np.ndarray:
     """Per row of (row, state, bound) pairs: whether P(X=0) and P(X=1) complement."""
-    (lo0, hi0), (lo1, hi1) = pairs[:, 0].T, pairs[:, 1].T
+    lo0, hi0, lo1, hi1 = pairs[:, 0, 0], pairs[:, 0, 1], pairs[:, 1, 0], pairs[:, 1, 1]
     return (np.abs(lo0 - (1.0 - hi1)) <= COMPLEMENT_TOLERANCE) & (
         np.abs(hi0 - (1.0 - lo1)) <= COMPLEMENT_TOLERANCE
     )
@@ -303,7 +303,7 @@ def _ascending_layout(factor: _Factor) -> np.ndarray:
     scope = _scope(factor)
     bits = parent_states(len(scope))  # scope order, the last variable fastest
     place = {variable: rank for rank, variable in enumerate(sorted(scope))}
-    weights = np.array([2 ** (len(scope) - 1 - place[v]) for v in scope])
+    weights = np.array([1 << (len(scope) - 1 - place[v]) for v in scope], dtype=np.int64)
     return bits @ weights
 
 

@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import math
 from types import SimpleNamespace
-from typing import Literal
+from typing import Any, Literal
 
+from mapping.errors import MapInputError
 from mapping.frame import Pose
 
 ImageType = Literal["raw", "compressed"]
@@ -27,11 +28,11 @@ COMPRESSED_TYPE = "sensor_msgs/msg/CompressedImage"
 IMAGE_TYPES: dict[str, ImageType] = {RAW_TYPE: "raw", COMPRESSED_TYPE: "compressed"}
 
 
-class ImageDecodeError(ValueError):
+class ImageDecodeError(MapInputError):
     """An image message whose pixels cannot be read; the message says why."""
 
 
-def pose_of(message: object, msgtype: str) -> Pose:
+def pose_of(message: Any, msgtype: str) -> Pose:
     """(x, y, yaw) of a pose message of one of ``POSE_TYPES``."""
     pose = message.pose if msgtype == POSE_STAMPED_TYPE else message.pose.pose
     q = pose.orientation
@@ -39,7 +40,7 @@ def pose_of(message: object, msgtype: str) -> Pose:
     return (float(pose.position.x), float(pose.position.y), yaw)
 
 
-def stamp_of(message: object, log_time: int) -> int:
+def stamp_of(message: Any, log_time: int) -> int:
     """The header stamp in nanoseconds, or ``log_time`` when the message has no header or
     its stamp is zero (not set)."""
     header = getattr(message, "header", None)
@@ -49,7 +50,7 @@ def stamp_of(message: object, log_time: int) -> int:
     return stamp if stamp > 0 else log_time
 
 
-def image_bytes(message: object, image_type: ImageType) -> bytes:
+def image_bytes(message: Any, image_type: ImageType) -> bytes:
     """The encoded image of a message: compressed bytes as they are, raw pixels as a grey
     PNG. ``ImageDecodeError`` when a raw image's encoding or size is wrong."""
     if image_type == "compressed":
@@ -68,7 +69,7 @@ def image_bytes(message: object, image_type: ImageType) -> bytes:
     return encoded.tobytes()
 
 
-def _unpadded(message: object) -> SimpleNamespace:
+def _unpadded(message: Any) -> Any:
     """The image with its rows' padding removed: ``step`` may exceed the bytes of a row's
     pixels (drivers align rows), which the converter does not expect."""
     import numpy as np

@@ -11,9 +11,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from mapping.dataset.bag_messages import IMAGE_TYPES, POSE_TYPES, STRING_TYPE, ImageType
 from mapping.dataset.errors import DatasetError
+from mapping.errors import MapInputError
 
 DEFAULT_IMAGE_TOPICS = ("/camera/image/compressed", "/camera/image_raw/compressed",
                         "/camera/image_raw", "/camera/image")
@@ -35,7 +37,7 @@ class Topics:
 
     def __post_init__(self) -> None:
         if self.image_type not in (None, *IMAGE_TYPES.values()):
-            raise ValueError(f"image_type must be raw or compressed, got {self.image_type!r}")
+            raise MapInputError(f"image_type must be raw or compressed, got {self.image_type!r}")
 
 
 @dataclass(frozen=True)
@@ -92,7 +94,7 @@ def describe_topics(topics: Sequence[TopicInfo]) -> str:
                      for t in sorted(topics, key=lambda t: t.name))
 
 
-def bag_layout(path: Path, connections: Sequence[object], topics: Topics) -> BagLayout:
+def bag_layout(path: Path, connections: Sequence[Any], topics: Topics) -> BagLayout:
     """The layout of an open bag (rosbags connections: ``topic``, ``msgtype``,
     ``msgcount``); ``BagTopicsError`` when it cannot make a tour."""
     found = _topics(connections)
@@ -114,14 +116,14 @@ def bag_layout(path: Path, connections: Sequence[object], topics: Topics) -> Bag
     if detections is None and image is None and not image_problem:
         problems.append(f"no detections topic {topics.detections!r} and no image topic "
                         f"({', '.join(DEFAULT_IMAGE_TOPICS)} or one named)")
-    if problems:
+    if problems or odometry is None:  # no odometry is one of the problems
         raise BagTopicsError(path, problems, found)
     return BagLayout(path, found, odometry, image,
                      IMAGE_TYPES[image.msgtype] if image is not None else None, detections,
                      tuple(notes))
 
 
-def _topics(connections: Sequence[object]) -> tuple[TopicInfo, ...]:
+def _topics(connections: Sequence[Any]) -> tuple[TopicInfo, ...]:
     """One entry per topic (a ROS 1 bag may hold a topic in several connections)."""
     counts: dict[tuple[str, str], int] = {}
     for c in connections:

@@ -20,7 +20,7 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from mapping.dataset.bag_messages import (
     COMPRESSED_TYPE,
@@ -35,9 +35,19 @@ from mapping.dataset.bag_messages import (
 from mapping.dataset.bag_topics import WRITTEN_IMAGE_TOPICS, BagLayout, Topics, bag_layout
 from mapping.dataset.errors import DatasetError
 from mapping.dataset.records import Record, claimed_index, strict_frames
-from mapping.dataset.sync import DEFAULT_HORIZON, DEFAULT_SLOP, NS, Message, Synced, synchronise
+from mapping.dataset.sync import (
+    DEFAULT_HORIZON,
+    DEFAULT_SLOP,
+    NS,
+    Kind,
+    Message,
+    Synced,
+    synchronise,
+)
+from mapping.errors import MapInputError
 from mapping.frame import Frame, Pose
 from mapping.frame_json import RecordError, frame_from_record, frame_to_record
+from ontology.errors import InternalError
 
 BagKind = Literal["ros1", "sqlite3", "mcap"]
 
@@ -54,7 +64,7 @@ class BagReading:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.slop) and self.slop >= 0.0):
-            raise ValueError(f"slop must be a number of seconds >= 0, got {self.slop}")
+            raise MapInputError(f"slop must be a number of seconds >= 0, got {self.slop}")
 
 
 def read_layout(path: str | os.PathLike[str], topics: Topics | None = None) -> BagLayout:
@@ -81,8 +91,11 @@ def iter_bag_records(path: str | os.PathLike[str], reading: BagReading = BagRead
         layout = bag_layout(source, reader.connections, reading.topics)
         stream = _Messages(reader, layout)
         framer = _Framer(source, layout, reading)
-        streams = ["odometry"] + (["image"] if layout.image_count else []) + (
-            ["record"] if layout.record_count else [])
+        streams: list[Kind] = ["odometry"]
+        if layout.image_count:
+            streams.append("image")
+        if layout.record_count:
+            streams.append("record")
         for synced in synchronise(stream, reading.slop, DEFAULT_HORIZON, streams):
             yield framer.record(synced)
         if stream.error is not None:
@@ -90,7 +103,7 @@ def iter_bag_records(path: str | os.PathLike[str], reading: BagReading = BagRead
 
 
 @contextmanager
-def _open(source: Path) -> Iterator[object]:
+def _open(source: Path) -> Iterator[Any]:
     from rosbags.highlevel import AnyReader, AnyReaderError
     from rosbags.typesys import Stores, get_typestore
 
@@ -201,6 +214,8 @@ class _Framer:
             raise RecordError(f"no odometry within {slop:g} s of its stamp ({nearest})")
         image = None
         if synced.image is not None:
+            if self.layout.image_type is None:
+                raise InternalError("an image from a bag layout without an image type")
             try:
                 image = image_bytes(synced.image.value, self.layout.image_type)
             except ImageDecodeError as error:
@@ -249,6 +264,7 @@ def write_bag(
     from rosbags.typesys import Stores, get_typestore
 
     target = Path(path)
+    writer: Writer1 | Writer2
     if kind == "ros1":
         typestore = get_typestore(Stores.ROS1_NOETIC)
         writer = Writer1(target)
@@ -259,7 +275,8 @@ def write_bag(
         writer = Writer2(target, version=9, storage_plugin=plugin)
         serialize = typestore.serialize_cdr
     else:
-        raise ValueError(f"unknown bag kind {kind!r}; choose ros1, sqlite3 or mcap")
+        raise DatasetError(str(target), f"unknown bag kind {kind!r}; choose ros1, sqlite3 "
+                                        "or mcap")
     raw = topics.image_type == "raw"
     image_type = RAW_TYPE if raw else COMPRESSED_TYPE
     image_topic = topics.image or WRITTEN_IMAGE_TOPICS["raw" if raw else "compressed"]
@@ -273,7 +290,10 @@ def write_bag(
                 odometry_message(typestore, frame.odometry, stamp, kind), ODOMETRY_TYPE))
             image = _image_bytes(frame.image, image_root)
             if image is not None:
-                message = _image_message(typestore, image, stamp, kind, raw)
+                try:
+                    message = _image_message(typestore, image, stamp, kind, raw)
+                except RecordError as error:
+                    raise DatasetError(str(target), f"frame {frame.index}: {error}") from error
                 writer.write(images, stamp, serialize(message, image_type))
             record = frame_to_record(frame, with_odometry=False)
             record.pop("image", None)
@@ -331,7 +351,7 @@ def _image_message(typestore, data: bytes, stamp: int, kind: BagKind, raw: bool)
 
     pixels = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
     if pixels is None:
-        raise ValueError("an image to write as sensor_msgs/Image could not be decoded")
+        raise RecordError("image: cannot be decoded, so not written as sensor_msgs/Image")
     height, width = pixels.shape[:2]
     return typestore.types[RAW_TYPE](
         header=header, height=height, width=width, encoding="bgr8", is_bigendian=0,

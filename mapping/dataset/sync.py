@@ -26,8 +26,9 @@ import bisect
 import itertools
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
+from mapping.errors import MapInputError
 from mapping.frame import Pose
 
 Kind = Literal["odometry", "image", "record"]
@@ -47,7 +48,7 @@ class Message:
     kind: Kind
     stamp: int
     arrival: int
-    value: object
+    value: Any
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,7 @@ def synchronise(
     """The frames of ``messages`` (module docstring), one at a time, in stamp order.
     ``streams`` are the kinds the recording has: a frame waits only for those."""
     if not slop >= 0.0 or not horizon > 0.0:
-        raise ValueError(f"slop must be >= 0 and horizon > 0, got {slop} and {horizon}")
+        raise MapInputError(f"slop must be >= 0 and horizon > 0, got {slop} and {horizon}")
     pairing = _Pairing(round(slop * NS), round(horizon * NS), frozenset(streams))
     for message in messages:
         yield from pairing.push(message)
@@ -125,8 +126,8 @@ class _Pairing:
         self.latest[message.kind] = max(self.latest.get(message.kind, message.stamp),
                                         message.stamp)
         if message.kind == "odometry":
-            bisect.insort(self.odometry, (message.stamp, next(self.sequence), message.value),
-                          key=lambda entry: entry[:2])
+            entry: tuple[int, int, Pose] = (message.stamp, next(self.sequence), message.value)
+            bisect.insort(self.odometry, entry, key=_stamp_and_sequence)
         elif message.kind == "image":
             image = _Image(message)
             bisect.insort(self.images, image, key=lambda i: i.message.stamp)
@@ -192,11 +193,13 @@ class _Pairing:
             if image is not None and (record is None
                                       or image.message.stamp <= record.message.stamp):
                 step = self._image_frame(image, final)
-            else:
+            elif record is not None:
                 step = self._record_frame(record, final)
+            else:  # the loop's condition: an image or a record waits
+                break
             if step is _WAIT:
                 break
-            if step is not _KEPT:
+            if isinstance(step, Synced):
                 out.append(step)
         self._forget_odometry()
         return out
@@ -268,3 +271,7 @@ _WAIT = object()
 """The earliest frame is not settled yet."""
 _KEPT = object()
 """The earliest record was kept by its image, a later frame."""
+
+
+def _stamp_and_sequence(entry: tuple[int, int, Pose]) -> tuple[int, int]:
+    return entry[0], entry[1]

@@ -6,7 +6,8 @@ calls are cheap: a ``Classifier`` per (ontology, options) keeps the compiled gro
 template of every evidence shape (so new counts or likelihoods only rewrite edge counts
 and evidence) with its compiled L2U engine (so new counts only swap the engine's count
 arrays), and the results of recent identical calls (a robot sees the same objects in
-consecutive frames).
+consecutive frames). The exact engine runs on the plain grounding (one individual per
+object), and the parts it solves are kept for later calls.
 
 ``classify_concepts`` does the same for arbitrary concept expressions (a query such as
 ``Room and not Office``, the exclusive region labels of ``credal.labels``): each becomes
@@ -16,9 +17,10 @@ a fresh place concept of a cached extension of the ontology (``with_query_concep
 from __future__ import annotations
 
 import threading
+import time
 from collections import OrderedDict
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 from credal.grounding import (
@@ -29,14 +31,29 @@ from credal.grounding import (
     Objects,
     UnknownObjectError,
 )
-from credal.inference import L2U, Exact
+from credal.grounding.domain import unlifted
+from credal.grounding.template import Fixed, Grounding
+from credal.inference import L2U, OutOfTime
+from credal.inference.elimination import Bracket, Elimination
 from credal.network import CredalNetwork
 from ontology.model import Ontology
 from ontology.syntax import And, Concept, ConceptDeclaration, ConceptName, Definition
 
-ENGINES = ("l2u", "exact")
+ENGINES = ("l2u", "exact", "auto")
 """``l2u`` runs on the lifted grounding, so its cost does not grow with the number of
-objects of a class; ``exact`` needs the plain grounding and only fits small networks."""
+objects of a class. ``exact`` gives the exact bounds over the credal set
+(``credal.inference.elimination``, on the plain grounding) where they are found within
+its time, and an inner bracket from a search over vertices, next to L2U's interval,
+where they are not. ``auto`` gives exact bounds where they are found within
+``AUTO_SECONDS`` and L2U's elsewhere."""
+EXACT_SECONDS = 10.0
+"""The time the exact engine has for all place concepts of one classification."""
+AUTO_SECONDS = 1.0
+"""The time ``auto`` gives the exact engine before it takes L2U's intervals."""
+SOLVED_KEPT = 100_000
+"""At most this many solved parts of exact problems are kept for later calls."""
+SEARCH = "search"
+"""The source of an inner bracket: a search over vertices, after exact ran out of time."""
 
 __all__ = [
     "ENGINES",
@@ -54,17 +71,37 @@ __all__ = [
 @dataclass(frozen=True)
 class Classification:
     """Bounds of P(C(x) | detected objects) for every place concept C, and how they were
-    obtained (``converged``/``sweeps``/``change`` describe L2U's loop; exact is exact)."""
+    obtained (``converged``/``sweeps``/``change`` describe L2U's loop; exact is exact).
+
+    ``engine`` is the engine asked for; ``sources`` says, per concept, which engine
+    produced its interval: "l2u", "exact", or ``SEARCH`` (an inner bracket: the exact
+    engine ran out of time, and the exact interval contains this one). ``l2u`` holds
+    L2U's interval of every concept whose interval is a bracket, to show beside it.
+    """
 
     intervals: dict[str, tuple[float, float]]
     engine: str
     converged: bool
     sweeps: int
     change: float
+    sources: dict[str, str] = field(default_factory=dict)
+    l2u: dict[str, tuple[float, float]] = field(default_factory=dict)
 
-    def to_json(self) -> dict[str, dict[str, float]]:
-        """``{"Office": {"lower": L, "upper": U}, ...}``."""
-        return {c: {"lower": lo, "upper": hi} for c, (lo, hi) in self.intervals.items()}
+    def to_json(self) -> dict[str, dict[str, object]]:
+        """``{"Office": {"lower": L, "upper": U}, ...}``; from an engine other than l2u
+        each entry also names its ``engine``, and a bracket gives its ``width``, L2U's
+        interval and a ``note``."""
+        out: dict[str, dict[str, object]] = {}
+        for concept, (lower, upper) in self.intervals.items():
+            entry: dict[str, object] = {"lower": lower, "upper": upper}
+            if self.engine != "l2u":
+                entry["engine"] = self.sources[concept]
+            if concept in self.l2u:
+                low, high = self.l2u[concept]
+                entry |= {"width": upper - lower, "l2u": {"lower": low, "upper": high},
+                          "note": "exact ran out of time: an inner bracket"}
+            out[concept] = entry
+        return out
 
 
 class Classifier:
@@ -79,42 +116,96 @@ class Classifier:
         self.grounder = Grounder(ontology, options)
         self._remembered = remembered
         self._lock = threading.Lock()  # the service classifies from several threads
-        self._recent: OrderedDict[tuple[str, tuple[EvidenceClass, ...]], Classification] = (
-            OrderedDict()
-        )
+        self._recent: OrderedDict[
+            tuple[str, float | None, tuple[EvidenceClass, ...]], Classification
+        ] = OrderedDict()
         self._engines: dict[tuple[object, ...], L2U] = {}  # per shape of the classes
+        self._solved: dict[tuple[object, ...], tuple[float, float]] = {}  # exact parts
 
-    def classify(self, objects: Objects, engine: str = "l2u") -> Classification:
+    def classify(
+        self, objects: Objects, engine: str = "l2u", seconds: float | None = None
+    ) -> Classification:
+        """``seconds``: the exact engine's time (default ``EXACT_SECONDS``, or
+        ``AUTO_SECONDS`` for auto)."""
         if engine not in ENGINES:
             raise ValueError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
-        classes = self.grounder.classes(objects, lift=engine == "l2u")
-        key = (engine, classes)
+        classes = self.grounder.classes(objects)
+        key = (engine, seconds, classes)
         with self._lock:
             result = self._recent.get(key)
             if result is not None:
                 self._recent.move_to_end(key)
         if result is None:
-            result = self._compute(classes, engine)
+            result = self._compute(classes, engine, seconds)
             with self._lock:
                 self._recent[key] = result
                 while len(self._recent) > self._remembered:
                     self._recent.popitem(last=False)
-        return replace(result, intervals=dict(result.intervals))
+        return replace(result, intervals=dict(result.intervals), sources=dict(result.sources),
+                       l2u=dict(result.l2u))
 
-    def _compute(self, classes: tuple[EvidenceClass, ...], engine: str) -> Classification:
-        grounding = self.grounder.template(classes).instantiate(classes)
+    def _compute(
+        self, classes: tuple[EvidenceClass, ...], engine: str, seconds: float | None
+    ) -> Classification:
+        loopy = self._loopy(classes)
         if engine == "l2u":
-            runner: L2U | Exact = self._l2u(classes, grounding.network)
-        else:
-            runner = Exact(grounding.network)
-        result = runner.query(grounding.evidence)
+            return loopy
+        if seconds is None:
+            seconds = AUTO_SECONDS if engine == "auto" else EXACT_SECONDS
+        exact = self._exact(classes, seconds, search=engine == "exact")
+        intervals = dict(loopy.intervals)
+        sources = dict.fromkeys(intervals, "l2u")
+        for concept, bracket in exact.items():
+            if bracket.exact or engine == "exact":
+                intervals[concept] = (bracket.lower, bracket.upper)
+                sources[concept] = "exact" if bracket.exact else SEARCH
         return Classification(
-            intervals=grounding.intervals(result),
+            intervals=intervals,
+            engine=engine,
+            converged=loopy.converged,
+            sweeps=loopy.sweeps,
+            change=loopy.change,
+            sources=sources,
+            l2u={c: loopy.intervals[c] for c, s in sources.items() if s == SEARCH},
+        )
+
+    def _loopy(self, classes: tuple[EvidenceClass, ...]) -> Classification:
+        grounding = self.grounder.template(classes).instantiate(classes)
+        result = self._l2u(classes, grounding.network).query(grounding.evidence)
+        intervals = grounding.intervals(result)
+        return Classification(
+            intervals=intervals,
             engine=result.engine,
             converged=result.converged,
             sweeps=result.sweeps,
             change=float(result.change),
+            sources=dict.fromkeys(intervals, "l2u"),
         )
+
+    def _exact(
+        self, classes: tuple[EvidenceClass, ...], seconds: float, search: bool
+    ) -> dict[str, Bracket]:
+        """Exact bounds of every place concept on the plain grounding, within
+        ``seconds`` for all; past them an inner bracket (``search``) or nothing."""
+        plain = unlifted(classes)
+        grounding: Grounding = self.grounder.template(plain).instantiate(plain)
+        if len(self._solved) > SOLVED_KEPT:
+            self._solved.clear()
+        engine = Elimination(grounding.network, solved=self._solved)
+        deadline = time.monotonic() + seconds
+        out = {}
+        for concept, target in grounding.queries.items():
+            if isinstance(target, Fixed):
+                out[concept] = Bracket(*target.interval, exact=True)
+            elif search:
+                out[concept] = engine.bracket(grounding.evidence, target, deadline)
+            else:
+                try:
+                    out[concept] = Bracket(*engine.bounds(grounding.evidence, target, deadline),
+                                           exact=True)
+                except OutOfTime:
+                    continue
+        return out
 
     def _l2u(self, classes: tuple[EvidenceClass, ...], network: CredalNetwork) -> L2U:
         """L2U for a grounding: the engine compiled for its shape, with its edge counts."""
@@ -140,14 +231,18 @@ def classify(
     objects: Objects,
     options: GroundingOptions | None = None,
     engine: str = "l2u",
+    seconds: float | None = None,
 ) -> Classification:
     """Interval probabilities of the place concepts for a place holding ``objects``.
 
     ``objects`` is counts per label (``{"Chair": 3, "Table": 1}``, sure detections) or one
     ``ObjectEvidence`` per detection (soft ones carry a likelihood ratio). An unknown label
-    raises ``UnknownObjectError`` listing the known ones.
+    raises ``UnknownObjectError`` listing the known ones. ``engine`` is one of
+    ``ENGINES``; ``seconds`` the exact engine's time (``Classifier.classify``).
     """
-    return classifier(ontology, options or GroundingOptions()).classify(objects, engine)
+    return classifier(ontology, options or GroundingOptions()).classify(
+        objects, engine, seconds
+    )
 
 
 def with_query_concepts(

@@ -65,6 +65,11 @@ def evidence_classes(
     return tuple(sorted(classes, key=lambda c: c._order))
 
 
+def unlifted(classes: Sequence[EvidenceClass]) -> tuple[EvidenceClass, ...]:
+    """The same objects with a class of its own each (the plain grounding's classes)."""
+    return tuple(EvidenceClass(c.label, c.likelihood, 1) for c in classes for _ in range(c.size))
+
+
 def _detections(objects: Objects) -> list[ObjectEvidence]:
     if isinstance(objects, Mapping):
         out: list[ObjectEvidence] = []

@@ -5,7 +5,12 @@ the network once at construction so that repeated queries only do array work.
 """
 
 from credal.inference.dispatch import infer
-from credal.inference.errors import ImpossibleEvidenceError, InferenceError, NetworkTooLargeError
+from credal.inference.errors import (
+    ImpossibleEvidenceError,
+    InferenceError,
+    NetworkTooLargeError,
+    OutOfTime,
+)
 from credal.inference.exact import Exact
 from credal.inference.l2u import L2U
 
@@ -15,5 +20,6 @@ __all__ = [
     "ImpossibleEvidenceError",
     "InferenceError",
     "NetworkTooLargeError",
+    "OutOfTime",
     "infer",
 ]

@@ -17,3 +17,7 @@ class ImpossibleEvidenceError(InferenceError):
 
 class NetworkTooLargeError(InferenceError):
     """A network beyond what an exact engine enumerates in reasonable time and memory."""
+
+
+class OutOfTime(InferenceError):
+    """An exact engine that did not finish within its time (or memory) budget."""

@@ -110,7 +110,41 @@ def test_a_separate_process_prints_only_json() -> None:
     }
 
 
-def test_exact_on_a_network_too_large_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["classify", "--objects", "Door=1", "--engine", "exact"]) == 1
-    captured = capsys.readouterr()
-    assert captured.out == "" and "exceed the limit" in captured.err
+def test_exact_names_the_engine_of_every_row(capsys: pytest.CaptureFixture[str]) -> None:
+    objects = "Door=3,Sign=2,Extinguisher=1,Switchbox=1"
+    assert main(["classify", "--objects", objects, "--engine", "exact"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split() == ["place", "lower", "upper", "engine"]
+    hallway = lines[5].split()
+    assert hallway[0] == "Hallway" and hallway[3] == "exact"
+    assert float(hallway[2]) == pytest.approx(0.6628, abs=1e-4)  # l2u says 0.76
+    assert lines[6] == "engine: exact"
+    assert main(["classify", "--objects", objects, "--engine", "exact", "--json"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert {entry["engine"] for entry in document.values()} == {"exact"}
+
+
+def test_exact_past_its_time_shows_a_bracket_beside_l2u(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from credal.classify import classifier
+
+    classifier.cache_clear()  # nothing solved before: the time limit bites
+    objects = "Chair=2,Table=1,Monitor=1,Cabinet=1,Door=1"
+    assert main(["classify", "--objects", objects, "--engine", "exact",
+                 "--time-limit", "1e-6", "--json"]) == 0
+    office = json.loads(capsys.readouterr().out)["Office"]
+    assert office["engine"] == "search"
+    assert office["width"] == pytest.approx(office["upper"] - office["lower"])
+    assert set(office["l2u"]) == {"lower", "upper"} and "ran out of time" in office["note"]
+    classifier.cache_clear()
+    assert main(["classify", "--objects", objects, "--engine", "exact",
+                 "--time-limit", "1e-6"]) == 0
+    text = capsys.readouterr().out
+    assert "search (width " in text and "exact ran out of time" in text
+
+
+def test_a_time_limit_must_be_positive(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["classify", "--objects", "Door=1", "--engine", "exact",
+                 "--time-limit", "0"]) == 1
+    assert "--time-limit must be a positive" in capsys.readouterr().err

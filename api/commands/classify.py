@@ -1,12 +1,15 @@
 """`credalmap classify`: interval probabilities of the place concepts from detected objects.
 
     credalmap classify --objects Chair=3,Table=1,Monitor=1,Cabinet=1,Door=1 [--json]
+                       [--engine l2u|exact|auto] [--time-limit SECONDS]
 
 The place is grounded with the bundled indoor ontology (or ``--ontology FILE``) and every
 place concept gets [lower, upper] bounds of its probability. With ``--json`` stdout
-carries exactly one JSON object ``{"Office": {"lower": L, "upper": U}, ...}``; otherwise a
-table followed by the engine and whether it converged. Errors (an unreadable ontology, a
-malformed ``--objects``, an unknown object concept) go to stderr with exit status 1.
+carries exactly one JSON object ``{"Office": {"lower": L, "upper": U}, ...}``
+(``Classification.to_json``: with exact or auto each entry names its engine); otherwise
+a table followed by the engine and whether it converged, with a column naming the
+engine of each row for exact and auto. Errors (an unreadable ontology, a malformed
+``--objects``, an unknown object concept) go to stderr with exit status 1.
 
 Where the objects come from is decided by ``objects_from_args`` alone, so another source
 of detections (e.g. images) only needs an argument and a branch there.
@@ -22,8 +25,6 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from credal.classify import Classification
     from ontology.model import Ontology
-
-ENGINES = ("l2u", "exact")
 
 
 class ObjectsError(ValueError):
@@ -48,8 +49,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="detected objects as LABEL=COUNT pairs, e.g. Chair=3,Table=1,Door=1",
     )
     parser.add_argument(
-        "--engine", choices=ENGINES, default="l2u",
-        help="l2u (loopy 2U on the lifted network, default) or exact (small networks only)",
+        "--engine", choices=("l2u", "exact", "auto"), default="l2u",
+        help="l2u (loopy 2U on the lifted network, default); exact (the exact bounds over "
+             "the credal set, or an inner bracket where they take longer than the time "
+             "limit); auto (exact where it is quick, l2u elsewhere)",
+    )
+    parser.add_argument(
+        "--time-limit", type=float, metavar="SECONDS",
+        help="time of the exact engine for all place concepts (default 10 for exact, "
+             "1 for auto)",
     )
     parser.add_argument(
         "--json", action="store_true", help="print one JSON object and nothing else on stdout"
@@ -64,9 +72,14 @@ def run(args: argparse.Namespace) -> int:
     from ontology.errors import OntologyError
     from ontology.formats import UnknownFormatError
 
+    if args.time_limit is not None and not args.time_limit > 0:
+        print("credalmap classify: --time-limit must be a positive number of seconds",
+              file=sys.stderr)
+        return 1
     try:
         ontology = _ontology(args.ontology)
-        result = classify(ontology, objects_from_args(args), engine=args.engine)
+        result = classify(ontology, objects_from_args(args), engine=args.engine,
+                          seconds=args.time_limit)
     except (OntologyError, UnknownFormatError, ObjectsError, GroundingError,
             InferenceError) as error:
         print(f"credalmap classify: {error}", file=sys.stderr)
@@ -111,15 +124,34 @@ def _ontology(path: str | None) -> Ontology:
 
 
 def _table(result: Classification) -> str:
+    from credal.classify import SEARCH
+
     width = max(len("place"), *(len(c) for c in result.intervals))
-    lines = [f"{'place':<{width}}  lower   upper"]
-    lines += [f"{c:<{width}}  {lo:.4f}  {hi:.4f}" for c, (lo, hi) in result.intervals.items()]
-    if result.engine == "l2u":
-        state = "converged" if result.converged else "did NOT converge"
+    sourced = result.engine != "l2u"
+    lines = [f"{'place':<{width}}  lower   upper" + ("   engine" if sourced else "")]
+    for concept, (lo, hi) in result.intervals.items():
+        line = f"{concept:<{width}}  {lo:.4f}  {hi:.4f}"
+        if sourced:
+            line += f"  {result.sources[concept]}"
+        if concept in result.l2u:
+            low, high = result.l2u[concept]
+            line += f" (width {hi - lo:.4f}; l2u {low:.4f} {high:.4f})"
+        lines.append(line)
+    state = "converged" if result.converged else "did NOT converge"
+    loop = f"{state} after {result.sweeps} sweeps (largest last change {result.change:.1e})"
+    if not sourced:
+        lines.append(f"engine: l2u, {loop}")
+        return "\n".join(lines)
+    used = set(result.sources.values())
+    lines.append(f"engine: {result.engine}")
+    if "exact" in used:
+        lines.append("  exact: the bounds over the whole credal set")
+    if SEARCH in used:
         lines.append(
-            f"engine: l2u, {state} after {result.sweeps} sweeps "
-            f"(largest last change {result.change:.1e})"
+            "  search: exact ran out of time, so this is an inner bracket: probabilities "
+            "that members of the credal set attain (the exact interval contains it), "
+            "with its width and l2u's interval beside it"
         )
-    else:
-        lines.append(f"engine: {result.engine}")
+    if "l2u" in used or SEARCH in used:
+        lines.append(f"  l2u: {loop}")
     return "\n".join(lines)

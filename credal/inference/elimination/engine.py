@@ -82,7 +82,7 @@ class Elimination:
         reduced = self._problem(evidence, node)
         if isinstance(reduced, Decided):
             return float(reduced.value), float(reduced.value)
-        return self._bounds(reduced, deadline)
+        return self.solve(reduced, deadline)
 
     def bracket(
         self,
@@ -121,10 +121,11 @@ class Elimination:
             self._checked.add(key)
         return problem(self.network, resolved, node)
 
-    def _bounds(self, p: Problem, deadline: float | None) -> tuple[float, float]:
+    def solve(self, p: Problem, deadline: float | None = None) -> tuple[float, float]:
+        """[lower, upper] of P(query = 1) of a reduced problem (``problem.problem``)."""
         key = _signature(p)
         if key not in self._solved:
-            collapsed = collapse_pendants(p, lambda part: self._bounds(part, deadline))
+            collapsed = collapse_pendants(p, lambda part: self.solve(part, deadline))
             low, high = (
                 eliminate(fix_monotone(collapsed, sense), sense, deadline)
                 for sense in ("lower", "upper")

@@ -15,8 +15,10 @@ evaluated by plain variable elimination in an order compiled once.
 
 from __future__ import annotations
 
+import itertools
 import string
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -40,8 +42,9 @@ def inner_bound(problem: Problem, sense: str, deadline: float, seed: int = 0) ->
     """The lowest (``sense`` "lower") or highest posterior found at vertices before
     ``deadline`` (module docstring); the two starting vertices are searched from
     whatever the time."""
-    parameters = _parameters(problem)
-    evaluate = _Evaluator(problem, parameters)
+    vertices = Vertices(problem)
+    parameters = vertices.parameters
+    evaluate = vertices.posterior
     rng = np.random.default_rng(seed)
     starts = [np.zeros(len(parameters), dtype=int),
               np.array([p.options - 1 for p in parameters], dtype=int)]
@@ -57,7 +60,10 @@ def inner_bound(problem: Problem, sense: str, deadline: float, seed: int = 0) ->
 
 
 def _ascend(
-    evaluate: _Evaluator, parameters: list[Parameter], choice: np.ndarray, sense: str,
+    evaluate: Callable[[np.ndarray], float],
+    parameters: list[Parameter],
+    choice: np.ndarray,
+    sense: str,
     deadline: float,
 ) -> float:
     sign = 1.0 if sense == "upper" else -1.0
@@ -77,25 +83,26 @@ def _ascend(
     return value
 
 
-def _parameters(problem: Problem) -> list[Parameter]:
-    out = [Parameter(child, int(row), 2)
-           for child, c in problem.conditionals.items() for row in c.free_rows]
-    out += [Parameter(k, None, f.versions)
-            for k, f in enumerate(problem.likelihoods) if f.versions > 1]
-    return out
+class Vertices:
+    """The vertices of a problem, and P(q=1 | e) at each by plain variable elimination
+    in an order fixed once (no sets of tables, no pruning)."""
 
-
-class _Evaluator:
-    """P(q=1 | e) at one vertex, by variable elimination in an order fixed once."""
-
-    def __init__(self, problem: Problem, parameters: list[Parameter]) -> None:
+    def __init__(self, problem: Problem) -> None:
         self._problem = problem
-        self._parameters = parameters
+        self.parameters = [Parameter(child, int(row), 2)
+                           for child, c in problem.conditionals.items() for row in c.free_rows]
+        self.parameters += [Parameter(k, None, f.versions)
+                            for k, f in enumerate(problem.likelihoods) if f.versions > 1]
         scopes = [(*c.parents, c.child) for c in problem.conditionals.values()]
         scopes += [f.scope for f in problem.likelihoods]
         self._steps, self._final = _plan(scopes, problem.query)
 
-    def __call__(self, choice: np.ndarray) -> float:
+    def every(self) -> Iterator[np.ndarray]:
+        """Every vertex, as one option per parameter."""
+        for choice in itertools.product(*(range(p.options) for p in self.parameters)):
+            yield np.array(choice, dtype=int)
+
+    def posterior(self, choice: np.ndarray) -> float:
         tables = self._tables(choice)
         for inputs, subscripts in self._steps:
             tables.append(np.einsum(subscripts, *(tables[i] for i in inputs)))
@@ -108,7 +115,7 @@ class _Evaluator:
         problem = self._problem
         conditionals = dict(problem.conditionals)
         likelihoods = list(problem.likelihoods)
-        for parameter, option in zip(self._parameters, choice, strict=True):
+        for parameter, option in zip(self.parameters, choice, strict=True):
             if parameter.row is None:
                 f = likelihoods[parameter.key]
                 likelihoods[parameter.key] = Factor(f.scope, f.tables[option : option + 1])

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from credal.classify import Classifier
-from credal.grounding import GroundingOptions, ground
+from credal.grounding import GroundingOptions, NegativeLabels, ground
 from credal.inference import Exact, ImpossibleEvidenceError, InferenceError
 from credal.inference.dispatch import exact_is_cheap
 from credal.inference.elimination import Elimination
@@ -133,7 +133,8 @@ Dim equiv Environment and some contains.Bulb and not some contains.Lamp
         ({"Lamp": 2}, GroundingOptions()),
         ({"Lamp": 3}, GroundingOptions(self_pairs=False)),
         ({"Lamp": 1, "Bulb": 2}, GroundingOptions(self_pairs=False)),
-        ({"Bulb": 2}, GroundingOptions(negative_labels=False, self_pairs=False)),
+        ({"Bulb": 2}, GroundingOptions(negative_labels=NegativeLabels(every_other=False),
+                                       self_pairs=False)),
         ({"Lamp": 1}, GroundingOptions(anonymous_objects=2, self_pairs=False)),
         ([ObjectEvidence("Lamp", (0.5, 3.0))] * 2, GroundingOptions(self_pairs=False)),
     ],

@@ -18,6 +18,7 @@ from credal.grounding import (
     Grounder,
     GroundingError,
     GroundingOptions,
+    NegativeLabels,
     UnknownObjectError,
     ground,
     leaf_labels,
@@ -352,6 +353,38 @@ def test_default_label_set_is_the_leaves_under_object():
     )
 
 
+def observed_labels(options: GroundingOptions, objects) -> dict[str, int]:
+    """The hard evidence on the labels of o1, by label."""
+    grounding = ground(default_ontology(), objects, options, lift=False, simplify=False)
+    names = {grounding.network.nodes[i].name: v for i, v in grounding.evidence.hard.items()}
+    return {name[: -len("(o1)")]: v for name, v in names.items() if name.endswith("(o1)")}
+
+
+def test_a_detection_sets_every_other_label_false_by_default():
+    labels = leaf_labels(default_ontology(), "Object")
+    seen = observed_labels(GroundingOptions(), {"Chair": 1})
+    assert seen == {label: int(label == "Chair") for label in labels}
+
+
+def test_which_labels_a_detection_sets_false_is_a_declaration():
+    paper = observed_labels(GroundingOptions(negative_labels=NegativeLabels(spared=["Board"])),
+                            {"Chair": 1})
+    assert "Board" not in paper and paper["Table"] == 0 and paper["Chair"] == 1
+    only = observed_labels(
+        GroundingOptions(negative_labels=NegativeLabels(per_label={"Chair": ["Table"]})),
+        {"Chair": 1})
+    assert only == {"Chair": 1, "Table": 0}
+    none = observed_labels(GroundingOptions(negative_labels=NegativeLabels(every_other=False)),
+                           {"Chair": 1})
+    assert none == {"Chair": 1}
+    # sparing Board leaves Classroom (which wants a board) more likely
+    objects = {"Chair": 2, "Table": 1}
+    default = l2u_intervals(ground(default_ontology(), objects))
+    spared = l2u_intervals(ground(default_ontology(), objects, GroundingOptions(
+        negative_labels=NegativeLabels(spared=("Board",)))))
+    assert spared["Classroom"][1] > default["Classroom"][1] + 0.05
+
+
 def test_types_restrict_the_concepts_of_each_individual():
     ontology = parse(LAMP + "type place: Environment, Bright\ntype thing: Object, Lamp\n")
     options = GroundingOptions(place_type="place", object_type="thing")
@@ -408,6 +441,10 @@ def test_malformed_objects_are_refused(objects, message):
         (GroundingOptions(labels=("Chair", "Sofa")), "Sofa"),
         (GroundingOptions(place_type="place"), "not a declared type"),
         (GroundingOptions(observe_contains=True, contains_role="holds"), "holds"),
+        (GroundingOptions(negative_labels=NegativeLabels(spared=["Sofa"])),
+         r"negative_labels names \['Sofa'\]"),
+        (GroundingOptions(negative_labels=NegativeLabels(per_label={"Chair": ["Chair"]})),
+         "cannot set 'Chair' itself false"),
     ],
 )
 def test_bad_options_are_refused(options, message):

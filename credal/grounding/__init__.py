@@ -3,7 +3,7 @@
 from credal.grounding.domain import EvidenceClass, Objects
 from credal.grounding.errors import GroundingError, UnknownObjectError
 from credal.grounding.grounder import Grounder, ground
-from credal.grounding.options import GroundingOptions, leaf_labels
+from credal.grounding.options import GroundingOptions, NegativeLabels, leaf_labels
 from credal.grounding.template import Fixed, Grounding, Template
 
 __all__ = [
@@ -13,6 +13,7 @@ __all__ = [
     "Grounding",
     "GroundingError",
     "GroundingOptions",
+    "NegativeLabels",
     "Objects",
     "Template",
     "UnknownObjectError",

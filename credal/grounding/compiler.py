@@ -128,11 +128,9 @@ class _Compiler:
             individual = self.objects[k].name
             if label is None:
                 continue
-            if self.options.negative_labels:
-                for other in self.vocabulary.labels:
-                    hard[(other, individual)] = 0
+            for other in self.options.negative_labels.sets_false(label, self.vocabulary.labels):
+                hard[(other, individual)] = 0
             if is_soft:
-                hard.pop((label, individual), None)
                 soft[(label, individual)] = k
             else:
                 hard[(label, individual)] = 1

@@ -9,10 +9,72 @@ concepts, which labels the detector reports, which concepts each type instantiat
 
 from __future__ import annotations
 
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 from credal.grounding.errors import GroundingError
 from ontology.model import Ontology
+
+
+@dataclass(frozen=True)
+class NegativeLabels:
+    """Which labels a detection sets false: a declaration, per detected label or for all.
+
+    A detection of label L sets false ``per_label[L]`` when L is a key there; otherwise,
+    with ``every_other``, every other label of the detector's set except those in
+    ``spared``, and without it none. Labels it does not set false are left to inference.
+
+    - ``NegativeLabels()``: every other label (the default: a detector that reports a
+      chair has seen no table there);
+    - ``NegativeLabels(spared=("Board",))``: every label but Board (the convention of the
+      CRALC semantic-mapping paper's Table 1: a board may hang on any object's wall);
+    - ``NegativeLabels(every_other=False)``: none; ``per_label={"Chair": ("Table",)}``
+      makes a detected chair set only Table false.
+
+    An ontology that declares its own convention fills this one field of
+    ``GroundingOptions`` (``negative_labels``).
+    """
+
+    spared: tuple[str, ...] = ()
+    per_label: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    every_other: bool = True
+
+    def __init__(
+        self,
+        spared: Collection[str] = (),
+        per_label: Mapping[str, Collection[str]] | Collection[tuple[str, Collection[str]]] = (),
+        every_other: bool = True,
+    ) -> None:
+        pairs = per_label.items() if isinstance(per_label, Mapping) else per_label
+        object.__setattr__(self, "spared", tuple(sorted(set(spared))))
+        object.__setattr__(self, "per_label", tuple(sorted(
+            (str(label), tuple(sorted(set(others)))) for label, others in pairs)))
+        object.__setattr__(self, "every_other", bool(every_other))
+
+    def sets_false(self, label: str, labels: Collection[str]) -> tuple[str, ...]:
+        """The labels a detection of ``label`` sets false, out of the set ``labels``."""
+        listed = dict(self.per_label)
+        if label in listed:
+            return listed[label]
+        if not self.every_other:
+            return ()
+        return tuple(other for other in labels if other != label and other not in self.spared)
+
+    def check(self, labels: Collection[str]) -> None:
+        """``GroundingError`` naming any label outside the detector's set, or a detection
+        declared to set its own label false."""
+        named = {*self.spared, *(label for label, _ in self.per_label)}
+        named.update(other for _, others in self.per_label for other in others)
+        unknown = sorted(named - set(labels))
+        if unknown:
+            raise GroundingError(
+                f"negative_labels names {unknown}, which are not labels of the detector "
+                f"({', '.join(labels)})"
+            )
+        for label, others in self.per_label:
+            if label in others:
+                raise GroundingError(f"negative_labels: a detection of {label!r} cannot set "
+                                     f"{label!r} itself false")
 
 
 @dataclass(frozen=True)
@@ -21,10 +83,11 @@ class GroundingOptions:
 
     - ``place_root``: the place concepts reported are ``ontology.concepts_under(place_root)``;
       with ``observe_place_root``, place_root(x) is observed true (x is a place).
-    - ``labels``: the detector's label set; a detected object has its label true and, with
-      ``negative_labels``, every other label of the set false. ``None`` takes the leaves
-      under ``object_root``: concept names told to be under it that are not defined and
-      have no concept included under them.
+    - ``labels``: the detector's label set; a detected object has its label true.
+      ``None`` takes the leaves under ``object_root``: concept names told to be under it
+      that are not defined and have no concept included under them.
+    - ``negative_labels``: which labels a detection sets false (``NegativeLabels``; by
+      default every other label of the set).
     - ``self_pairs``: role nodes r(a, a) exist (x may be its own content, near is reflexive).
     - ``observe_contains``: contains(x, o) observed true for each detected object. Off by
       default: a robot can misidentify an object or see one through a door.
@@ -37,7 +100,7 @@ class GroundingOptions:
     observe_place_root: bool = True
     object_root: str = "Object"
     labels: tuple[str, ...] | None = None
-    negative_labels: bool = True
+    negative_labels: NegativeLabels = NegativeLabels()
     self_pairs: bool = True
     contains_role: str = "contains"
     observe_contains: bool = False
@@ -79,6 +142,7 @@ class Vocabulary:
         if options.observe_contains and options.contains_role not in ontology.roles:
             raise GroundingError(f"contains_role {options.contains_role!r} is not a role")
         labels = _labels(ontology, options)
+        options.negative_labels.check(labels)
         return cls(
             ontology=ontology,
             options=options,

@@ -47,9 +47,13 @@ its time, and an inner bracket from a search over vertices, next to L2U's interv
 where they are not. ``auto`` gives exact bounds where they are found within
 ``AUTO_SECONDS`` and L2U's elsewhere."""
 EXACT_SECONDS = 10.0
-"""The time the exact engine has for all place concepts of one classification."""
+"""The time the exact engine has for all place concepts of one classification, inner
+brackets included."""
 AUTO_SECONDS = 1.0
 """The time ``auto`` gives the exact engine before it takes L2U's intervals."""
+EXACT_SHARE = 0.7
+"""The share of the exact engine's time spent on exact bounds; an inner bracket's search
+has the rest."""
 SOLVED_KEPT = 100_000
 """At most this many solved parts of exact problems are kept for later calls."""
 SEARCH = "search"
@@ -185,26 +189,32 @@ class Classifier:
     def _exact(
         self, classes: tuple[EvidenceClass, ...], seconds: float, search: bool
     ) -> dict[str, Bracket]:
-        """Exact bounds of every place concept on the plain grounding, within
-        ``seconds`` for all; past them an inner bracket (``search``) or nothing."""
+        """Bounds of every place concept on the plain grounding within ``seconds`` for
+        all: exact where found in ``EXACT_SHARE`` of the time, and (``search``) an
+        inner bracket from the rest of the time where not."""
         plain = unlifted(classes)
         grounding: Grounding = self.grounder.template(plain).instantiate(plain)
         if len(self._solved) > SOLVED_KEPT:
             self._solved.clear()
         engine = Elimination(grounding.network, solved=self._solved)
-        deadline = time.monotonic() + seconds
-        out = {}
+        start = time.monotonic()
+        out: dict[str, Bracket] = {}
+        late = []
         for concept, target in grounding.queries.items():
             if isinstance(target, Fixed):
                 out[concept] = Bracket(*target.interval, exact=True)
-            elif search:
-                out[concept] = engine.bracket(grounding.evidence, target, deadline)
-            else:
-                try:
-                    out[concept] = Bracket(*engine.bounds(grounding.evidence, target, deadline),
-                                           exact=True)
-                except OutOfTime:
-                    continue
+                continue
+            try:
+                bounds = engine.bounds(grounding.evidence, target,
+                                       start + EXACT_SHARE * seconds)
+            except OutOfTime:
+                late.append((concept, target))
+                continue
+            out[concept] = Bracket(*bounds, exact=True)
+        for k, (concept, target) in enumerate(late if search else ()):
+            left = start + seconds - time.monotonic()
+            out[concept] = engine.inner(grounding.evidence, target,
+                                        max(left, 0.0) / (len(late) - k))
         return out
 
     def _l2u(self, classes: tuple[EvidenceClass, ...], network: CredalNetwork) -> L2U:
@@ -218,7 +228,6 @@ class Classifier:
                 self._engines.setdefault(shape, compiled)
             return compiled
         return compiled.with_counts(network)
-
 
 @lru_cache(maxsize=8)
 def classifier(ontology: Ontology, options: GroundingOptions | None = None) -> Classifier:

@@ -14,7 +14,7 @@ import pytest
 
 from credal.classify import Classifier
 from credal.grounding import GroundingOptions, NegativeLabels, ground
-from credal.inference import Exact, ImpossibleEvidenceError, InferenceError
+from credal.inference import Exact, ImpossibleEvidenceError, InferenceError, OutOfTime
 from credal.inference.dispatch import exact_is_cheap
 from credal.inference.elimination import Elimination
 from credal.inference.elimination.eliminate import eliminate
@@ -276,13 +276,13 @@ def test_out_of_time_gives_an_inner_bracket() -> None:
     grounding = ground(default_ontology(), {"Door": 3, "Sign": 2, "Extinguisher": 1,
                                             "Switchbox": 1}, lift=False)
     query = grounding.queries["Hallway"]
-    exact = Elimination(grounding.network).bracket(grounding.evidence, query)
-    assert exact.exact
-    late = Elimination(grounding.network).bracket(grounding.evidence, query,
-                                                  deadline=time.monotonic(),
-                                                  search_seconds=0.5)
+    lower, upper = Elimination(grounding.network).bounds(grounding.evidence, query)
+    engine = Elimination(grounding.network)
+    with pytest.raises(OutOfTime):
+        engine.bounds(grounding.evidence, query, deadline=time.monotonic())
+    late = engine.inner(grounding.evidence, query, seconds=0.5)
     assert not late.exact
-    assert exact.lower - 1e-12 <= late.lower <= late.upper <= exact.upper + 1e-12
+    assert lower - 1e-12 <= late.lower <= late.upper <= upper + 1e-12
 
 
 def test_classify_exact_names_its_engine_and_brackets_past_the_time() -> None:

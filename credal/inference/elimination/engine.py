@@ -31,7 +31,6 @@ from credal.inference.elimination.pendants import collapse_pendants
 from credal.inference.elimination.problem import Decided, Problem, problem
 from credal.inference.elimination.search import inner_bound
 from credal.inference.elimination.support import check_evidence
-from credal.inference.errors import OutOfTime
 from credal.network import CredalNetwork, Evidence, Result
 
 __all__ = ["Bracket", "Elimination"]
@@ -84,24 +83,18 @@ class Elimination:
             return float(reduced.value), float(reduced.value)
         return self.solve(reduced, deadline)
 
-    def bracket(
-        self,
-        evidence: Evidence | None,
-        node: int,
-        deadline: float | None = None,
-        search_seconds: float = SEARCH_SECONDS,
+    def inner(
+        self, evidence: Evidence | None, node: int, seconds: float = SEARCH_SECONDS
     ) -> Bracket:
-        """The exact bounds, or past ``deadline`` an inner bracket from a search of
-        ``search_seconds`` over vertices (``search``)."""
-        try:
-            return Bracket(*self.bounds(evidence, node, deadline), exact=True)
-        except OutOfTime:
-            reduced = self._problem(evidence, node)
-            assert isinstance(reduced, Problem)  # a decided query never runs out of time
-            half = search_seconds / 2
-            lower = inner_bound(fix_monotone(reduced, "lower"), "lower", time.monotonic() + half)
-            upper = inner_bound(fix_monotone(reduced, "upper"), "upper", time.monotonic() + half)
-            return Bracket(lower, upper, exact=False)
+        """An inner bracket of P(node = 1 | evidence) from a search of ``seconds`` over
+        vertices (``search``), for when ``bounds`` runs out of time."""
+        reduced = self._problem(evidence, node)
+        if isinstance(reduced, Decided):
+            return Bracket(float(reduced.value), float(reduced.value), exact=True)
+        half = seconds / 2
+        lower = inner_bound(fix_monotone(reduced, "lower"), "lower", time.monotonic() + half)
+        upper = inner_bound(fix_monotone(reduced, "upper"), "upper", time.monotonic() + half)
+        return Bracket(lower, upper, exact=False)
 
     def query(self, evidence: Evidence | None = None, nodes: Iterable[int] | None = None) -> Result:
         """Bounds of every node in ``nodes`` (default: all); nodes not asked are NaN.

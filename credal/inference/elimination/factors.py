@@ -37,6 +37,9 @@ RANK_TOLERANCE = 1e-10
 HULL_DIMENSION = 6
 """Up to this affine dimension the extreme rays come from Qhull; above it from one
 non-negative least-squares fit per version."""
+MAX_PRUNE_WORK = 2**30
+"""Versions² x table cells beyond which a set is kept unpruned (the comparisons would
+cost more than the products they save)."""
 IN_CONE = 1e-10
 """A version this close (Euclidean, versions scaled to sum one) to the cone of the others
 is dropped: the bounds move by about as much."""
@@ -115,16 +118,22 @@ def prune(
             "set, so its conditional bounds are undefined"
         )
     points = f.tables / totals[:, None]
-    _, first = np.unique(np.round(points, ROUND), axis=0, return_index=True)
-    points = points[np.sort(first)]
+    rounded = np.round(points, ROUND) + 0.0  # + 0.0: -0.0 and 0.0 are one key
+    first = {row.tobytes(): i for i, row in reversed(list(enumerate(rounded)))}
+    points = points[sorted(first.values())]
+    if len(points) ** 2 * points.shape[1] > MAX_PRUNE_WORK:
+        return Factor(f.scope, points)  # too many to compare: kept, which is safe
     if len(points) > 1 and query in f.scope and sense is not None:
-        points = points[_undominated(points, f.scope.index(query), len(f.scope), sense)]
+        points = points[_undominated(points, f.scope.index(query), len(f.scope), sense,
+                                     deadline)]
     if hull and len(points) > 2:
         points = points[_extreme(points, deadline)]
     return Factor(f.scope, points)
 
 
-def _undominated(points: np.ndarray, axis: int, arity: int, sense: str) -> np.ndarray:
+def _undominated(
+    points: np.ndarray, axis: int, arity: int, sense: str, deadline: float | None
+) -> np.ndarray:
     """Indices of versions not dominated for ``sense`` (module docstring).
 
     j dominates i when some α > 0 makes α·j ≥ i on the entries that raise the bound and
@@ -139,6 +148,7 @@ def _undominated(points: np.ndarray, axis: int, arity: int, sense: str) -> np.nd
     rows = max(1, 2**22 // (len(points) * up.shape[1]))
     with np.errstate(divide="ignore", invalid="ignore"):
         for start in range(0, len(points), rows):
+            _check(deadline)
             i_up, i_down = up[start : start + rows, None], down[start : start + rows, None]
             low = np.where((i_up == 0) & (up[None] == 0), 0.0, i_up / up[None]).max(axis=2)
             high = np.where((i_down == 0) & (down[None] == 0), np.inf,
@@ -153,12 +163,16 @@ def _undominated(points: np.ndarray, axis: int, arity: int, sense: str) -> np.nd
 def _extreme(points: np.ndarray, deadline: float | None) -> np.ndarray:
     """Indices of versions whose cone is the cone of all: the vertices of their hull on
     the simplex (the points sum to one)."""
-    center = points.mean(axis=0)
-    _, singular, basis = np.linalg.svd(points - center, full_matrices=False)
+    _check(deadline)
+    centered = points - points.mean(axis=0)
+    # the affine hull from the small Gram matrix: its eigenvectors scaled by the singular
+    # values are the points' coordinates in the hull's basis
+    eigenvalues, eigenvectors = np.linalg.eigh(centered @ centered.T)
+    singular = np.sqrt(np.clip(eigenvalues[::-1], 0.0, None))
     rank = int(np.sum(singular > RANK_TOLERANCE * max(1.0, singular[0])))
     if rank == 0:
         return np.array([0])
-    coordinates = (points - center) @ basis[:rank].T
+    coordinates = eigenvectors[:, ::-1][:, :rank] * singular[:rank]
     if rank == 1:
         return np.unique([np.argmin(coordinates[:, 0]), np.argmax(coordinates[:, 0])])
     if len(points) <= rank + 1:
@@ -177,9 +191,14 @@ def _extreme_by_nnls(points: np.ndarray, deadline: float | None) -> np.ndarray:
     dropped lies in the cone of those kept later, so the cone never shrinks)."""
     keep = np.ones(len(points), dtype=bool)
     for i in range(len(points)):
-        if deadline is not None and i % 32 == 0 and time.monotonic() > deadline:
-            raise OutOfTime("exact inference ran out of time")
+        if i % 32 == 0:
+            _check(deadline)
         keep[i] = False
         _, residual = nnls(points[keep].T, points[i])
         keep[i] = residual > IN_CONE
     return np.flatnonzero(keep)
+
+
+def _check(deadline: float | None) -> None:
+    if deadline is not None and time.monotonic() > deadline:
+        raise OutOfTime("exact inference ran out of time")

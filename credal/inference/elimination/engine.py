@@ -48,10 +48,6 @@ class Bracket:
     upper: float
     exact: bool
 
-    @property
-    def width(self) -> float:
-        return self.upper - self.lower
-
 
 class Elimination:
     """Exact bounds of P(X=1 | evidence) on unlifted networks.

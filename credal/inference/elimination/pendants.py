@@ -47,7 +47,7 @@ def collapse_pendants(problem: Problem, solve: Solver) -> Problem:
             half = np.array([0.5])
             sub_conditionals[variable] = Conditional(variable, (), half, half)
         sub_likelihoods = tuple(likelihoods[key] for kind, key in held if kind == "likelihood")
-        lower, upper = solve(Problem(variable, sub_conditionals, sub_likelihoods, problem.names))
+        lower, upper = solve(Problem(variable, sub_conditionals, sub_likelihoods))
         for kind, key in held:
             if kind == "conditional":
                 del conditionals[key]

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Iterable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -66,12 +66,12 @@ class Conditional:
 
 @dataclass(frozen=True)
 class Problem:
-    """The factors P(q=1 | e) depends on. ``names`` labels variables in messages."""
+    """The factors P(q=1 | e) depends on: variables are node indices, and fresh ones
+    (beyond the network's nodes) for the links of gate chains."""
 
     query: int
     conditionals: dict[int, Conditional]
     likelihoods: tuple[Factor, ...]
-    names: dict[int, str] = field(default_factory=dict, compare=False)
 
     def variables(self) -> set[int]:
         found = set(self.conditionals)
@@ -102,7 +102,7 @@ def problem(network: CredalNetwork, evidence: Evidence, query: int) -> Problem |
     if query in reduced.forced:
         return Decided(reduced.forced[query])
     return _connected(
-        Problem(query, reduced.conditionals, reduced.likelihoods, reduced.names)
+        Problem(query, reduced.conditionals, reduced.likelihoods)
     )
 
 
@@ -113,7 +113,6 @@ class System:
     conditionals: dict[int, Conditional]
     likelihoods: tuple[Factor, ...]
     forced: dict[int, int]
-    names: dict[int, str]
 
 
 def system(network: CredalNetwork, evidence: Evidence, queries: Iterable[int]) -> System:
@@ -126,15 +125,14 @@ def system(network: CredalNetwork, evidence: Evidence, queries: Iterable[int]) -
         )
     hard = dict(evidence.hard)
     kept = _ancestors(network, [*queries, *hard, *evidence.soft])
-    names = {i: network.nodes[i].name for i in kept}
-    conditionals = _conditionals(network, kept, names)
+    conditionals = _conditionals(network, kept)
     likelihoods = [_soft_likelihood(i, ratio) for i, ratio in evidence.soft.items()]
     domains = _domains(conditionals, likelihoods, hard)
     forced = {v: d[0] for v, d in domains.items() if len(d) == 1}
     reduced, extra = _restricted(conditionals, forced)
     likelihoods = [*(_restrict_all(f, forced) for f in likelihoods), *extra]
     kept_likelihoods = tuple(f for f in likelihoods if not _constant(f))
-    return System(reduced, kept_likelihoods, forced, names)
+    return System(reduced, kept_likelihoods, forced)
 
 
 def _ancestors(network: CredalNetwork, start: Iterable[int]) -> list[int]:
@@ -151,9 +149,7 @@ def _ancestors(network: CredalNetwork, start: Iterable[int]) -> list[int]:
 _GATE_ROWS = {Kind.AND: (0.0, 0.0, 0.0, 1.0), Kind.OR: (0.0, 1.0, 1.0, 1.0)}
 
 
-def _conditionals(
-    network: CredalNetwork, kept: list[int], names: dict[int, str]
-) -> dict[int, Conditional]:
+def _conditionals(network: CredalNetwork, kept: list[int]) -> dict[int, Conditional]:
     """The conditional of every kept node, n-ary gates as chains over fresh variables."""
     out: dict[int, Conditional] = {}
     fresh = itertools.count(len(network))
@@ -170,7 +166,6 @@ def _conditionals(
             inputs = parents[0]
             for position, parent in enumerate(parents[1:], start=2):
                 child = index if position == len(parents) else next(fresh)
-                names.setdefault(child, f"{node.name}#{position}")
                 out[child] = _precise(child, (inputs, parent), _GATE_ROWS[node.kind])
                 inputs = child
     return out

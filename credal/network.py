@@ -19,7 +19,7 @@ keeps one copy and records counts on edges instead of copying nodes:
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -200,3 +200,15 @@ class Result:
     def __getitem__(self, node: int | str) -> tuple[float, float]:
         i = self.network.index(node) if isinstance(node, str) else node
         return float(self.lower[i]), float(self.upper[i])
+
+
+def ancestors(start: Iterable[int], parents: Callable[[int], Iterable[int]]) -> set[int]:
+    """``start`` and every node above it, given each node's parents."""
+    seen: set[int] = set()
+    stack = list(start)
+    while stack:
+        node = stack.pop()
+        if node not in seen:
+            seen.add(node)
+            stack.extend(parents(node))
+    return seen

@@ -27,6 +27,7 @@ from credal.network import CredalNetwork, Evidence, Kind, Parent
 from credal.objects import ObjectEvidence
 from ontology import default_ontology, parse
 from tests.credal_random import random_evidence, random_loopy, random_polytree
+from tests.small_ontologies import LAMP
 
 TOLERANCE = 1e-8
 
@@ -46,6 +47,14 @@ def oracle(network: CredalNetwork, evidence: Evidence):
             Elimination(network).query(evidence)
         return IMPOSSIBLE
     return want
+
+
+def problems(network: CredalNetwork, evidence: Evidence):
+    """(node, reduced problem) for every node whose value the evidence leaves open."""
+    for node in range(len(network)):
+        p = problem(network, evidence, node)
+        if isinstance(p, Problem):
+            yield node, p
 
 
 def assert_same(got, want) -> None:
@@ -112,17 +121,10 @@ def test_lifted_networks_are_refused() -> None:
 # Groundings: copies of one object, deterministic gates, loops through the place
 # ---------------------------------------------------------------------------
 
-ROOMS = """
-concept Environment, Object, Lamp, Bulb, Bright, Dim
-role contains
-P(Environment) in [0.3, 0.6]
-P(Object) in [0.4, 0.7]
-P(contains) in [0.1, 0.5]
-Lamp sub Object
-P(Lamp | Object) in [0.2, 0.9]
+ROOMS = LAMP + """
+concept Bulb, Dim
 Bulb sub Object
 P(Bulb | Object) in [0.3, 0.6]
-Bright equiv Environment and some contains.Lamp
 Dim equiv Environment and some contains.Bulb and not some contains.Lamp
 """
 
@@ -204,10 +206,7 @@ def test_monotone_rows_are_fixed_and_the_bounds_do_not_move() -> None:
         want = oracle(network, evidence)
         if want in (None, IMPOSSIBLE):
             continue
-        for node in range(len(network)):
-            p = problem(network, evidence, node)
-            if not isinstance(p, Problem):
-                continue
+        for node, p in problems(network, evidence):
             for sense, expected in (("lower", want.lower[node]), ("upper", want.upper[node])):
                 narrowed = fix_monotone(p, sense)
                 fixed_some += narrowed.free_parameters() < p.free_parameters()
@@ -263,10 +262,7 @@ def test_inner_bracket_lies_inside_the_exact_bounds_and_finds_them_here() -> Non
         want = oracle(network, evidence)
         if want in (None, IMPOSSIBLE):
             continue
-        for node in range(len(network)):
-            p = problem(network, evidence, node)
-            if not isinstance(p, Problem):
-                continue
+        for node, p in problems(network, evidence):
             low = inner_bound(p, "lower", time.monotonic() + 0.05)
             high = inner_bound(p, "upper", time.monotonic() + 0.05)
             assert want.lower[node] - 1e-12 <= low <= high <= want.upper[node] + 1e-12

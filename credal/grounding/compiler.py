@@ -24,7 +24,7 @@ are kept.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from types import MappingProxyType
 
@@ -41,7 +41,7 @@ from credal.grounding.template import (
     NodeSpec,
     Template,
 )
-from credal.network import Kind
+from credal.network import Kind, ancestors
 from ontology.printer import format_concept
 from ontology.syntax import (
     And,
@@ -338,7 +338,7 @@ def _pruned(
     """Keep the ancestors of query and evidence nodes that are connected to a query node
     (the rest is barren or independent of every query), renumbered parents-first."""
     query_nodes = [q for q in queries.values() if not isinstance(q, Fixed)]
-    needed = _ancestors(nodes, [*query_nodes, *hard, *soft])
+    needed = ancestors([*query_nodes, *hard, *soft], lambda i: (e.node for e in nodes[i].parents))
     component = _components(nodes, needed)
     wanted = {component[q] for q in query_nodes}
     kept = [i for i in sorted(needed) if component[i] in wanted]
@@ -361,17 +361,6 @@ def _pruned(
         hard=MappingProxyType({index[i]: v for i, v in hard.items() if i in index}),
         soft=MappingProxyType({index[i]: k for i, k in soft.items() if i in index}),
     )
-
-
-def _ancestors(nodes: Sequence[NodeSpec], start: Iterable[int]) -> set[int]:
-    seen: set[int] = set()
-    stack = list(start)
-    while stack:
-        node = stack.pop()
-        if node not in seen:
-            seen.add(node)
-            stack.extend(e.node for e in nodes[node].parents)
-    return seen
 
 
 def _components(nodes: Sequence[NodeSpec], members: set[int]) -> dict[int, int]:

@@ -34,6 +34,7 @@ from dataclasses import replace
 import numpy as np
 
 from credal.inference.elimination.problem import Conditional, Problem
+from credal.network import ancestors
 
 UNKNOWN = 2
 """The sign of a node with paths of both signs, or an edge that is not monotone."""
@@ -42,7 +43,8 @@ UNKNOWN = 2
 def fix_monotone(problem: Problem, sense: str) -> Problem:
     """The problem with the rows of every node of the claim fixed for ``sense``."""
     touched = {v for f in problem.likelihoods for v in f.scope}
-    evidence_above = _ancestors(problem, touched)
+    evidence_above = ancestors(touched, lambda v: problem.conditionals[v].parents
+                               if v in problem.conditionals else ())
     signs = _signs(problem)
     fixed = dict(problem.conditionals)
     for child, c in problem.conditionals.items():
@@ -52,18 +54,6 @@ def fix_monotone(problem: Problem, sense: str) -> Problem:
         end = c.upper if upper else c.lower
         fixed[child] = replace(c, lower=end, upper=end)
     return replace(problem, conditionals=fixed)
-
-
-def _ancestors(problem: Problem, start: set[int]) -> set[int]:
-    seen: set[int] = set()
-    stack = list(start)
-    while stack:
-        v = stack.pop()
-        if v not in seen:
-            seen.add(v)
-            if v in problem.conditionals:
-                stack.extend(problem.conditionals[v].parents)
-    return seen
 
 
 def _signs(problem: Problem) -> dict[int, int]:

@@ -33,7 +33,7 @@ import numpy as np
 
 from credal.inference.elimination.factors import Factor, factor, restrict
 from credal.inference.errors import ImpossibleEvidenceError, InferenceError
-from credal.network import CredalNetwork, Evidence, Kind
+from credal.network import CredalNetwork, Evidence, Kind, ancestors
 
 MAX_VERSIONS_LOG = 10
 """A likelihood from a forced node with more free rows than this is refused (its vertex
@@ -124,7 +124,8 @@ def system(network: CredalNetwork, evidence: Evidence, queries: Iterable[int]) -
             "fanout > 1 (expand the copies first)"
         )
     hard = dict(evidence.hard)
-    kept = _ancestors(network, [*queries, *hard, *evidence.soft])
+    kept = sorted(ancestors([*queries, *hard, *evidence.soft],
+                            lambda i: network.nodes[i].parent_indices))
     conditionals = _conditionals(network, kept)
     likelihoods = [_soft_likelihood(i, ratio) for i, ratio in evidence.soft.items()]
     domains = _domains(conditionals, likelihoods, hard)
@@ -133,17 +134,6 @@ def system(network: CredalNetwork, evidence: Evidence, queries: Iterable[int]) -
     likelihoods = [*(_restrict_all(f, forced) for f in likelihoods), *extra]
     kept_likelihoods = tuple(f for f in likelihoods if not _constant(f))
     return System(reduced, kept_likelihoods, forced)
-
-
-def _ancestors(network: CredalNetwork, start: Iterable[int]) -> list[int]:
-    seen: set[int] = set()
-    stack = list(start)
-    while stack:
-        node = stack.pop()
-        if node not in seen:
-            seen.add(node)
-            stack.extend(network.nodes[node].parent_indices)
-    return sorted(seen)
 
 
 _GATE_ROWS = {Kind.AND: (0.0, 0.0, 0.0, 1.0), Kind.OR: (0.0, 1.0, 1.0, 1.0)}

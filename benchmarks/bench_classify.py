@@ -8,8 +8,8 @@ reused, counts rewritten, engine run; no result is remembered between them), in 
 time, and their median in CPU time of this process (on a machine shared with other jobs
 the CPU time is the single-core cost); the median of a repeated identical call (answered
 from the remembered results); the engine, its sweeps and whether it converged.
-Table 2: exact against L2U on a small loopy grounding (a two-place ontology that fits
-the exact engine): both intervals and the largest gap. They differ because L2U treats
+Table 2: exact against L2U on a small loopy grounding (a two-place ontology; the Table-1
+places of the bundled one are in ``bench_table1``): both intervals and the largest gap. They differ because L2U treats
 the parents of a loop as independent; nothing here asserts that they agree.
 Everything runs in this process on one core; timings include grounding and inference.
 """
@@ -134,7 +134,7 @@ def main() -> None:
     print("classify() on the bundled ontology, office mixes (times in ms)")
     print_table([speed_row(n) for n in SIZES])
     print()
-    print("exact vs L2U on a small loopy grounding (unlifted, exact vertex enumeration)")
+    print("exact vs L2U on a small loopy grounding (unlifted, exact bounds)")
     rows = gap_rows()
     print_table(rows)
     print(f"largest gap: {max(r['gap'] for r in rows):.4f}")

@@ -18,8 +18,8 @@ identify it:
 * interval arithmetic on the place intervals (the Ci are disjoint and inside P) gives
   the Fréchet bounds [max(0, l_P - Σ u_Ci), u_P - Σ l_Ci], again [0, u_P] when the
   lower bounds are 0: the same failure;
-* exact inference would account for the dependence but is far too large for these
-  groundings.
+* exact inference (``credal.inference.elimination``) accounts for the dependence, but
+  the map classifies with L2U, whose cost does not grow with the number of objects.
 
 With leaves only, the labels exclude each other (siblings must do so by their own
 definitions, as Office/Classroom and Room/Hallway do in the bundled ontology) but need

@@ -9,8 +9,9 @@ time, and their median in CPU time of this process (on a machine shared with oth
 the CPU time is the single-core cost); the median of a repeated identical call (answered
 from the remembered results); the engine, its sweeps and whether it converged.
 Table 2: exact against L2U on a small loopy grounding (a two-place ontology; the Table-1
-places of the bundled one are in ``bench_table1``): both intervals and the largest gap. They differ because L2U treats
-the parents of a loop as independent; nothing here asserts that they agree.
+places of the bundled one are in ``bench_table1``): both intervals and the largest gap.
+They differ because L2U treats the parents of a loop as independent; nothing here
+asserts that they agree.
 Everything runs in this process on one core; timings include grounding and inference.
 """
 

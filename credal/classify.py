@@ -33,7 +33,7 @@ from credal.grounding import (
 )
 from credal.grounding.domain import unlifted
 from credal.grounding.template import Fixed, Grounding
-from credal.inference import L2U, OutOfTime
+from credal.inference import L2U, InferenceError, OutOfTime
 from credal.inference.elimination import Bracket, Elimination
 from credal.network import CredalNetwork
 from ontology.model import Ontology
@@ -213,8 +213,11 @@ class Classifier:
             out[concept] = Bracket(*bounds, exact=True)
         for k, (concept, target) in enumerate(late if search else ()):
             left = start + seconds - time.monotonic()
-            out[concept] = engine.inner(grounding.evidence, target,
-                                        max(left, 0.0) / (len(late) - k))
+            try:
+                out[concept] = engine.inner(grounding.evidence, target,
+                                            max(left, 0.0) / (len(late) - k))
+            except InferenceError:
+                continue  # too wide even for one vertex: L2U's interval is all there is
         return out
 
     def _l2u(self, classes: tuple[EvidenceClass, ...], network: CredalNetwork) -> L2U:

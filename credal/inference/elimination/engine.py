@@ -74,7 +74,7 @@ class Elimination:
     ) -> tuple[float, float]:
         """[lower, upper] of P(node = 1 | evidence); ``OutOfTime`` past ``deadline``
         (a ``time.monotonic()`` value)."""
-        reduced = self._problem(evidence, node)
+        reduced = self._problem(evidence, node, deadline)
         if isinstance(reduced, Decided):
             return float(reduced.value), float(reduced.value)
         return self.solve(reduced, deadline)
@@ -102,11 +102,13 @@ class Elimination:
             lower[node], upper[node] = self.bounds(evidence, node, deadline)
         return Result(self.network, lower, upper, self.name)
 
-    def _problem(self, evidence: Evidence | None, node: int) -> Problem | Decided:
+    def _problem(
+        self, evidence: Evidence | None, node: int, deadline: float | None = None
+    ) -> Problem | Decided:
         resolved = (evidence or Evidence()).resolved(self.network)
         key = (tuple(sorted(resolved.hard.items())), tuple(sorted(resolved.soft.items())))
         if key not in self._checked:
-            check_evidence(self.network, resolved)
+            check_evidence(self.network, resolved, deadline)
             self._checked.add(key)
         return problem(self.network, resolved, node)
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from credal.inference.elimination.factors import Factor, factor
 from credal.inference.elimination.problem import Problem
+from credal.inference.errors import InferenceError
 
 LETTERS = string.ascii_letters
 
@@ -148,6 +149,11 @@ def _plan(
             {w for s in live.values() if v in s for w in s}))
         inputs = [i for i, s in live.items() if variable in s]
         merged = list(dict.fromkeys(w for i in inputs for w in live[i]))
+        if len(merged) > len(LETTERS):
+            raise InferenceError(
+                f"a vertex of this problem needs a table over {len(merged)} variables: "
+                "too wide to evaluate"
+            )
         letter = {v: LETTERS[k] for k, v in enumerate(merged)}
         out = tuple(w for w in merged if w != variable)
         subscripts = ",".join("".join(letter[w] for w in live[i]) for i in inputs)

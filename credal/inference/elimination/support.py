@@ -15,23 +15,28 @@ and structural impossibility is found by the elimination of the bounds itself.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from credal.inference.elimination.factors import Factor, factor, product
 from credal.inference.elimination.problem import system
-from credal.inference.errors import ImpossibleEvidenceError
+from credal.inference.errors import ImpossibleEvidenceError, OutOfTime
 from credal.network import CredalNetwork, Evidence
 
 
-def check_evidence(network: CredalNetwork, evidence: Evidence) -> None:
-    """Raise ``ImpossibleEvidenceError`` if some vertex gives P(evidence) = 0."""
+def check_evidence(
+    network: CredalNetwork, evidence: Evidence, deadline: float | None = None
+) -> None:
+    """Raise ``ImpossibleEvidenceError`` if some vertex gives P(evidence) = 0
+    (``OutOfTime`` past ``deadline``)."""
     if not evidence.hard and not evidence.soft:
         return
     reduced = system(network, evidence, [])
     supports = [factor((*c.parents, c.child), c.tables() > 0)
                 for c in reduced.conditionals.values()]
     supports += [factor(f.scope, f.tables > 0) for f in reduced.likelihoods]
-    if not any(_varies(f) for f in supports) or not _zero_reachable(supports):
+    if not any(_varies(f) for f in supports) or not _zero_reachable(supports, deadline):
         return
     raise ImpossibleEvidenceError(
         "the evidence has probability zero under some extreme point of the credal set, "
@@ -43,10 +48,12 @@ def _varies(f: Factor) -> bool:
     return bool(np.any(f.tables.min(axis=0) != f.tables.max(axis=0)))
 
 
-def _zero_reachable(factors: list[Factor]) -> bool:
+def _zero_reachable(factors: list[Factor], deadline: float | None) -> bool:
     """Whether some choice of one support per factor leaves no state."""
     pool = [_minimal(f) for f in factors]
     while True:
+        if deadline is not None and time.monotonic() > deadline:
+            raise OutOfTime("exact inference ran out of time")
         variables = {v for f in pool for v in f.scope}
         if not variables:
             return any(bool(np.any(f.tables == 0)) for f in pool)

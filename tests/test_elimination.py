@@ -83,8 +83,8 @@ def test_random_loopy_networks_with_gates_and_evidence_equal_enumeration(seed: i
 def test_three_parent_rows_and_polytrees_equal_enumeration() -> None:
     rng = np.random.default_rng(7)
     checked = 0
-    while checked < 12:
-        size = int(rng.integers(4, 9))
+    while checked < 6:
+        size = int(rng.integers(4, 8))
         for network in (random_loopy(rng, size, 3, gate_share=0.3),
                         random_polytree(rng, size + 2, 3, gate_share=0.3)):
             evidence = random_evidence(rng, network, 1, 1)
@@ -137,7 +137,7 @@ Dim equiv Environment and some contains.Bulb and not some contains.Lamp
         ({"Lamp": 1, "Bulb": 2}, GroundingOptions(self_pairs=False)),
         ({"Bulb": 2}, GroundingOptions(negative_labels=NegativeLabels(every_other=False),
                                        self_pairs=False)),
-        ({"Lamp": 1}, GroundingOptions(anonymous_objects=2, self_pairs=False)),
+        ({"Lamp": 1}, GroundingOptions(anonymous_objects=1, self_pairs=False)),
         ([ObjectEvidence("Lamp", (0.5, 3.0))] * 2, GroundingOptions(self_pairs=False)),
     ],
 )

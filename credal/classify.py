@@ -17,7 +17,6 @@ a fresh place concept of a cached extension of the ontology (``with_query_concep
 from __future__ import annotations
 
 import threading
-import time
 from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -35,6 +34,7 @@ from credal.grounding.domain import unlifted
 from credal.grounding.template import Fixed, Grounding
 from credal.inference import L2U, InferenceError, OutOfTime
 from credal.inference.elimination import Bracket, Elimination
+from credal.inference.elimination.budget import now
 from credal.network import CredalNetwork
 from ontology.model import Ontology
 from ontology.syntax import And, Concept, ConceptDeclaration, ConceptName, Definition
@@ -47,8 +47,8 @@ its time, and an inner bracket from a search over vertices, next to L2U's interv
 where they are not. ``auto`` gives exact bounds where they are found within
 ``AUTO_SECONDS`` and L2U's elsewhere."""
 EXACT_SECONDS = 10.0
-"""The time the exact engine has for all place concepts of one classification, inner
-brackets included."""
+"""The time (CPU seconds of the calling thread, ``elimination.budget``) the exact
+engine has for all place concepts of one classification, inner brackets included."""
 AUTO_SECONDS = 1.0
 """The time ``auto`` gives the exact engine before it takes L2U's intervals."""
 EXACT_SHARE = 0.7
@@ -197,7 +197,7 @@ class Classifier:
         if len(self._solved) > SOLVED_KEPT:
             self._solved.clear()
         engine = Elimination(grounding.network, solved=self._solved)
-        start = time.monotonic()
+        start = now()
         out: dict[str, Bracket] = {}
         late = []
         for concept, target in grounding.queries.items():
@@ -212,7 +212,7 @@ class Classifier:
                 continue
             out[concept] = Bracket(*bounds, exact=True)
         for k, (concept, target) in enumerate(late if search else ()):
-            left = start + seconds - time.monotonic()
+            left = start + seconds - now()
             try:
                 out[concept] = engine.inner(grounding.evidence, target,
                                             max(left, 0.0) / (len(late) - k))

@@ -7,7 +7,6 @@ pruning, no reductions and no code shared with the engine under test.
 from __future__ import annotations
 
 import itertools
-import time
 
 import numpy as np
 import pytest
@@ -17,6 +16,7 @@ from credal.grounding import GroundingOptions, NegativeLabels, ground
 from credal.inference import Exact, ImpossibleEvidenceError, InferenceError, OutOfTime
 from credal.inference.dispatch import exact_is_cheap
 from credal.inference.elimination import Elimination
+from credal.inference.elimination.budget import now
 from credal.inference.elimination.eliminate import eliminate
 from credal.inference.elimination.factors import factor, prune
 from credal.inference.elimination.monotone import fix_monotone
@@ -263,8 +263,8 @@ def test_inner_bracket_lies_inside_the_exact_bounds_and_finds_them_here() -> Non
         if want in (None, IMPOSSIBLE):
             continue
         for node, p in problems(network, evidence):
-            low = inner_bound(p, "lower", time.monotonic() + 0.05)
-            high = inner_bound(p, "upper", time.monotonic() + 0.05)
+            low = inner_bound(p, "lower", now() + 0.05)
+            high = inner_bound(p, "upper", now() + 0.05)
             assert want.lower[node] - 1e-12 <= low <= high <= want.upper[node] + 1e-12
 
 
@@ -275,7 +275,7 @@ def test_out_of_time_gives_an_inner_bracket() -> None:
     lower, upper = Elimination(grounding.network).bounds(grounding.evidence, query)
     engine = Elimination(grounding.network)
     with pytest.raises(OutOfTime):
-        engine.bounds(grounding.evidence, query, deadline=time.monotonic())
+        engine.bounds(grounding.evidence, query, deadline=now())
     late = engine.inner(grounding.evidence, query, seconds=0.5)
     assert not late.exact
     assert lower - 1e-12 <= late.lower <= late.upper <= upper + 1e-12

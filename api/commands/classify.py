@@ -56,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--time-limit", type=float, metavar="SECONDS",
-        help="time of the exact engine for all place concepts (default 10 for exact, "
+        help="CPU time of the exact engine for all place concepts (default 10 for exact, "
              "1 for auto)",
     )
     parser.add_argument(

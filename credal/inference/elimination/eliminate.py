@@ -13,10 +13,9 @@ the fewest versions multiplied. A deadline is checked between steps.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
+from credal.inference.elimination.budget import check
 from credal.inference.elimination.factors import Factor, factor, product, prune, sum_out
 from credal.inference.elimination.problem import Problem
 from credal.inference.errors import OutOfTime
@@ -36,8 +35,7 @@ def eliminate(problem: Problem, sense: str, deadline: float | None = None) -> fl
         variable = buckets.cheapest(problem.query)
         if variable is None:
             break
-        if deadline is not None and time.monotonic() > deadline:
-            raise OutOfTime("exact inference ran out of time")
+        check(deadline)
         bucket = sorted(buckets.take(variable), key=lambda f: f.versions)
         message = _multiplied(bucket, problem.query, sense, deadline)
         buckets.add(prune(sum_out(message, variable), problem.query, sense, deadline=deadline))

@@ -19,12 +19,12 @@ existential restriction).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
 
+from credal.inference.elimination.budget import now
 from credal.inference.elimination.eliminate import eliminate
 from credal.inference.elimination.monotone import fix_monotone
 from credal.inference.elimination.pendants import collapse_pendants
@@ -73,7 +73,7 @@ class Elimination:
         self, evidence: Evidence | None, node: int, deadline: float | None = None
     ) -> tuple[float, float]:
         """[lower, upper] of P(node = 1 | evidence); ``OutOfTime`` past ``deadline``
-        (a ``time.monotonic()`` value)."""
+        (a ``budget.now()`` value: CPU seconds of this thread)."""
         reduced = self._problem(evidence, node, deadline)
         if isinstance(reduced, Decided):
             return float(reduced.value), float(reduced.value)
@@ -88,14 +88,14 @@ class Elimination:
         if isinstance(reduced, Decided):
             return Bracket(float(reduced.value), float(reduced.value), exact=True)
         half = seconds / 2
-        lower = inner_bound(fix_monotone(reduced, "lower"), "lower", time.monotonic() + half)
-        upper = inner_bound(fix_monotone(reduced, "upper"), "upper", time.monotonic() + half)
+        lower = inner_bound(fix_monotone(reduced, "lower"), "lower", now() + half)
+        upper = inner_bound(fix_monotone(reduced, "upper"), "upper", now() + half)
         return Bracket(lower, upper, exact=False)
 
     def query(self, evidence: Evidence | None = None, nodes: Iterable[int] | None = None) -> Result:
         """Bounds of every node in ``nodes`` (default: all); nodes not asked are NaN.
         Raises ``OutOfTime`` when ``time_limit`` seconds pass before all are done."""
-        deadline = None if self.time_limit is None else time.monotonic() + self.time_limit
+        deadline = None if self.time_limit is None else now() + self.time_limit
         lower = np.full(len(self.network), np.nan)
         upper = np.full(len(self.network), np.nan)
         for node in range(len(self.network)) if nodes is None else nodes:

@@ -21,28 +21,29 @@ where the conditional bounds are undefined: that is an error, never pruned silen
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import nnls
 from scipy.spatial import ConvexHull, QhullError
 
-from credal.inference.errors import ImpossibleEvidenceError, OutOfTime
+from credal.inference.elimination.budget import check
+from credal.inference.errors import ImpossibleEvidenceError
 
 ROUND = 12
 """Versions equal to this many decimals (after scaling to sum one) are one version."""
 RANK_TOLERANCE = 1e-10
 """Singular values below this (relative) span no direction of the versions' hull."""
 HULL_DIMENSION = 6
-"""Up to this affine dimension the extreme rays come from Qhull; above it from one
-non-negative least-squares fit per version."""
+"""Up to this affine dimension the extreme rays come from Qhull; above it from
+non-negative least-squares fits."""
+MAX_COMPARED = 2048
 MAX_PRUNE_WORK = 2**30
-"""Versions² x table cells beyond which a set is kept unpruned (the comparisons would
-cost more than the products they save)."""
+"""Beyond this many versions, or versions² x table cells, the dominance test (which
+compares every pair of versions) is skipped."""
 IN_CONE = 1e-10
-"""A version this close (Euclidean, versions scaled to sum one) to the cone of the others
-is dropped: the bounds move by about as much."""
+"""A version this close (Euclidean, versions scaled to sum one) to the hull of the
+others is dropped: the bounds move by about as much."""
 
 
 @dataclass(frozen=True)
@@ -108,8 +109,8 @@ def prune(
     ``query``/``sense`` ("lower" or "upper"): the query variable and the bound sought,
     which allow the dominance test when the query is in the scope. ``hull=False`` skips
     the search for extreme rays (for sets known to have few others, such as a
-    conditional's own vertices). Past ``deadline`` (``time.monotonic()``) the search
-    raises ``OutOfTime``.
+    conditional's own vertices). Past ``deadline`` (``budget.now()``) the search raises
+    ``OutOfTime``.
     """
     totals = f.tables.sum(axis=1)
     if not np.all(totals > 0):
@@ -118,12 +119,12 @@ def prune(
             "set, so its conditional bounds are undefined"
         )
     points = f.tables / totals[:, None]
-    rounded = np.round(points, ROUND) + 0.0  # + 0.0: -0.0 and 0.0 are one key
-    first = {row.tobytes(): i for i, row in reversed(list(enumerate(rounded)))}
-    points = points[sorted(first.values())]
-    if len(points) ** 2 * points.shape[1] > MAX_PRUNE_WORK:
-        return Factor(f.scope, points)  # too many to compare: kept, which is safe
-    if len(points) > 1 and query in f.scope and sense is not None:
+    rounded = np.ascontiguousarray(np.round(points, ROUND) + 0.0)  # -0.0 is 0.0
+    rows = rounded.view(np.dtype((np.void, rounded.itemsize * rounded.shape[1]))).ravel()
+    points = points[np.sort(np.unique(rows, return_index=True)[1])]
+    comparable = len(points) <= MAX_COMPARED and len(points) ** 2 * points.shape[1] <= (
+        MAX_PRUNE_WORK)
+    if comparable and len(points) > 1 and query in f.scope and sense is not None:
         points = points[_undominated(points, f.scope.index(query), len(f.scope), sense,
                                      deadline)]
     if hull and len(points) > 2:
@@ -148,7 +149,7 @@ def _undominated(
     rows = max(1, 2**22 // (len(points) * up.shape[1]))
     with np.errstate(divide="ignore", invalid="ignore"):
         for start in range(0, len(points), rows):
-            _check(deadline)
+            check(deadline)
             i_up, i_down = up[start : start + rows, None], down[start : start + rows, None]
             low = np.where((i_up == 0) & (up[None] == 0), 0.0, i_up / up[None]).max(axis=2)
             high = np.where((i_down == 0) & (down[None] == 0), np.inf,
@@ -162,17 +163,12 @@ def _undominated(
 
 def _extreme(points: np.ndarray, deadline: float | None) -> np.ndarray:
     """Indices of versions whose cone is the cone of all: the vertices of their hull on
-    the simplex (the points sum to one)."""
-    _check(deadline)
-    centered = points - points.mean(axis=0)
-    # the affine hull from the small Gram matrix: its eigenvectors scaled by the singular
-    # values are the points' coordinates in the hull's basis
-    eigenvalues, eigenvectors = np.linalg.eigh(centered @ centered.T)
-    singular = np.sqrt(np.clip(eigenvalues[::-1], 0.0, None))
-    rank = int(np.sum(singular > RANK_TOLERANCE * max(1.0, singular[0])))
+    the simplex (the points sum to one), or a few more."""
+    check(deadline)
+    coordinates = _affine_coordinates(points)
+    rank = coordinates.shape[1]
     if rank == 0:
         return np.array([0])
-    coordinates = eigenvectors[:, ::-1][:, :rank] * singular[:rank]
     if rank == 1:
         return np.unique([np.argmin(coordinates[:, 0]), np.argmax(coordinates[:, 0])])
     if len(points) <= rank + 1:
@@ -182,23 +178,45 @@ def _extreme(points: np.ndarray, deadline: float | None) -> np.ndarray:
             return np.sort(ConvexHull(coordinates).vertices)
         except QhullError:
             pass  # a degenerate set Qhull cannot take: the least squares below can
-    return _extreme_by_nnls(points, deadline)
+    return _extreme_by_nnls(coordinates, deadline)
 
 
-def _extreme_by_nnls(points: np.ndarray, deadline: float | None) -> np.ndarray:
-    """Indices of versions that are not non-negative combinations of the others: one
-    non-negative least-squares fit each, against the versions still kept (a version
-    dropped lies in the cone of those kept later, so the cone never shrinks)."""
-    keep = np.ones(len(points), dtype=bool)
-    for i in range(len(points)):
-        if i % 32 == 0:
-            _check(deadline)
-        keep[i] = False
-        _, residual = nnls(points[keep].T, points[i])
+def _affine_coordinates(points: np.ndarray) -> np.ndarray:
+    """The points' coordinates in an orthonormal basis of their affine hull, from the
+    eigenvectors of the smaller of the Gram and the scatter matrix."""
+    centered = points - points.mean(axis=0)
+    small_gram = len(points) <= points.shape[1]
+    matrix = centered @ centered.T if small_gram else centered.T @ centered
+    eigenvalues, eigenvectors = np.linalg.eigh(matrix)
+    eigenvalues, eigenvectors = eigenvalues[::-1], eigenvectors[:, ::-1]
+    singular = np.sqrt(np.clip(eigenvalues, 0.0, None))
+    rank = int(np.sum(singular > RANK_TOLERANCE * max(1.0, singular[0])))
+    if small_gram:  # eigenvectors of the Gram matrix scaled by the singular values
+        return eigenvectors[:, :rank] * singular[:rank]
+    return centered @ eigenvectors[:, :rank]
+
+
+def _extreme_by_nnls(coordinates: np.ndarray, deadline: float | None) -> np.ndarray:
+    """Indices of a set of points whose hull holds every point.
+
+    The points extreme along random directions are kept first; every other point, the
+    farthest from the centre first, is kept only when a non-negative least-squares fit
+    (with weights summing to one) cannot place it in the hull of those kept so far. A
+    point dropped lies in the hull of points kept, so the hull never shrinks.
+    """
+    rng = np.random.default_rng(0)
+    directions = rng.standard_normal((4 * coordinates.shape[1] + 8, coordinates.shape[1]))
+    projections = coordinates @ directions.T
+    keep = np.zeros(len(coordinates), dtype=bool)
+    keep[projections.argmax(axis=0)] = True
+    keep[projections.argmin(axis=0)] = True
+    lifted = np.hstack([coordinates, np.ones((len(coordinates), 1))])  # the row Σλ = 1
+    outward = np.argsort(-np.einsum("ij,ij->i", coordinates, coordinates))
+    for count, i in enumerate(outward):
+        if keep[i]:
+            continue
+        if count % 32 == 0:
+            check(deadline)
+        _, residual = nnls(lifted[keep].T, lifted[i])
         keep[i] = residual > IN_CONE
     return np.flatnonzero(keep)
-
-
-def _check(deadline: float | None) -> None:
-    if deadline is not None and time.monotonic() > deadline:
-        raise OutOfTime("exact inference ran out of time")

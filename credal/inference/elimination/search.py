@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import itertools
 import string
-import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from credal.inference.elimination.budget import now
 from credal.inference.elimination.factors import Factor, factor
 from credal.inference.elimination.problem import Problem
 from credal.inference.errors import InferenceError
@@ -51,7 +51,7 @@ def inner_bound(problem: Problem, sense: str, deadline: float, seed: int = 0) ->
               np.array([p.options - 1 for p in parameters], dtype=int)]
     pick = min if sense == "lower" else max
     found: float | None = None
-    while starts or (parameters and time.monotonic() < deadline):
+    while starts or (parameters and now() < deadline):
         start = starts.pop(0) if starts else np.array(
             [rng.integers(p.options) for p in parameters], dtype=int)
         value = _ascend(evaluate, parameters, start, sense, deadline)
@@ -70,7 +70,7 @@ def _ascend(
     sign = 1.0 if sense == "upper" else -1.0
     value = evaluate(choice)
     improved = True
-    while improved and time.monotonic() < deadline:
+    while improved and now() < deadline:
         improved = False
         for k, parameter in enumerate(parameters):
             for option in range(parameter.options):

@@ -15,13 +15,12 @@ and structural impossibility is found by the elimination of the bounds itself.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
+from credal.inference.elimination.budget import check
 from credal.inference.elimination.factors import Factor, factor, product
 from credal.inference.elimination.problem import system
-from credal.inference.errors import ImpossibleEvidenceError, OutOfTime
+from credal.inference.errors import ImpossibleEvidenceError
 from credal.network import CredalNetwork, Evidence
 
 
@@ -52,8 +51,7 @@ def _zero_reachable(factors: list[Factor], deadline: float | None) -> bool:
     """Whether some choice of one support per factor leaves no state."""
     pool = [_minimal(f) for f in factors]
     while True:
-        if deadline is not None and time.monotonic() > deadline:
-            raise OutOfTime("exact inference ran out of time")
+        check(deadline)
         variables = {v for f in pool for v in f.scope}
         if not variables:
             return any(bool(np.any(f.tables == 0)) for f in pool)

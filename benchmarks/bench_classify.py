@@ -1,26 +1,19 @@
 """Place classification on the bundled ontology: time per ``classify`` call by object count.
 
-Table 1, per number of objects (an office mix: chairs, tables, monitors, cabinets, doors
-in equal shares): nodes of the lifted network; compile time of the grounding template
-alone; cold time (a fresh ``Classifier``: compiling the template, then one query;
-median of a few); median and p90 of warm calls with new counts each time (template
-reused, counts rewritten, engine run; no result is remembered between them), in wall
-time, and their median in CPU time of this process (on a machine shared with other jobs
-the CPU time is the single-core cost); the median of a repeated identical call (answered
-from the remembered results); the engine, its sweeps and whether it converged.
-Table 2: exact against L2U on a small loopy grounding (a two-place ontology; the Table-1
-places of the bundled one are in ``bench_table1``): both intervals and the largest gap.
-They differ because L2U treats the parents of a loop as independent; nothing here
-asserts that they agree.
-Everything runs in this process on one core; timings include grounding and inference.
+Table 1, per number of objects (an office mix): nodes of the lifted network, template
+compile time, a cold call, warm calls with new counts (median and p90 wall, median CPU),
+a repeated identical call, sweeps and convergence. Table 2: exact against L2U on a small
+loopy grounding and their largest gap (they differ: L2U treats a loop's parents as
+independent); the Table-1 places are in bench_table1. docs/benchmarks.md, "classify".
 """
 
 from __future__ import annotations
 
+import functools
 import statistics
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 from credal.classify import Classifier
 from credal.grounding import Grounder
@@ -57,7 +50,10 @@ def office(n: int, extra_chairs: int = 0) -> dict[str, int]:
     return counts
 
 
-def timed(action: Callable[[], Any]) -> tuple[float, Any]:
+T = TypeVar("T")
+
+
+def timed(action: Callable[[], T]) -> tuple[float, T]:
     start = time.perf_counter()
     value = action()
     return time.perf_counter() - start, value
@@ -73,11 +69,11 @@ def speed_row(n: int) -> dict[str, Any]:
     cold = [timed(lambda: Classifier(ontology).classify(office(n)))[0]
             for _ in range(COLD_CALLS)]
     classifier = Classifier(ontology)
-    classifier.classify(office(n))
-    warm, warm_cpu, result = [], [], None
+    result = classifier.classify(office(n))
+    warm, warm_cpu = [], []
     for call in range(1, WARM_CALLS + 1):  # new chair counts: never a remembered result
         cpu_start = time.process_time()
-        seconds, result = timed(lambda call=call: classifier.classify(office(n, call)))
+        seconds, result = timed(functools.partial(classifier.classify, office(n, call)))
         warm_cpu.append(time.process_time() - cpu_start)
         warm.append(seconds)
     repeated = [timed(lambda: classifier.classify(office(n, 1)))[0] for _ in range(WARM_CALLS)]

@@ -19,10 +19,13 @@ solved before (a fresh classifier), and the nodes of the plain grounding.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from credal.classify import Classifier
-from credal.grounding import GroundingOptions, NegativeLabels, ground
-from ontology import default_ontology
+from credal.grounding import ground
+from ontology import Ontology, default_ontology
+from ontology.syntax import DetectionRule
 
 FITS = 0.03
 """An L2U upper bound within this of the published one reproduces it."""
@@ -42,10 +45,18 @@ PUBLISHED = {  # upper bounds; every published lower bound is 0
     "Hallway": (0.020, 0.020, 0.767, 0.767, 0.020, 0.020),
 }
 SWAPPED = {5: 13, 13: 5}
-CONVENTIONS = {
-    "default: a detection sets every other label false": GroundingOptions(),
-    "paper: every label but Board": GroundingOptions(
-        negative_labels=NegativeLabels(spared=("Board",))),
+
+
+def paper_convention(ontology: Ontology) -> Ontology:
+    """The ontology with the paper's rule in place of its own default detection rule:
+    ``detection sets false other labels except Board``."""
+    axioms = [a for a in ontology.axioms if not (isinstance(a, DetectionRule) and a.label is None)]
+    return Ontology.of((*axioms, DetectionRule(None, None, ("Board",))), ontology.iri)
+
+
+CONVENTIONS: dict[str, Callable[[], Ontology]] = {
+    "default: a detection sets every other label false": default_ontology,
+    "paper: every label but Board": lambda: paper_convention(default_ontology()),
 }
 
 
@@ -62,28 +73,46 @@ def described(objects: dict[str, int]) -> str:
                      for label, n in objects.items())
 
 
-def convention_rows(options: GroundingOptions) -> list[dict[str, object]]:
-    ontology = default_ontology()
+@dataclass(frozen=True)
+class Row:
+    """One concept of one datapoint under one convention."""
+
+    datapoint: int
+    objects: str
+    concept: str
+    paper: float
+    swapped: float  # the published figure of the other datapoint of 5 and 13
+    l2u: tuple[float, float]
+    exact: tuple[float, float]
+    source: str
+    nodes: int
+    cpu: float
+
+    def published(self, key: str) -> float:
+        return self.paper if key == "paper" else self.swapped
+
+
+def convention_rows(ontology: Ontology) -> list[Row]:
     rows = []
     for datapoint, objects in DATAPOINTS.items():
         start = time.process_time()
-        exact = Classifier(ontology, options).classify(objects, engine="exact")
+        exact = Classifier(ontology).classify(objects, engine="exact")
         seconds = time.process_time() - start
-        loopy = Classifier(ontology, options).classify(objects)
-        nodes = len(ground(ontology, objects, options, lift=False).network)
+        loopy = Classifier(ontology).classify(objects)
+        nodes = len(ground(ontology, objects, lift=False).network)
         for concept in CONCEPTS:
-            rows.append({
-                "datapoint": datapoint,
-                "objects": described(objects),
-                "concept": concept,
-                "paper": published(datapoint, concept),
-                "swapped": published(SWAPPED.get(datapoint, datapoint), concept),
-                "l2u": loopy.intervals[concept],
-                "exact": exact.intervals[concept],
-                "source": exact.sources[concept],
-                "nodes": nodes,
-                "cpu": seconds,
-            })
+            rows.append(Row(
+                datapoint=datapoint,
+                objects=described(objects),
+                concept=concept,
+                paper=published(datapoint, concept),
+                swapped=published(SWAPPED.get(datapoint, datapoint), concept),
+                l2u=loopy.intervals[concept],
+                exact=exact.intervals[concept],
+                source=exact.sources[concept],
+                nodes=nodes,
+                cpu=seconds,
+            ))
     return rows
 
 
@@ -91,31 +120,33 @@ def interval(bounds: tuple[float, float]) -> str:
     return f"[{bounds[0]:.3f}, {bounds[1]:.3f}]"
 
 
-def print_rows(rows: list[dict[str, object]]) -> None:
-    width = max(len(str(row["objects"])) for row in rows)
+def print_rows(rows: list[Row]) -> None:
+    width = max(len(row.objects) for row in rows)
     print(f"{'dp':>3}  {'objects':<{width}}  {'concept':<9} {'paper':>11}     {'l2u':>14}  "
           f"{'exact':>14}  {'exact-l2u':>9}  {'nodes':>5}  {'cpu s':>5}")
     for row in rows:
-        (_, l2u_high), (_, exact_high) = row["l2u"], row["exact"]
-        mark = "".join("*" for key in ("paper", "swapped") if abs(l2u_high - row[key]) > FITS)
-        source = "" if row["source"] == "exact" else f" ({row['source']})"
-        print(f"{row['datapoint']:>3}  {row['objects']:<{width}}  {row['concept']:<9} "
-              f"[0, {row['paper']:.3f}]{mark:<3}  {interval(row['l2u']):>14}  "
-              f"{interval(row['exact']):>14}{source}  {exact_high - l2u_high:>+9.3f}  "
-              f"{row['nodes']:>5}  {row['cpu']:>5.2f}")
+        l2u_high, exact_high = row.l2u[1], row.exact[1]
+        mark = "".join("*" for key in ("paper", "swapped")
+                       if abs(l2u_high - row.published(key)) > FITS)
+        source = "" if row.source == "exact" else f" ({row.source})"
+        print(f"{row.datapoint:>3}  {row.objects:<{width}}  {row.concept:<9} "
+              f"[0, {row.paper:.3f}]{mark:<3}  {interval(row.l2u):>14}  "
+              f"{interval(row.exact):>14}{source}  {exact_high - l2u_high:>+9.3f}  "
+              f"{row.nodes:>5}  {row.cpu:>5.2f}")
 
 
-def misfits(rows: list[dict[str, object]], key: str) -> list[str]:
-    return [f"{row['datapoint']} {row['concept']} (l2u {row['l2u'][1]:.3f}, paper "
-            f"{row[key]:.3f})" for row in rows if abs(row["l2u"][1] - row[key]) > FITS]
+def misfits(rows: list[Row], key: str) -> list[str]:
+    return [f"{row.datapoint} {row.concept} (l2u {row.l2u[1]:.3f}, paper "
+            f"{row.published(key):.3f})" for row in rows
+            if abs(row.l2u[1] - row.published(key)) > FITS]
 
 
 def main() -> None:
-    print(__doc__.split("\n\n")[0])
+    print((__doc__ or "").split("\n\n")[0])
     print(f"(*: the L2U upper bound is more than {FITS} from the paper's; **: also from the "
           "figure of the other datapoint of 5 and 13)")
-    for name, options in CONVENTIONS.items():
-        rows = convention_rows(options)
+    for name, ontology in CONVENTIONS.items():
+        rows = convention_rows(ontology())
         print()
         print(f"convention {name}")
         print_rows(rows)
@@ -125,13 +156,12 @@ def main() -> None:
               "datapoints 5 and 13 swapped")
         print(f"  not fitting as printed: {', '.join(as_printed) or 'none'}")
         print(f"  not fitting with 5 and 13 swapped: {', '.join(swapped) or 'none'}")
-        gaps = [abs(r["exact"][1] - r["l2u"][1]) for r in rows]
-        worst = max(rows, key=lambda r: abs(r["exact"][1] - r["l2u"][1]))
-        print(f"  exact vs L2U upper bounds: largest gap {max(gaps):.3f} "
-              f"({worst['datapoint']} {worst['concept']}: exact {worst['exact'][1]:.3f}, "
-              f"l2u {worst['l2u'][1]:.3f}); exact classification "
-              f"{min(r['cpu'] for r in rows):.2f}-{max(r['cpu'] for r in rows):.2f} s CPU "
-              "per datapoint")
+        worst = max(rows, key=lambda r: abs(r.exact[1] - r.l2u[1]))
+        cpu = [r.cpu for r in rows]
+        print(f"  exact vs L2U upper bounds: largest gap {abs(worst.exact[1] - worst.l2u[1]):.3f} "
+              f"({worst.datapoint} {worst.concept}: exact {worst.exact[1]:.3f}, "
+              f"l2u {worst.l2u[1]:.3f}); exact classification "
+              f"{min(cpu):.2f}-{max(cpu):.2f} s CPU per datapoint")
     print()
     print("notes: Monitor and Cabinet have identical axioms, so datapoints 5 and 17 must "
           "agree (ours do); the printed 13 agrees with 17 instead, so the printed 5 and 13 "

@@ -1,17 +1,11 @@
 """Classify a place from the objects seen in it: interval probabilities per place concept.
 
-``classify`` grounds the ontology over the place x and its objects (``credal.grounding``),
-runs an inference engine and reads the bounds of every place concept at x. Repeated
-calls are cheap: a ``Classifier`` per (ontology, options) keeps the compiled grounding
-template of every evidence shape (so new counts or likelihoods only rewrite edge counts
-and evidence) with its compiled L2U engine (so new counts only swap the engine's count
-arrays), and the results of recent identical calls (a robot sees the same objects in
-consecutive frames). The exact engine runs on the plain grounding (one individual per
-object), and the parts it solves are kept for later calls.
-
-``classify_concepts`` does the same for arbitrary concept expressions (a query such as
-``Room and not Office``, the exclusive region labels of ``credal.labels``): each becomes
-a fresh place concept of a cached extension of the ontology (``with_query_concepts``).
+``classify`` grounds the ontology over the place and its objects, runs an engine and
+reads the bounds of every place concept. A ``Classifier`` per (ontology, options) keeps
+a compiled template and L2U engine per evidence shape and the results of recent calls;
+the exact engine runs on the plain grounding (one individual per object) and keeps the
+parts it solves for later calls. ``classify_concepts`` asks about any concept
+expressions through a cached extension of the ontology. Why: docs/design.md §2.8-2.10.
 """
 
 from __future__ import annotations
@@ -25,6 +19,7 @@ from functools import lru_cache
 from credal.grounding import (
     EvidenceClass,
     Grounder,
+    GroundingCost,
     GroundingError,
     GroundingOptions,
     Objects,
@@ -66,6 +61,7 @@ __all__ = [
     "GroundingError",
     "GroundingOptions",
     "UnknownObjectError",
+    "classification_cost",
     "classify",
     "classify_concepts",
     "with_query_concepts",
@@ -132,7 +128,8 @@ class Classifier:
         """``seconds``: the exact engine's time (default ``EXACT_SECONDS``, or
         ``AUTO_SECONDS`` for auto)."""
         if engine not in ENGINES:
-            raise ValueError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+            raise InferenceError(
+                f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
         classes = self.grounder.classes(objects)
         key = (engine, seconds, classes)
         with self._lock:
@@ -302,12 +299,35 @@ def classify_concepts(
     given names. A plain place concept name is read off the ontology's own classification;
     any other expression goes through ``with_query_concepts``."""
     options = options or GroundingOptions()
+    extended, read = _asking(ontology, concepts, options)
+    result = classify(extended, objects, options, engine)
+    return replace(result, intervals={key: result.intervals[read[key]] for key in concepts})
+
+
+def _asking(ontology: Ontology, concepts: Mapping[str, Concept], options: GroundingOptions
+            ) -> tuple[Ontology, dict[str, str]]:
+    """The ontology whose place concepts answer ``concepts``, and the place concept that
+    answers each key."""
     places = set(ontology.concepts_under(options.place_root))
     direct = {key: c.name for key, c in concepts.items()
               if isinstance(c, ConceptName) and c.name in places}
     queried = {key: c for key, c in concepts.items() if key not in direct}
     extended, fresh = (with_query_concepts(ontology, queried, options.place_root)
                        if queried else (ontology, {}))
-    result = classify(extended, objects, options, engine)
-    read = direct | fresh
-    return replace(result, intervals={key: result.intervals[read[key]] for key in concepts})
+    return extended, direct | fresh
+
+
+def classification_cost(
+    ontology: Ontology,
+    objects: Objects,
+    concepts: Mapping[str, Concept] | None = None,
+    options: GroundingOptions | None = None,
+    engine: str = "l2u",
+) -> GroundingCost:
+    """Bounds of what ``classify`` (``classify_concepts`` when ``concepts`` are given)
+    compiles for ``objects`` (``credal.grounding.cost``), known before compiling anything;
+    checks the labels as classification does."""
+    options = options or GroundingOptions()
+    target = _asking(ontology, concepts, options)[0] if concepts else ontology
+    grounder = classifier(target, options).grounder
+    return grounder.cost(grounder.classes(objects, lift=engine == "l2u"))

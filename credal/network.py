@@ -1,20 +1,10 @@
 """Binary credal networks: interval CPT nodes and deterministic gates.
 
-A node is a binary variable. A ``CPT`` node has one probability interval per
-configuration of its parents, P(X=1 | u) ∈ [lower[u], upper[u]], each row chosen
-independently of the others (a separately specified credal set; strong
-independence between nodes). Rows are indexed row-major over the parents in the
-order given, the last parent varying fastest, as in the UAI format.
-
-``AND``/``OR``/``NOT`` nodes are deterministic gates; their messages have closed
-forms, so an n-ary gate is never enumerated over its 2^n parent states.
-
-Lifting: individuals with identical evidence are interchangeable, so grounding
-keeps one copy and records counts on edges instead of copying nodes:
-``Parent.multiplicity`` is how many independent copies of the parent a gate reads
-(an ∃ over 1000 identical objects is one parent with multiplicity 1000), and
-``Parent.fanout`` is how many copies of the child each copy of the parent feeds
-(its λ message counts that many times). Only gates read multiplicities > 1.
+A ``CPT`` node has one interval P(X=1 | u) ∈ [lower[u], upper[u]] per parent
+configuration, rows row-major with the last parent fastest (as in UAI files), each row
+chosen independently; ``AND``/``OR``/``NOT`` are gates. Lifted edges carry
+``Parent.multiplicity`` and ``Parent.fanout``. The semantics and lifting:
+docs/design.md §1.5, §2.6, §3.
 """
 
 from __future__ import annotations
@@ -24,9 +14,16 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
+import numpy.typing as npt
+
+from credal.errors import CredalError
+from ontology.errors import InputError, InternalError
+
+FloatArray = npt.NDArray[np.float64]
+"""Probabilities: CPT rows, bounds."""
 
 
-class NetworkError(ValueError):
+class NetworkError(CredalError, InputError):
     """A network that is not a valid binary credal network; the message names the node."""
 
 
@@ -53,12 +50,19 @@ class Node:
     name: str
     kind: Kind
     parents: tuple[Parent, ...] = ()
-    lower: np.ndarray | None = None
-    upper: np.ndarray | None = None
+    lower: FloatArray | None = None
+    upper: FloatArray | None = None
 
     @property
     def parent_indices(self) -> tuple[int, ...]:
         return tuple(p.node for p in self.parents)
+
+    @property
+    def rows(self) -> tuple[FloatArray, FloatArray]:
+        """``(lower, upper)`` of a CPT node; asking a gate is a bug."""
+        if self.lower is None or self.upper is None:
+            raise InternalError(f"node {self.name!r}: a {self.kind.name} node has no CPT rows")
+        return self.lower, self.upper
 
 
 @dataclass
@@ -162,11 +166,14 @@ class Evidence:
     hard: Mapping[int | str, int] = field(default_factory=dict)
     soft: Mapping[int | str, tuple[float, float]] = field(default_factory=dict)
 
-    def resolved(self, network: CredalNetwork) -> Evidence:
+    def resolved(self, network: CredalNetwork) -> ResolvedEvidence:
         """The same evidence keyed by node index, checked against the network."""
 
         def key(k: int | str) -> int:
-            i = network.index(k) if isinstance(k, str) else int(k)
+            try:
+                i = network.index(k) if isinstance(k, str) else int(k)
+            except KeyError as error:
+                raise NetworkError(f"evidence on node {k!r}, which does not exist") from error
             if not 0 <= i < len(network):
                 raise NetworkError(f"evidence on node {k!r}, which does not exist")
             return i
@@ -182,7 +189,15 @@ class Evidence:
                     f"soft evidence on {network.nodes[i].name}: likelihood ratio "
                     f"[{a}, {b}] must satisfy 0 <= lower <= upper"
                 )
-        return Evidence(hard, soft)
+        return ResolvedEvidence(hard, soft)
+
+
+@dataclass(frozen=True)
+class ResolvedEvidence:
+    """``Evidence`` keyed by node index and checked against one network: what engines read."""
+
+    hard: Mapping[int, int]
+    soft: Mapping[int, tuple[float, float]]
 
 
 @dataclass(frozen=True)
@@ -190,8 +205,8 @@ class Result:
     """Bounds of P(X=1 | evidence) for every node, with how the engine got them."""
 
     network: CredalNetwork = field(repr=False)
-    lower: np.ndarray
-    upper: np.ndarray
+    lower: FloatArray
+    upper: FloatArray
     engine: str
     converged: bool = True
     sweeps: int = 0

@@ -1,4 +1,4 @@
-"""The Rao-Blackwellized particle filter over topologies (DESIGN.md section 6).
+"""The Rao-Blackwellized particle filter over topologies (docs/design.md section 6).
 
 Each particle samples the topology (which loop closures are true); given it, the poses
 are Gaussian (``mapping.gaussian``) and region labels Dirichlet, so those are exact per particle.
@@ -55,9 +55,12 @@ import numpy as np
 
 from credal.objects import ObjectEvidence
 from mapping import regions
+from mapping.closure_validation import LoopClosureValidator, measurement_in_data
+from mapping.errors import MapInputError
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
-from mapping.labels import LabelPrior, Objects, counts_of, sightings_of
+from mapping.label_prior import LabelPrior, Objects, counts_of, sightings_of
+from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
 from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
 from mapping.proposals import (
     Proposal,
@@ -71,7 +74,6 @@ from mapping.resampling import (
     normalized,
     systematic_indices,
 )
-from mapping.validation import LoopClosureValidator, measurement_in_data
 
 ANCHOR_SIGMAS = (1e-3, 1e-3, 1e-4)
 CHI2_3DOF_999 = 16.266
@@ -85,8 +87,8 @@ class FilterSettings:
     proposals: int = 5
     semantic_weight: float = 0.3
     min_gap: int = 2
-    odometry_sigma_floor: tuple[float, float, float] = (0.05, 0.05, 0.02)
-    odometry_sigma_per_metre: tuple[float, float, float] = (0.05, 0.05, 0.03)
+    odometry_sigma_floor: tuple[float, float, float] = ODOMETRY_SIGMA_FLOOR
+    odometry_sigma_per_metre: tuple[float, float, float] = ODOMETRY_SIGMA_PER_METRE
     gate: float = CHI2_3DOF_999
     prior_same_place: float = 0.2
     detection_rate: float = 0.8
@@ -97,11 +99,11 @@ class FilterSettings:
 
     def __post_init__(self) -> None:
         if self.particles < 1 or self.proposals < 0 or self.min_gap < 1:
-            raise ValueError("particles >= 1, proposals >= 0 and min_gap >= 1 are required")
+            raise MapInputError("particles >= 1, proposals >= 0 and min_gap >= 1 are required")
         for name in ("semantic_weight", "prior_same_place", "detection_rate",
                      "false_match_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+                raise MapInputError(f"{name} must be in [0, 1], got {getattr(self, name)}")
 
 
 @dataclass(frozen=True)
@@ -146,11 +148,11 @@ class ParticleFilter:
         the counts are kept in ``frames``: the likelihoods live on in the regions."""
         node = len(self.frames)
         if frame.index != node:
-            raise ValueError(f"frame index {frame.index} out of order: expected {node}")
+            raise MapInputError(f"frame index {frame.index} out of order: expected {node}")
         if detections is not None and counts_of(sightings_of(detections)) != counts_of(
                 sightings_of(frame.objects)):
-            raise ValueError(f"frame {frame.index}: detections {list(detections)} do not "
-                             f"count as its objects {frame.objects}")
+            raise MapInputError(f"frame {frame.index}: detections {list(detections)} do not "
+                                f"count as its objects {frame.objects}")
         objects: Objects = frame.objects if detections is None else detections
         # asks the prior source first: objects it refuses leave the filter untouched
         node_labels = self.label_prior.point(objects)
@@ -191,9 +193,8 @@ class ParticleFilter:
 
     def _odometry_sigmas(self, motion: gtsam.Pose2) -> Pose:
         length = float(np.hypot(motion.x(), motion.y()))
-        floor, rate = self.settings.odometry_sigma_floor, self.settings.odometry_sigma_per_metre
-        x, y, theta = (f + r * length for f, r in zip(floor, rate, strict=True))
-        return (x, y, theta)
+        return odometry_sigmas(self.settings.odometry_sigma_floor,
+                               self.settings.odometry_sigma_per_metre, length)
 
     # -- one particle: its proposals and their chances --------------------------------
     def _close_loops(

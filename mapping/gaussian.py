@@ -1,29 +1,11 @@
 """The Gaussian over a state's poses as the filter reads it: a linear system, updated
 exactly one factor at a time, re-anchored on iSAM2 now and then (``mapping.solver``).
 
-A ``PoseGaussian`` is the linearisation point (x, y, θ per node), the solution δ of the
-linear system (the estimate is the point retracted by δ, as iSAM2's is), every node's
-marginal covariance, the covariance columns (``mapping.covariance``) and the whitened
-Jacobian of every factor. It is immutable: each update makes a new one, so states that
-share a history share its Gaussians.
-
-* a new node y joined by odometry to x: in the linear system y = F x + noise, so the
-  old nodes' marginals and δ stay and y gets F Σ_x Fᵀ + Q and F δ_x + H_y^{-1} r, where
-  [H_x, H_y] and r are the factor's whitened Jacobian and right-hand side;
-* a loop closure: the rank-3 Kalman update of every marginal and every δ from the
-  columns of its two nodes (``ClosureUpdate``);
-* ``synced``: the linearisation point and δ of an iSAM2 that holds the same factors,
-  which relinearises where the solution moved (the covariance is kept).
-
-Each factor is linearised once, at the point current when it arrives: at a new node's
-initial estimate, at the closure's nodes' current points. The covariance is therefore
-that of the first-estimate Jacobians (the FEJ approximation of filtering SLAM), not
-relinearised with the mean; it is exact for those Jacobians, positive definite by
-construction, and costs O(nodes) per update instead of a Bayes-tree pass (about 80 ms
-at 1000 nodes) every time iSAM2 relinearises. The filter uses it for proposals
-(where any information is allowed) and for the measurement gate's innovation, where
-the linearisation error is that of the relative pose of two nodes whose Jacobians
-changed only by the change of their relative heading.
+A ``PoseGaussian`` (immutable) is the linearisation point, the solution δ, every node's
+marginal covariance, the covariance columns (``mapping.covariance``) and every factor's
+whitened Jacobian. A new node is one exact Gaussian step, a loop closure the rank-3
+Kalman update (``ClosureUpdate``), ``synced`` takes an iSAM2's point and δ. The updates
+and the first-estimate Jacobians: docs/design.md §6.9.
 """
 
 from __future__ import annotations
@@ -40,6 +22,7 @@ from mapping.covariance import (
 )
 from mapping.geometry import retract
 from mapping.update import PoseUpdate
+from ontology.errors import InternalError
 
 LinearFactor = tuple[tuple[int, ...], np.ndarray]
 """A factor of the linear system: its keys and its whitened Jacobian (3 x 3 per key)."""
@@ -132,8 +115,8 @@ class PoseGaussian:
         if new_node is None:
             return self._after_closure(update)
         if new_node != self.node_count:
-            raise ValueError(f"update {update} adds node {new_node}, expected "
-                             f"{self.node_count}")
+            raise InternalError(f"update {update} adds node {new_node}, expected "
+                                f"{self.node_count}")
         if update.second is None:
             return self._after_prior(update)
         return self._after_odometry(update)
@@ -144,22 +127,23 @@ class PoseGaussian:
         point = gtsam.utilities.extractPose2(isam.getLinearizationPoint())
         delta = isam.getDelta().vector().reshape(-1, POSE_DIM)
         if point.shape != self.point.shape or delta.shape != self.delta.shape:
-            raise ValueError(f"iSAM2 holds {len(point)} nodes, the Gaussian "
-                             f"{self.node_count}")
+            raise InternalError(f"iSAM2 holds {len(point)} nodes, the Gaussian "
+                                f"{self.node_count}")
         return PoseGaussian(point, self.columns, self.factors, delta, self.marginals)
 
     def _linearised(self, update: PoseUpdate, point: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray]:
         """The update's factor linearised at ``point``: (whitened Jacobian, rhs)."""
         values = gtsam.Values()
-        for key in {update.first} | ({update.second} - {None}):
+        keys = (update.first,) if update.second is None else (update.first, update.second)
+        for key in keys:
             values.insert(key, gtsam.Pose2(*point[key]))
         jacobian, rhs = update.factor().linearize(values).jacobian()
         return jacobian, rhs
 
     def _after_prior(self, update: PoseUpdate) -> PoseGaussian:
         if self.node_count != 0:
-            raise ValueError(f"a prior on node {update.first} of a map with nodes")
+            raise InternalError(f"a prior on node {update.first} of a map with nodes")
         assert update.initial is not None
         point = np.array([update.initial], dtype=float)
         jacobian, rhs = self._linearised(update, point)
@@ -191,7 +175,7 @@ class PoseGaussian:
         a, b = update.first, update.second
         assert b is not None
         if max(a, b) >= self.node_count:
-            raise ValueError(f"loop closure {a} -> {b} in a map of {self.node_count} nodes")
+            raise InternalError(f"loop closure {a} -> {b} in a map of {self.node_count} nodes")
         jacobian, rhs = self._linearised(update, self.point)
         closure = ClosureUpdate(self.columns, a, b, jacobian, rhs,
                                 np.r_[self.node_delta(a), self.node_delta(b)])

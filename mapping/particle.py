@@ -37,7 +37,7 @@ import gtsam
 import numpy as np
 
 from mapping.gaussian import PoseGaussian, read_only
-from mapping.labels import Sightings
+from mapping.label_prior import Sightings
 from mapping.solver import PoseSolver
 from mapping.update import PoseUpdate
 
@@ -49,12 +49,8 @@ class Region:
     """A group of nodes believed to be one room or hallway.
 
     ``alpha`` is the credal part of the Dirichlet over labels: the IDM prior share s/K
-    plus, for every node, the pseudo-counts its objects' credal prior adds
-    (``LabelPrior.evidence``). Each
-    stop is one soft observation of the region's label, so one spurious chair among ten
-    hallway stops is outvoted, where classifying the union of the region's objects would
-    let it rule out Hallway (the ontology says hallways contain no interior objects).
-    Revisits of one place count again: stops are treated as independent observations.
+    plus the pseudo-counts of the classification of the region's objects, all of its
+    stops' objects classified as one place (``LabelPrior.evidence``; docs/design.md §5.5).
 
     ``objects`` holds, per concept, the largest count seen at any one node of the region:
     without object identities, the largest simultaneous count is the best guess of how
@@ -64,7 +60,7 @@ class Region:
     stop's per-instance likelihood bounds (None for a sure instance); a concept absent
     from it was seen surely, so counts-only maps leave it empty (``sightings``).
 
-    ``language`` holds the pseudo-counts language adds (``mapping.language_evidence``);
+    ``language`` holds the pseudo-counts language adds (``mapping.language_anchoring``);
     the region's Dirichlet is ``dirichlet = alpha + language``: the credal prior part,
     which grows with the stops, plus the language part, which is replaced whenever the
     language model sends its evidence again.
@@ -178,7 +174,7 @@ class MapState:
         self._derived_from_regions.clear()
 
     def after(self, update: PoseUpdate,
-              prepare: Callable[[MapState], None] | None = None) -> MapState:
+              prepare: Callable[[MapState], object] | None = None) -> MapState:
         """The state one more update leads to, the same object for every particle of
         this state; new ones are lazy and get ``prepare(child)`` once (the filter merges
         regions there). A loop closure is recorded in ``loop_closures``."""

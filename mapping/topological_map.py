@@ -5,22 +5,23 @@ randomness comes from the constructor's ``seed``, so replaying the same observat
 the same order rebuilds the same state (the service stores observations, not particles).
 ``snapshot``/``restore`` save and load that state (``mapping.snapshot``, JSON), so a
 replay can start from a snapshot instead; ``set_language_evidence`` adds what the
-language model says about regions (``mapping.language_evidence``).
+language model says about regions (``mapping.language_anchoring``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from credal.objects import ObjectEvidence
 from mapping import posterior, snapshot
+from mapping.closure_validation import LoopClosureValidator, measurement_in_data
+from mapping.errors import MapInputError
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
-from mapping.labels import (
+from mapping.label_prior import (
     LabelPrior,
     Objects,
     PriorSource,
@@ -28,12 +29,8 @@ from mapping.labels import (
     query_of,
     sightings_of,
 )
-from mapping.language_evidence import AnchoredEvidence, anchor, apply_language
+from mapping.language_anchoring import AnchoredEvidence, LabelEvidence, anchor, apply_language
 from mapping.particle import Particle, distinct_states
-from mapping.validation import LoopClosureValidator, measurement_in_data
-
-if TYPE_CHECKING:
-    from mapping.language.evidence import LabelEvidence
 
 
 @dataclass(frozen=True)
@@ -47,6 +44,9 @@ class RegionSummary:
     evidence: Objects
     """The region's objects as its credal prior was asked about them: counts when every
     detection was sure, else one ``ObjectEvidence`` per instance with its likelihood."""
+    credal: dict[str, float]
+    """The credal part of the region's Dirichlet in the most probable map: what its
+    objects say, without language (what language weighs its descriptions against)."""
 
     @property
     def label(self) -> str:
@@ -114,7 +114,7 @@ class TopologicalMap:
 
         Region ids are those ``regions()`` reports now; each item is anchored to that
         region's nodes and, in every particle, counts for the region(s) holding them
-        (``mapping.language_evidence``). ValueError for an unknown region or label, and
+        (``mapping.language_anchoring``). ValueError for an unknown region or label, and
         then nothing changes.
         """
         region_nodes = {summary.id: summary.nodes for summary in self.regions()}
@@ -142,13 +142,17 @@ class TopologicalMap:
         region's label less than a sure one), measured poses relative to older stops,
         optionally the image."""
         index = self.node_count
-        detections = None if isinstance(objects, Mapping) else _checked_detections(objects)
+        detections: tuple[ObjectEvidence, ...] | None = None
+        if isinstance(objects, Mapping):
+            counts = _checked_objects(objects)
+        else:
+            detections = _checked_detections(objects)
+            counts = counts_of(sightings_of(detections))
         frame = Frame(
             index=index,
             timestamp=float(index if timestamp is None else timestamp),
             odometry=_checked_pose(odometry),
-            objects=_checked_objects(objects) if detections is None
-            else counts_of(sightings_of(detections)),
+            objects=counts,
             relative=_checked_measurements(relative_measurements or (), index),
             image=image,
         )
@@ -194,7 +198,8 @@ class TopologicalMap:
             RegionSummary(region.id, tuple(region.nodes), dict(region.objects),
                           self._named(np.mean(summary.node_labels[region.nodes], axis=0)),
                           query_of({name: instances for name, instances
-                                    in region.sightings.items() if instances}))
+                                    in region.sightings.items() if instances}),
+                          self._named(region.alpha))
             for region in sorted(summary.best.regions.values(), key=lambda r: r.id)
         ]
 
@@ -254,7 +259,7 @@ class TopologicalMap:
     def render_png(self) -> bytes:
         from mapping.render import render_png
 
-        return render_png(self)
+        return render_png(self.labels, self.poses(), self.loop_closures(), self.regions())
 
     def _named(self, distribution: np.ndarray) -> dict[str, float]:
         return {label: float(p) for label, p in zip(self.labels, distribution, strict=True)}
@@ -272,16 +277,16 @@ class _Posterior:
 def _checked_pose(pose: Sequence[float]) -> Pose:
     values = tuple(float(v) for v in pose)
     if len(values) != 3 or not all(np.isfinite(values)):
-        raise ValueError(f"odometry must be three finite numbers (x, y, theta), got {pose!r}")
-    return values  # type: ignore[return-value]
+        raise MapInputError(f"odometry must be three finite numbers (x, y, theta), got {pose!r}")
+    return values
 
 
 def _checked_objects(objects: Mapping[str, int]) -> dict[str, int]:
     checked = {}
     for name, count in objects.items():
         if not isinstance(name, str) or int(count) != count or count < 0:
-            raise ValueError(f"object {name!r}: count must be a non-negative integer, "
-                             f"got {count!r}")
+            raise MapInputError(f"object {name!r}: count must be a non-negative integer, "
+                                f"got {count!r}")
         checked[name] = int(count)
     return checked
 
@@ -289,12 +294,12 @@ def _checked_objects(objects: Mapping[str, int]) -> dict[str, int]:
 def _checked_detections(detections: Sequence[ObjectEvidence]) -> tuple[ObjectEvidence, ...]:
     for i, detection in enumerate(detections):
         if not isinstance(detection, ObjectEvidence) or not isinstance(detection.label, str):
-            raise ValueError(f"detection {i}: expected an ObjectEvidence, got {detection!r}")
+            raise MapInputError(f"detection {i}: expected an ObjectEvidence, got {detection!r}")
         bounds = detection.likelihood
         if bounds is not None and not (
                 len(bounds) == 2 and all(np.isfinite(bounds)) and 0 <= bounds[0] <= bounds[1]):
-            raise ValueError(f"detection {i} ({detection.label!r}): likelihood must be two "
-                             f"finite numbers 0 <= lower <= upper, got {bounds!r}")
+            raise MapInputError(f"detection {i} ({detection.label!r}): likelihood must be two "
+                                f"finite numbers 0 <= lower <= upper, got {bounds!r}")
     return tuple(detections)
 
 
@@ -303,9 +308,9 @@ def _checked_measurements(
 ) -> tuple[RelativeMeasurement, ...]:
     for m in measurements:
         if not 0 <= m.target < index:
-            raise ValueError(f"relative measurement to frame {m.target}: only frames "
-                             f"0..{index - 1} exist before frame {index}")
+            raise MapInputError(f"relative measurement to frame {m.target}: only frames "
+                                f"0..{index - 1} exist before frame {index}")
         if any(s <= 0 for s in m.sigmas):
-            raise ValueError(f"relative measurement to frame {m.target}: sigmas must be "
-                             f"positive, got {m.sigmas}")
+            raise MapInputError(f"relative measurement to frame {m.target}: sigmas must be "
+                                f"positive, got {m.sigmas}")
     return tuple(measurements)

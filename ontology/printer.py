@@ -1,14 +1,10 @@
-"""The canonical printer of the CRALC text format (the parser lives in ``ontology.text``).
+"""The canonical printer of the CRALC text format's concepts, intervals and axioms (the
+parser, and ``dumps`` of a whole ontology, live in ``ontology.text``).
 
-Output is plain ASCII and deterministic: the ``ontology`` header, one ``concept`` and one
-``role`` declaration, the ``type`` declarations, then every other axiom in the ontology's
-order. Parentheses appear only where precedence needs them, except that a conjunction
-directly inside a conjunction (or a disjunction inside a disjunction) keeps them: the
-tree ``And(A, And(B, C))`` must not come back flattened as ``And(A, B, C)``. Floats are
-printed with ``repr``, the shortest text that reads back as the same float.
-
-This module has no dependency on lark, so validation can print concepts in its messages
-without loading the parser.
+Plain ASCII, deterministic; parentheses only where precedence needs them, and around a
+conjunction directly inside a conjunction (or a disjunction inside a disjunction), so
+the tree comes back as it was; floats by ``repr``. No dependency on lark, so validation
+can print concepts without loading the parser.
 """
 
 from __future__ import annotations
@@ -16,7 +12,6 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
-from ontology.model import Ontology
 from ontology.syntax import (
     And,
     Axiom,
@@ -25,15 +20,18 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Top,
     TypeDeclaration,
 )
@@ -44,6 +42,16 @@ KEYWORDS = frozenset(
      "only", "top", "bottom", "in", "P"}
 )
 
+#: Words of the grounding declarations (``place root X``, ``detection of L sets false
+#: other labels except M``, ...). They are keywords only where such a declaration has
+#: them, so roles and types may still be named ``place`` or ``object``; a concept may not,
+#: because a concept name can start a statement (``place sub X``) or sit where ``other``
+#: and ``nothing`` may.
+GROUNDING_WORDS = frozenset(
+    {"place", "object", "root", "detector", "region", "labels", "detection", "of", "sets",
+     "false", "other", "except", "nothing"}
+)
+
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _IRI = re.compile(r"[^<>\s]*")
 _LINE_WIDTH = 100
@@ -52,9 +60,11 @@ _LINE_WIDTH = 100
 _OR, _AND, _PREFIX, _ATOM = 1, 2, 3, 4
 
 
-def is_name(text: str) -> bool:
-    """Whether ``text`` can be written as a concept, role or type name in the text format."""
-    return _NAME.fullmatch(text) is not None and text not in KEYWORDS
+def is_name(text: str, kind: str = "concept") -> bool:
+    """Whether ``text`` can be written as a name of ``kind`` (concept, role or type) in the
+    text format."""
+    reserved = KEYWORDS | GROUNDING_WORDS if kind == "concept" else KEYWORDS
+    return _NAME.fullmatch(text) is not None and text not in reserved
 
 
 def is_iri(text: str) -> bool:
@@ -123,7 +133,22 @@ def format_axiom(axiom: Axiom) -> str:
             return f"P({name}{condition}) in {format_interval(interval)}"
         case RoleAssessment(role=role, interval=interval):
             return f"P({role}) in {format_interval(interval)}"
+        case RootDeclaration(kind=kind, name=name):
+            return f"{kind} root {name}"
+        case LabelDeclaration(kind=kind, names=names):
+            return _listing(f"{kind} labels ", names)
+        case DetectionRule():
+            return _detection_rule(axiom)
     raise TypeError(f"not an axiom: {axiom!r}")
+
+
+def _detection_rule(axiom: DetectionRule) -> str:
+    head = "detection" + (f" of {axiom.label}" if axiom.label is not None else "") + " sets false "
+    if axiom.sets_false is None:
+        if not axiom.keeps:
+            return head + "other labels"
+        return _listing(head + "other labels except ", axiom.keeps)
+    return _listing(head, axiom.sets_false) if axiom.sets_false else head + "nothing"
 
 
 def _wrapped(head: str, body: Concept) -> str:
@@ -147,23 +172,3 @@ def _listing(head: str, names: Sequence[str]) -> str:
             lines.append("    ")
         lines[-1] += item + " "
     return "\n".join(line.rstrip() for line in lines)
-
-
-def dumps(ontology: Ontology) -> str:
-    """The whole canonical text: header, declarations, types, axioms, one per line."""
-    if ontology.iri is not None and not is_iri(ontology.iri):
-        raise ValueError(f"IRI {ontology.iri!r} cannot be written in an ontology header")
-    header = [f"ontology <{ontology.iri}>"] if ontology.iri is not None else []
-    declarations = []
-    if ontology.concepts:
-        declarations.append(format_axiom(ConceptDeclaration(ontology.concepts)))
-    if ontology.roles:
-        declarations.append(format_axiom(RoleDeclaration(ontology.roles)))
-    types = [format_axiom(t) for t in ontology.types.values()]
-    statements = [
-        format_axiom(a)
-        for a in ontology.axioms
-        if not isinstance(a, ConceptDeclaration | RoleDeclaration | TypeDeclaration)
-    ]
-    blocks = (header, declarations, types, statements)
-    return "\n\n".join("\n".join(block) for block in blocks if block) + "\n"

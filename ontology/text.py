@@ -10,6 +10,12 @@ A file is a sequence of statements in any order, ``#`` comments to end of line::
     Table sub Object                              # an inclusion
     P(Table | Object) in [0.2, 0.8]               # a probabilistic inclusion
     Desk equiv Table and some near.Chair          # a definition
+    place root Environment                        # grounding roles (ontology.grounding)
+    object root Object
+    detector labels Table, Chair
+    region labels Office, Hallway
+    detection sets false other labels             # what a detection says of other labels
+    detection of Chair sets false nothing
 
 Operators, loosest first: ``or``, ``and``, then the prefix operators ``not``, ``some r.``,
 ``only r.`` (so ``some r.A and B`` is ``(some r.A) and B``); ``top`` and ``bottom``. The
@@ -17,29 +23,31 @@ Unicode symbols ⊑ ≡ ⊓ ⊔ ¬ ∃ ∀ ⊤ ⊥ ∈ may replace ``sub equiv a
 bottom in``.
 
 Parsing is a lark LALR grammar with positions on every node, so validation reports
-``file:line:col``. ``P(x) in [a, b]`` is a role assessment when ``x`` is declared as a
-role (declarations may come after the use), else a prior. Printing (``dumps``) is
-canonical and lives in ``ontology.printer``.
+``file:line:col``; ``ontology.parsing`` feeds it tokens, words its syntax errors and
+resynchronises after one, so a file reports all of them. ``P(x) in [a, b]`` is a role
+assessment when ``x`` is declared as a role (declarations may come after the use), else a
+prior. Printing (``dumps``) is canonical, each concept and axiom printed by
+``ontology.printer``.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from lark import Lark, Token, Transformer, Tree, UnexpectedCharacters, UnexpectedInput, v_args
-from lark.lexer import TerminalDef
+from lark import Lark, Token, Transformer, Tree, v_args
 from lark.tree import Meta
 
-from ontology.atomic import replace_atomically
-from ontology.errors import Diagnostic, OntologyFormatError
+from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
+from ontology.files import replace_atomically
 from ontology.model import Ontology
-from ontology.printer import dumps
+from ontology.parsing import IRI_PATTERN, NAME_PATTERN, NUMBER_PATTERN, parse_tokens
+from ontology.printer import format_axiom, is_iri
 from ontology.syntax import (
+    GROUNDING_DECLARATIONS,
     And,
     Axiom,
     Bottom,
@@ -47,28 +55,42 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Span,
     Top,
     TypeDeclaration,
 )
 
-__all__ = ["dumps", "parse", "parse_concept", "read", "write"]
+__all__ = ["MAX_CONCEPT_DEPTH", "MAX_CONCEPT_SIZE", "dumps", "parse", "parse_concept", "read",
+           "write"]
+
+#: Most operators nested inside one another in one concept expression. Grounding,
+#: printing and comparing an expression recurse once per level: 32 is far beyond what a
+#: person writes and keeps those walks a small fraction of the recursion limit.
+MAX_CONCEPT_DEPTH = 32
+#: Most names and operators in one concept expression; a longer one is generated, not
+#: written, and every one of its parts is grounded once per individual.
+MAX_CONCEPT_SIZE = 1024
 
 _GRAMMAR = r"""
-start: _statement*
+statement: _statement
 concept_only: concept
 
 _statement: header | concept_declaration | role_declaration | type_declaration
           | inclusion | definition | probability
+          | place_root | object_root | detector_labels | region_labels
+          | default_negatives | label_negatives
 
 header: "ontology" IRI
 concept_declaration: "concept" _names
@@ -80,6 +102,18 @@ inclusion: concept _sub concept
 definition: concept _equiv concept
 probability: "P" "(" concept ["|" concept] ")" _in interval
 interval: "[" NUMBER "," NUMBER "]"
+
+place_root: "place" "root" NAME
+object_root: "object" "root" NAME
+detector_labels: "detector" "labels" _names
+region_labels: "region" "labels" _names
+default_negatives: "detection" "sets" "false" _negated
+label_negatives: "detection" "of" detected "sets" "false" _negated
+detected: _names
+_negated: listed_labels | other_labels | no_labels
+listed_labels: _names
+other_labels: "other" "labels" ("except" _names)?
+no_labels: "nothing"
 
 ?concept: conjunction
         | conjunction (_or conjunction)+ -> disjunction
@@ -105,43 +139,43 @@ _top: "top" | "⊤"
 _bottom: "bottom" | "⊥"
 _in: "in" | "∈"
 
-NAME: /[A-Za-z_][A-Za-z0-9_]*/
-NUMBER: /-?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?/
-IRI: /<[^<>\s]*>/
-COMMENT: /#[^\n]*/
-
-%import common.WS
-%ignore WS
-%ignore COMMENT
-"""
-
-# How terminals read in "expected one of: ..." (string keywords read as themselves).
-_TERMINAL_WORDS = {
-    "NAME": "a name",
-    "NUMBER": "a number",
-    "IRI": "an IRI in <...>",
-    "$END": "end of input",
-}
+NAME: /{name}/
+NUMBER: /{number}/
+IRI: /{iri}/
+""".replace("{name}", NAME_PATTERN).replace("{number}", NUMBER_PATTERN).replace(
+    "{iri}", IRI_PATTERN)
 
 
 @cache
 def _parser() -> Lark:
-    # One parser for files and one start symbol for lone concept expressions (queries).
+    # One start symbol for a statement of a file, one for a lone concept expression
+    # (queries).
+    # Its tables only: tokens come from ontology.parsing, which knows the soft keywords.
     return Lark(_GRAMMAR, parser="lalr", lexer="basic", propagate_positions=True,
                 maybe_placeholders=True,
-                start=["start", "concept_only"])
+                start=["statement", "concept_only"])
 
 
 def parse(text: str, source: str = "<string>") -> Ontology:
     """Parse the text of an ontology; ``source`` names it in error messages."""
-    with _nesting_guard(source):
-        tree = _parse_tree(text, source, "start")
-        builder = _Builder(source)
-        statements = builder.transform(tree).children
-        axioms, iri = _resolve(statements, builder.diagnostics)
-        if builder.diagnostics:
-            raise OntologyFormatError(builder.diagnostics)
-        return Ontology(tuple(axioms), iri)
+    trees, diagnostics = parse_tokens(_parser(), text, source, "statement", recover=True)
+    builder = _Builder(source)
+    statements = []
+    for tree in trees:
+        oversized = _oversized_concepts(tree, source)
+        diagnostics += oversized
+        if not oversized:
+            statements.append(builder.transform(tree).children[0])
+    axioms, iri = _resolve(statements, builder.diagnostics)
+    diagnostics += builder.diagnostics
+    if diagnostics:
+        raise OntologyFormatError(sorted(diagnostics, key=_position))
+    return Ontology(tuple(axioms), iri)
+
+
+def _position(diagnostic: Diagnostic) -> tuple[int, int]:
+    span = diagnostic.span
+    return (span.line, span.column) if span is not None else (0, 0)
 
 
 def parse_concept(text: str, source: str = "<query>") -> Concept:
@@ -149,21 +183,14 @@ def parse_concept(text: str, source: str = "<query>") -> Concept:
 
     Only syntax is checked: whether the names exist depends on the ontology it is used with.
     """
-    with _nesting_guard(source):
-        tree = _parse_tree(text, source, "concept_only")
-        return _Builder(source).transform(tree).children[0]
-
-
-@contextmanager
-def _nesting_guard(source: str) -> Iterator[None]:
-    """Tree building and validation recurse once per nesting level: turn the RecursionError
-    of absurdly deep input (``not not not ...`` thousands of times) into a clear error."""
-    try:
-        yield
-    except RecursionError as error:
-        raise OntologyFormatError(
-            [Diagnostic(None, f"{source}: concept expression nested too deeply")]
-        ) from error
+    trees, diagnostics = parse_tokens(_parser(), text, source, "concept_only", recover=False)
+    if not diagnostics:
+        diagnostics = _oversized_concepts(trees[0], source)
+    if diagnostics:
+        raise OntologyFormatError(diagnostics)
+    concept = _Builder(source).transform(trees[0]).children[0]
+    assert isinstance(concept, Concept), "the concept_only rule builds one concept"
+    return concept
 
 
 def read(path: str | os.PathLike[str]) -> Ontology:
@@ -187,6 +214,43 @@ def read(path: str | os.PathLike[str]) -> Ontology:
     return parse(text, source=str(path))
 
 
+def dumps(ontology: Ontology) -> str:
+    """The whole canonical text, one statement per line: the ``ontology`` header, one
+    ``concept`` and one ``role`` declaration, the ``type`` declarations, the grounding
+    declarations (roots, labels, then the default rule of negative labels before those of
+    single labels), then every other axiom in the ontology's order."""
+    if ontology.iri is not None and not is_iri(ontology.iri):
+        raise OntologyError([Diagnostic(
+            None, f"IRI {ontology.iri!r} cannot be written in an ontology header")])
+    header = [f"ontology <{ontology.iri}>"] if ontology.iri is not None else []
+    declarations = []
+    if ontology.concepts:
+        declarations.append(format_axiom(ConceptDeclaration(ontology.concepts)))
+    if ontology.roles:
+        declarations.append(format_axiom(RoleDeclaration(ontology.roles)))
+    types = [format_axiom(t) for t in ontology.types.values()]
+    grounding = [format_axiom(a) for a in _grounding_in_order(ontology)]
+    skipped = (ConceptDeclaration, RoleDeclaration, TypeDeclaration, *GROUNDING_DECLARATIONS)
+    statements = [format_axiom(a) for a in ontology.axioms if not isinstance(a, skipped)]
+    blocks = (header, declarations, types, grounding, statements)
+    return "\n\n".join("\n".join(block) for block in blocks if block) + "\n"
+
+
+def _grounding_in_order(ontology: Ontology) -> list[Axiom]:
+    def rank(axiom: Axiom) -> int:
+        match axiom:
+            case RootDeclaration(kind=kind):
+                return 0 if kind == "place" else 1
+            case LabelDeclaration(kind=kind):
+                return 2 if kind == "detector" else 3
+            case DetectionRule(label=label):
+                return 4 if label is None else 5
+        return 6
+
+    declared = [a for a in ontology.axioms if isinstance(a, GROUNDING_DECLARATIONS)]
+    return sorted(declared, key=rank)
+
+
 def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:
     """Write ``dumps(ontology)`` to ``path`` atomically: readers see the old or the new file,
     never half of one."""
@@ -194,49 +258,51 @@ def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:
 
 
 # ---------------------------------------------------------------------------
-# Syntax errors
+# Concept sizes (checked before anything recurses over a tree)
 # ---------------------------------------------------------------------------
 
 
-def _parse_tree(text: str, source: str, start: str) -> Tree:
-    try:
-        return _parser().parse(text, start=start)
-    except UnexpectedInput as error:
-        raise OntologyFormatError([_syntax_diagnostic(error, text, source)]) from error
+#: The parse-tree nodes that are concept expressions (parentheses make none): operators
+#: nest, names and constants end an expression.
+_OPERATOR_NODES = frozenset({"disjunction", "conjunction", "negation", "exists", "forall"})
+_CONCEPT_NODES = _OPERATOR_NODES | {"name", "top", "bottom"}
 
 
-def _syntax_diagnostic(error: UnexpectedInput, text: str, source: str) -> Diagnostic:
-    """``unexpected 'x'; expected one of: ...`` with terminals named as people type them."""
-    token = getattr(error, "token", None)
-    if isinstance(error, UnexpectedCharacters):
-        found, line, column = repr(error.char), error.line, error.column
-    elif token is None or token.type == "$END":
-        # lark places the end of input on the last token; point just after the last text.
-        end = len(text.rstrip())
-        line = text.count("\n", 0, end) + 1
-        found, column = "end of input", end - text.rfind("\n", 0, end)
-    else:
-        found, line, column = repr(str(token)), error.line, error.column
-    state = getattr(error, "state", None)
-    expected = state.parse_conf.states[state.position] if state is not None else ()
-    words = sorted({_word(t) for t in expected if t in _terminals()} - {None})
-    message = f"unexpected {found}"
-    if words:
-        message += f"; expected one of: {', '.join(words)}"
-    return Diagnostic(Span(source, line, column), message)
+def _oversized_concepts(tree: Tree[Token], source: str) -> list[Diagnostic]:
+    """One diagnostic per concept expression with more than ``MAX_CONCEPT_DEPTH`` operators
+    inside one another, or more than ``MAX_CONCEPT_SIZE`` parts. The walk is iterative:
+    it runs before anything recurses over the tree (building, validating, grounding)."""
+    problems: list[Diagnostic] = []
+    sizes: dict[int, tuple[Tree[Token], int]] = {}  # id of a root -> (the root, its size)
+    too_deep: set[int] = set()
+    stack: list[tuple[Tree[Token], int, Tree[Token] | None]] = [(tree, 0, None)]
+    while stack:
+        node, depth, root = stack.pop()
+        if node.data in _CONCEPT_NODES:
+            root = root or node
+            depth += node.data in _OPERATOR_NODES
+            kept, size = sizes.get(id(root), (root, 0))
+            sizes[id(root)] = (kept, size + 1)
+            if depth > MAX_CONCEPT_DEPTH and id(root) not in too_deep:
+                too_deep.add(id(root))
+                problems.append(Diagnostic(_span_of(node, source), (
+                    f"concept expression nested more than {MAX_CONCEPT_DEPTH} deep "
+                    "(not, some, only, and, or inside one another)")))
+        else:
+            root, depth = None, 0
+        stack.extend((child, depth, root) for child in node.children if isinstance(child, Tree))
+    problems += [
+        Diagnostic(_span_of(root, source),
+                   f"concept expression of {size} names and operators; at most "
+                   f"{MAX_CONCEPT_SIZE}")
+        for root, size in sizes.values() if size > MAX_CONCEPT_SIZE
+    ]
+    return problems
 
 
-@cache
-def _terminals() -> dict[str, TerminalDef]:
-    return {t.name: t for t in _parser().terminals} | {"$END": None}
-
-
-def _word(terminal: str) -> str | None:
-    """The text a terminal stands for; None for the Unicode twin of an ASCII keyword."""
-    if terminal in _TERMINAL_WORDS:
-        return _TERMINAL_WORDS[terminal]
-    pattern = _terminals()[terminal].pattern
-    return repr(pattern.value) if pattern.value.isascii() else None
+def _span_of(node: Tree[Token], source: str) -> Span | None:
+    meta = node.meta
+    return None if meta.empty else Span(source, meta.line, meta.column)
 
 
 # ---------------------------------------------------------------------------
@@ -260,7 +326,20 @@ class _Header:
     span: Span
 
 
-class _Builder(Transformer):
+@dataclass(frozen=True)
+class _Negated:
+    """What ``sets false`` is followed by, before the rule knows its label."""
+
+    sets_false: tuple[str, ...] | None
+    keeps: tuple[str, ...]
+    name_spans: tuple[Span, ...]
+
+    def rule(self, label: str | None, label_span: Span | None, span: Span) -> DetectionRule:
+        return DetectionRule(label, self.sets_false, self.keeps, span, label_span,
+                              self.name_spans)
+
+
+class _Builder(Transformer[Token, Tree[object]]):
     """Builds syntax nodes with spans; collects (does not raise) left-side errors."""
 
     def __init__(self, source: str) -> None:
@@ -269,13 +348,15 @@ class _Builder(Transformer):
         self.diagnostics: list[Diagnostic] = []
 
     def _at(self, item: Meta | Token) -> Span:
+        # Every node and token of a parse has a position (propagate_positions).
+        assert item.line is not None and item.column is not None
         return Span(self.source, item.line, item.column)
 
     def _name(self, side: Concept, what: str) -> str | None:
         if isinstance(side, ConceptName):
             return side.name
         self.diagnostics.append(Diagnostic(
-            getattr(side, "span", None), f"left side of {what} must be a concept name"
+            side.span, f"left side of {what} must be a concept name"
         ))
         return None
 
@@ -301,6 +382,48 @@ class _Builder(Transformer):
                                tuple(self._at(c) for c in concepts))
 
     @v_args(meta=True)
+    def place_root(self, meta: Meta, children: list[Token]) -> RootDeclaration:
+        return RootDeclaration("place", str(children[0]), self._at(meta), self._at(children[0]))
+
+    @v_args(meta=True)
+    def object_root(self, meta: Meta, children: list[Token]) -> RootDeclaration:
+        return RootDeclaration("object", str(children[0]), self._at(meta), self._at(children[0]))
+
+    @v_args(meta=True)
+    def detector_labels(self, meta: Meta, names: list[Token]) -> LabelDeclaration:
+        return LabelDeclaration("detector", tuple(map(str, names)), self._at(meta),
+                                tuple(self._at(n) for n in names))
+
+    @v_args(meta=True)
+    def region_labels(self, meta: Meta, names: list[Token]) -> LabelDeclaration:
+        return LabelDeclaration("region", tuple(map(str, names)), self._at(meta),
+                                tuple(self._at(n) for n in names))
+
+    @v_args(meta=True)
+    def default_negatives(self, meta: Meta, children: list[_Negated]) -> list[DetectionRule]:
+        (negated,) = children
+        return [negated.rule(None, None, self._at(meta))]
+
+    @v_args(meta=True)
+    def label_negatives(self, meta: Meta,
+                        children: tuple[list[Token], _Negated]) -> list[DetectionRule]:
+        """``detection of A, B sets false ...`` is one rule per label, as it means."""
+        detected, negated = children
+        return [negated.rule(str(label), self._at(label), self._at(meta)) for label in detected]
+
+    def detected(self, names: list[Token]) -> list[Token]:
+        return names
+
+    def listed_labels(self, names: list[Token]) -> _Negated:
+        return _Negated(tuple(map(str, names)), (), tuple(self._at(n) for n in names))
+
+    def other_labels(self, names: list[Token]) -> _Negated:
+        return _Negated(None, tuple(map(str, names)), tuple(self._at(n) for n in names))
+
+    def no_labels(self, children: list[Token]) -> _Negated:
+        return _Negated((), (), ())
+
+    @v_args(meta=True)
     def inclusion(self, meta: Meta, children: list[Concept]) -> Inclusion | None:
         name = self._name(children[0], "an inclusion")
         return None if name is None else Inclusion(name, children[1], self._at(meta))
@@ -310,9 +433,9 @@ class _Builder(Transformer):
         name = self._name(children[0], "a definition")
         return None if name is None else Definition(name, children[1], self._at(meta))
 
-    @v_args(meta=True)
-    def probability(self, meta: Meta, children: list) -> _Probability:
-        subject, given, interval = children
+    @v_args(meta=True, inline=True)
+    def probability(self, meta: Meta, subject: Concept, given: Concept | None,
+                    interval: Interval) -> _Probability:
         return _Probability(subject, given, interval, self._at(meta))
 
     @v_args(meta=True)
@@ -332,14 +455,12 @@ class _Builder(Transformer):
     def negation(self, meta: Meta, children: list[Concept]) -> Not:
         return Not(children[0], self._at(meta))
 
-    @v_args(meta=True)
-    def exists(self, meta: Meta, children: list) -> Exists:
-        role, filler = children
+    @v_args(meta=True, inline=True)
+    def exists(self, meta: Meta, role: Token, filler: Concept) -> Exists:
         return Exists(str(role), filler, self._at(meta), self._at(role))
 
-    @v_args(meta=True)
-    def forall(self, meta: Meta, children: list) -> Forall:
-        role, filler = children
+    @v_args(meta=True, inline=True)
+    def forall(self, meta: Meta, role: Token, filler: Concept) -> Forall:
         return Forall(str(role), filler, self._at(meta), self._at(role))
 
     @v_args(meta=True)
@@ -347,15 +468,16 @@ class _Builder(Transformer):
         return ConceptName(str(children[0]), self._at(children[0]))
 
     @v_args(meta=True)
-    def top(self, meta: Meta, children: list) -> Top:
+    def top(self, meta: Meta, children: list[Token]) -> Top:
         return Top(self._at(meta))
 
     @v_args(meta=True)
-    def bottom(self, meta: Meta, children: list) -> Bottom:
+    def bottom(self, meta: Meta, children: list[Token]) -> Bottom:
         return Bottom(self._at(meta))
 
 
-def _resolve(statements: list, diagnostics: list[Diagnostic]) -> tuple[list[Axiom], str | None]:
+def _resolve(statements: Sequence[object], diagnostics: list[Diagnostic]
+             ) -> tuple[list[Axiom], str | None]:
     """Turn ``P(x) in [a, b]`` into a role assessment or a probabilistic inclusion, now that
     all role declarations are known; pick up the (single) header."""
     concepts = {n for s in statements if isinstance(s, ConceptDeclaration) for n in s.names}
@@ -370,7 +492,9 @@ def _resolve(statements: list, diagnostics: list[Diagnostic]) -> tuple[list[Axio
     for statement in statements:
         if isinstance(statement, _Probability):
             statement = _probability_axiom(statement, roles, diagnostics)
-        if isinstance(statement, Axiom):
+        if isinstance(statement, list):  # the rules of negative labels
+            axioms += statement
+        elif isinstance(statement, Axiom):
             axioms.append(statement)
     return axioms, headers[0].iri if headers else None
 

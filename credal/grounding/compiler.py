@@ -1,25 +1,10 @@
 """Compile an ontology over a place and its evidence classes into a ``Template``.
 
-Individuals are the place ``x`` and one representative ``o<k>`` per evidence class k.
-A node C(a) is built only when a place concept or an evidence node needs it, memoised by
-(concept expression, individual), so shared sub-expressions (the ``Object ⊓ Connector``
-above Door, the contains(x, o) of every ∃contains) are one node.
-
-Lifting. A representative stands for |K| exchangeable copies. For (∃r.C)(a) the
-successors b of a are: x; a itself (the self pair); the |K|-1 other members of a's own
-class (one pair node "o<k>'" read with multiplicity |K|-1); and the members of every
-other class L (read with multiplicity |L|). The filler C(b) of class L feeds one AND per
-source copy, so its edge has fanout |K| (|K|-1 inside one class). With every class of
-size one this is exactly the plain copy-per-object network.
-
-Simplification (``simplify=True``) folds what compilation already knows: ⊤, ⊥, type
-exclusions and hard evidence become constants that gates absorb. Evidence nodes keep
-their parents, so their information still flows upwards. Conditioning cuts an observed
-node's influence on its children in the exact posterior, and in L2U an observed node's
-messages do not depend on its children either, so both engines give the same numbers
-on the simplified and on the plain network; the simplified one is just smaller.
-Finally only the ancestors of query and evidence nodes that are connected to a query
-are kept.
+Individuals are the place ``x`` and one representative ``o<k>`` per evidence class;
+nodes are built on demand and memoised by (concept expression, individual), lifted
+edges carry multiplicities and fanouts, and ``simplify=True`` folds what compilation
+already knows into constants. The nodes, lifting and simplification: docs/design.md
+§2.2, §2.6, §2.7.
 """
 
 from __future__ import annotations
@@ -42,6 +27,7 @@ from credal.grounding.template import (
     Template,
 )
 from credal.network import Kind, ancestors
+from ontology.errors import InternalError
 from ontology.printer import format_concept
 from ontology.syntax import (
     And,
@@ -92,6 +78,13 @@ class Term:
     fanout: Count = ONE
 
 
+def _node_of(term: Term) -> int:
+    """The node of a gate input left after folding: every constant is absorbing or neutral."""
+    if isinstance(term.value, Fixed):
+        raise InternalError(f"the constant {term.value} was left among a gate's inputs")
+    return term.value
+
+
 def compile_template(vocabulary: Vocabulary, shape: Shape, simplify: bool) -> Template:
     """The template of a place whose objects form evidence classes of this ``shape``."""
     return _Compiler(vocabulary, shape, simplify).template()
@@ -111,6 +104,7 @@ class _Compiler:
         self.nodes: list[NodeSpec] = []
         self.values: dict[tuple[Concept, str], Value] = {}
         self.roles: dict[tuple[str, str, str], Value] = {}
+        self.negated_roles: dict[Value, Term] = {}
         self.rules: dict[str, CptRule] = {}
         self.in_progress: list[tuple[Concept, str]] = []
         self.hard: dict[int, int] = {}
@@ -128,7 +122,7 @@ class _Compiler:
             individual = self.objects[k].name
             if label is None:
                 continue
-            for other in self.options.negative_labels.sets_false(label, self.vocabulary.labels):
+            for other in self.vocabulary.sets_false(label):
                 hard[(other, individual)] = 0
             if is_soft:
                 soft[(label, individual)] = k
@@ -244,13 +238,20 @@ class _Compiler:
                     Kind.AND, [Term(role), filler_term], f"[{role_text} and {filler_text}]", True
                 )
             else:
-                negated = self._gate(Kind.NOT, [Term(role)], f"[not {role_text}]")
+                negated = self._negated_role(role, role_text)
                 pair = self._gate(
                     Kind.OR, [negated, filler_term], f"[not {role_text} or {filler_text}]", True
                 )
             terms.append(Term(pair.value, pair.multiplicity * successor.multiplicity,
                               pair.fanout))
         return self._gate(Kind.OR if exists else Kind.AND, terms, name).value
+
+    def _negated_role(self, role: Value, role_text: str) -> Term:
+        """not r(a, b), one node for every ``only r.`` at a: two restrictions on the same
+        role share it (they would otherwise make two nodes of one name)."""
+        if role not in self.negated_roles:
+            self.negated_roles[role] = self._gate(Kind.NOT, [Term(role)], f"[not {role_text}]")
+        return self.negated_roles[role]
 
     def _successors(self, individual: Individual) -> list[Successor]:
         out = []
@@ -314,7 +315,7 @@ class _Compiler:
             (term,) = inputs
             if term.multiplicity == ONE and (pair or term.fanout == ONE):
                 return term
-        edges = tuple(EdgeSpec(t.value, t.multiplicity, t.fanout) for t in inputs)
+        edges = tuple(EdgeSpec(_node_of(t), t.multiplicity, t.fanout) for t in inputs)
         return Term(self._add(NodeSpec(name, kind, edges)))
 
     def _add(self, spec: NodeSpec) -> int:

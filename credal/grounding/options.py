@@ -1,6 +1,6 @@
 """The conventions of classifying a place from its objects, and their reading on an ontology.
 
-DESIGN.md §2 lists the choices a grounding has to make (who is in the domain, what is
+docs/design.md §2.4 lists the choices a grounding has to make (who is in the domain, what is
 observed, what a detection says). Each is a field of ``GroundingOptions`` with the
 documented default, so a caller can change one without reimplementing grounding.
 ``Vocabulary`` resolves them against one ontology once: which concepts are the place
@@ -9,72 +9,11 @@ concepts, which labels the detector reports, which concepts each type instantiat
 
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 from credal.grounding.errors import GroundingError
+from ontology.grounding import object_leaves
 from ontology.model import Ontology
-
-
-@dataclass(frozen=True)
-class NegativeLabels:
-    """Which labels a detection sets false: a declaration, per detected label or for all.
-
-    A detection of label L sets false ``per_label[L]`` when L is a key there; otherwise,
-    with ``every_other``, every other label of the detector's set except those in
-    ``spared``, and without it none. Labels it does not set false are left to inference.
-
-    - ``NegativeLabels()``: every other label (the default: a detector that reports a
-      chair has seen no table there);
-    - ``NegativeLabels(spared=("Board",))``: every label but Board (the convention of the
-      CRALC semantic-mapping paper's Table 1: a board may hang on any object's wall);
-    - ``NegativeLabels(every_other=False)``: none; ``per_label={"Chair": ("Table",)}``
-      makes a detected chair set only Table false.
-
-    An ontology that declares its own convention fills this one field of
-    ``GroundingOptions`` (``negative_labels``).
-    """
-
-    spared: tuple[str, ...] = ()
-    per_label: tuple[tuple[str, tuple[str, ...]], ...] = ()
-    every_other: bool = True
-
-    def __init__(
-        self,
-        spared: Collection[str] = (),
-        per_label: Mapping[str, Collection[str]] | Collection[tuple[str, Collection[str]]] = (),
-        every_other: bool = True,
-    ) -> None:
-        pairs = per_label.items() if isinstance(per_label, Mapping) else per_label
-        object.__setattr__(self, "spared", tuple(sorted(set(spared))))
-        object.__setattr__(self, "per_label", tuple(sorted(
-            (str(label), tuple(sorted(set(others)))) for label, others in pairs)))
-        object.__setattr__(self, "every_other", bool(every_other))
-
-    def sets_false(self, label: str, labels: Collection[str]) -> tuple[str, ...]:
-        """The labels a detection of ``label`` sets false, out of the set ``labels``."""
-        listed = dict(self.per_label)
-        if label in listed:
-            return listed[label]
-        if not self.every_other:
-            return ()
-        return tuple(other for other in labels if other != label and other not in self.spared)
-
-    def check(self, labels: Collection[str]) -> None:
-        """``GroundingError`` naming any label outside the detector's set, or a detection
-        declared to set its own label false."""
-        named = {*self.spared, *(label for label, _ in self.per_label)}
-        named.update(other for _, others in self.per_label for other in others)
-        unknown = sorted(named - set(labels))
-        if unknown:
-            raise GroundingError(
-                f"negative_labels names {unknown}, which are not labels of the detector "
-                f"({', '.join(labels)})"
-            )
-        for label, others in self.per_label:
-            if label in others:
-                raise GroundingError(f"negative_labels: a detection of {label!r} cannot set "
-                                     f"{label!r} itself false")
 
 
 @dataclass(frozen=True)
@@ -86,8 +25,9 @@ class GroundingOptions:
     - ``labels``: the detector's label set; a detected object has its label true.
       ``None`` takes the leaves under ``object_root``: concept names told to be under it
       that are not defined and have no concept included under them.
-    - ``negative_labels``: which labels a detection sets false (``NegativeLabels``; by
-      default every other label of the set).
+    - Which labels a detection sets false is the ontology's own declaration
+      (``detection sets false ...``, ``ontology.grounding``; every other label by
+      default), not an option: one declaration for every consumer.
     - ``self_pairs``: role nodes r(a, a) exist (x may be its own content, near is reflexive).
     - ``observe_contains``: contains(x, o) observed true for each detected object. Off by
       default: a robot can misidentify an object or see one through a door.
@@ -100,7 +40,6 @@ class GroundingOptions:
     observe_place_root: bool = True
     object_root: str = "Object"
     labels: tuple[str, ...] | None = None
-    negative_labels: NegativeLabels = NegativeLabels()
     self_pairs: bool = True
     contains_role: str = "contains"
     observe_contains: bool = False
@@ -118,7 +57,8 @@ class Vocabulary:
     """``GroundingOptions`` read against one ontology, checked once.
 
     ``place_allowed`` / ``object_allowed`` are the concept names instantiated for the place
-    and for objects, or ``None`` when every concept is.
+    and for objects, or ``None`` when every concept is. ``negatives`` pairs each label
+    with the labels a detection of it sets false (``sets_false``).
     """
 
     ontology: Ontology
@@ -127,6 +67,7 @@ class Vocabulary:
     labels: tuple[str, ...]
     place_allowed: frozenset[str] | None
     object_allowed: frozenset[str] | None
+    negatives: tuple[tuple[str, tuple[str, ...]], ...]
 
     @classmethod
     def resolve(cls, ontology: Ontology, options: GroundingOptions) -> Vocabulary:
@@ -142,7 +83,6 @@ class Vocabulary:
         if options.observe_contains and options.contains_role not in ontology.roles:
             raise GroundingError(f"contains_role {options.contains_role!r} is not a role")
         labels = _labels(ontology, options)
-        options.negative_labels.check(labels)
         return cls(
             ontology=ontology,
             options=options,
@@ -150,19 +90,18 @@ class Vocabulary:
             labels=labels,
             place_allowed=_type_concepts(ontology, options.place_type, "place_type"),
             object_allowed=_type_concepts(ontology, options.object_type, "object_type"),
+            negatives=_negatives(ontology, labels),
         )
+
+    def sets_false(self, label: str) -> tuple[str, ...]:
+        """The labels a detection of ``label`` sets false."""
+        return dict(self.negatives)[label]
 
 
 def leaf_labels(ontology: Ontology, object_root: str) -> tuple[str, ...]:
     """The concepts under ``object_root`` that are not defined and have nothing under them:
     what a detector can tell apart (Table, Chair, ... in the bundled ontology)."""
-    undefined = [c for c in ontology.concepts if c not in ontology.definitions]
-    has_sub = set().union(*(ontology.told_superconcepts(c) for c in undefined))
-    return tuple(
-        c
-        for c in ontology.concepts_under(object_root)
-        if c != object_root and c in undefined and c not in has_sub
-    )
+    return object_leaves(ontology, object_root)
 
 
 def _labels(ontology: Ontology, options: GroundingOptions) -> tuple[str, ...]:
@@ -174,6 +113,20 @@ def _labels(ontology: Ontology, options: GroundingOptions) -> tuple[str, ...]:
     if unknown:
         raise GroundingError(f"labels {unknown} are not concepts of the ontology")
     return tuple(dict.fromkeys(options.labels))
+
+
+def _negatives(
+    ontology: Ontology, labels: tuple[str, ...]
+) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """Per label, what the ontology declares a detection of it sets false (among the
+    labels); a label the ontology does not list as a detector label (``labels`` given as
+    an option) sets every other label false, the declarations' own default."""
+    declared = ontology.grounding.negative_map
+    out = []
+    for label in labels:
+        negated = declared.get(label, frozenset(labels) - {label})
+        out.append((label, tuple(other for other in labels if other in negated)))
+    return tuple(out)
 
 
 def _type_concepts(ontology: Ontology, name: str | None, option: str) -> frozenset[str] | None:

@@ -1,39 +1,10 @@
 """Grounding: which region a phrase refers to, as a posterior over the view's regions.
 
-A *referent* is one place the person talked about. Named places ("the kitchen", "Jun's
-office") are one referent per name, so every sentence and answer about the name
-constrains the same posterior; a place given only by its label ("the office is left of
-the classroom") is a referent of its own, since there may be many offices. Each
-sentence or answer about a referent is a ``Constraint``; the posterior is the
-normalised product of their likelihoods under a uniform prior over regions (uniform so
-that the map's own label beliefs, fused later, are not counted twice):
-
-* a description "f REL l": P(said | f = r) ∝ A(r) = Σ_l π_landmark(l) · A(r, l)
-  (the speaker picks relations that fit), with A from ``mapping.language.relations``;
-  with the robot as landmark, A(r) = A_robot(r) and the robot's own region is excluded
-  (of the region you are in you say "this is", not "behind you");
-* "this is X": P(said | f = r) = 1 for the robot's region, ``egocentric_slip`` for any
-  other (a person rarely misplaces themselves, but the segmenter may split a room; the
-  slip keeps two conflicting namings from zeroing the posterior);
-* "is f the place over there?" (the robot points at region t): A(r) = [r = t];
-* an answer to "is f REL l?": P(yes | f = r) = ε + (1 - 2ε) A(r), ε = ``answer_noise``:
-  A is read as the chance a person agrees, and any answer is wrong with rate ε.
-
-Landmarks are grounded the same way: a known name by that referent's posterior, a label
-by P(label | region) normalised over regions (from the view fused with egocentric
-evidence only, which does not depend on other groundings). A label landmark ("left of
-the classroom") means any classroom, not one mentioned before: there is no anaphora.
-A constraint whose landmark is unknown (a name never located, a name being grounded
-in a cycle of references) is skipped; a referent with no usable constraint, or whose
-constraints no region satisfies, is ungrounded (None): it adds no evidence until the
-map or the dialogue lets it be grounded.
-
-Robot poses of past sentences are kept in the frame of the region the robot was in
-(``Anchor``: its position and, when the view gives one, its heading), so when a loop
-closure moves or turns that region the pose moves and turns with it. A view without
-region headings only carries translations over: a loop closure that turns the map then
-leaves robot-relative sentences ("behind you") pointing the old way. If the region
-disappears (merged), the pose is taken as it was, in the nearest region.
+A ``Referent`` is one place talked about (a name, or a place given only by its label);
+each sentence or answer about it is a ``Constraint``, and its posterior is the normalised
+product of their likelihoods under a uniform prior over regions. Robot poses of past
+sentences are ``Anchor``s, kept in the frame of the region the robot was in. The
+likelihoods and why: docs/design.md §7.3.
 """
 
 from __future__ import annotations
@@ -44,10 +15,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from mapping.language.relations import RelationParameters, landmark_relative, robot_relative
+from mapping.language.lexicon import Reading
+from mapping.language.relations import (
+    RelationParameters,
+    between,
+    landmark_relative,
+    robot_relative,
+)
 from mapping.language.sentences import Relation
+from mapping.language.understanding import Predicate
 from mapping.language.view import MapView, Pose
-from mapping.language.vocabulary import Reading
 
 
 @dataclass(frozen=True)
@@ -90,16 +67,6 @@ class Anchor:
 
 
 @dataclass(frozen=True)
-class Predicate:
-    """"the referent is REL landmark": the robot when ``landmark`` is None; for THERE,
-    the region ``target`` the robot points at."""
-
-    relation: Relation
-    landmark: Reading | None = None
-    target: int | None = None
-
-
-@dataclass(frozen=True)
 class Constraint:
     """One sentence or answer about a referent, and where the robot was then.
 
@@ -111,13 +78,19 @@ class Constraint:
     answer: bool | None = None
 
 
+DEFAULT_SPEAKER = "guide"
+"""Who said a description when no one is named."""
+
+
 @dataclass
 class Referent:
-    """A place talked about: how it was first named and everything said about it."""
+    """A place talked about: how it was first named, by whom, and everything said about
+    it."""
 
     key: str
     reading: Reading
     constraints: list[Constraint] = field(default_factory=list)
+    speaker: str = DEFAULT_SPEAKER
 
     @property
     def label(self) -> str | None:
@@ -204,22 +177,29 @@ class Grounder:
     ) -> np.ndarray | None:
         """A(r) for every region r, or None when the landmark cannot be located."""
         region, pose = anchor.resolve(self.view)
-        relation, landmark = predicate.relation, predicate.landmark
+        relation, landmarks = predicate.relation, predicate.landmarks
         if relation is Relation.THERE:
             if predicate.target is None or not self.view.has(predicate.target):
                 return None
             return self._indicator(predicate.target)
         if relation is Relation.HERE:
             return self._indicator(region)
-        here = self.view.index_of(region)
-        if landmark is None:
-            fit = robot_relative(relation, pose, self._positions, self._relations)
-            fit[here] = 0.0
+        if not landmarks:
+            fit = robot_relative(relation, pose, self._positions, self._relations,
+                                 predicate.count)
+            fit[self.view.index_of(region)] = 0.0
             return fit
-        prior = self.landmark_prior(landmark, visiting)
-        if prior is None:
-            return None
-        return landmark_relative(relation, pose, self._positions, self._relations) @ prior
+        priors = []
+        for landmark in landmarks:
+            prior = self.landmark_prior(landmark, visiting)
+            if prior is None:
+                return None
+            priors.append(prior)
+        if relation is Relation.BETWEEN:
+            return np.einsum("fab,a,b->f", between(self._positions, self._relations),
+                             priors[0], priors[1])
+        return landmark_relative(relation, pose, self._positions, self._relations,
+                                 predicate.count) @ priors[0]
 
     def _indicator(self, region_id: int) -> np.ndarray:
         fit = np.zeros(len(self.view.regions))

@@ -1,14 +1,10 @@
 """The region view: all the language model needs to know about a map.
 
-The model never reads particles: it sees, for each region, an id, a 2-D position (the
-centroid of its places) and a label distribution, plus where the robot is. Any map (the
-particle map's most probable particle, a hand-made layout in a test, a UI snapshot) can
-be turned into a ``MapView``; ``view_of_map`` does it for ``mapping.TopologicalMap``.
-
-``strength`` is how many pseudo-counts the region's distribution is worth when language
-evidence is added to it (``fuse``). ``RegionSummary`` does not expose the Dirichlet's
-total, so the default is the IDM strength of ``mapping.dirichlet``: what a vague credal
-prior is worth.
+A ``MapView`` gives each region an id, a position (the centroid of its places), a label
+distribution and the pseudo-counts it is worth (``strength``, by default the IDM
+strength of a vague credal prior), plus where the robot is; ``view_of_map`` makes one
+for ``mapping.TopologicalMap`` from its regions' object evidence, ``fuse`` adds language
+evidence to it (docs/design.md §7).
 """
 
 from __future__ import annotations
@@ -24,7 +20,7 @@ from mapping.dirichlet import DEFAULT_STRENGTH
 from mapping.language.errors import ViewError
 
 if TYPE_CHECKING:
-    from mapping.language.evidence import LabelEvidence
+    from mapping.language_anchoring import LabelEvidence
     from mapping.topological_map import TopologicalMap
 
 Position = tuple[float, float]
@@ -140,11 +136,13 @@ def fuse(
             for rid, row in zip(view.ids, means, strict=True)}
 
 
-def view_of_map(topological_map: TopologicalMap, strength: float = DEFAULT_STRENGTH) -> MapView:
+def view_of_map(topological_map: TopologicalMap) -> MapView:
     """The view of a ``TopologicalMap``'s most probable particle.
 
     A region's position is the mean of its nodes' estimated positions, its heading their
-    circular mean heading; the robot is at the last node, in that node's region.
+    circular mean heading; its label distribution and strength are those of the credal
+    part of its Dirichlet (its objects, without language: the evidence descriptions are
+    weighed against); the robot is at the last node, in that node's region.
     """
     poses = topological_map.poses()
     if len(poses) == 0:
@@ -155,10 +153,13 @@ def view_of_map(topological_map: TopologicalMap, strength: float = DEFAULT_STREN
         nodes = poses[list(summary.nodes)]
         centroid = nodes[:, :2].mean(axis=0)
         heading = math.atan2(float(np.sin(nodes[:, 2]).mean()), float(np.cos(nodes[:, 2]).mean()))
+        strength = sum(summary.credal.values())
+        distribution = {label: count / strength for label, count in summary.credal.items()}
         regions.append(RegionView(summary.id, (float(centroid[0]), float(centroid[1])),
-                                  dict(summary.label_distribution), strength, heading))
+                                  distribution, strength, heading))
         if last in summary.nodes:
             current = summary.id
     if current is None:
         raise ViewError(f"no region holds the last node {last}")
-    return MapView(tuple(regions), tuple(float(v) for v in poses[last]), current)
+    x, y, theta = poses[last]
+    return MapView(tuple(regions), (float(x), float(y), float(theta)), current)

@@ -56,7 +56,7 @@ class Factor:
 
     @property
     def versions(self) -> int:
-        return self.tables.shape[0]
+        return int(self.tables.shape[0])
 
     def grid(self) -> np.ndarray:
         """The tables as a (versions, 2, ..., 2) array, one axis per scope variable."""
@@ -191,9 +191,11 @@ def _affine_coordinates(points: np.ndarray) -> np.ndarray:
     eigenvalues, eigenvectors = eigenvalues[::-1], eigenvectors[:, ::-1]
     singular = np.sqrt(np.clip(eigenvalues, 0.0, None))
     rank = int(np.sum(singular > RANK_TOLERANCE * max(1.0, singular[0])))
-    if small_gram:  # eigenvectors of the Gram matrix scaled by the singular values
-        return eigenvectors[:, :rank] * singular[:rank]
-    return centered @ eigenvectors[:, :rank]
+    coordinates: np.ndarray = (
+        eigenvectors[:, :rank] * singular[:rank]  # Gram eigenvectors scaled by the singulars
+        if small_gram else centered @ eigenvectors[:, :rank]
+    )
+    return coordinates
 
 
 def _extreme_by_nnls(coordinates: np.ndarray, deadline: float | None) -> np.ndarray:

@@ -33,7 +33,7 @@ import numpy as np
 
 from credal.inference.elimination.factors import Factor, factor, restrict
 from credal.inference.errors import ImpossibleEvidenceError, InferenceError
-from credal.network import CredalNetwork, Evidence, Kind, ancestors
+from credal.network import CredalNetwork, Kind, ResolvedEvidence, ancestors
 
 MAX_VERSIONS_LOG = 10
 """A likelihood from a forced node with more free rows than this is refused (its vertex
@@ -94,7 +94,7 @@ class Decided:
     value: int
 
 
-def problem(network: CredalNetwork, evidence: Evidence, query: int) -> Problem | Decided:
+def problem(network: CredalNetwork, evidence: ResolvedEvidence, query: int) -> Problem | Decided:
     """The reduced problem of P(query = 1 | evidence) (module docstring)."""
     if query in evidence.hard:
         return Decided(evidence.hard[query])
@@ -115,7 +115,7 @@ class System:
     forced: dict[int, int]
 
 
-def system(network: CredalNetwork, evidence: Evidence, queries: Iterable[int]) -> System:
+def system(network: CredalNetwork, evidence: ResolvedEvidence, queries: Iterable[int]) -> System:
     """The factors of the ancestors of ``queries`` and of the evidence, with the values
     the evidence forces taken out (module docstring)."""
     if network.is_lifted:
@@ -147,7 +147,7 @@ def _conditionals(network: CredalNetwork, kept: list[int]) -> dict[int, Conditio
         node = network.nodes[index]
         parents = node.parent_indices
         if node.kind is Kind.CPT:
-            out[index] = Conditional(index, parents, node.lower, node.upper)
+            out[index] = Conditional(index, parents, *node.rows)
         elif node.kind is Kind.NOT:
             out[index] = _precise(index, parents, (1.0, 0.0))
         elif len(parents) == 1:
@@ -170,7 +170,7 @@ def _soft_likelihood(node: int, ratio: tuple[float, float]) -> Factor:
     """P(observation | X=0), P(observation | X=1) up to scale, one version per end of the
     ratio interval; ratio ∞ is (0, 1)."""
     ends = sorted(set(ratio))
-    return factor((node,), [[0.0, 1.0] if np.isinf(r) else [1.0, r] for r in ends])
+    return factor((node,), np.array([[0.0, 1.0] if np.isinf(r) else [1.0, r] for r in ends]))
 
 
 def _support(c: Conditional) -> np.ndarray:
@@ -183,7 +183,7 @@ def _domains(
 ) -> dict[int, tuple[int, ...]]:
     """The possible values of every variable, by arc consistency over the supports."""
     constraints = [((*c.parents, c.child), _support(c)) for c in conditionals.values()]
-    constraints += [(f.scope, (f.grid() > 0).any(axis=0)) for f in likelihoods]
+    constraints += [(f.scope, np.asarray((f.grid() > 0).any(axis=0))) for f in likelihoods]
     domains: dict[int, tuple[int, ...]] = {}
     for scope, _ in constraints:
         for v in scope:
@@ -202,7 +202,7 @@ def _domains(
                     allowed[(slice(None),) * axis + (value,)] = False
         for axis, v in enumerate(scope):
             others = tuple(a for a in range(len(scope)) if a != axis)
-            possible = allowed.any(axis=others) if others else allowed
+            possible = np.asarray(allowed.any(axis=others)) if others else allowed
             narrowed = tuple(value for value in domains[v] if possible[value])
             if not narrowed:
                 raise ImpossibleEvidenceError(

@@ -21,11 +21,11 @@ from credal.inference.elimination.budget import check
 from credal.inference.elimination.factors import Factor, factor, product
 from credal.inference.elimination.problem import system
 from credal.inference.errors import ImpossibleEvidenceError
-from credal.network import CredalNetwork, Evidence
+from credal.network import CredalNetwork, ResolvedEvidence
 
 
 def check_evidence(
-    network: CredalNetwork, evidence: Evidence, deadline: float | None = None
+    network: CredalNetwork, evidence: ResolvedEvidence, deadline: float | None = None
 ) -> None:
     """Raise ``ImpossibleEvidenceError`` if some vertex gives P(evidence) = 0
     (``OutOfTime`` past ``deadline``)."""
@@ -71,7 +71,7 @@ def _zero_reachable(factors: list[Factor], deadline: float | None) -> bool:
 def _minimal(f: Factor) -> Factor:
     """The inclusion-minimal supports of ``f``, without repeats."""
     tables = np.unique(f.tables > 0, axis=0)
-    inside = (tables[:, None, :] <= tables[None, :, :]).all(axis=2)  # [i, j]: i ⊆ j
+    inside = np.asarray((tables[:, None, :] <= tables[None, :, :]).all(axis=2))  # i ⊆ j
     np.fill_diagonal(inside, False)
     keep = ~inside.T.any(axis=1)  # drop j when some other i ⊆ j
     return Factor(f.scope, tables[keep].astype(float))

@@ -1,0 +1,231 @@
+"""Region labels and segmentation on tours of buildings the map was not made on.
+
+Every family of ``mapping.simulation`` on its tuning and held-out seeds (the held-out
+family apart) and the sample tour, with the sample map's settings: the measures of
+``mapping.region_metrics``, the same routes with every revisit measured, the full filter
+against the spatial-only baseline there, and failures by cause
+(``mapping.simulation.diagnosis``; ``--dump DIR`` writes the stop rows). The columns:
+docs/benchmarks.md, "regions".
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import statistics
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from tqdm import tqdm
+
+from mapping.filter import FilterSettings
+from mapping.label_prior import Objects, PriorSource
+from mapping.region_metrics import PairCounts, RegionScore, score_regions
+from mapping.simulation import FAMILIES, HELD_OUT_FAMILY, simulate
+from mapping.simulation.diagnosis import FAILURES, failures, stop_rows, write_rows
+from mapping.simulator import Tour, simulate_tour
+from mapping.topological_map import TopologicalMap
+
+TUNING_SEEDS = (0, 1, 2, 3, 4, 5)
+HELD_OUT_SEEDS = (1000, 1001, 1002)
+PARTICLES = 20
+SAMPLE = "sample tour"
+REVISITS_MATCHED = 1.0
+
+
+@dataclass(frozen=True)
+class Run:
+    family: str
+    seed: int
+    group: str
+    stops: int
+    score: RegionScore
+    failures: Counter[str]
+
+
+def credal_prior() -> tuple[tuple[str, ...], PriorSource]:
+    """The bundled ontology's region labels and its credal classifier (as the service
+    and ``credalmap label`` use them)."""
+    from credal.labels import label_intervals, region_labels
+    from ontology import default_ontology
+
+    ontology = default_ontology()
+
+    def prior_of(objects: Objects) -> Mapping[str, tuple[float, float]]:
+        return label_intervals(ontology, objects).intervals
+
+    return tuple(region_labels(ontology)), prior_of
+
+
+def mapped(tour: Tour, labels: Sequence[str], prior_of: PriorSource,
+           semantic: bool = True) -> TopologicalMap:
+    """The map of the tour; ``semantic=False``: the spatial-only baseline (no semantic
+    loop-closure proposals)."""
+    settings = FilterSettings(particles=PARTICLES)
+    if not semantic:
+        settings = replace(settings, semantic_weight=0.0)
+    topological_map = TopologicalMap(labels, prior_of, seed=0, settings=settings)
+    for frame in tour.frames:
+        topological_map.observe_frame(frame)
+    return topological_map
+
+
+def group_of(family: str, seed: int) -> str:
+    if family == SAMPLE:
+        return SAMPLE
+    if family == HELD_OUT_FAMILY:
+        return "held-out family"
+    return "tuning seeds" if seed in TUNING_SEEDS else "held-out seeds"
+
+
+def tours(matched: bool) -> list[tuple[str, int, Callable[[], Tour]]]:
+    """(family, seed, maker) of every tour of a table, the sample tour last."""
+    jobs: list[tuple[str, int, Callable[[], Tour]]] = []
+    for name, family in FAMILIES.items():
+        sensing = replace(family.sensing, match_rate=REVISITS_MATCHED) if matched else None
+        for seed in (*TUNING_SEEDS, *HELD_OUT_SEEDS):
+            jobs.append((name, seed, functools.partial(simulate, name, seed, sensing)))
+    if not matched:
+        jobs.append((SAMPLE, 0, functools.partial(simulate_tour, 0)))
+    return jobs
+
+
+def run_all(matched: bool, semantic: bool, labels: Sequence[str], prior_of: PriorSource,
+            dump: Path | None) -> list[Run]:
+    jobs = tours(matched)
+    runs = []
+    variant = ("" if semantic else "baseline-") + ("matched" if matched else "recorded")
+    progress = tqdm(jobs, file=sys.stderr, leave=False, unit="tour", desc=variant)
+    for family, seed, make in progress:
+        progress.set_postfix_str(f"{family} seed {seed}")
+        tour = make()
+        topological_map = mapped(tour, labels, prior_of, semantic)
+        rows = stop_rows(topological_map, tour)
+        if dump is not None:
+            write_rows(dump / f"{family.replace(' ', '_')}-{seed}-{variant}.csv", rows, labels)
+        runs.append(Run(family, seed, group_of(family, seed), len(tour.frames),
+                        score_regions(topological_map, tour.frames), failures(rows)))
+    progress.close()
+    return runs
+
+
+COLUMNS = ("family", "seeds", "tours", "stops", "label", "worst", "Office", "Classroom",
+           "Hallway", "ARI", "Jacc", "pairP", "pairR", "false", "mass", "reach", "regions")
+WIDTHS = (17, 15, 5, 5, 6, 6, 6, 9, 7, 6, 6, 6, 6, 5, 6, 6, 11)
+
+
+def summary_row(family: str, group: str, runs: Sequence[Run]) -> str:
+    scores = [r.score for r in runs]
+    pairs = sum((s.pairs for s in scores), PairCounts(0, 0, 0))
+
+    def mean(name: str) -> float:
+        return statistics.fmean(getattr(s, name) for s in scores)
+
+    def pooled(label: str) -> str:
+        right = sum(s.by_label.get(label, (0, 0))[0] for s in scores)
+        total = sum(s.by_label.get(label, (0, 0))[1] for s in scores)
+        return f"{right / total:.3f}" if total else "-"
+
+    cells = [family, group, str(len(runs)), str(sum(r.stops for r in runs)),
+             f"{mean('label_accuracy'):.3f}",
+             f"{min(s.label_accuracy for s in scores):.3f}",
+             pooled("Office"), pooled("Classroom"), pooled("Hallway"),
+             f"{mean('adjusted_rand'):.3f}", f"{mean('jaccard'):.3f}",
+             f"{pairs.precision:.3f}", f"{pairs.recall:.3f}", str(pairs.joined - pairs.correct),
+             f"{mean('mass_on_true_topology'):.2f}", f"{mean('mass_on_reachable_topology'):.2f}",
+             f"{mean('regions_predicted'):.1f}/{mean('regions_true'):.1f}"]
+    return _line(cells)
+
+
+def _line(cells: Sequence[str], widths: Sequence[int] = WIDTHS) -> str:
+    return " ".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
+
+
+def print_table(runs: Sequence[Run]) -> None:
+    print(_line(COLUMNS))
+    for family in (*FAMILIES, SAMPLE):
+        for group in ("tuning seeds", "held-out seeds", "held-out family", SAMPLE):
+            chosen = [r for r in runs if r.family == family and r.group == group]
+            if chosen:
+                print(summary_row(family, group, chosen))
+    for group in ("tuning seeds", "held-out seeds"):
+        chosen = [r for r in runs if r.group == group]
+        if chosen:
+            print(summary_row("tuning families", group, chosen))
+
+
+def print_against_baseline(full: Sequence[Run], baseline: Sequence[Run]) -> None:
+    widths = (17, 15, 6, 6, 6, 6, 6, 6, 6, 6)
+    print(_line(("family", "seeds", "mass", "base", "reach", "base", "pairR", "base",
+                 "label", "base"), widths))
+    for family in FAMILIES:
+        for group in ("tuning seeds", "held-out seeds", "held-out family"):
+            pair = [[r for r in runs if r.family == family and r.group == group]
+                    for runs in (full, baseline)]
+            if not pair[0]:
+                continue
+            cells = [family, group]
+            for measure in ("mass_on_true_topology", "mass_on_reachable_topology", "recall",
+                            "label_accuracy"):
+                for runs in pair:
+                    cells.append(f"{_measure(runs, measure):.3f}")
+            print(_line(cells, widths))
+
+
+def _measure(runs: Sequence[Run], measure: str) -> float:
+    if measure == "recall":
+        return sum((r.score.pairs for r in runs), PairCounts(0, 0, 0)).recall
+    return statistics.fmean(getattr(r.score, measure) for r in runs)
+
+
+def print_failures(runs: Sequence[Run]) -> None:
+    families = [*FAMILIES, SAMPLE]
+    widths = (38, *(max(len(f), 7) for f in families))
+    print(_line(("stops / cause", *families), widths))
+    totals = {f: sum((r.failures for r in runs if r.family == f), Counter()) for f in families}
+    stops = {f: sum(r.stops for r in runs if r.family == f) for f in families}
+    wrong = {f: sum(sum(s.by_label[k][1] - s.by_label[k][0] for k in s.by_label)
+                    for s in (r.score for r in runs if r.family == f)) for f in families}
+    false_merges = {f: sum(r.score.pairs.joined - r.score.pairs.correct
+                           for r in runs if r.family == f) for f in families}
+    print(_line(("stops", *(str(stops[f]) for f in families)), widths))
+    print(_line(("labelled wrong", *(str(wrong[f]) for f in families)), widths))
+    for cause in FAILURES:
+        print(_line((f"  {cause}", *(str(totals[f][cause]) for f in families)), widths))
+    print(_line(("false merges (pairs)", *(str(false_merges[f]) for f in families)), widths))
+
+
+def main(dump: Path | None = None) -> None:
+    started, started_cpu = time.perf_counter(), time.process_time()
+    labels, prior_of = credal_prior()
+    if dump is not None:
+        dump.mkdir(parents=True, exist_ok=True)
+    print(f"-- regions: {len(FAMILIES)} families x {len(TUNING_SEEDS)} tuning seeds "
+          f"{TUNING_SEEDS} + {len(HELD_OUT_SEEDS)} held-out seeds {HELD_OUT_SEEDS}; "
+          f"held-out family {HELD_OUT_FAMILY}; {PARTICLES} particles, credal prior of the "
+          "bundled ontology, recorded measurements as validator", flush=True)
+    runs = run_all(False, True, labels, prior_of, dump)
+    print_table(runs)
+    print("-- the same buildings and routes with every revisit measured (match rate 1)",
+          flush=True)
+    matched = run_all(True, True, labels, prior_of, dump)
+    print_table(matched)
+    print("-- every revisit measured: the full filter against the spatial-only baseline "
+          "(semantic_weight 0); pairR pooled, the others means", flush=True)
+    print_against_baseline(matched, run_all(True, False, labels, prior_of, dump))
+    print("-- failures by cause, all seeds (stops unless named; "
+          "mapping.simulation.diagnosis)")
+    print_failures(runs)
+    print(f"-- {time.perf_counter() - started:.0f} s wall, "
+          f"{time.process_time() - started_cpu:.0f} s CPU")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.bench_regions",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--dump", type=Path, help="write one stop-rows CSV per tour here")
+    main(parser.parse_args().dump)

@@ -253,6 +253,7 @@ def test_hallway_of_three_doors_is_0663_and_every_remaining_vertex_agrees() -> N
         assert (min(values) if sense == "lower" else max(values)) == pytest.approx(bound)
 
 
+@pytest.mark.slow
 def test_inner_bracket_lies_inside_the_exact_bounds_and_finds_them_here() -> None:
     rng = np.random.default_rng(5)
     for _ in range(10):
@@ -280,6 +281,7 @@ def test_out_of_time_gives_an_inner_bracket() -> None:
     assert lower - 1e-12 <= late.lower <= late.upper <= upper + 1e-12
 
 
+@pytest.mark.slow
 def test_classify_exact_names_its_engine_and_brackets_past_the_time() -> None:
     objects = {"Door": 2, "Sign": 1, "Extinguisher": 1, "Switchbox": 1}
     exact = Classifier(default_ontology()).classify(objects, engine="exact")

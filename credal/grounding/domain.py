@@ -59,11 +59,14 @@ def evidence_classes(
         if detection.label not in known:
             raise UnknownObjectError(detection.label, known)
     keys = [(d.label, d.likelihood) for d in detections] + [(None, None)] * anonymous
-    if lift:
-        classes = [EvidenceClass(k[0], k[1], n) for k, n in Counter(keys).items()]
-    else:
-        classes = [EvidenceClass(label, likelihood, 1) for label, likelihood in keys]
-    return tuple(sorted(classes, key=lambda c: c._order))
+    classes = [EvidenceClass(k[0], k[1], n) for k, n in Counter(keys).items()]
+    ordered = tuple(sorted(classes, key=lambda c: c._order))
+    return ordered if lift else unlifted(ordered)
+
+
+def unlifted(classes: Sequence[EvidenceClass]) -> tuple[EvidenceClass, ...]:
+    """The same objects with a class of its own each (the plain grounding's classes)."""
+    return tuple(EvidenceClass(c.label, c.likelihood, 1) for c in classes for _ in range(c.size))
 
 
 def _detections(objects: Objects) -> list[ObjectEvidence]:

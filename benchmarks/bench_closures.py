@@ -9,13 +9,16 @@ false ones (joining two true places), topological accuracy, segmentation Jaccard
 accuracy, regions, CPU seconds of the whole labeling run. Groups: the ring (tuning seeds, then
 held-out seeds) and look-alike buildings whose six rooms are all offices holding the
 same furniture (held out: never tuned on), where a loose image check would merge rooms.
-The columns: docs/benchmarks.md, "closures".
+After each group, the image matches of its default runs by what the two stops truly saw:
+the same view (one place, the same wall), a look-alike (another place of the same kind),
+another place. The columns: docs/benchmarks.md, "closures".
 """
 
 from __future__ import annotations
 
 import io
 import json
+import math
 import statistics
 import tempfile
 import time
@@ -23,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from api.labeling import LabelingOptions, label_dataset
-from api.labeling.sample import write_sample_tour
+from api.labeling.sample import WALLS, SampleTour, write_sample_tour
 from mapping.closure_validation import ViewCriteria
 from mapping.simulator import SimulationSettings
 from ontology.errors import InternalError
@@ -55,14 +58,22 @@ def main() -> None:
           f"{'topo':>5} {'Jacc':>5} {'label':>5} {'regions':>7} {'CPU s':>6}")
     for name, settings, seeds in GROUPS:
         rows: dict[str, list[Row]] = {mode: [] for mode in MODES}
+        pairs: dict[str, list[tuple[int, float]]] = {kind: [] for kind in PAIR_KINDS}
         for seed in seeds:
-            for mode, row in run_tour(settings, seed).items():
+            runs, matches = run_tour(settings, seed)
+            for mode, row in runs.items():
                 rows[mode].append(row)
+            for kind, found in matches.items():
+                pairs[kind].extend(found)
         for mode in MODES:
             print(_line(name, mode, rows[mode]), flush=True)
+        for kind in PAIR_KINDS:
+            print(_pair_line(kind, pairs[kind]), flush=True)
 
 
-def run_tour(settings: SimulationSettings, seed: int) -> dict[str, Row]:
+def run_tour(settings: SimulationSettings, seed: int
+             ) -> tuple[dict[str, Row], dict[str, list[tuple[int, float]]]]:
+    """The rows of every mode, and the default image run's matches by kind of pair."""
     with tempfile.TemporaryDirectory(prefix="bench-closures-") as folder:
         root = Path(folder)
         measured = write_sample_tour(root / "measured", seed, settings, rendered=True)
@@ -72,8 +83,35 @@ def run_tour(settings: SimulationSettings, seed: int) -> dict[str, Row]:
                 "images": (bare, True, ViewCriteria()),
                 "images, loose": (bare, True, LOOSE),
                 "none": (bare, False, ViewCriteria())}
-        return {mode: _labelled(sample, matching, criteria, root / mode.replace(", ", "-"))
+        rows = {mode: _labelled(sample, matching, criteria, root / mode.replace(", ", "-"))
                 for mode, (sample, matching, criteria) in runs.items()}
+        return rows, matches_by_kind(bare, root / "images" / "matches.jsonl")
+
+
+PAIR_KINDS = ("same view", "look-alike", "other place")
+
+
+def matches_by_kind(sample: SampleTour, journal: Path) -> dict[str, list[tuple[int, float]]]:
+    """(inliers, coverage) of every pair matched, by what the two stops truly saw."""
+    frames = sample.tour.frames
+    found: dict[str, list[tuple[int, float]]] = {kind: [] for kind in PAIR_KINDS}
+    for line in journal.read_text().splitlines()[1:]:
+        match = json.loads(line)
+        new, old = frames[match["new"]].truth, frames[match["old"]].truth
+        if new is None or old is None or new.pose is None or old.pose is None:
+            raise InternalError("a sample tour has ground truth on every frame")
+        if new.place == old.place:
+            if _wall(new.pose[2]) != _wall(old.pose[2]):
+                continue  # one place seen facing two ways: two views, neither kind
+            kind = "same view"
+        else:
+            kind = "look-alike" if new.label == old.label else "other place"
+        found[kind].append((match["inliers"], match["coverage"]))
+    return found
+
+
+def _wall(heading: float) -> int:
+    return round(heading / (2.0 * math.pi / WALLS)) % WALLS
 
 
 def _labelled(sample, matching: bool, criteria: ViewCriteria, out: Path) -> Row:
@@ -90,6 +128,16 @@ def _labelled(sample, matching: bool, criteria: ViewCriteria, out: Path) -> Row:
         raise InternalError("a sample tour has ground truth on every frame")
     return Row(len(document["loop_closures"]), false, scores["topological_accuracy"],
                scores["segmentation_jaccard"], scores["label_accuracy"], summary.regions, cpu)
+
+
+def _pair_line(kind: str, pairs: list[tuple[int, float]]) -> str:
+    if not pairs:
+        return f"  pairs {kind:<12} none"
+    inliers = sorted(p[0] for p in pairs)
+    coverage = sorted(p[1] for p in pairs)
+    return (f"  pairs {kind:<12} {len(pairs):>6}: inliers {inliers[0]}-{inliers[-1]} "
+            f"(median {statistics.median(inliers):g}), coverage {coverage[0]:.2f}-"
+            f"{coverage[-1]:.2f}")
 
 
 def _line(group: str, mode: str, rows: list[Row]) -> str:

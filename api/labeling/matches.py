@@ -31,9 +31,9 @@ SYNC_EVERY_SECONDS = 5.0
 
 def match_params() -> RelativeParams:
     """Frame matching for loop closures: the 500 strongest keypoints of a frame at up to
-    480 pixels, RANSAC looking for models of the validator's minimum of inliers (on
-    rendered tours revisits keep over 250 inliers, look-alike rooms under 90, at about
-    8 ms a pair; docs/design.md §6.4)."""
+    480 pixels, RANSAC looking for models of the validator's minimum of inliers: enough
+    to tell a revisit from a look-alike room, a few milliseconds a pair (docs/design.md
+    §6.4)."""
     from perception.features import SiftParams
 
     return RelativeParams(sift=SiftParams(max_side=480, max_features=500),

@@ -24,6 +24,7 @@ from credal.grounding import (
     Objects,
     UnknownObjectError,
 )
+from credal.grounding.options import place_root_of
 from credal.inference import L2U, Exact, InferenceError
 from credal.network import CredalNetwork
 from ontology.model import Ontology
@@ -148,7 +149,7 @@ def classify(
 
 
 def with_query_concepts(
-    ontology: Ontology, concepts: Mapping[str, Concept], root: str = GroundingOptions.place_root
+    ontology: Ontology, concepts: Mapping[str, Concept], root: str | None = None
 ) -> tuple[Ontology, dict[str, str]]:
     """The ontology plus ``Q ≡ root ⊓ concept`` for each concept, under fresh names Q, and
     the fresh name of each key.
@@ -157,8 +158,10 @@ def with_query_concepts(
     it makes any expression one of them, and since root(x) is observed true,
     P(Q(x) | e) = P(concept(x) | e) exactly. The extension is cached per (ontology,
     concepts), so asking again reuses the same ``Ontology`` and hence its compiled
-    ``Classifier``. ``OntologyError`` if a concept uses names the ontology lacks.
+    ``Classifier``. ``root`` defaults to the ontology's place root. ``OntologyError`` if
+    a concept uses names the ontology lacks.
     """
+    root = root or place_root_of(ontology, GroundingOptions())
     extended, names = _extended(ontology, tuple(concepts.items()), root)
     return extended, dict(names)
 
@@ -201,11 +204,12 @@ def _asking(ontology: Ontology, concepts: Mapping[str, Concept], options: Ground
             ) -> tuple[Ontology, dict[str, str]]:
     """The ontology whose place concepts answer ``concepts``, and the place concept that
     answers each key."""
-    places = set(ontology.concepts_under(options.place_root))
+    root = place_root_of(ontology, options)
+    places = set(ontology.concepts_under(root))
     direct = {key: c.name for key, c in concepts.items()
               if isinstance(c, ConceptName) and c.name in places}
     queried = {key: c for key, c in concepts.items() if key not in direct}
-    extended, fresh = (with_query_concepts(ontology, queried, options.place_root)
+    extended, fresh = (with_query_concepts(ontology, queried, root)
                        if queried else (ontology, {}))
     return extended, direct | fresh
 

@@ -1,9 +1,10 @@
 """The labels a region can have: the most specific place concepts of the ontology.
 
 A region's Dirichlet needs labels that exclude each other; the place concepts do not
-(every Office is a Room), so the labels are the leaves of the told hierarchy under the
-place root (Office, Classroom, Hallway in the bundled ontology), and an inner concept
-is no label of its own. ``label_intervals`` classifies the labels of one place. Why:
+(every Office is a Room), so the labels are the ontology's region labels: declared in
+its file (``region labels ...``) or, by default, the leaves of the told hierarchy under
+the place root (Office, Classroom, Hallway in the bundled ontology); an inner concept is
+no label of its own. ``label_intervals`` classifies the labels of one place. Why:
 docs/design.md §5.1.
 """
 
@@ -13,24 +14,25 @@ from functools import lru_cache
 
 from credal.classify import Classification, classify_concepts
 from credal.grounding import GroundingOptions, Objects
-from ontology.grounding import place_leaves
+from ontology.grounding import place_leaves, require_classifiable
 from ontology.model import Ontology
 from ontology.syntax import Concept, ConceptName
 
 __all__ = ["label_intervals", "region_labels"]
 
 
-def region_labels(
-    ontology: Ontology, root: str = GroundingOptions.place_root
-) -> dict[str, Concept]:
-    """The region labels under ``root`` (the place concepts with no place concept under
-    them, in the ontology's order) and the concept each one means (module docstring)."""
+def region_labels(ontology: Ontology, root: str | None = None) -> dict[str, Concept]:
+    """The region labels and the concept each one means: the ontology's own (declared
+    with ``region labels``, or the place concepts with no place concept under them, in the
+    ontology's order), or with ``root`` the leaves under that root (module docstring).
+    ``NotClassifiableError`` when the ontology has no region labels to take."""
     return dict(_labels(ontology, root))
 
 
 @lru_cache(maxsize=32)
-def _labels(ontology: Ontology, root: str) -> tuple[tuple[str, Concept], ...]:
-    return tuple((c, ConceptName(c)) for c in place_leaves(ontology, root))
+def _labels(ontology: Ontology, root: str | None) -> tuple[tuple[str, Concept], ...]:
+    names = place_leaves(ontology, root) if root else require_classifiable(ontology).region_labels
+    return tuple((c, ConceptName(c)) for c in names)
 
 
 def label_intervals(

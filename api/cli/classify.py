@@ -4,8 +4,9 @@
 
 With ``--json`` stdout carries exactly one JSON object ``{"Office": {"lower": L,
 "upper": U}, ...}``; otherwise a table, then the engine and whether it converged. Errors
-go to stderr with exit status 1. Where the objects come from is decided by
-``objects_from_args`` alone (docs/command-line.md).
+go to stderr with exit status 1, among them an ontology whose places cannot be
+classified (``ontology.require_classifiable``: no place or object root). Where the
+objects come from is decided by ``objects_from_args`` alone (docs/command-line.md).
 """
 
 from __future__ import annotations
@@ -33,8 +34,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "classify",
         help="classify a place from the objects detected in it",
         description=(
-            "Bound the probability of every place concept (Office, Hallway, ...) for a "
-            "place in which the given objects were detected."
+            "Bound the probability of every place concept (those under the ontology's "
+            "place root: Office, Hallway, ... in the bundled one) for a place in which the "
+            "given objects were detected."
         ),
     )
     parser.add_argument(
@@ -59,11 +61,13 @@ def run(args: argparse.Namespace) -> int:
     from credal.classify import classify
     from credal.grounding import GroundingError
     from credal.inference import InferenceError
+    from ontology import require_classifiable
     from ontology.errors import OntologyError
     from ontology.formats import UnknownFormatError
 
     try:
         ontology = _ontology(args.ontology)
+        require_classifiable(ontology)
         result = classify(ontology, objects_from_args(args), engine=args.engine)
     except (OntologyError, UnknownFormatError, ObjectsError, GroundingError,
             InferenceError) as error:

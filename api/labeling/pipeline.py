@@ -140,18 +140,20 @@ def label_dataset(options: LabelingOptions, stream: TextIO | None = None) -> Lab
 # -- inputs ---------------------------------------------------------------------------
 
 def load_ontology(path: Path | None) -> Ontology:
-    from ontology import default_ontology
+    """The ontology to label with, refused before any frame is read when its places
+    cannot be classified (``ontology.require_classifiable``)."""
+    from ontology import default_ontology, require_classifiable
     from ontology.errors import OntologyError
     from ontology.formats import UnknownFormatError, read_ontology
 
-    if path is None:
-        return default_ontology()
     try:
-        return read_ontology(path)
+        ontology = default_ontology() if path is None else read_ontology(path)
+        require_classifiable(ontology)
     except (OntologyError, UnknownFormatError) as error:
         raise LabelingError(str(error)) from error
     except OSError as error:
         raise LabelingError(f"{path}: cannot read the ontology ({error.strerror})") from error
+    return ontology
 
 
 def load_library(path: Path | None, ontology: Ontology) -> TemplateLibrary | None:
@@ -261,8 +263,8 @@ def assemble(items: Sequence[Item], results: dict[int, FrameResult], dataset: Da
 
 def map_labels(dataset: Dataset, ontology: Ontology) -> tuple[str, ...]:
     """The map's labels: the ontology's exclusive region labels (``credal.labels``). The
-    dataset's own label names (its ground truth) must be among them, or the accuracy
-    would compare names the map cannot produce."""
+    dataset's own label names (its ground truth, if it names them) must be among them, or
+    the accuracy would compare names the map cannot produce."""
     labels = tuple(region_labels(ontology))
     unknown = [label for label in dataset.labels if label not in labels]
     if unknown:

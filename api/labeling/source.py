@@ -23,7 +23,6 @@ from mapping.dataset import (
     read_info,
 )
 from mapping.frame import Frame
-from mapping.simulator import LABELS
 
 BAG_SUFFIXES = frozenset({".bag", ".db3", ".mcap"})
 ROS2_METADATA = "metadata.yaml"
@@ -46,7 +45,8 @@ Item = Frame | Skipped
 
 @dataclass(frozen=True)
 class Dataset:
-    """A recorded tour: where it is, what kind, the map labels, how many records."""
+    """A recorded tour: where it is, what kind, the labels its ground truth uses (none
+    named: the ontology's region labels are the map's), how many records."""
 
     path: Path
     kind: str
@@ -92,14 +92,14 @@ def open_dataset(path: str | Path) -> Dataset:
             info = read_info(path)
         except DatasetError as error:
             raise LabelingError(str(error)) from error
-        return Dataset(path, "folder", info.labels or LABELS, _count_lines(path / FRAMES))
+        return Dataset(path, "folder", info.labels or (), _count_lines(path / FRAMES))
     bag = _bag_path(path)
     if bag is None:
         raise LabelingError(
             f"{path}: not a dataset: expected a folder with {META}, a .bag file, or a ROS2 "
             f"bag (a folder with {ROS2_METADATA}, or its .db3/.mcap file)"
         )
-    return Dataset(bag, "bag", LABELS, _count_bag_records(bag))
+    return Dataset(bag, "bag", (), _count_bag_records(bag))
 
 
 def _bag_path(path: Path) -> Path | None:

@@ -22,6 +22,7 @@ from api.service.store import OntologyVersion, Store
 from credal.grounding import Grounder, GroundingError
 from ontology.errors import Diagnostic, InternalError, OntologyError
 from ontology.files import replace_atomically
+from ontology.grounding import NotClassifiableError, require_classifiable
 from ontology.model import Ontology
 
 log = logging.getLogger("credalmap.ontology")
@@ -146,15 +147,19 @@ class KnowledgeBase:
 
 
 def check_usable(candidate: Ontology, origin: str, limits: Limits) -> None:
-    """A valid ontology the service cannot classify with (no place root, no object
-    labels, no place concept below the root, definitions nested deeper than grounding
-    follows, a place with one object over the grounding budget) would break every map:
-    refuse it too."""
+    """A valid ontology the service cannot classify with (no place or object root, in
+    ``ontology.require_classifiable``'s words; no object labels, no place concept below
+    the root, definitions nested deeper than grounding follows, a place with one object
+    over the grounding budget) would break every map: refuse it too."""
+    try:
+        require_classifiable(candidate)
+    except NotClassifiableError as error:
+        raise _unusable(origin, "classification", str(error)) from error
     try:
         grounder = Grounder(candidate)
     except GroundingError as error:
         raise _unusable(origin, "classification", str(error)) from error
-    root = grounder.options.place_root
+    root = grounder.vocabulary.place_root
     if not [c for c in candidate.concepts_under(root) if c != root]:
         raise _unusable(origin, "maps", f"no place concept is below {root!r}")
     labels = grounder.vocabulary.labels

@@ -117,7 +117,7 @@ class _Compiler:
         hard: dict[tuple[str, str], int] = {}
         soft: dict[tuple[str, str], int] = {}
         if self.options.observe_place_root:
-            hard[(self.options.place_root, self.place.name)] = 1
+            hard[(self.vocabulary.place_root, self.place.name)] = 1
         for k, (label, is_soft, _) in enumerate(self.shape):
             individual = self.objects[k].name
             if label is None:

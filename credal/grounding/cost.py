@@ -57,7 +57,7 @@ def grounding_cost(vocabulary: Vocabulary, shape: Shape) -> GroundingCost:
         walk.reach(ConceptName(concept), PLACE)
     options = vocabulary.options
     if options.observe_place_root:
-        walk.reach(ConceptName(options.place_root), PLACE)
+        walk.reach(ConceptName(vocabulary.place_root), PLACE)
     for label, _, _ in shape:
         if label is None:
             continue

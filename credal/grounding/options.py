@@ -4,7 +4,10 @@ docs/design.md §2.4 lists the choices a grounding has to make (who is in the do
 observed, what a detection says). Each is a field of ``GroundingOptions`` with the
 documented default, so a caller can change one without reimplementing grounding.
 ``Vocabulary`` resolves them against one ontology once: which concepts are the place
-concepts, which labels the detector reports, which concepts each type instantiates.
+concepts, which labels the detector reports, which concepts each type instantiates. The
+roots and the labels an option leaves unset are the ontology's own grounding roles
+(``ontology.grounding``: declared in its file, or defaulted), so a person's ontology with
+other names classifies without options.
 """
 
 from __future__ import annotations
@@ -12,7 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from credal.grounding.errors import GroundingError
-from ontology.grounding import object_leaves
+from ontology.errors import Diagnostic
+from ontology.grounding import NotClassifiableError, object_leaves
 from ontology.model import Ontology
 
 
@@ -21,11 +25,14 @@ class GroundingOptions:
     """How a place x and the objects detected in it become a grounded credal network.
 
     - ``place_root``: the place concepts reported are ``ontology.concepts_under(place_root)``;
-      with ``observe_place_root``, place_root(x) is observed true (x is a place).
+      with ``observe_place_root``, place_root(x) is observed true (x is a place). ``None``
+      takes the ontology's place root.
+    - ``object_root``: ``None`` takes the ontology's object root.
     - ``labels``: the detector's label set; a detected object has its label true and, with
-      ``negative_labels``, every other label of the set false. ``None`` takes the leaves
-      under ``object_root``: concept names told to be under it that are not defined and
-      have no concept included under them.
+      ``negative_labels``, every other label of the set false. ``None`` takes the
+      ontology's detector labels, or, when ``object_root`` is given, the leaves under it:
+      concept names told to be under it that are not defined and have no concept included
+      under them.
     - ``self_pairs``: role nodes r(a, a) exist (x may be its own content, near is reflexive).
     - ``observe_contains``: contains(x, o) observed true for each detected object. Off by
       default: a robot can misidentify an object or see one through a door.
@@ -34,9 +41,9 @@ class GroundingOptions:
       set, C(a) exists only for the concepts of a's type (any other is false for a).
     """
 
-    place_root: str = "Environment"
+    place_root: str | None = None
     observe_place_root: bool = True
-    object_root: str = "Object"
+    object_root: str | None = None
     labels: tuple[str, ...] | None = None
     negative_labels: bool = True
     self_pairs: bool = True
@@ -55,12 +62,14 @@ class GroundingOptions:
 class Vocabulary:
     """``GroundingOptions`` read against one ontology, checked once.
 
-    ``place_allowed`` / ``object_allowed`` are the concept names instantiated for the place
-    and for objects, or ``None`` when every concept is.
+    ``place_root`` is the option's or the ontology's; ``place_allowed`` /
+    ``object_allowed`` are the concept names instantiated for the place and for objects,
+    or ``None`` when every concept is.
     """
 
     ontology: Ontology
     options: GroundingOptions
+    place_root: str
     place_concepts: tuple[str, ...]
     labels: tuple[str, ...]
     place_allowed: frozenset[str] | None
@@ -72,9 +81,9 @@ class Vocabulary:
             raise TypeError(
                 f"grounding needs a validated Ontology, got {type(ontology).__name__}"
             )
-        known = set(ontology.concepts)
-        if options.place_root not in known:
-            raise GroundingError(f"place_root {options.place_root!r} is not a concept")
+        place_root = place_root_of(ontology, options)
+        if place_root not in ontology.concepts:
+            raise GroundingError(f"place_root {place_root!r} is not a concept")
         if options.anonymous_objects < 0:
             raise GroundingError("anonymous_objects must be >= 0")
         if options.observe_contains and options.contains_role not in ontology.roles:
@@ -83,7 +92,8 @@ class Vocabulary:
         return cls(
             ontology=ontology,
             options=options,
-            place_concepts=ontology.concepts_under(options.place_root),
+            place_root=place_root,
+            place_concepts=ontology.concepts_under(place_root),
             labels=labels,
             place_allowed=_type_concepts(ontology, options.place_type, "place_type"),
             object_allowed=_type_concepts(ontology, options.object_type, "object_type"),
@@ -96,8 +106,28 @@ def leaf_labels(ontology: Ontology, object_root: str) -> tuple[str, ...]:
     return object_leaves(ontology, object_root)
 
 
+def place_root_of(ontology: Ontology, options: GroundingOptions) -> str:
+    """The place root classification observes: the option's, or the ontology's."""
+    return options.place_root or _ontology_root(ontology, "place")
+
+
+def _ontology_root(ontology: Ontology, kind: str) -> str:
+    """The ontology's place or object root; ``NotClassifiableError`` saying what to
+    declare when it has none or no labels under it (the words of
+    ``ontology.require_classifiable``)."""
+    roles = ontology.grounding
+    reasons = [reason for about, reason in roles.missing_by_root() if about == kind]
+    root = roles.place_root if kind == "place" else roles.object_root
+    if reasons or root is None:
+        raise NotClassifiableError([Diagnostic(None, reason) for reason in reasons])
+    return root
+
+
 def _labels(ontology: Ontology, options: GroundingOptions) -> tuple[str, ...]:
     if options.labels is None:
+        if options.object_root is None:
+            _ontology_root(ontology, "object")
+            return ontology.grounding.detector_labels
         if options.object_root not in ontology.concepts:
             raise GroundingError(f"object_root {options.object_root!r} is not a concept")
         return leaf_labels(ontology, options.object_root)

@@ -5,6 +5,10 @@ it, lapped ``laps`` times. Per stop a ``Frame``: drifting odometry, the objects 
 (missed and spurious ones), relative measurements to earlier visits of the same place,
 false matches to places of the same kind, and the truth. ``render_frame`` is the hook for
 rendered images. The tour's model: docs/design.md §6.14.
+
+The names (labels, the corridor's label, the objects) are settings: the defaults are the
+bundled ontology's, with fixed room contents; ``mapping.simulation.ontology_furnishing``
+makes the settings of any ontology, its places furnished from its own definitions.
 """
 
 from __future__ import annotations
@@ -31,6 +35,9 @@ ALL_CONCEPTS = ("Chair", "Table", "Monitor", "Cabinet", "Printer", "Door", "Sign
                 "Extinguisher", "Switchbox", "Board")
 
 MEASUREMENT_SIGMAS: Pose = (0.1, 0.1, 0.05)
+
+Furnisher = Callable[[str, np.random.Generator], dict[str, int]]
+"""The contents of one place of a kind (its label): counts per object concept."""
 
 
 @dataclass(frozen=True)
@@ -59,12 +66,33 @@ class SimulationSettings:
     odometry_sigma_floor: Pose = ODOMETRY_SIGMA_FLOOR
     odometry_sigma_per_metre: Pose = ODOMETRY_SIGMA_PER_METRE
     heading_drift_per_metre: float = 0.01
+    #: The map's labels, the corridor's, and what furnishes a place (None: the bundled
+    #: ontology's fixed contents, ``FURNITURE`` and ``HALLWAY_OBJECTS``).
+    labels: tuple[str, ...] = LABELS
+    corridor: str = "Hallway"
+    furnisher: Furnisher | None = None
+    #: The object put at a corridor stop a room opens off (None: none), and the objects
+    #: a spurious detection is drawn from.
+    door: str | None = "Door"
+    spurious_objects: tuple[str, ...] = ALL_CONCEPTS
 
     def __post_init__(self) -> None:
-        unknown = [room for room in self.rooms if room not in FURNITURE]
+        kinds = (*self.labels, *FURNITURE) if self.furnisher is None else self.labels
+        unknown = [room for room in (*self.rooms, self.corridor) if room not in kinds]
         if unknown:
-            raise MapInputError(f"rooms {unknown} are not kinds of room the simulator "
-                                f"furnishes ({', '.join(FURNITURE)})")
+            raise MapInputError(f"rooms {unknown} are not kinds of place the simulator "
+                                f"furnishes ({', '.join(dict.fromkeys(kinds))})")
+        if not self.spurious_objects:
+            raise MapInputError("spurious_objects is empty: name the objects a spurious "
+                                "detection can be")
+
+    def furnish(self, label: str, rng: np.random.Generator) -> dict[str, int]:
+        """The contents of one place of kind ``label``."""
+        if self.furnisher is not None:
+            return self.furnisher(label, rng)
+        if label == self.corridor:
+            return {name: 1 for name in HALLWAY_OBJECTS if rng.random() < 0.5}
+        return dict(FURNITURE[label])
 
 
 @dataclass(frozen=True)
@@ -85,28 +113,30 @@ def simulate_tour(
     places = floor_plan(settings, rng)
     route = _route(places, settings, rng)
     frames = tuple(_frames(places, route, settings, rng, render_frame))
-    return Tour(tuple(dict.fromkeys((*LABELS, *settings.rooms))), places, frames)
+    return Tour(tuple(dict.fromkeys((*settings.labels, *settings.rooms))), places, frames)
 
 
 def floor_plan(settings: SimulationSettings, rng: np.random.Generator) -> tuple[Place, ...]:
-    """Hallway ring stops (region 0) then room stops (regions 1..), rooms on ring stops."""
+    """Corridor ring stops (region 0) then room stops (regions 1..), rooms on ring stops;
+    a room's stops hold the same things."""
     ring = _ring_positions(settings.width, settings.height, settings.spacing)
     hosts = np.sort(rng.choice(len(ring), size=len(settings.rooms), replace=False))
     places: list[Place] = []
     for i, position in enumerate(ring):
-        objects = {name: 1 for name in HALLWAY_OBJECTS if rng.random() < 0.5}
-        if i in hosts:
-            objects["Door"] = 1
-        places.append(Place(i, 0, "Hallway", position, objects))
+        objects = settings.furnish(settings.corridor, rng)
+        if i in hosts and settings.door is not None:
+            objects[settings.door] = 1
+        places.append(Place(i, 0, settings.corridor, position, objects))
     centre = np.array([settings.width / 2, settings.height / 2])
     for k, (host, label) in enumerate(zip(hosts, settings.rooms, strict=True)):
         outward = np.asarray(ring[host]) - centre
         outward /= np.linalg.norm(outward)
         depth_stops = 1 + int(rng.random() < 0.5)
+        contents = settings.furnish(label, rng)
         for d in range(depth_stops):
             position = np.asarray(ring[host]) + outward * settings.room_depth * (1 + 0.5 * d)
             places.append(Place(len(places), k + 1, label, (float(position[0]),
-                                float(position[1])), dict(FURNITURE[label])))
+                                float(position[1])), dict(contents)))
     return tuple(places)
 
 
@@ -189,7 +219,7 @@ def _detect(
 ) -> dict[str, int]:
     seen = {name: int(rng.binomial(count, settings.seen_rate)) for name, count in objects.items()}
     if rng.random() < settings.spurious_rate:
-        name = str(rng.choice(ALL_CONCEPTS))
+        name = str(rng.choice(settings.spurious_objects))
         seen[name] = seen.get(name, 0) + 1
     return {name: count for name, count in seen.items() if count > 0}
 

@@ -71,6 +71,7 @@ def test_the_examples_answer_as_shown(tmp_path: Path) -> None:
     (here / "bad.cralc").write_text("\n".join(line[4:] for line in bad.splitlines()) + "\n")
     (here / "indoor.cralc").write_text(DEFAULT_ONTOLOGY_PATH.read_text().replace(
         "P(contains) in [0.2, 0.8]", "P(contains) in [0.3, 0.8]"))
+    shutil.copy(DEFAULT_ONTOLOGY_PATH.with_name("home.cralc"), here / "home.cralc")
     ran = 0
     with running(Server(tmp_path / "data")) as server:
         write_camera_frame(here / "frame.png", server.data_dir / "templates")

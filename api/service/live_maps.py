@@ -25,6 +25,7 @@ from api.service.errors import ApiError, BadRequest, Conflict, NotFound, no_such
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import LanguageStateError, MapLanguage, check_readable
 from api.service.observations import map_objects_of
+from api.service.ontology_fit import map_misfit_error
 from api.service.settings import Settings
 from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
 from api.service.tokens import digest, new_token
@@ -122,9 +123,14 @@ class MapRegistry:
             self._live.pop(map_id, None)
             if not self._store.delete_map(map_id):
                 raise no_such_map(map_id)
+            self._knowledge.forget_map(map_id)
 
     def get(self, map_id: str) -> LiveMap:
-        """The live map, replayed from its log on first use."""
+        """The live map, replayed from its log on first use; 409 while the ontology in
+        force lacks concepts the map uses (``api.service.ontology_fit``)."""
+        misfit = self._knowledge.misfit(map_id)
+        if misfit is not None:
+            raise map_misfit_error(misfit, self._knowledge.current.version)
         with self._lock:
             live = self._live.get(map_id)
             if live is None:
@@ -143,6 +149,8 @@ class MapRegistry:
                 self.get(record.id)
             except NotFound:
                 continue  # deleted meanwhile
+            except Conflict:
+                continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
 

@@ -82,6 +82,12 @@ class ErrorOut(BaseModel):
         default=None, description="a 500's id, also in the server's log line of the error")
 
 
+class MisfitOut(BaseModel):
+    map: str
+    missing: list[str] = Field(description="region labels and objects the map uses that "
+                                           "the ontology lacks")
+
+
 class Health(BaseModel):
     status: Literal["ok"]
     ontology_version: int
@@ -90,12 +96,20 @@ class Health(BaseModel):
     ontology_file_error: str | None = Field(
         description="why the last edit of the ontology file was rejected, if it was"
     )
+    maps_not_fitting: list[MisfitOut] | None = Field(
+        default=None,
+        description="the maps the ontology in force lacks concepts of (after a forced "
+                    "swap; they answer 409): shown to the write token's holder only")
+    ontology_file_misfits: list[MisfitOut] | None = Field(
+        default=None,
+        description="the maps a rejected edit of the ontology file would not have fitted: "
+                    "shown to the write token's holder only")
 
 
 # -- ontology ------------------------------------------------------------------
 class OntologyVersionOut(BaseModel):
     version: int
-    source: str = Field(description="bundled, request or file")
+    source: str = Field(description="bundled, request, file or restore")
     created: str
     current: bool
 

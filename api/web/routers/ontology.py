@@ -1,10 +1,13 @@
-"""``/ontology``: read, replace (validated, versioned) and list versions of the ontology."""
+"""``/ontology``: read, replace (validated, checked against the stored maps, versioned),
+list versions of the ontology and restore one."""
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Path, Request
+from fastapi import APIRouter, Depends, Path, Query, Request
 from fastapi.responses import PlainTextResponse
 from starlette.concurrency import run_in_threadpool
 
@@ -36,23 +39,54 @@ def get_ontology(services: ServicesDep) -> PlainTextResponse:
     return PlainTextResponse(current.text, headers={"X-Ontology-Version": str(current.version)})
 
 
+Force = Annotated[bool, Query(description="put it in force even if stored maps use "
+                                         "concepts it lacks (those maps answer 409 "
+                                         "until an ontology fits them again)")]
+
+
 @router.put(
     "",
     response_model=OntologyVersionOut,
     dependencies=[Depends(require_writer)],
-    responses={**errors(400), **WRITE_ERRORS},
+    responses={**errors(400, 409), **WRITE_ERRORS},
     openapi_extra={"requestBody": {"required": True, "content": TEXT}},
 )
-async def put_ontology(request: Request, services: ServicesDep) -> OntologyVersionOut:
+async def put_ontology(request: Request, services: ServicesDep,
+                       force: Force = False) -> OntologyVersionOut:
     """Replace the ontology. It is validated first; a bad one is refused with every
-    ``line:col`` problem listed in ``details``, and the old one stays in force."""
+    ``line:col`` problem listed in ``details``, and the old one stays in force. One that
+    lacks concepts stored maps use is refused with 409, each map and what it uses in
+    ``details``, unless ``force``."""
     body = await request.body()
     try:
         text = body.decode("utf-8")
     except UnicodeDecodeError as error:
         raise BadRequest(f"the ontology is not UTF-8 text (byte {error.start})") from error
+    return await _put_in_force(services, services.knowledge.replace, text, "request",
+                               force=force)
+
+
+@router.post(
+    "/versions/{version}/restore",
+    response_model=OntologyVersionOut,
+    dependencies=[Depends(require_writer)],
+    responses={**errors(400, 404, 409, 422), **WRITE_ERRORS},
+)
+async def restore_version(version: Annotated[int, Path(ge=1, le=2**62)],
+                          services: ServicesDep, force: Force = False) -> OntologyVersionOut:
+    """Put an earlier version in force again (stored as a new version, source
+    ``restore``), checked against the stored maps as ``PUT`` checks."""
+    if services.store.ontology_version(version) is None:
+        raise NotFound(f"there is no ontology version {version}")
+    return await _put_in_force(services, services.knowledge.restore, version, force=force)
+
+
+async def _put_in_force(services: Services, swap: Callable[..., CurrentOntology],
+                        *args: object, force: bool) -> OntologyVersionOut:
+    """Run ``swap`` off the event loop; an invalid ontology is a 400 with every problem
+    (a misfit is ``MapsMisfitError``, a 409, raised as it is)."""
     try:
-        current = await run_in_threadpool(services.knowledge.replace, text, "request")
+        current = await run_in_threadpool(functools.partial(swap, *args, force=force))
     except OntologyError as error:
         raise BadRequest(
             "the ontology was refused; the previous version stays in force",

@@ -5,7 +5,8 @@ L's definition (and of the defined concepts it is made of, such as Room for Offi
 to three detector labels that make X true: X itself if it is one; for a defined X the
 labels its own definition needs (a Desk is a Table with a Chair near it); for an inner
 concept such as InteriorObject one of the labels under it. Labels under a concept of a
-``not some r.Y`` conjunct are never put there; every other detector label may appear as
+``not some r.Y`` conjunct, or not of the filler F of an ``only r.F`` conjunct, are never
+put there; every other detector label may appear as
 clutter, as often as the midpoint of its interval P(label | its superconcept) says, a
 quarter of it. Why the simulator needs this: docs/region-test-ground.md, "Furnishing".
 """
@@ -22,7 +23,7 @@ from mapping.errors import MapInputError
 from mapping.simulator import SimulationSettings
 from ontology.grounding import require_classifiable
 from ontology.model import Ontology
-from ontology.syntax import And, Concept, ConceptName, Exists, Not
+from ontology.syntax import And, Concept, ConceptName, Exists, Forall, Not, Or
 
 #: P(1), P(2), P(3) instances of an object a place needs.
 NEEDED_COUNTS = (0.6, 0.3, 0.1)
@@ -87,8 +88,9 @@ def settings_of(ontology: Ontology, corridor: str | None = None,
 
 def _contents(ontology: Ontology, label: str) -> Contents:
     detector = ontology.grounding.detector_labels
-    needed, forbidden = _conditions(ontology, ConceptName(label))
-    banned = {d for d in detector if forbidden & (ontology.told_superconcepts(d) | {d})}
+    needed, forbidden, only = _conditions(ontology, ConceptName(label))
+    banned = {d for d in detector if forbidden & (ontology.told_superconcepts(d) | {d})
+              or not all(_is(ontology, d, filler) for filler in only)}
     needs: dict[tuple[str, ...], None] = {}  # in order, each requirement once
     for concept in needed:
         for choices in _labels_for(ontology, concept, set(detector) - banned, set()):
@@ -113,17 +115,36 @@ def _conjuncts(ontology: Ontology, concept: Concept) -> Iterator[Concept]:
         yield concept
 
 
-def _conditions(ontology: Ontology, concept: Concept) -> tuple[list[str], set[str]]:
-    """(the concepts some r.X needs, the concepts not some r.Y forbids) of a place."""
+def _conditions(ontology: Ontology, concept: Concept
+                ) -> tuple[list[str], set[str], list[Concept]]:
+    """(the concepts some r.X needs, the concepts not some r.Y forbids, the fillers F of
+    only r.F everything held must be) of a place."""
     needed: list[str] = []
     forbidden: set[str] = set()
+    only: list[Concept] = []
     for part in _conjuncts(ontology, concept):
         if isinstance(part, Exists) and isinstance(part.filler, ConceptName):
             needed.append(part.filler.name)
         elif (isinstance(part, Not) and isinstance(part.operand, Exists)
               and isinstance(part.operand.filler, ConceptName)):
             forbidden.add(part.operand.filler.name)
-    return needed, forbidden
+        elif isinstance(part, Forall):
+            only.append(part.filler)
+    return needed, forbidden, only
+
+
+def _is(ontology: Ontology, label: str, concept: Concept) -> bool:
+    """Whether an object of ``label`` is told to be ``concept`` (a restriction on its own
+    neighbours is not held against it)."""
+    if isinstance(concept, ConceptName):
+        return concept.name == label or concept.name in ontology.told_superconcepts(label)
+    if isinstance(concept, Or):
+        return any(_is(ontology, label, c) for c in concept.operands)
+    if isinstance(concept, And):
+        return all(_is(ontology, label, c) for c in concept.operands)
+    if isinstance(concept, Not):
+        return not _is(ontology, label, concept.operand)
+    return True
 
 
 def _labels_for(ontology: Ontology, name: str, allowed: set[str], seen: set[str]

@@ -15,8 +15,11 @@ from mapping.simulator import simulate_tour
 from ontology.grounding import NotClassifiableError
 from ontology.model import Ontology
 from ontology.syntax import And, Bottom, Concept, ConceptName, Exists, Forall, Not, Or, Top
+from tests.support import ROOT
 
 DATA = ontology.DEFAULT_ONTOLOGY_PATH.parent
+#: The benchmark's held-out ontology: an inner concept needed, an `only` restriction.
+HOSPITAL = ROOT / "benchmarks" / "data" / "hospital.cralc"
 #: Other names for everything: the furnisher may rely on no name of the bundled files.
 SHOP = """
 concept Item, Zone, Shelf, Till, Crate, Fruit, Bread, Aisle, Checkout, Storeroom, Bakery
@@ -48,7 +51,8 @@ region labels Checkout, Storeroom, Bakery, Aisle
 def ontologies() -> list[tuple[str, Ontology]]:
     return [("indoor", ontology.default_ontology()),
             ("home", ontology.parse((DATA / "home.cralc").read_text(), "home.cralc")),
-            ("shop", ontology.parse(SHOP, "<shop>"))]
+            ("shop", ontology.parse(SHOP, "<shop>")),
+            ("hospital", ontology.parse(HOSPITAL.read_text(), str(HOSPITAL)))]
 
 
 def holds(o: Ontology, concept: Concept, objects: list[str], place: bool,

@@ -55,6 +55,15 @@ def maps(server: Server) -> dict[str, str]:
     return tokens
 
 
+def test_an_ontology_whose_places_cannot_be_classified_is_a_400(server: Server, maps) -> None:
+    rootless = HOME.split("# --- Grounding roles")[0]  # no roots, none by default
+    before = versions(server)
+    refused = put(server, rootless)
+    assert refused.status_code == 400, refused.text
+    assert "places cannot be classified until a place root is declared" in refused.text
+    assert versions(server) == before
+
+
 def test_a_put_that_breaks_maps_is_a_409_that_stores_nothing(server: Server, maps) -> None:
     before = versions(server)
     refused = put(server, HOME)

@@ -117,3 +117,18 @@ def test_unusable_settings_are_refused() -> None:
     rootless = ontology.parse("concept A\nP(A) in [0.2, 0.8]", "<rootless>")
     with pytest.raises(NotClassifiableError, match="place root is declared"):
         furnisher_of(rootless)
+
+
+def test_the_ring_of_an_ontology_is_written_as_a_dataset(tmp_path, capsys) -> None:
+    from mapping.dataset import read_info
+    from mapping.simulation.__main__ import main
+
+    folder = tmp_path / "home-tour"
+    assert main(["ring", "0", str(folder), "--ontology", str(DATA / "home.cralc")]) == 0
+    assert "frames of ring seed 0" in capsys.readouterr().out
+    assert read_info(folder).labels == ("Kitchen", "Bathroom", "Bedroom", "LivingRoom",
+                                        "Hallway")
+    with pytest.raises(SystemExit):
+        main(["ring", "0", str(tmp_path / "x"), "--ontology", str(DATA / "home.cralc"),
+              "--corridor", "Hall"])
+    assert "corridor 'Hall' is not a region label" in capsys.readouterr().err

@@ -29,7 +29,6 @@ from mapping.dataset import (
     read_layout,
 )
 from mapping.frame import Frame
-from mapping.simulator import LABELS
 
 BAG_SUFFIXES = frozenset({".bag", ".db3", ".mcap"})
 ROS2_METADATA = "metadata.yaml"
@@ -85,9 +84,10 @@ class Pairing:
 
 @dataclass(frozen=True)
 class Dataset:
-    """A recorded tour: where it is, what kind, the map labels, how many frames are
-    expected (None when a bag's images and records pair up only as they are read),
-    and for a bag its layout and how it is read."""
+    """A recorded tour: where it is, what kind, the labels its ground truth uses (none
+    named: the ontology's region labels are the map's), how many frames are expected
+    (None when a bag's images and records pair up only as they are read), and for a bag
+    its layout and how it is read."""
 
     path: Path
     kind: str
@@ -137,7 +137,7 @@ def open_dataset(path: str | Path, reading: BagReading | None = None) -> Dataset
             info = read_info(path)
         except DatasetError as error:
             raise LabelingError(str(error)) from error
-        return Dataset(path, "folder", info.labels or LABELS, _count_lines(path / FRAMES))
+        return Dataset(path, "folder", info.labels or (), _count_lines(path / FRAMES))
     bag = _bag_path(path)
     if bag is None:
         raise LabelingError(
@@ -148,7 +148,7 @@ def open_dataset(path: str | Path, reading: BagReading | None = None) -> Dataset
     layout = _bag_layout(bag, reading)
     images, records = layout.image_count, layout.record_count
     expected = None if images and records else images or records
-    return Dataset(bag, "bag", LABELS, expected, layout, reading)
+    return Dataset(bag, "bag", (), expected, layout, reading)
 
 
 def _bag_path(path: Path) -> Path | None:

@@ -50,6 +50,20 @@ class RegionSummary:
         return max(self.label_distribution, key=self.label_distribution.__getitem__)
 
 
+@dataclass(frozen=True)
+class MapSummary:
+    """What the whole-map queries read, from one pass over the particles and copied out of
+    them (later observations do not change it): the regions of the most probable map,
+    P(label | node) for every node, and that map's poses and loop closures."""
+
+    regions: tuple[RegionSummary, ...]
+    node_labels: np.ndarray
+    """(n, K), read-only: row i is ``pose_label_distribution(i)`` as an array."""
+    poses: np.ndarray
+    """(n, 3), read-only: ``poses()``."""
+    loop_closures: tuple[tuple[int, int], ...]
+
+
 class TopologicalMap:
     """A topological map with credal region priors, built one observation at a time."""
 
@@ -199,6 +213,17 @@ class TopologicalMap:
             for region in sorted(summary.best.regions.values(), key=lambda r: r.id)
         ]
 
+    def summary(self) -> MapSummary:
+        """``regions()``, every node's label distribution, ``poses()`` and
+        ``loop_closures()`` at once, as they are now."""
+        if self.node_count == 0:
+            empty = np.zeros((0, len(self.labels)))
+            return MapSummary((), _frozen(empty), _frozen(np.zeros((0, 3))), ())
+        summary = self._posterior()
+        return MapSummary(tuple(self._regions(summary)), _frozen(summary.node_labels),
+                          _frozen(np.array(summary.best.poses())),
+                          tuple((int(a), int(b)) for a, b in summary.best.loop_closures))
+
     def label_distribution(self, region_id: int) -> dict[str, float]:
         for summary in self.regions():
             if summary.id == region_id:
@@ -268,6 +293,12 @@ class _Posterior:
     best: Particle
     node_labels: np.ndarray
     """(n, K) P(label | node)."""
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array = np.array(array, dtype=float)
+    array.flags.writeable = False
+    return array
 
 
 def _checked_pose(pose: Sequence[float]) -> Pose:

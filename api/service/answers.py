@@ -2,15 +2,17 @@
 
 ``P(C | objects ...)`` classifies the counts; ``P(C | region N)`` the region's objects,
 with the map's posterior of C when C is a label; ``P(C | pose K)`` the same for the
-region of pose K, with that pose's posterior. An answer comes with the stamp of the map
-state it read (``api.service.cache``). The answer fields: docs/service.md, "Queries".
+region of pose K, with that pose's posterior. Maps are read in their published state
+(``api.service.published``), so a query never waits for an observation being applied;
+an answer comes with the stamp of that state (``api.service.cache``). The answer fields:
+docs/service.md, "Queries".
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from api.service.cache import Computed, stamp_of
+from api.service.cache import Computed, Stamp
 from api.service.classifier import Evidence, counts_of
 from api.service.errors import BadRequest, NotFound
 from api.service.live_maps import LiveMap
@@ -77,19 +79,18 @@ def answer(query: Query, services: Services) -> Computed[Answer]:
     objects: Evidence
     if isinstance(condition, ObjectsCondition):
         objects = dict(condition.counts)
-        stamp = stamp_of(None, version)
+        stamp = Stamp(version, None)
     else:
         map_id = _named_map(query, services)
-        live = services.maps.get(map_id)
-        with live.lock:
-            stamp = stamp_of(live, version)
-            if isinstance(condition, RegionCondition):
-                summary = live.region(condition.region)
-                distribution = summary.label_distribution
-            else:
-                pose = condition.pose
-                summary = live.region_of_pose(pose)
-                distribution = live.ready().pose_label_distribution(pose)
+        live, view = services.maps.published(map_id)
+        stamp = Stamp(version, view)
+        if isinstance(condition, RegionCondition):
+            summary = view.region(condition.region)
+            distribution = summary.label_distribution
+        else:
+            pose = condition.pose
+            summary = view.region_of_pose(pose)
+            distribution = view.pose_label_distribution(pose)
         region = summary.id
         objects = summary.evidence
         if isinstance(query.concept, ConceptName):

@@ -1,9 +1,9 @@
 """Answers of read requests, reused until the map or the ontology they came from changes.
 
 ``AnswerCache`` keeps an answer by (map id, normalised request) with a ``Stamp`` of what
-it was computed from (the ontology version, the map's incarnation, its node count and
-language evidence) and serves it only while the stamp still holds; a miss runs in a
-worker thread. Why the stamp suffices: docs/design.md §8.6.
+it was computed from (the ontology version and the map's published state,
+``api.service.published``) and serves it only while the stamp still holds; a miss runs
+in a worker thread. Why the stamp suffices: docs/design.md §8.6.
 """
 
 from __future__ import annotations
@@ -27,34 +27,30 @@ DEFAULT_SIZE = 1024
 
 @dataclass(frozen=True, eq=False)
 class Stamp:
-    """What an answer was computed from (module docstring)."""
+    """What an answer was computed from (module docstring): ``published`` is the map's
+    published state (None: an answer that reads no map), compared by identity."""
 
     ontology_version: int
-    topological_map: object
-    nodes: int
-    language: tuple[object, ...]
+    published: object | None
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, Stamp)
-                and self.topological_map is other.topological_map
-                and self.ontology_version == other.ontology_version
-                and self.nodes == other.nodes
-                and self.language == other.language)
+                and self.published is other.published
+                and self.ontology_version == other.ontology_version)
 
 
 def stamp_of(live: LiveMap | None, ontology_version: int) -> Stamp:
-    """The stamp of the map's state now (``live`` None: an answer that reads no map)."""
-    topological_map = live.topological_map if live is not None else None
-    if topological_map is None:  # no map, or one dropped to be replayed (matches no map)
-        return Stamp(ontology_version, None, 0 if live is None else -1, ())
-    return Stamp(ontology_version, topological_map, topological_map.node_count,
-                 topological_map.language_evidence)
+    """The stamp of the map's state now (``live`` None: an answer that reads no map; a
+    map not published yet matches nothing)."""
+    if live is None:
+        return Stamp(ontology_version, None)
+    return Stamp(ontology_version, live.published or object())
 
 
 @dataclass(frozen=True)
 class Computed(Generic[Value]):
-    """An answer and the state it was computed from: ``stamp`` taken under the map's lock
-    while the map was read, ``live`` the map read (None: an answer that reads no map)."""
+    """An answer and the state it was computed from: ``stamp`` names the published state
+    that was read, ``live`` the map read (None: an answer that reads no map)."""
 
     live: LiveMap | None
     stamp: Stamp

@@ -1,40 +1,51 @@
 """The maps the service serves: each one a ``TopologicalMap`` rebuilt from its log.
 
-``MapRegistry`` applies an observation to the live map, then commits it to the log
-before the answer; if either fails the live map is dropped and rebuilt from the log.
-Every ``checkpoint_every`` observations it records a checkpoint digest and a snapshot,
-and a restart restores the newest snapshot that passes its checks and replays the rest;
-language events are replayed at the point they were made. Why: docs/design.md §8.2-8.4.
+``MapRegistry`` applies an observation to the live map, commits it to the log, records
+it as acknowledged (``api.service.acknowledged``) and publishes the new state for
+readers (``api.service.published``) before the answer; if applying or committing fails
+the live map is dropped and rebuilt from the log. Every ``checkpoint_every`` observations
+it records a checkpoint digest and a snapshot, and a restart restores the newest
+snapshot that passes its checks (``api.service.snapshots``) and replays the rest;
+language events are replayed at the point they were made. Why: docs/design.md §8.2-8.4,
+§8.9-8.10.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
 import sqlite3
 import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
+from api.service.acknowledged import Acknowledged, Acknowledgements
 from api.service.classifier import Classifier
 from api.service.errors import ApiError, BadRequest, Conflict, NotFound
 from api.service.knowledge import KnowledgeBase
-from api.service.map_language import LanguageStateError, MapLanguage, check_readable
+from api.service.map_language import MapLanguage, check_readable
 from api.service.observations import map_objects_of
+from api.service.published import PublishedMap, published
 from api.service.settings import Settings
-from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
+from api.service.snapshots import map_digest, restored
+from api.service.store import (
+    LanguageEvent,
+    LogDigest,
+    MapRecord,
+    MapSnapshot,
+    Store,
+    StoredObservation,
+    image_digest,
+    payload_text,
+)
 from api.service.tokens import digest, new_token
 from credal.labels import region_labels
-from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
 from mapping.label_prior import Objects, PriorSource
 from mapping.language import Question
-from mapping.snapshot import SnapshotError
-from mapping.topological_map import RegionSummary, TopologicalMap
+from mapping.topological_map import TopologicalMap
 from ontology.errors import InputError, InternalError
 
 log = logging.getLogger("credalmap.maps")
@@ -42,7 +53,8 @@ log = logging.getLogger("credalmap.maps")
 
 @dataclass
 class LiveMap:
-    """A map in memory. ``lock`` guards ``topological_map`` and ``observations``."""
+    """A map in memory. ``lock`` serialises its writers and guards ``topological_map``,
+    ``language`` and the counts; readers read ``published`` without it."""
 
     record: MapRecord
     topological_map: TopologicalMap | None = None
@@ -51,6 +63,13 @@ class LiveMap:
     #: The ontology version the next prior is computed with (set per observation).
     ontology_version: int = 0
     language: MapLanguage | None = None
+    #: The newest committed state, for readers (None until the first replay is done).
+    published: PublishedMap | None = None
+    language_events: int = 0
+    log_digest: LogDigest = field(default_factory=LogDigest)
+    #: Observations logged after a gap in the log: not replayed, and the map takes no
+    #: new ones (``api.service.damage``).
+    stranded: int = 0
 
     def ready(self) -> TopologicalMap:
         """The map, which exists once ``MapRegistry.get`` has replayed it."""
@@ -64,21 +83,11 @@ class LiveMap:
             raise InternalError(f"map {self.record.id!r} was used before its replay")
         return self.language
 
-    def region(self, region_id: int) -> RegionSummary:
-        summaries = self.ready().regions()
-        for summary in summaries:
-            if summary.id == region_id:
-                return summary
-        known = [r.id for r in summaries]
-        raise NotFound(f"map {self.record.id!r} has no region {region_id}; regions: {known}")
-
-    def region_of_pose(self, pose: int) -> RegionSummary:
-        for summary in self.ready().regions():
-            if pose in summary.nodes:
-                return summary
-        raise NotFound(
-            f"map {self.record.id!r} has no pose {pose}; poses: 0..{self.observations - 1}"
-        )
+    def view(self) -> PublishedMap:
+        """The published state, which exists once the map was replayed."""
+        if self.published is None:
+            raise InternalError(f"map {self.record.id!r} was read before its replay")
+        return self.published
 
 
 @dataclass(frozen=True)
@@ -90,8 +99,9 @@ class Accepted:
 
 class MapRegistry:
     def __init__(self, store: Store, knowledge: KnowledgeBase, classifier: Classifier,
-                 settings: Settings) -> None:
+                 settings: Settings, acknowledgements: Acknowledgements) -> None:
         self._store = store
+        self._acknowledgements = acknowledgements
         self._knowledge = knowledge
         self._classifier = classifier
         self._settings = settings
@@ -109,9 +119,16 @@ class MapRegistry:
         )
         if record is None:
             raise Conflict(f"map {map_id!r} already exists")
+        self._acknowledge_record(Acknowledged(record.id, record.created, 0, 0))
         return record, token
 
     def record(self, map_id: str) -> MapRecord:
+        """The map's record; for a map in memory without reading the store, so a reader
+        never waits for a writer's commit."""
+        with self._lock:
+            live = self._live.get(map_id)
+        if live is not None:
+            return replace(live.record, observations=live.observations)
         record = self._store.get_map(map_id)
         if record is None:
             raise NotFound(f"there is no map {map_id!r}")
@@ -120,19 +137,38 @@ class MapRegistry:
     def delete(self, map_id: str) -> None:
         with self._lock:
             self._live.pop(map_id, None)
+            if self._store.get_map(map_id) is None:
+                raise NotFound(f"there is no map {map_id!r}")
+            self._acknowledgements.forget(map_id)
             if not self._store.delete_map(map_id):
                 raise NotFound(f"there is no map {map_id!r}")
 
     def get(self, map_id: str) -> LiveMap:
         """The live map, replayed from its log on first use."""
-        with self._lock:
-            live = self._live.get(map_id)
-            if live is None:
-                live = LiveMap(self.record(map_id))
-                self._live[map_id] = live
+        live = self._live_map(map_id)
         with live.lock:
             if live.topological_map is None:
                 self._replay(live)
+        return live
+
+    def published(self, map_id: str) -> tuple[LiveMap, PublishedMap]:
+        """The live map and its newest committed state, without waiting for a writer
+        (only for the replay of a map not read since the start)."""
+        live = self._live_map(map_id)
+        view = live.published
+        if view is None:
+            view = self.get(map_id).view()
+        return live, view
+
+    def _live_map(self, map_id: str) -> LiveMap:
+        with self._lock:
+            live = self._live.get(map_id)
+            if live is None:
+                record = self._store.get_map(map_id)
+                if record is None:
+                    raise NotFound(f"there is no map {map_id!r}")
+                live = LiveMap(record)
+                self._live[map_id] = live
         return live
 
     def warm_up(self) -> None:
@@ -151,6 +187,9 @@ class MapRegistry:
         """Apply and log one observation; nothing is written if it is refused."""
         live = self.get(map_id)
         with live.lock:
+            if live.stranded:
+                raise Conflict(f"map {map_id!r} takes no observations: its log is damaged "
+                               f"({live.stranded} observations follow a gap); see /health")
             seq = live.observations
             for m in payload["relative"]:
                 if not 0 <= m["target"] < seq:
@@ -168,16 +207,41 @@ class MapRegistry:
             # from the log, which holds exactly the observations that were answered 201.
             # A refusal from the filter itself (an ill-posed pose graph) comes after the
             # particles moved, so it drops the live map too.
+            row = StoredObservation(seq, version, payload_text(payload), image,
+                                    image_digest(image))
             with self._applying(map_id, live, refusals_changed_nothing=False):
                 self._apply(live, payload, image, version)
-                self._store.append_observation(map_id, seq, version, payload, image)
+                self._store.append_observation(map_id, row)
             live.observations = seq + 1
+            live.log_digest.add_row(row)
+            self._acknowledge(live)
+            view = self._publish(live)
             if live.observations % self._settings.checkpoint_every == 0:
-                checkpoint = state_digest(live)
+                checkpoint = map_digest(live.ready())
                 self._store.put_checkpoint(map_id, seq, checkpoint)
                 self._put_snapshot(live, version, checkpoint)
-            region = next((r.id for r in live.ready().regions() if seq in r.nodes), None)
+        region = next((r.id for r in view.regions if seq in r.nodes), None)
         return Accepted(seq, seq + 1, region)
+
+    def _publish(self, live: LiveMap) -> PublishedMap:
+        """Publish the map's state now (the caller holds its lock; the change is
+        committed)."""
+        live.published = published(live.record.id, live.ready(), live.observations)
+        return live.published
+
+    def _acknowledge(self, live: LiveMap) -> None:
+        """Record what was committed as acknowledged, before the answer."""
+        self._acknowledge_record(Acknowledged(live.record.id, live.record.created,
+                                              live.observations, live.language_events))
+
+    def _acknowledge_record(self, acknowledged: Acknowledged) -> None:
+        """A record that cannot be written costs only the detection of a later loss: the
+        write is committed, so it is answered with success, and the failure logged."""
+        try:
+            self._acknowledgements.record(acknowledged)
+        except OSError:
+            log.exception("map %r: the acknowledgement record was not written",
+                          acknowledged.map_id)
 
     # -- language --------------------------------------------------------------------
     def describe(self, map_id: str, text: str) -> None:
@@ -219,14 +283,23 @@ class MapRegistry:
             with self._applying(map_id, live):
                 question = live.said().ask(live.ready(), now)
                 if question is not None:
-                    self._store.append_language_event(map_id, LanguageEvent(
+                    self._log_event(live, LanguageEvent(
                         live.observations, "question", {"now": now, "id": question.id}))
             return question
 
     def _said(self, map_id: str, apply: Callable[[LiveMap], LanguageEvent]) -> None:
+        """Apply something said (it changes the regions' label distributions), log it,
+        publish the new state."""
         live = self.get(map_id)
-        with live.lock, self._applying(map_id, live):
-            self._store.append_language_event(map_id, apply(live))
+        with live.lock:
+            with self._applying(map_id, live):
+                self._log_event(live, apply(live))
+            self._publish(live)
+
+    def _log_event(self, live: LiveMap, event: LanguageEvent) -> None:
+        self._store.append_language_event(live.record.id, event)
+        live.language_events += 1
+        self._acknowledge(live)
 
     @contextmanager
     def _applying(self, map_id: str, live: LiveMap,
@@ -309,7 +382,7 @@ class MapRegistry:
         try:
             self._store.put_snapshot(live.record.id, MapSnapshot(
                 live.observations, ontology_version, digest, live.ready().snapshot(),
-                live.said().state()))
+                live.said().state(), live.observations - 1, live.log_digest.hexdigest()))
         except sqlite3.IntegrityError:
             pass  # the map was deleted meanwhile: nothing to accelerate
         except Exception:
@@ -317,19 +390,31 @@ class MapRegistry:
                           live.record.id, live.observations)
 
     def _replay(self, live: LiveMap) -> None:
-        """Rebuild the map: from its latest valid snapshot, else from the empty map, then
-        the observations and language events after that point, in their order."""
+        """Rebuild the map: from its newest valid snapshot, else from the empty map, then
+        the observations and language events after that point, in their order, up to
+        the first gap in the log; then publish it. A replay that had to go back further
+        than a snapshot's interval writes one at the end, for the next start."""
+        map_id = live.record.id
         start = self._restore_snapshot(live)
         if start == 0:
             live.topological_map = self._new_map(live)
             live.language = MapLanguage(live.record.labels)
-        checkpoint = self._store.checkpoint(live.record.id)
-        entries: list[StoredObservation] = self._store.observations(live.record.id, start - 1)
+            live.log_digest = LogDigest()
+        checkpoint = self._store.checkpoint(map_id)
+        entries = self._store.observations(map_id, start - 1)
+        events = self._store.language_events(map_id)
         said: dict[int, list[LanguageEvent]] = {}  # by the observation count they followed
-        for event in self._store.language_events(live.record.id):
+        for event in events:
             if event.after >= start:  # the others are inside the snapshot
                 said.setdefault(event.after, []).append(event)
+        replayed = 0
         for entry in entries:
+            if entry.seq != start + replayed:
+                live.stranded = len(entries) - replayed
+                log.error("map %r: the log jumps from observation %d to %d: the %d "
+                          "observations from there on are not replayed", map_id,
+                          start + replayed - 1, entry.seq, live.stranded)
+                break
             live.observations = entry.seq
             for event in said.pop(entry.seq, []):
                 self._replay_event(live, event)
@@ -337,52 +422,50 @@ class MapRegistry:
                 self._apply(live, entry.payload, entry.image, entry.ontology_version)
             except BadRequest:  # a logged label_text the grammar cannot read
                 log.warning("map %r: observation %d: its label_text was not taken on "
-                            "replay", live.record.id, entry.seq, exc_info=True)
-            if checkpoint and entry.seq == checkpoint[0] and state_digest(live) != checkpoint[1]:
+                            "replay", map_id, entry.seq, exc_info=True)
+            live.log_digest.add_row(entry)
+            replayed += 1
+            if checkpoint and entry.seq == checkpoint[0] and map_digest(
+                    live.ready()) != checkpoint[1]:
                 log.error("map %r: replaying observations 0..%d did not reproduce the "
-                          "checkpointed state (library versions changed?)",
-                          live.record.id, entry.seq)
-        live.observations = start + len(entries)
+                          "checkpointed state (library versions changed?)", map_id, entry.seq)
+        live.observations = start + replayed
         for event in said.pop(live.observations, []):
             self._replay_event(live, event)
+        live.language_events = len(events)
+        self._publish(live)
+        if replayed >= self._settings.checkpoint_every and not live.stranded:
+            version = self._store.ontology_version_of(map_id, live.observations - 1)
+            if version is not None:
+                self._put_snapshot(live, version, map_digest(live.ready()))
 
     def _restore_snapshot(self, live: LiveMap) -> int:
         """Restore the newest snapshot that passes every check and return its observation
-        count; 0 (and nothing set) when there is none. A snapshot that fails is logged and
-        skipped: the log, not the snapshot, is the state of record."""
+        count; 0 (and nothing set) when there is none. A snapshot that fails, whatever
+        the failure, is logged with the reason and dropped from the store: the log, not
+        the snapshot, is the state of record."""
         map_id = live.record.id
         for observations in self._store.snapshot_points(map_id):
             try:
-                restored = self._restored(live, self._store.snapshot(map_id, observations))
-            except (SnapshotError, LanguageStateError, json.JSONDecodeError, KeyError) as error:
-                # KeyError: the snapshot was deleted meanwhile (``Store.snapshot``)
-                log.warning("map %r: snapshot at %d observations ignored: %s", map_id,
-                            observations, error)
+                snapshot = self._store.snapshot(map_id, observations)
+                if snapshot is None:  # deleted meanwhile
+                    continue
+                restored_map = restored(self._store, map_id, live.record.labels,
+                                        self._prior_source(live), snapshot)
+            except Exception as error:  # noqa: BLE001 - any failure falls back (docstring)
+                log.warning("map %r: snapshot at %d observations rejected and dropped "
+                            "(falling back to %s): %s: %s", map_id, observations,
+                            "an older snapshot or a full replay", type(error).__name__,
+                            error)
+                self._store.delete_snapshot(map_id, observations)
                 continue
-            live.topological_map, live.language, live.ontology_version = restored
+            live.topological_map = restored_map.topological_map
+            live.language = restored_map.language
+            live.ontology_version = restored_map.ontology_version
+            live.log_digest = restored_map.log_digest
             live.observations = observations
             return observations
         return 0
-
-    def _restored(self, live: LiveMap, snapshot: MapSnapshot
-                  ) -> tuple[TopologicalMap, MapLanguage, int]:
-        """The map and language a snapshot holds, checked against the log (the ontology
-        version of its last observation) and against its own digest of the map JSON."""
-        logged = self._store.ontology_version_of(live.record.id, snapshot.observations - 1)
-        if logged is None:
-            raise SnapshotError(f"the log has fewer than {snapshot.observations} observations")
-        if logged != snapshot.ontology_version:
-            raise SnapshotError(f"made with ontology version {snapshot.ontology_version}, "
-                                f"the log says {logged}")
-        # The filter settings a new map gets: a snapshot made with others is refused.
-        topological_map = TopologicalMap.restore(
-            snapshot.map, live.record.labels, self._prior_source(live),
-            settings=FilterSettings())
-        if map_digest(topological_map) != snapshot.digest:
-            raise SnapshotError("the restored map differs from the one snapshotted "
-                                "(digest mismatch)")
-        language = MapLanguage.replayed(live.record.labels, snapshot.language)
-        return topological_map, language, snapshot.ontology_version
 
     def _replay_event(self, live: LiveMap, event: LanguageEvent) -> None:
         language, topological_map = live.said(), live.ready()
@@ -401,12 +484,3 @@ class MapRegistry:
             log.error("map %r: the logged %s %r could not be replayed", live.record.id,
                       event.kind, event.payload, exc_info=True)
 
-
-def state_digest(live: LiveMap) -> str:
-    return map_digest(live.ready())
-
-
-def map_digest(topological_map: TopologicalMap) -> str:
-    """SHA-256 of the map's JSON: what replay checkpoints and snapshots are checked by."""
-    text = json.dumps(topological_map.to_json(), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()

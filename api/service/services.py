@@ -9,8 +9,10 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 
+from api.service.acknowledged import Acknowledgements
 from api.service.cache import AnswerCache
 from api.service.classifier import Classifier
+from api.service.damage import check_store
 from api.service.knowledge import KnowledgeBase
 from api.service.live_maps import MapRegistry
 from api.service.settings import Settings
@@ -28,6 +30,7 @@ class Services:
     maps: MapRegistry
     vision: Vision
     write_token: str
+    acknowledgements: Acknowledgements
     #: Answers of read requests, kept until the map or the ontology changes.
     cache: AnswerCache = field(default_factory=AnswerCache)
 
@@ -43,12 +46,16 @@ class Services:
                 file=sys.stderr, flush=True,
             )
         store = Store(settings.database_path)
+        acknowledgements = Acknowledgements(settings.acknowledgements_dir)
+        check_store(store, acknowledgements)  # before anything is written or replayed
         knowledge = KnowledgeBase(store, settings.ontology_path)
         classifier = Classifier(knowledge)
-        maps = MapRegistry(store, knowledge, classifier, settings)
+        maps = MapRegistry(store, knowledge, classifier, settings, acknowledgements)
         vision = Vision(settings.templates_dir, knowledge, settings.max_image_bytes,
                         settings.max_pixels)
-        return cls(settings, store, knowledge, classifier, maps, vision, token)
+        return cls(settings, store, knowledge, classifier, maps, vision, token,
+                   acknowledgements)
 
     def close(self) -> None:
+        self.acknowledgements.close()
         self.store.close()

@@ -55,6 +55,11 @@ class Settings:
         return self.data_dir / "ontology.cralc"
 
     @property
+    def acknowledgements_dir(self) -> Path:
+        """Per map, what was answered with success (``api.service.acknowledged``)."""
+        return self.data_dir / "acknowledged"
+
+    @property
     def templates_dir(self) -> Path:
         """The service's template library: one sub-folder of images per object concept."""
         return self.data_dir / "templates"

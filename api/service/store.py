@@ -1,14 +1,17 @@
 """The embedded store (SQLite, WAL): ontology versions, maps, observation logs, checkpoints,
-map snapshots.
+map snapshots, and the damage found in them.
 
 A map's observation log is its state of record; snapshots (the newest ``SNAPSHOTS_KEPT``
-per map) only accelerate its replay. Each write is one transaction committed
-(``synchronous=FULL``) before the service answers; one connection is shared by the
-worker threads behind a lock. Why: docs/design.md §8.2-8.4.
+per map) only accelerate its replay, and each names the log prefix it summarises by its
+``LogDigest``. Each write is one transaction committed (``synchronous=FULL``) before the
+service answers, on one connection shared by the worker threads behind a lock; reads
+use a second connection, so a read never waits for a commit's fsync (WAL readers see
+the last commit). Why: docs/design.md §8.2-8.4, §8.9.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import sqlite3
 import threading
@@ -40,6 +43,7 @@ CREATE TABLE IF NOT EXISTS observations (
     ontology_version INTEGER NOT NULL REFERENCES ontology_versions(version),
     payload          TEXT NOT NULL,
     image            BLOB,
+    image_digest     TEXT,
     created          TEXT NOT NULL,
     PRIMARY KEY (map_id, seq)
 );
@@ -60,6 +64,8 @@ CREATE TABLE IF NOT EXISTS snapshots (
     map              BLOB NOT NULL,
     language         TEXT NOT NULL,
     created          TEXT NOT NULL,
+    last_seq         INTEGER,
+    log_digest       TEXT,
     PRIMARY KEY (map_id, observations)
 );
 CREATE TABLE IF NOT EXISTS checkpoints (
@@ -67,14 +73,30 @@ CREATE TABLE IF NOT EXISTS checkpoints (
     seq    INTEGER NOT NULL,
     digest TEXT NOT NULL
 );
+CREATE TABLE IF NOT EXISTS damage (
+    id                  INTEGER PRIMARY KEY AUTOINCREMENT,
+    detected            TEXT NOT NULL,
+    kind                TEXT NOT NULL,
+    map_id              TEXT,
+    lost_observations   INTEGER NOT NULL,
+    lost_language_events INTEGER NOT NULL,
+    message             TEXT NOT NULL
+);
 """
+
+#: Columns added to tables of stores made before them: (table, column, declaration).
+ADDED_COLUMNS = (
+    ("observations", "image_digest", "TEXT"),
+    ("snapshots", "last_seq", "INTEGER"),
+    ("snapshots", "log_digest", "TEXT"),
+)
 
 
 SNAPSHOTS_KEPT = 2
 """Snapshots kept per map: the newest, and one to fall back on if it cannot be read."""
 
 
-def _now() -> str:
+def now() -> str:
     return datetime.now(UTC).isoformat(timespec="milliseconds")
 
 
@@ -109,26 +131,96 @@ class LanguageEvent:
 
 @dataclass(frozen=True)
 class StoredObservation:
-    """One accepted observation: its JSON payload, the ontology it was classified with."""
+    """One accepted observation: its JSON payload as stored (``text``) and parsed, the
+    ontology it was classified with, its image and the image's SHA-256."""
 
     seq: int
     ontology_version: int
-    payload: dict[str, Any]
+    text: str
     image: bytes | None
+    image_digest: str | None
+
+    @property
+    def payload(self) -> dict[str, Any]:
+        return json.loads(self.text)
+
+
+class LogDigest:
+    """SHA-256 of a map's log prefix, row after row (sequence number, ontology version,
+    payload text, image digest): what a snapshot names the observations it summarises
+    by, so a snapshot of another log, or of a log changed since, is refused on restore."""
+
+    def __init__(self) -> None:
+        self._hash = hashlib.sha256()
+        self.rows = 0
+
+    def add(self, seq: int, ontology_version: int, text: str, image_digest: str | None) -> None:
+        self._hash.update(f"{seq}\x1f{ontology_version}\x1f{text}\x1f{image_digest or ''}"
+                          "\x1e".encode())
+        self.rows += 1
+
+    def add_row(self, row: StoredObservation) -> None:
+        self.add(row.seq, row.ontology_version, row.text, row.image_digest)
+
+    def hexdigest(self) -> str:
+        return self._hash.hexdigest()
+
+
+def payload_text(payload: dict[str, Any]) -> str:
+    """An observation's payload as the log stores it (and ``LogDigest`` reads it)."""
+    return json.dumps(payload, sort_keys=True)
+
+
+def image_digest(image: bytes | None) -> str | None:
+    return None if image is None else hashlib.sha256(image).hexdigest()
 
 
 @dataclass(frozen=True)
 class MapSnapshot:
     """A map after its first ``observations`` observations: ``map`` is
     ``TopologicalMap.snapshot()``, ``language`` ``MapLanguage.state()``, ``digest`` the
-    checkpoint digest of the map's JSON then, and ``ontology_version`` that of the last
-    observation it holds (both checked on restore)."""
+    checkpoint digest of the map's JSON then, ``ontology_version`` that of the last
+    observation it holds, ``last_seq`` that observation's sequence number and
+    ``log_digest`` the ``LogDigest`` of the log up to it (all checked on restore; the two
+    last are None in snapshots written before they were kept)."""
 
     observations: int
     ontology_version: int
     digest: str
     map: bytes
     language: dict[str, Any]
+    last_seq: int | None
+    log_digest: str | None
+
+
+@dataclass(frozen=True)
+class LogShape:
+    """How many observations a map's log holds and its smallest and largest sequence
+    numbers: a contiguous log has ``first == 0`` and ``last == count - 1``."""
+
+    map_id: str
+    count: int
+    first: int
+    last: int
+
+    @property
+    def contiguous(self) -> bool:
+        return self.first == 0 and self.last == self.count - 1
+
+
+@dataclass(frozen=True)
+class Damage:
+    """Damage found in the store at a start: ``kind`` is ``integrity`` (SQLite's check
+    failed), ``gap`` (a log is not contiguous), ``lost tail`` (acknowledged writes are
+    missing), ``lost map`` (an acknowledged map is missing) or ``record`` (an
+    acknowledgement record was unreadable)."""
+
+    detected: str
+    kind: str
+    map_id: str | None
+    lost_observations: int
+    lost_language_events: int
+    message: str
 
 
 class Store:
@@ -137,22 +229,57 @@ class Store:
     def __init__(self, path: Path) -> None:
         path.parent.mkdir(parents=True, exist_ok=True)
         self._lock = threading.RLock()
-        self._db = sqlite3.connect(path, check_same_thread=False, isolation_level=None)
-        self._db.row_factory = sqlite3.Row
+        self._db = self._connect(path)
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=FULL")
         self._db.execute("PRAGMA foreign_keys=ON")
+        #: The integrity check's verdict at opening: "ok", or SQLite's first complaints.
+        self.integrity = self._quick_check()
         with self.transaction():
             self._create_schema()
+        self._read_lock = threading.Lock()
+        self._reader = self._connect(path)
+
+    @staticmethod
+    def _connect(path: Path) -> sqlite3.Connection:
+        db = sqlite3.connect(path, check_same_thread=False, isolation_level=None)
+        db.row_factory = sqlite3.Row
+        return db
+
+    def _quick_check(self) -> str:
+        """``PRAGMA quick_check``: every page and record well-formed (O(size), no index
+        cross-check). A store it fails on is still opened: what can be read is served and
+        the damage is reported (``api.service.damage``)."""
+        try:
+            rows = self._db.execute("PRAGMA quick_check(20)").fetchall()
+        except sqlite3.DatabaseError as error:
+            return f"the database cannot be checked: {error}"
+        verdict = "; ".join(str(r[0]) for r in rows)
+        return "ok" if verdict == "ok" else verdict
 
     def _create_schema(self) -> None:
         for statement in SCHEMA.split(";"):
             if statement.strip():
                 self._db.execute(statement)
+        for table, column, declaration in ADDED_COLUMNS:
+            columns = {r["name"] for r in self._db.execute(f"PRAGMA table_info({table})")}
+            if column not in columns:
+                self._db.execute(f"ALTER TABLE {table} ADD COLUMN {column} {declaration}")
+        for row in self._db.execute("SELECT map_id, seq, image FROM observations WHERE "
+                                    "image IS NOT NULL AND image_digest IS NULL").fetchall():
+            self._db.execute("UPDATE observations SET image_digest = ? WHERE map_id = ? AND "
+                             "seq = ?", (image_digest(row["image"]), row["map_id"], row["seq"]))
 
     def close(self) -> None:
-        with self._lock:
+        with self._lock, self._read_lock:
+            self._reader.close()
             self._db.close()
+
+    @contextmanager
+    def _read(self) -> Iterator[sqlite3.Connection]:
+        """The read connection: it sees the last commit and never waits for a writer."""
+        with self._read_lock:
+            yield self._reader
 
     @contextmanager
     def transaction(self) -> Iterator[sqlite3.Connection]:
@@ -169,7 +296,7 @@ class Store:
     # -- ontology versions ----------------------------------------------------
     def add_ontology_version(self, text: str, source: str) -> OntologyVersion:
         with self.transaction() as db:
-            created = _now()
+            created = now()
             cur = db.execute(
                 "INSERT INTO ontology_versions (text, source, created) VALUES (?, ?, ?)",
                 (text, source, created),
@@ -177,22 +304,22 @@ class Store:
             return OntologyVersion(int(cur.lastrowid or 0), text, source, created)
 
     def latest_ontology_version(self) -> OntologyVersion | None:
-        with self._lock:
-            row = self._db.execute(
+        with self._read() as db:
+            row = db.execute(
                 "SELECT * FROM ontology_versions ORDER BY version DESC LIMIT 1"
             ).fetchone()
         return OntologyVersion(**row) if row else None
 
     def ontology_version(self, version: int) -> OntologyVersion | None:
-        with self._lock:
-            row = self._db.execute(
+        with self._read() as db:
+            row = db.execute(
                 "SELECT * FROM ontology_versions WHERE version = ?", (version,)
             ).fetchone()
         return OntologyVersion(**row) if row else None
 
     def ontology_versions(self) -> list[OntologyVersion]:
-        with self._lock:
-            rows = self._db.execute("SELECT * FROM ontology_versions ORDER BY version").fetchall()
+        with self._read() as db:
+            rows = db.execute("SELECT * FROM ontology_versions ORDER BY version").fetchall()
         return [OntologyVersion(**r) for r in rows]
 
     # -- maps -----------------------------------------------------------------
@@ -209,22 +336,22 @@ class Store:
                 db.execute(
                     "INSERT INTO maps (id, created, private, read_token_hash, seed, labels) "
                     "VALUES (?, ?, ?, ?, ?, ?)",
-                    (map_id, _now(), int(private), read_token_hash, seed, json.dumps(labels)),
+                    (map_id, now(), int(private), read_token_hash, seed, json.dumps(labels)),
                 )
             except sqlite3.IntegrityError:
                 return None
         return self.get_map(map_id)
 
     def get_map(self, map_id: str) -> MapRecord | None:
-        with self._lock:
-            row = self._db.execute(
+        with self._read() as db:
+            row = db.execute(
                 f"SELECT {self._MAP_COLUMNS} FROM maps m WHERE m.id = ?", (map_id,)
             ).fetchone()
         return self._map_record(row) if row else None
 
     def list_maps(self) -> list[MapRecord]:
-        with self._lock:
-            rows = self._db.execute(f"SELECT {self._MAP_COLUMNS} FROM maps m ORDER BY m.id")
+        with self._read() as db:
+            rows = db.execute(f"SELECT {self._MAP_COLUMNS} FROM maps m ORDER BY m.id")
             return [self._map_record(r) for r in rows.fetchall()]
 
     @staticmethod
@@ -240,38 +367,49 @@ class Store:
             return db.execute("DELETE FROM maps WHERE id = ?", (map_id,)).rowcount > 0
 
     # -- observation logs -------------------------------------------------------
-    def append_observation(
-        self, map_id: str, seq: int, ontology_version: int, payload: dict[str, Any],
-        image: bytes | None,
-    ) -> None:
-        """Commit observation ``seq`` of a map; the primary key refuses a duplicate seq and
+    def append_observation(self, map_id: str, observation: StoredObservation) -> None:
+        """Commit an observation of a map; the primary key refuses a duplicate seq and
         the foreign key a deleted map (both ``sqlite3.IntegrityError``)."""
         with self.transaction() as db:
             db.execute(
                 "INSERT INTO observations (map_id, seq, ontology_version, payload, image, "
-                "created) VALUES (?, ?, ?, ?, ?, ?)",
-                (map_id, seq, ontology_version, json.dumps(payload, sort_keys=True), image,
-                 _now()),
+                "image_digest, created) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                (map_id, observation.seq, observation.ontology_version, observation.text,
+                 observation.image, observation.image_digest, now()),
             )
 
-    def observations(self, map_id: str, after: int = -1) -> list[StoredObservation]:
-        """The log of a map from sequence number ``after + 1`` on, in order."""
-        with self._lock:
-            rows = self._db.execute(
-                "SELECT seq, ontology_version, payload, image FROM observations "
-                "WHERE map_id = ? AND seq > ? ORDER BY seq",
-                (map_id, after),
+    def observations(self, map_id: str, after: int = -1, upto: int | None = None,
+                     images: bool = True) -> list[StoredObservation]:
+        """The log of a map from sequence number ``after + 1`` (to ``upto``), in order;
+        ``images`` False leaves the images out (their digests stay)."""
+        image = "image" if images else "NULL AS image"
+        with self._read() as db:
+            rows = db.execute(
+                f"SELECT seq, ontology_version, payload, {image}, image_digest "
+                "FROM observations WHERE map_id = ? AND seq > ? AND seq <= ? ORDER BY seq",
+                (map_id, after, (1 << 62) if upto is None else upto),
             ).fetchall()
-        return [
-            StoredObservation(r["seq"], r["ontology_version"], json.loads(r["payload"]),
-                              r["image"])
-            for r in rows
-        ]
+        return [StoredObservation(r["seq"], r["ontology_version"], r["payload"], r["image"],
+                                  r["image_digest"]) for r in rows]
+
+    def log_shapes(self) -> list[LogShape]:
+        """The shape of every map's log that holds any observation."""
+        with self._read() as db:
+            rows = db.execute("SELECT map_id, COUNT(*) AS count, MIN(seq) AS first, "
+                              "MAX(seq) AS last FROM observations GROUP BY map_id").fetchall()
+        return [LogShape(r["map_id"], r["count"], r["first"], r["last"]) for r in rows]
+
+    def language_event_counts(self) -> dict[str, int]:
+        """How many language events each map has logged (maps with none are absent)."""
+        with self._read() as db:
+            rows = db.execute("SELECT map_id, COUNT(*) AS count FROM language_events "
+                              "GROUP BY map_id").fetchall()
+        return {r["map_id"]: r["count"] for r in rows}
 
     def ontology_version_of(self, map_id: str, seq: int) -> int | None:
         """The ontology version observation ``seq`` was classified with, None if no such."""
-        with self._lock:
-            row = self._db.execute(
+        with self._read() as db:
+            row = db.execute(
                 "SELECT ontology_version FROM observations WHERE map_id = ? AND seq = ?",
                 (map_id, seq),
             ).fetchone()
@@ -286,13 +424,13 @@ class Store:
                 "INSERT INTO language_events (map_id, after, kind, payload, created) "
                 "VALUES (?, ?, ?, ?, ?)",
                 (map_id, event.after, event.kind, json.dumps(event.payload, sort_keys=True),
-                 _now()),
+                 now()),
             )
 
     def language_events(self, map_id: str) -> list[LanguageEvent]:
         """The language events of a map, in the order they happened."""
-        with self._lock:
-            rows = self._db.execute(
+        with self._read() as db:
+            rows = db.execute(
                 "SELECT after, kind, payload FROM language_events WHERE map_id = ? "
                 "ORDER BY id", (map_id,),
             ).fetchall()
@@ -310,8 +448,8 @@ class Store:
             )
 
     def checkpoint(self, map_id: str) -> tuple[int, str] | None:
-        with self._lock:
-            row = self._db.execute(
+        with self._read() as db:
+            row = db.execute(
                 "SELECT seq, digest FROM checkpoints WHERE map_id = ?", (map_id,)
             ).fetchone()
         return (row["seq"], row["digest"]) if row else None
@@ -322,9 +460,11 @@ class Store:
         with self.transaction() as db:
             db.execute(
                 "INSERT OR REPLACE INTO snapshots (map_id, observations, ontology_version, "
-                "digest, map, language, created) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                "digest, map, language, created, last_seq, log_digest) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (map_id, snapshot.observations, snapshot.ontology_version, snapshot.digest,
-                 snapshot.map, json.dumps(snapshot.language, separators=(",", ":")), _now()),
+                 snapshot.map, json.dumps(snapshot.language, separators=(",", ":")), now(),
+                 snapshot.last_seq, snapshot.log_digest),
             )
             db.execute(
                 "DELETE FROM snapshots WHERE map_id = ? AND observations NOT IN (SELECT "
@@ -332,24 +472,52 @@ class Store:
                 "LIMIT ?)", (map_id, map_id, SNAPSHOTS_KEPT),
             )
 
+    def delete_snapshot(self, map_id: str, observations: int) -> None:
+        """Drop a snapshot found wrong, so that it is neither restored nor kept as the
+        one to fall back on."""
+        with self.transaction() as db:
+            db.execute("DELETE FROM snapshots WHERE map_id = ? AND observations = ?",
+                       (map_id, observations))
+
     def snapshot_points(self, map_id: str) -> list[int]:
         """The observation counts the map has snapshots at, newest first."""
-        with self._lock:
-            rows = self._db.execute(
+        with self._read() as db:
+            rows = db.execute(
                 "SELECT observations FROM snapshots WHERE map_id = ? "
                 "ORDER BY observations DESC", (map_id,),
             ).fetchall()
         return [r["observations"] for r in rows]
 
-    def snapshot(self, map_id: str, observations: int) -> MapSnapshot:
-        """The snapshot at ``observations``; ``ValueError`` if its language column is not
-        JSON (the map column is checked by whoever restores it), ``KeyError`` if gone."""
-        with self._lock:
-            row = self._db.execute(
-                "SELECT observations, ontology_version, digest, map, language FROM snapshots "
-                "WHERE map_id = ? AND observations = ?", (map_id, observations),
+    def snapshot(self, map_id: str, observations: int) -> MapSnapshot | None:
+        """The snapshot at ``observations``, None if gone; ``ValueError`` (or
+        ``RecursionError``) if its language column is not JSON (the map column is checked
+        by whoever restores it)."""
+        with self._read() as db:
+            row = db.execute(
+                "SELECT observations, ontology_version, digest, map, language, last_seq, "
+                "log_digest FROM snapshots WHERE map_id = ? AND observations = ?",
+                (map_id, observations),
             ).fetchone()
         if row is None:
-            raise KeyError(f"map {map_id!r} has no snapshot at {observations} observations")
+            return None
         return MapSnapshot(row["observations"], row["ontology_version"], row["digest"],
-                           bytes(row["map"]), json.loads(row["language"]))
+                           bytes(row["map"]), json.loads(row["language"]), row["last_seq"],
+                           row["log_digest"])
+
+    # -- damage -----------------------------------------------------------------------
+    def add_damage(self, damage: Damage) -> None:
+        with self.transaction() as db:
+            db.execute(
+                "INSERT INTO damage (detected, kind, map_id, lost_observations, "
+                "lost_language_events, message) VALUES (?, ?, ?, ?, ?, ?)",
+                (damage.detected, damage.kind, damage.map_id, damage.lost_observations,
+                 damage.lost_language_events, damage.message),
+            )
+
+    def damage(self) -> list[Damage]:
+        """Every damage found so far, oldest first."""
+        with self._read() as db:
+            rows = db.execute("SELECT detected, kind, map_id, lost_observations, "
+                              "lost_language_events, message FROM damage ORDER BY id"
+                              ).fetchall()
+        return [Damage(**r) for r in rows]

@@ -38,6 +38,15 @@ class ErrorOut(BaseModel):
         default=None, description="a 500's id, also in the server's log line of the error")
 
 
+class DamageOut(BaseModel):
+    detected: str = Field(description="when a start found it")
+    kind: str = Field(description="integrity, gap, lost tail, lost map or record")
+    map_id: str | None
+    lost_observations: int = Field(description="acknowledged observations missing")
+    lost_language_events: int = Field(description="acknowledged language events missing")
+    message: str
+
+
 class Health(BaseModel):
     status: Literal["ok"]
     ontology_version: int
@@ -45,6 +54,10 @@ class Health(BaseModel):
     ontology_file_error: str | None = Field(
         description="why the last edit of the ontology file was rejected, if it was"
     )
+    damage: list[DamageOut] | None = Field(
+        default=None,
+        description="damage found in the store at starts, oldest first (write token only; "
+                    "null without it)")
 
 
 # -- ontology ------------------------------------------------------------------

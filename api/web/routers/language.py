@@ -46,7 +46,7 @@ def _language_out(live: LiveMap, services: Services) -> LanguageOut:
         return LanguageOut(
             descriptions=[_description_out(d) for d in said.descriptions],
             groundings=[_grounding_out(g) for g in said.groundings(live.ready())],
-            regions=regions_view(live, services.classifier),
+            regions=regions_view(live.view(), services.classifier),
         )
 
 

@@ -18,14 +18,13 @@ from api.service.store import MapRecord
 from api.web.bodies import payload_of
 from api.web.deps import (
     MapId,
-    ReadableMap,
     ServicesDep,
     is_writer,
     require_map_reader,
     require_writer,
 )
 from api.web.errors import READ_ERRORS, WRITE_ERRORS, errors
-from api.web.map_views import regions_json, state_view
+from api.web.map_views import regions_json, state_json
 from api.web.models import (
     Detection,
     MapCreatedOut,
@@ -68,18 +67,27 @@ def list_maps(request: Request, services: ServicesDep) -> list[MapOut]:
 # Declared before /{map_id} so that "sample.png" is not read as a map id.
 @router.get("/{map_id}.png", response_class=Response,
             responses={200: {"content": {"image/png": {}}}, **READ_ERRORS})
-def map_png(live: ReadableMap) -> Response:
+def map_png(map_id: MapId, request: Request, services: ServicesDep) -> Response:
     """The most probable map drawn as a PNG (regions coloured by their label)."""
-    with live.lock, _RENDER_LOCK:
-        png = live.ready().render_png()
+    record = services.maps.record(map_id)
+    require_map_reader(request, map_id, record.read_token_hash)
+    _, view = services.maps.published(map_id)
+    with _RENDER_LOCK:
+        png = view.render_png()
     return Response(png, media_type="image/png")
 
 
 @router.get("/{map_id}", response_model=MapStateOut, responses=READ_ERRORS)
-def get_map(live: ReadableMap, services: ServicesDep) -> MapStateOut:
-    """Poses of the most probable map, its edges, and its regions."""
-    with live.lock:
-        return state_view(live, services.classifier)
+async def get_map(map_id: MapId, request: Request, services: ServicesDep) -> Response:
+    """Poses of the most probable map, its edges, and its regions (kept like
+    ``/regions``)."""
+    record = services.maps.record(map_id)
+    require_map_reader(request, map_id, record.read_token_hash)
+    body: bytes = await services.cache.through(
+        ("map", map_id), record, services.knowledge.current.version,
+        lambda: state_json(services, map_id),
+    )
+    return Response(body, media_type="application/json")
 
 
 @router.delete("/{map_id}", status_code=204, response_class=Response,

@@ -18,11 +18,11 @@ import httpx
 import pytest
 import uvicorn
 
+from api.service.classifier import Classifier
 from api.service.settings import Settings
 from api.web.app import create_app
 from mapping.errors import MapInputError
 from mapping.filter import ParticleFilter
-from mapping.topological_map import TopologicalMap
 from ontology.errors import InternalError
 from tests.support.api_server import free_port
 
@@ -112,7 +112,7 @@ def test_a_bug_in_the_map_is_a_500_with_an_error_id_in_the_log(
 
 def test_two_failures_get_two_error_ids(service: Service, monkeypatch: pytest.MonkeyPatch,
                                         caplog: pytest.LogCaptureFixture) -> None:
-    monkeypatch.setattr(TopologicalMap, "regions", _raising(InternalError("no regions")))
+    monkeypatch.setattr(Classifier, "label_intervals", _raising(InternalError("no intervals")))
     with caplog.at_level(logging.ERROR, logger="credalmap.api"):
         first = service.client.get("/maps/lab/regions")
         second = service.client.get("/maps/lab/regions")

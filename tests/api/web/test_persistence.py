@@ -227,27 +227,32 @@ def test_a_restart_restores_the_snapshot_and_replays_only_what_followed(
 
     restart_after_kill(server)
     assert map_state(server, "long") == before
+    assert "did not reproduce" not in server.log
 
-    # The snapshot is what is read: a change to an observation before it (which a full
-    # replay would see) changes nothing.
+    # A snapshot summarises the log as it was: after a change to an observation before
+    # it, the snapshot is refused and the full replay sees the change.
     server.kill()
     edit_database(server, "UPDATE observations SET payload = replace(payload, "
                   "'\"Sign\": 1', '\"Sign\": 9') WHERE map_id = ? AND seq = 0", ("long",))
     server.start()
-    assert map_state(server, "long") == before
+    assert map_state(server, "long") != before
+    assert f"snapshot at {SNAPSHOT_EVERY} observations rejected and dropped" in server.log
+    assert "log digest mismatch" in server.log
     server.kill()
     edit_database(server, "UPDATE observations SET payload = replace(payload, "
                   "'\"Sign\": 9', '\"Sign\": 1') WHERE map_id = ? AND seq = 0", ("long",))
 
-    # A corrupt snapshot is ignored: the full replay gives the same state.
+    # A corrupt snapshot is refused too: the full replay gives the same state. (The
+    # replay above wrote a snapshot at the log's end, of the changed log.)
     with sqlite3.connect(server.data_dir / "credalmap.sqlite3") as db:
-        [(blob,)] = db.execute("SELECT map FROM snapshots WHERE map_id = 'long'").fetchall()
+        [(points, blob)] = db.execute("SELECT observations, map FROM snapshots "
+                                      "WHERE map_id = 'long'").fetchall()
+    assert points == SNAPSHOT_EVERY + 5
     edit_database(server, "UPDATE snapshots SET map = ? WHERE map_id = ?",
                   (blob[: len(blob) // 2], "long"))
     server.start()
     assert map_state(server, "long") == before
-    assert f"snapshot at {SNAPSHOT_EVERY} observations ignored: snapshot is not UTF-8 JSON" \
-        in server.log
+    assert f"snapshot at {points} observations rejected and dropped" in server.log
 
     # So is a readable one that disagrees with the log on the ontology version.
     server.kill()
@@ -263,6 +268,7 @@ def test_a_restart_restores_the_snapshot_and_replays_only_what_followed(
         assert answered.status_code == 201, answered.text
     assert client.post("/maps/long/answers", json={"question_id": first["id"], "yes": True},
                        headers=server.auth()).status_code == 409
-    for complaint in ("could not be replayed", "instead of question", "did not reproduce",
-                      "was not written"):
+    # (the replay of the changed log did not reproduce the checkpoint of the unchanged
+    # one: said, and expected)
+    for complaint in ("could not be replayed", "instead of question", "was not written"):
         assert complaint not in server.log

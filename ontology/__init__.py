@@ -10,8 +10,17 @@ from functools import cache
 from pathlib import Path
 
 from ontology.errors import OntologyError, OntologyFormatError
+from ontology.grounding import GroundingRoles, NotClassifiableError, require_classifiable
 from ontology.model import Ontology
-from ontology.text import dumps, parse, parse_concept, read, write
+from ontology.text import (
+    MAX_CONCEPT_DEPTH,
+    MAX_CONCEPT_SIZE,
+    dumps,
+    parse,
+    parse_concept,
+    read,
+    write,
+)
 
 #: The bundled indoor spatial ontology (docs/design.md §1.7), in the text format.
 DEFAULT_ONTOLOGY_PATH = Path(__file__).parent / "data" / "indoor.cralc"
@@ -26,6 +35,10 @@ def default_ontology() -> Ontology:
 
 __all__ = [
     "DEFAULT_ONTOLOGY_PATH",
+    "GroundingRoles",
+    "MAX_CONCEPT_DEPTH",
+    "MAX_CONCEPT_SIZE",
+    "NotClassifiableError",
     "Ontology",
     "OntologyError",
     "OntologyFormatError",
@@ -34,5 +47,6 @@ __all__ = [
     "parse",
     "parse_concept",
     "read",
+    "require_classifiable",
     "write",
 ]

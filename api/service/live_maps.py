@@ -23,7 +23,7 @@ from typing import Any
 
 from api.service.acknowledged import Acknowledged, Acknowledgements
 from api.service.classifier import Classifier
-from api.service.errors import ApiError, BadRequest, Conflict, NotFound
+from api.service.errors import ApiError, BadRequest, Conflict, NotFound, no_such_map
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import MapLanguage, check_readable
 from api.service.observations import map_objects_of
@@ -44,7 +44,7 @@ from api.service.tokens import digest, new_token
 from credal.labels import region_labels
 from mapping.frame import RelativeMeasurement
 from mapping.label_prior import Objects, PriorSource
-from mapping.language import Question
+from mapping.language import DEFAULT_SPEAKER, Question
 from mapping.topological_map import TopologicalMap
 from ontology.errors import InputError, InternalError
 
@@ -131,17 +131,17 @@ class MapRegistry:
             return replace(live.record, observations=live.observations)
         record = self._store.get_map(map_id)
         if record is None:
-            raise NotFound(f"there is no map {map_id!r}")
+            raise no_such_map(map_id)
         return record
 
     def delete(self, map_id: str) -> None:
         with self._lock:
             self._live.pop(map_id, None)
             if self._store.get_map(map_id) is None:
-                raise NotFound(f"there is no map {map_id!r}")
+                raise no_such_map(map_id)
             self._acknowledgements.forget(map_id)
             if not self._store.delete_map(map_id):
-                raise NotFound(f"there is no map {map_id!r}")
+                raise no_such_map(map_id)
 
     def get(self, map_id: str) -> LiveMap:
         """The live map, replayed from its log on first use."""
@@ -166,7 +166,7 @@ class MapRegistry:
             if live is None:
                 record = self._store.get_map(map_id)
                 if record is None:
-                    raise NotFound(f"there is no map {map_id!r}")
+                    raise no_such_map(map_id)
                 live = LiveMap(record)
                 self._live[map_id] = live
         return live
@@ -197,7 +197,7 @@ class MapRegistry:
                                      f"0..{seq - 1} exist before pose {seq}")
             version = self._knowledge.current.version
             if payload.get("label_text"):
-                check_readable(payload["label_text"])
+                live.said().check(payload["label_text"])
             # Unknown labels are refused here, before the log or the map is touched.
             self._classifier.classify(
                 {k: v for k, v in payload["objects"].items() if v > 0}, version
@@ -244,13 +244,14 @@ class MapRegistry:
                           acknowledged.map_id)
 
     # -- language --------------------------------------------------------------------
-    def describe(self, map_id: str, text: str) -> None:
+    def describe(self, map_id: str, text: str, speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground and apply a description, then log it; a refused one writes nothing."""
         check_readable(text)
 
         def apply(live: LiveMap) -> LanguageEvent:
-            live.said().describe(live.ready(), text, live.observations)
-            return LanguageEvent(live.observations, "description", {"text": text})
+            live.said().describe(live.ready(), text, live.observations, speaker=speaker)
+            return LanguageEvent(live.observations, "description",
+                                 {"text": text, "speaker": speaker})
 
         self._said(map_id, apply)
 
@@ -315,7 +316,7 @@ class MapRegistry:
             raise
         except sqlite3.IntegrityError as error:  # the map was deleted meanwhile
             self._evict(map_id, live)
-            raise NotFound(f"there is no map {map_id!r}") from error
+            raise no_such_map(map_id) from error
         except BaseException:
             self._evict(map_id, live)
             raise
@@ -471,7 +472,8 @@ class MapRegistry:
         language, topological_map = live.said(), live.ready()
         try:
             if event.kind == "description":
-                language.describe(topological_map, event.payload["text"], event.after)
+                language.describe(topological_map, event.payload["text"], event.after,
+                                  speaker=event.payload.get("speaker", DEFAULT_SPEAKER))
             elif event.kind == "answer":
                 language.answer(topological_map, event.payload["question_id"],
                                 event.payload["yes"])

@@ -48,11 +48,11 @@ class Services:
         store = Store(settings.database_path)
         acknowledgements = Acknowledgements(settings.acknowledgements_dir)
         check_store(store, acknowledgements)  # before anything is written or replayed
-        knowledge = KnowledgeBase(store, settings.ontology_path)
-        classifier = Classifier(knowledge)
+        knowledge = KnowledgeBase(store, settings.ontology_path, settings.limits)
+        classifier = Classifier(knowledge, settings.limits)
         maps = MapRegistry(store, knowledge, classifier, settings, acknowledgements)
-        vision = Vision(settings.templates_dir, knowledge, settings.max_image_bytes,
-                        settings.max_pixels)
+        vision = Vision(settings.templates_dir, knowledge, settings.limits.max_image_bytes,
+                        settings.limits.max_pixels)
         return cls(settings, store, knowledge, classifier, maps, vision, token,
                    acknowledgements)
 

@@ -1,28 +1,72 @@
 """The JSON contract of the REST service (pydantic models, published in the OpenAPI schema).
 
-Limits live in the types (lengths, ranges, patterns), so a request that breaks one is
-refused with 422 before any handler runs and before anything is written.
+Limits live in the types (lengths, ranges, patterns; values from ``api.service.limits``),
+so a request that breaks one is refused with 422 before any handler runs and before
+anything is written. Numbers and booleans are strict: ``"x": true`` or ``"x": "1.0"`` is
+a client's bug to report, not a number to guess.
 """
 
 from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StringConstraints, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    StringConstraints,
+    Tag,
+    model_validator,
+)
+from pydantic.fields import FieldInfo
 
+from api.service.limits import (
+    MAX_ANGLE,
+    MAX_DETECTIONS,
+    MAX_DISTANCE,
+    MAX_LABELS,
+    MAX_LIKELIHOOD,
+    MAX_OBJECT_COUNT,
+    MAX_POSE_INDEX,
+    MAX_QUESTION_ID,
+    MAX_RELATIVE,
+    MAX_SEED,
+    MAX_SIGMA,
+    MAX_TEXT,
+    MAX_TIMESTAMP,
+    MIN_SIGMA,
+)
 from api.service.query import MAP_ID_PATTERN
 
-#: Largest count of one object label in a request: bounds the work one request causes.
-MAX_OBJECT_COUNT = 1000
-MAX_LABELS = 64
+
+def _real(low: float, high: float) -> FieldInfo:
+    """A finite JSON number in [low, high]; an integer literal is a number too."""
+    return Field(ge=low, le=high, allow_inf_nan=False, strict=True)
+
+
+def _json_integer(value: object) -> object:
+    """JSON Schema's integer: any number without a fraction (``3`` or ``3.0``), never a
+    boolean or a string."""
+    if isinstance(value, bool | str):
+        raise ValueError("must be a JSON integer, not a boolean or a string")
+    return value
+
+
+def _integer(low: int, high: int) -> tuple[FieldInfo, BeforeValidator]:
+    """The metadata of a JSON integer in [low, high] (the bounds stay in the schema)."""
+    return Field(ge=low, le=high), BeforeValidator(_json_integer)
+
 
 MapId = Annotated[str, StringConstraints(pattern=MAP_ID_PATTERN)]
 Label = Annotated[str, StringConstraints(pattern=r"^[A-Za-z_][A-Za-z0-9_]{0,63}$")]
-Count = Annotated[int, Field(ge=0, le=MAX_OBJECT_COUNT)]
+Count = Annotated[int, *_integer(0, MAX_OBJECT_COUNT)]
 Probability = Annotated[float, Field(ge=0.0, le=1.0)]
-Distance = Annotated[float, Field(ge=-1e4, le=1e4, allow_inf_nan=False)]
-Angle = Annotated[float, Field(ge=-10.0, le=10.0, allow_inf_nan=False)]
-LikelihoodRatio = Annotated[float, Field(ge=0.0, le=1e9, allow_inf_nan=False)]
+Distance = Annotated[float, _real(-MAX_DISTANCE, MAX_DISTANCE)]
+Angle = Annotated[float, _real(-MAX_ANGLE, MAX_ANGLE)]
+LikelihoodRatio = Annotated[float, _real(0.0, MAX_LIKELIHOOD)]
+Flag = Annotated[bool, Field(strict=True)]
 
 
 class Strict(BaseModel):
@@ -50,7 +94,8 @@ class DamageOut(BaseModel):
 class Health(BaseModel):
     status: Literal["ok"]
     ontology_version: int
-    maps: int
+    maps: int = Field(description="the maps the caller can list: private ones only with the "
+                                  "write token")
     ontology_file_error: str | None = Field(
         description="why the last edit of the ontology file was rejected, if it was"
     )
@@ -70,24 +115,28 @@ class OntologyVersionOut(BaseModel):
 
 # -- classification --------------------------------------------------------------
 class Detection(Strict):
-    """One detected object; ``likelihood`` bounds P(seen | is label) / P(seen | is not)."""
+    """One detected object; ``likelihood`` bounds P(seen | is label) / P(seen | is not),
+    lower first (a 400 otherwise: an order the schema cannot state)."""
 
     label: Label
     likelihood: tuple[LikelihoodRatio, LikelihoodRatio] | None = None
 
-    @model_validator(mode="after")
-    def _ordered(self) -> Detection:
-        if self.likelihood is not None and self.likelihood[0] > self.likelihood[1]:
-            raise ValueError("likelihood must be [lower, upper] with lower <= upper")
-        return self
 
-
-Counts = Annotated[dict[Label, Count], Field(max_length=MAX_LABELS)]
-Detections = Annotated[list[Detection], Field(max_length=MAX_OBJECT_COUNT)]
+# Keys are labels: the schema says so with patternProperties, and nothing else is allowed.
+Counts = Annotated[dict[Label, Count],
+                   Field(max_length=MAX_LABELS, json_schema_extra={"additionalProperties": False})]
+Detections = Annotated[list[Detection], Field(max_length=MAX_DETECTIONS)]
 
 
 class ObjectsIn(Strict):
-    """What was seen: counts per label, or a list of detections (not both)."""
+    """What was seen: counts per label, or a list of detections (not both; neither is
+    nothing seen)."""
+
+    # The rule below, in the schema: not an object of counts and a list of detections.
+    model_config = ConfigDict(json_schema_extra={"not": {
+        "required": ["objects", "detections"],
+        "properties": {"objects": {"type": "object"}, "detections": {"type": "array"}},
+    }})
 
     objects: Counts | None = Field(None, examples=[{"Chair": 2, "Table": 1}])
     detections: Detections | None = None
@@ -117,8 +166,8 @@ class ClassificationOut(BaseModel):
 # -- maps ----------------------------------------------------------------------
 class MapCreateIn(Strict):
     id: MapId
-    private: bool = Field(False, description="readable only with the read token returned now")
-    seed: Annotated[int, Field(ge=0, le=2**31 - 1)] = 0
+    private: Flag = Field(False, description="readable only with the read token returned now")
+    seed: Annotated[int, *_integer(0, MAX_SEED)] = 0
 
 
 class MapOut(BaseModel):
@@ -140,7 +189,18 @@ class Pose2D(Strict):
     theta: Angle
 
 
-Sigma = Annotated[float, Field(ge=1e-4, le=1e3, allow_inf_nan=False)]
+def _pose_form(value: object) -> str:
+    """Which form a pose was sent in, so that a refusal speaks of that form only."""
+    return "object" if isinstance(value, dict | Pose2D) else "list"
+
+
+#: A pose as an object or as the list ``[x, y, theta]`` that recorded datasets use.
+PoseIn = Annotated[
+    Annotated[Pose2D, Tag("object")] | Annotated[tuple[Distance, Distance, Angle], Tag("list")],
+    Discriminator(_pose_form),
+    Field(description="{x, y, theta} or [x, y, theta]: metres and radians"),
+]
+Sigma = Annotated[float, _real(MIN_SIGMA, MAX_SIGMA)]
 
 
 class Sigmas(Strict):
@@ -152,8 +212,8 @@ class Sigmas(Strict):
 class RelativeMeasurementIn(Strict):
     """This pose measured in the frame of an older pose ``target`` (scan/image matching)."""
 
-    target: Annotated[int, Field(ge=0, le=10**9)]
-    pose: Pose2D
+    target: Annotated[int, *_integer(0, MAX_POSE_INDEX)]
+    pose: PoseIn
     sigmas: Sigmas = Sigmas()
 
 
@@ -161,12 +221,13 @@ class ObservationIn(ObjectsIn):
     """One stop of the robot: where odometry says it is, and what it saw there (counts,
     or detections whose likelihoods reach the region's classification)."""
 
-    odometry: Pose2D = Field(description="absolute odometry reading (as nav_msgs/Odometry)")
-    relative: Annotated[list[RelativeMeasurementIn], Field(max_length=16)] = []
-    timestamp: Annotated[float, Field(ge=0, le=1e12, allow_inf_nan=False)] | None = Field(
+    odometry: PoseIn = Field(description="absolute odometry reading (as nav_msgs/Odometry): "
+                             "{x, y, theta} or [x, y, theta]")
+    relative: Annotated[list[RelativeMeasurementIn], Field(max_length=MAX_RELATIVE)] = []
+    timestamp: Annotated[float, _real(0, MAX_TIMESTAMP)] | None = Field(
         None, description="seconds; the observation index when absent"
     )
-    label_text: Annotated[str, StringConstraints(max_length=500)] | None = Field(
+    label_text: Annotated[str, StringConstraints(max_length=MAX_TEXT)] | None = Field(
         None, description="egocentric language such as 'this is the kitchen' (stored)"
     )
 
@@ -220,9 +281,16 @@ class QueryOut(BaseModel):
 
 
 # -- language ------------------------------------------------------------------
+SpeakerName = Annotated[str, StringConstraints(min_length=1, max_length=64,
+                                               pattern=r"^[\w .'-]+$")]
+
+
 class DescriptionIn(Strict):
-    text: Annotated[str, StringConstraints(min_length=1, max_length=500)] = Field(
-        examples=["the office is down the hall"])
+    text: Annotated[str, StringConstraints(min_length=1, max_length=MAX_TEXT)] = Field(
+        examples=["okay, so the office is down the hall on the left"])
+    speaker: SpeakerName = Field(
+        default="guide", description="who said it: each speaker's reliability is learned "
+        "from how well their descriptions agree with what the map's objects show")
 
 
 class DescriptionOut(BaseModel):
@@ -230,11 +298,19 @@ class DescriptionOut(BaseModel):
     after: int = Field(description="how many observations the map had when it was said")
     source: Literal["description", "observation"] = Field(
         description="POSTed, or an observation's label_text")
+    speaker: str
+
+
+class SpeakerOut(BaseModel):
+    speaker: str
+    reliability: float = Field(description="the chance that what this speaker says of a "
+                               "place's label is informed (mean of its posterior)")
+    reports: int = Field(description="how many of their descriptions name a label")
 
 
 class QuestionOut(BaseModel):
     id: str
-    text: str = Field(examples=["Is the office in front of me?"])
+    text: str = Field(examples=["Is the room on my left the kitchen?"])
     referent: str = Field(description="what the question is about (a name or '#n')")
     gain: float = Field(description="expected entropy reduction of its grounding, bits")
     cost: float = Field(description="the cost of bothering the person, bits")
@@ -243,8 +319,8 @@ class QuestionOut(BaseModel):
 
 
 class AnswerIn(Strict):
-    question_id: Annotated[str, StringConstraints(min_length=1, max_length=64)]
-    yes: bool
+    question_id: Annotated[str, StringConstraints(min_length=1, max_length=MAX_QUESTION_ID)]
+    yes: Flag
 
 
 class GroundingOut(BaseModel):
@@ -254,6 +330,7 @@ class GroundingOut(BaseModel):
     regions: dict[int, float] | None = Field(
         description="where the referent is believed to be: P(region); null if ungrounded")
     entropy: float | None = Field(description="of that distribution, bits")
+    speaker: str = Field(description="who first named it")
 
 
 class LanguageOut(BaseModel):
@@ -261,4 +338,5 @@ class LanguageOut(BaseModel):
 
     descriptions: list[DescriptionOut]
     groundings: list[GroundingOut]
+    speakers: list[SpeakerOut]
     regions: list[RegionOut] = Field(description="the map's regions after it was applied")

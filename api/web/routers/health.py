@@ -8,19 +8,22 @@ from fastapi import APIRouter, Request
 
 from api.web.deps import ServicesDep, is_writer
 from api.web.models import DamageOut, Health
+from api.web.routing import TokenFirstRoute
 
-router = APIRouter(tags=["service"])
+router = APIRouter(tags=["service"], route_class=TokenFirstRoute)
 
 
 @router.get("/health", response_model=Health)
 def health(request: Request, services: ServicesDep) -> Health:
-    """Liveness; for the holder of the write token also the damage found in the store
-    (map ids included, so no one else sees it)."""
+    """The maps counted are those the caller can list: private ones only for the holder
+    of the write token (``GET /maps``); the damage found in the store only for that
+    holder too (it names maps)."""
+    writer = is_writer(request)
     return Health(
         status="ok",
         ontology_version=services.knowledge.current.version,
-        maps=len(services.store.list_maps()),
+        maps=sum(1 for r in services.store.list_maps() if writer or not r.private),
         ontology_file_error=services.knowledge.file_error,
         damage=([DamageOut(**asdict(d)) for d in services.store.damage()]
-                if is_writer(request) else None),
+                if writer else None),
     )

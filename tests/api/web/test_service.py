@@ -152,7 +152,8 @@ def test_classify_counts_and_detections(server: Server) -> None:
         ({"objects": {"Chiar": 1}}, 400),
         ({"objects": {"Chair": -1}}, 422),
         ({"objects": {"Chair": 1}, "detections": []}, 422),
-        ({"detections": [{"label": "Chair", "likelihood": [3, 1]}]}, 422),
+        # Bounds out of order: a rule the schema cannot state, so a 400 (docs/service.md).
+        ({"detections": [{"label": "Chair", "likelihood": [3, 1]}]}, 400),
         ({"objects": {"Chair": 1}, "extra": True}, 422),
     ],
 )
@@ -182,12 +183,13 @@ def test_private_map_is_readable_only_with_its_token(server: Server) -> None:
     created = new_map(server, "secret", private=True)
     token = created["read_token"]
     assert token and created["private"] is True
-    assert server.client.get("/maps/secret").status_code == 401
-    assert server.client.get("/maps/secret", headers=server.auth("guess")).status_code == 403
+    # Without its token a private map is absent (tests/test_api_hostile.py: every route).
+    assert server.client.get("/maps/secret").status_code == 404
+    assert server.client.get("/maps/secret", headers=server.auth("guess")).status_code == 404
     assert server.client.get("/maps/secret", headers=server.auth(token)).status_code == 200
     assert server.client.get("/maps/secret/regions", headers=server.auth(token)).status_code == 200
     query = {"q": "P(Office | region 0) map secret"}
-    assert server.client.get("/query", params=query).status_code == 401
+    assert server.client.get("/query", params=query).status_code == 404
     # A read token does not allow writing.
     response = server.client.post("/maps/secret/observations", headers=server.auth(token),
                                   json={"odometry": {"x": 0, "y": 0, "theta": 0}})
@@ -208,10 +210,12 @@ def test_observations_build_a_map_and_refusals_write_nothing(server: Server) -> 
             {"target": 5, "pose": {"x": 0, "y": 0, "theta": 0}}]),
         server.client.post("/maps/office-run/observations", headers=server.auth(),
                            json={"odometry": {"x": "far", "y": 0, "theta": 0}}),
+        server.client.post("/maps/office-run/observations", content=b"{not json",
+                           headers={**server.auth(), "Content-Type": "application/json"}),
         server.client.post("/maps/office-run/observations", headers=server.auth(),
-                           content=b"{not json"),
+                           content=b'{"odometry": [0, 0, 0]}'),  # no content type
     ]
-    assert [r.status_code for r in refused] == [400, 400, 422, 422]
+    assert [r.status_code for r in refused] == [400, 400, 422, 400, 415]
     with sqlite3.connect(server.data_dir / "credalmap.sqlite3") as db:
         logged = db.execute("SELECT seq FROM observations WHERE map_id = 'office-run' "
                             "ORDER BY seq").fetchall()
@@ -292,8 +296,10 @@ def test_map_ids_are_slugs(server: Server) -> None:
     for bad in ("Upper", "a.b", "..", "../x", "x" * 80):
         assert server.client.post("/maps", json={"id": bad}, headers=server.auth()
                                   ).status_code == 422
+    # Routes match map ids as slugs: a path holding none is no route (and no map).
     for bad in ("Upper", "a.b", "x" * 80):
-        assert server.client.get(f"/maps/{bad}").status_code == 422
+        answer = server.client.get(f"/maps/{bad}")
+        assert answer.status_code == 404 and "nothing is served at" in answer.json()["error"]
     assert server.client.get("/maps/%2e%2e%2fwrite-token").status_code in (404, 422)
     assert new_map(server, "dup")["id"] == "dup"
     assert server.client.post("/maps", json={"id": "dup"}, headers=server.auth()

@@ -19,15 +19,21 @@ from mapping.language import (
     RegionView,
     Relation,
     RelationParameters,
+    ReliabilityPrior,
     ViewError,
     fuse,
 )
 from mapping.language.relations import landmark_relative, robot_relative
+from ontology.errors import InternalError
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 UNIFORM = {label: 0.25 for label in LABELS}
 SLIP = NoiseModel().egocentric_slip
 RANGE = RelationParameters().range_sigma
+INFORMED = ReliabilityPrior().mean
+"""A first report, about regions whose objects say nothing (uniform), is informed with
+the prior's mean probability: P(informed | said X) = ρ (1/K) / (ρ/K + (1 - ρ)/K) = ρ."""
+WEIGHT = DESCRIPTION_WEIGHT * INFORMED
 
 
 def view(positions: dict[int, tuple[float, float]], current: int = 0,
@@ -61,7 +67,7 @@ def test_in_front_of_you_by_hand() -> None:
     assert [(e.region_id, e.label) for e in evidence] == [(1, "Office"), (2, "Office"),
                                                           (3, "Office")]
     assert [e.weight for e in evidence] == pytest.approx(
-        [DESCRIPTION_WEIGHT * p for p in expected[1:]], abs=1e-12)
+        [WEIGHT * p for p in expected[1:]], abs=1e-12)
 
 
 def test_near_a_labelled_landmark_by_hand() -> None:
@@ -94,13 +100,16 @@ def test_egocentric_label_and_name() -> None:
     evidence = model.describe("this is the corridor", three)
     assert [(e.region_id, e.label) for e in evidence] == [(0, "Hallway"), (1, "Hallway"),
                                                           (2, "Hallway")]
-    assert [e.weight for e in evidence] == pytest.approx(
-        [DESCRIPTION_WEIGHT * SLIP / z, DESCRIPTION_WEIGHT / z, DESCRIPTION_WEIGHT * SLIP / z])
-    assert model.describe("we are in Jun's lab", three) == []
-    assert posterior(model, "jun's lab", three) == pytest.approx([SLIP / z, 1 / z, SLIP / z])
-    # The head noun carries the label and the name: "Jun's office" is an Office.
-    office = model.describe("this is Jun's office", three)
-    assert max(office, key=lambda e: e.weight).label == "Office"
+    assert [e.weight for e in evidence] == pytest.approx([WEIGHT * SLIP / z, WEIGHT / z,
+                                                          WEIGHT * SLIP / z])
+    # A place of no label (a kitchen, under these labels) is a name and adds no evidence.
+    assert model.describe("we are in the kitchen", three) == evidence
+    assert posterior(model, "kitchen", three) == pytest.approx([SLIP / z, 1 / z, SLIP / z])
+    # The head noun carries the label and the name: "Jun's lab" is an Office.
+    office = {(e.region_id, e.label): e.weight for e in model.describe("this is Jun's lab",
+                                                                        three)}
+    assert office[1, "Office"] == pytest.approx(WEIGHT / z)
+    assert model.groundings(three)["jun's lab"].label == "Office"
 
 
 def test_named_landmark_by_hand() -> None:
@@ -129,7 +138,7 @@ def test_an_unknown_landmark_waits_until_it_is_named() -> None:
     model.describe("this is the cafeteria", view(positions, current=2, pose=(20, 0, 0)))
     office = {e.region_id: e.weight for e in model.reground(hallway) if e.label == "Office"}
     assert max(office, key=office.__getitem__) != 2  # near the cafeteria, not in it
-    assert sum(office.values()) == pytest.approx(DESCRIPTION_WEIGHT)
+    assert sum(office.values()) == pytest.approx(WEIGHT)
 
 
 def test_reground_follows_the_map() -> None:
@@ -148,7 +157,7 @@ def test_reground_follows_the_map() -> None:
     evidence = model.reground(view(moved))
     assert posterior(model, "#1", view(moved)) == pytest.approx([0.0] + [v / sum(a) for v in a])
     assert evidence == model.evidence
-    assert sum(e.weight for e in evidence) == pytest.approx(DESCRIPTION_WEIGHT)
+    assert sum(e.weight for e in evidence) == pytest.approx(WEIGHT)
 
 
 def test_a_merged_region_hands_its_namings_to_the_nearest_region() -> None:
@@ -222,8 +231,8 @@ def test_fuse_adds_pseudo_counts() -> None:
     layout = view({0: (0.0, 0.0), 1: (4.0, 0.0)})
     model = LanguageModel(LABELS)
     fused = fuse(layout, LABELS, model.describe("the office is ahead of you", layout))
-    # Region 1 holds all of it: α = 2 · 0.25 per label + 5 for Office.
-    assert fused[1]["Office"] == pytest.approx((0.5 + 5) / (2 + 5))
+    # Region 1 holds all of it: α = 2 · 0.25 per label + the weight for Office.
+    assert fused[1]["Office"] == pytest.approx((0.5 + WEIGHT) / (2 + WEIGHT))
     assert fused[0] == pytest.approx(UNIFORM)
     stray = [LabelEvidence(7, "Office", 1.0)]
     with pytest.raises(ViewError, match="region 7|not in the view"):
@@ -249,7 +258,9 @@ def test_groundings_do_not_depend_on_the_map_frame(points, heading, turn, shift,
     # keep the robot's pose in its region's frame: a description re-grounded after a loop
     # closure turns and shifts the whole map (region headings included) does not move,
     # and is grounded as if it had been said on the turned map. Without region headings
-    # only the shift is carried over. A grounded description spreads DESCRIPTION_WEIGHT.
+    # only the shift is carried over. A grounded description of an Office gives region j
+    # the weight times π_j times P(informed | said Office of j), ρ p / (ρ p + (1 - ρ)/K),
+    # with ρ the prior mean (the speaker said nothing else).
     distributions = {rid: {"Classroom": classroom if rid % 2 else 1 - classroom,
                            "Office": 0.5} for rid in range(len(points))}
     c, s = math.cos(turn), math.sin(turn)
@@ -278,6 +289,74 @@ def test_groundings_do_not_depend_on_the_map_frame(points, heading, turn, shift,
         assert regrounded == [None, None]
         assert shifted is None
         return
-    assert sum(e.weight for e in evidence) == pytest.approx(DESCRIPTION_WEIGHT)
+    p = original.distributions(LABELS)[:, 0]
+    informed = INFORMED * p / (INFORMED * p + (1 - INFORMED) / len(LABELS))
+    expected = {rid: DESCRIPTION_WEIGHT * grounding[rid] * informed[k]
+                for k, rid in enumerate(original.ids) if grounding[rid] > 0}
+    assert {e.region_id: e.weight for e in evidence} == pytest.approx(expected)
     for other in [*regrounded, shifted]:
         assert other == pytest.approx(grounding, abs=1e-9)
+
+
+def gaussian(d: float, sigma: float) -> float:
+    return math.exp(-d * d / (2 * sigma * sigma))
+
+
+def test_new_relations_by_hand() -> None:
+    p = RelationParameters()
+    east = (0.0, 0.0, 0.0)  # robot at the origin facing +x, along the hall
+    rooms = np.array([[4.0, 3.0], [8.0, 3.0], [4.0, -3.0], [-4.0, 3.0], [12.0, 0.0]])
+    # next to (robot): 1 within a door's spacing, then a Gaussian beyond it
+    d = np.hypot(rooms[:, 0], rooms[:, 1])
+    nxt = robot_relative(Relation.NEXT, east, rooms, p)
+    assert nxt == pytest.approx([gaussian(max(v - p.next_distance, 0), p.next_sigma)
+                                 for v in d])
+    # two doors down: 2 × 4 m along the heading, lateral offset within σ_lateral
+    doors = robot_relative(Relation.DOORS, east, rooms, p, count=2)
+    expected = [gaussian(x - 8.0, 2.0) * gaussian(y, p.lateral_sigma) if x > 0 else 0.0
+                for x, y in rooms]
+    assert doors == pytest.approx(expected)
+    assert int(np.argmax(doors)) == 1
+    # at the end of the hall: far along the heading
+    end = robot_relative(Relation.END, east, rooms, p)
+    assert int(np.argmax(end)) == 4
+    # across from region 0 (4, 3): the room mirrored across the robot's line, (4, -3)
+    across = landmark_relative(Relation.ACROSS, east, rooms, p)
+    assert across[2, 0] == pytest.approx(1.0)
+    assert across[1, 0] == pytest.approx(gaussian(math.hypot(4.0, 6.0), p.across_sigma))
+    # past region 0: farther along the heading than it
+    past = landmark_relative(Relation.PAST, east, rooms, p)
+    assert past[1, 0] == pytest.approx(gaussian(4.0, p.past_sigma))
+    assert past[3, 0] == pytest.approx(math.exp(-2 * p.kappa) * gaussian(8.0, p.past_sigma))
+    # around the corner: about 8 m away
+    corner = robot_relative(Relation.CORNER, east, rooms, p)
+    assert corner == pytest.approx([gaussian(v - p.corner_distance, p.corner_sigma)
+                                    for v in d])
+    with pytest.raises(InternalError, match="needs a landmark"):
+        robot_relative(Relation.IN, east, rooms, p)
+
+
+def test_between_two_landmarks_by_hand() -> None:
+    # "the office is between the kitchen and the lab", the kitchen named in region 1,
+    # the lab in region 3; region 2 is at their midpoint.
+    positions = {0: (0.0, -6.0), 1: (-4.0, 0.0), 2: (0.0, 0.0), 3: (4.0, 0.0), 4: (0.0, 6.0)}
+    model = LanguageModel(LABELS)
+    model.describe("this is the kitchen", view(positions, current=1, pose=(-4.0, 0.0, 0.0)))
+    model.describe("this is the library", view(positions, current=3, pose=(4.0, 0.0, 0.0)))
+    here = view(positions, current=0, pose=(0.0, -6.0, 0.0))
+    model.describe("the office is between the kitchen and the library", here)
+    k = [SLIP, 1.0, SLIP, SLIP, SLIP]
+    lab = [SLIP, SLIP, SLIP, 1.0, SLIP]
+    xy = np.array(list(positions.values()))
+    fit = np.zeros(5)
+    for a in range(5):
+        for b in range(5):
+            if a == b:
+                continue
+            sigma = max(np.hypot(*(xy[a] - xy[b])) / 2, RelationParameters().in_sigma)
+            for f in range(5):
+                if f not in (a, b):
+                    fit[f] += k[a] * lab[b] * gaussian(np.hypot(*(xy[f] - (xy[a] + xy[b]) / 2)),
+                                                       sigma)
+    assert posterior(model, "#3", here) == pytest.approx(list(fit / fit.sum()))
+    assert int(np.argmax(posterior(model, "#3", here))) == 2

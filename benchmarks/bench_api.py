@@ -1,9 +1,13 @@
-"""Load on the REST service over loopback: requests/s and p50/p99 latency per request kind.
+"""The REST service under load and after a restart, against the issue's targets.
 
 A real ``credalmap serve`` with the sample map, loaded by ``wrk`` when installed (else an
-asyncio ``httpx`` client): a cached region query, ``GET /maps/sample/regions``,
-observation ingestion, and both at once, ``DURATION_S`` each after a ``WARM_UP_S``
-warm-up. Targets for the cached query: >= 1000 req/s and p99 <= 20 ms. The cases and why:
+asyncio ``httpx`` client). First the load: a cached region query, ``GET
+/maps/sample/regions``, observation ingestion, and queries while a writer posts to the
+same map, ``DURATION_S`` each after a ``WARM_UP_S`` warm-up; region queries with a new
+concept expression each time. Then ingestion against the map itself: observations per
+second over HTTP beside the same map's in-process step rate, in alternating chunks of the
+same stops, on the sample map and on a map of ``BIG_NODES`` nodes; that map back after a
+restart (from its snapshot), and a warm ``GET`` of it. The cases and why:
 docs/benchmarks.md, "api".
 """
 
@@ -11,20 +15,28 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+import itertools
 import json
 import os
 import shutil
+import statistics
 import subprocess
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from urllib.parse import quote
 
 import httpx
 
-from api.sample import TOUR_PATH
+from api.sample import TOUR_PATH, load_sample_tour
+from api.service.observations import observe_stored
+from api.service.services import Services
+from api.service.settings import Settings
+from api.web.bodies import payload_of
+from api.web.models import ObservationIn
+from mapping.topological_map import TopologicalMap
 from tests.support.api_server import Server
 
 DURATION_S = 10.0
@@ -36,6 +48,16 @@ TOUR_LENGTH = len(TOUR)
 TOUR_END_X, TOUR_END_Y = TOUR[-1]["odometry"]["x"], TOUR[-1]["odometry"]["y"]
 STEP_M = 1.0
 TARGET_RPS, TARGET_P99_MS = 1000.0, 20.0
+TARGET_READER_P99_MS = 20.0
+TARGET_INGEST_RATIO = 0.8
+TARGET_NEW_QUERIES_PER_S = 200.0
+TARGET_RESTART_S, TARGET_WARM_GET_MS = 2.0, 50.0
+BIG_NODES = 1000
+BIG_MAP = "big"
+INGEST_TIMED, INGEST_CHUNK = 30, 5
+"""Stops timed per ingestion comparison, posted and stepped in alternating chunks, so
+that the load of the other programs on the machine weighs on both sides alike."""
+WARM_GETS = 20
 
 
 @dataclass(frozen=True)
@@ -46,6 +68,8 @@ class Case:
     connections: int
     writes: bool = False
     seconds: float = DURATION_S
+    #: Each request a query never asked before (``fresh_queries``), so no cache helps.
+    fresh: bool = False
 
 
 @dataclass(frozen=True)
@@ -66,8 +90,10 @@ class Result:
 QUERY = Case("cached query P(Office|region 3)", "GET",
              "/query?q=" + quote("P(Office|region 3)"), QUERY_CONNECTIONS)
 REGIONS = Case("GET /maps/sample/regions", "GET", "/maps/sample/regions", QUERY_CONNECTIONS)
+NEW_QUERIES = Case("query, a new concept each time", "GET", "/query", 4, fresh=True)
 INGEST = Case("POST /maps/sample/observations", "POST", "/maps/sample/observations", 1,
               writes=True)
+READERS = dataclasses.replace(QUERY, name="query, during ingestion")
 #: Each phase runs its cases at the same time; the last one queries while observations
 #: keep invalidating the cached answer (and hold the map's lock while they update it).
 PHASES = (
@@ -75,9 +101,32 @@ PHASES = (
     (QUERY,),
     (REGIONS,),
     (INGEST,),
-    (dataclasses.replace(QUERY, name="query, during ingestion"),
+    (READERS,
      dataclasses.replace(INGEST, name="ingestion, during queries")),
+    (NEW_QUERIES,),
 )
+
+
+PLACES = ("Room", "Office", "Classroom", "Hallway", "Environment")
+OBJECTS = ("Table", "Chair", "Cabinet", "Monitor", "Printer", "Sign", "Extinguisher",
+           "Switchbox", "Board", "Door")
+
+
+def fresh_queries(regions: Sequence[int], count: int) -> list[str]:
+    """``count`` distinct region queries (paths), shuffled with a fixed seed: a place and
+    two ``contains`` restrictions, each negated or not, joined by ``and`` or ``or``."""
+    import random
+
+    forms = [
+        f"P({place} and {n1}some contains.{a} {op} {n2}some contains.{b} | region {r})"
+        for place, a, b, op, n1, n2, r in itertools.product(
+            PLACES, OBJECTS, OBJECTS, ("and", "or"), ("", "not "), ("", "not "), regions)
+        if a != b
+    ]
+    random.Random(20).shuffle(forms)
+    if len(forms) < count:
+        raise RuntimeError(f"only {len(forms)} distinct queries for {count} requests")
+    return ["/query?q=" + quote(form) for form in forms[:count]]
 
 
 def observation(n: int) -> dict[str, object]:
@@ -93,6 +142,7 @@ def observation(n: int) -> dict[str, object]:
 WRK_SCRIPT = """
 local first = %(first)d
 local n = 0
+local paths = {%(paths)s}
 wrk.method = "%(method)s"
 wrk.headers["Authorization"] = "Bearer %(token)s"
 wrk.headers["Content-Type"] = "application/json"
@@ -107,6 +157,11 @@ if %(writes)s then
       %(x0).3f + %(step).3f * (i + 1), objects)
     return wrk.format(nil, nil, nil, body)
   end
+elseif #paths > 0 then
+  request = function()
+    n = n + 1
+    return wrk.format(nil, paths[(n - 1) %% #paths + 1])
+  end
 end
 done = function(summary, latency, requests)
   local e = summary.errors
@@ -119,10 +174,11 @@ end
 """
 
 
-def _start_wrk(server: Server, case: Case, first: int, script: Path
+def _start_wrk(server: Server, case: Case, first: int, script: Path, paths: Sequence[str]
                ) -> subprocess.Popen[str]:
     script.write_text(WRK_SCRIPT % {
         "first": first, "method": case.method, "token": server.token,
+        "paths": ",".join(json.dumps(path) for path in paths),
         "writes": "true" if case.writes else "false",
         "x0": TOUR_END_X, "y": TOUR_END_Y, "step": STEP_M,
     })
@@ -143,20 +199,24 @@ def _wrk_result(case: Case, process: subprocess.Popen[str]) -> Result:
                   stats["p50_us"] / 1e3, stats["p99_us"] / 1e3, stats["failures"])
 
 
-def run_wrk(server: Server, cases: Sequence[Case], first: int) -> list[Result]:
-    """One ``wrk`` per case, all at once."""
+def run_wrk(server: Server, cases: Sequence[Case], first: int, paths: Sequence[str]
+            ) -> list[Result]:
+    """One ``wrk`` per case, all at once; ``paths`` are the fresh cases' requests."""
     with tempfile.TemporaryDirectory(prefix="credalmap-wrk-") as tmp:
-        processes = [_start_wrk(server, case, first, Path(tmp) / f"case{i}.lua")
+        processes = [_start_wrk(server, case, first, Path(tmp) / f"case{i}.lua",
+                                paths if case.fresh else ())
                      for i, case in enumerate(cases)]
         return [_wrk_result(case, process) for case, process in zip(cases, processes,
                                                                      strict=True)]
 
 
 # -- asyncio fallback -----------------------------------------------------------------
-async def _client_load(server: Server, case: Case, first: int) -> Result:
+async def _client_load(server: Server, case: Case, first: int, paths: Sequence[str]
+                       ) -> Result:
     latencies: list[float] = []
     failures = 0
     counter = iter(range(first, 1 << 62))
+    fresh = itertools.cycle(paths)
     limits = httpx.Limits(max_connections=case.connections,
                           max_keepalive_connections=case.connections)
     async with httpx.AsyncClient(base_url=server.url, limits=limits, timeout=10.0,
@@ -168,8 +228,9 @@ async def _client_load(server: Server, case: Case, first: int) -> Result:
             nonlocal failures
             while time.perf_counter() < deadline:
                 body = observation(next(counter)) if case.writes else None
+                path = next(fresh) if case.fresh else case.path
                 sent = time.perf_counter()
-                response = await client.request(case.method, case.path, json=body)
+                response = await client.request(case.method, path, json=body)
                 latencies.append(time.perf_counter() - sent)
                 failures += not response.is_success
 
@@ -183,18 +244,22 @@ async def _client_load(server: Server, case: Case, first: int) -> Result:
     return Result(case, len(latencies), seconds, percentile(0.50), percentile(0.99), failures)
 
 
-def run_python(server: Server, cases: Sequence[Case], first: int) -> list[Result]:
+def run_python(server: Server, cases: Sequence[Case], first: int, paths: Sequence[str]
+               ) -> list[Result]:
     async def all_cases() -> list[Result]:
-        return list(await asyncio.gather(*(_client_load(server, c, first) for c in cases)))
+        return list(await asyncio.gather(*(_client_load(server, c, first, paths)
+                                           for c in cases)))
 
     return asyncio.run(all_cases())
 
 
-# -- driver ---------------------------------------------------------------------------
-def warm_up(server: Server, case: Case, stop: int) -> None:
-    """One request first: it fills the caches, and a case that fails is not measured."""
+# -- measuring -------------------------------------------------------------------------
+def warm_up(server: Server, case: Case, stop: int, paths: Sequence[str]) -> None:
+    """One request first: it fills the caches, and a case that fails is not measured (a
+    fresh case's first request is a query the load does not repeat)."""
     body = observation(stop) if case.writes else None
-    response = server.client.request(case.method, case.path, json=body, headers=server.auth())
+    path = paths[-1] if case.fresh else case.path
+    response = server.client.request(case.method, path, json=body, headers=server.auth())
     if not response.is_success:
         raise RuntimeError(f"{case.name}: {response.status_code} {response.text}")
 
@@ -213,28 +278,215 @@ def print_table(results: list[Result]) -> None:
               f"{r.p50_ms:>9.2f}{r.p99_ms:>9.2f}{r.failures:>8}{r.load_average:>6.1f}")
 
 
+# -- ingestion against the map itself, restart -------------------------------------------
+def lap_stop(j: int) -> dict[str, object]:
+    """Stop ``j`` of the sample tour walked again and again (lap ``j // TOUR_LENGTH``):
+    the same floor, its relative measurements to stops of the same lap."""
+    lap, i = divmod(j, TOUR_LENGTH)
+    stop = {key: value for key, value in TOUR[i].items() if key != "label_text"}
+    stop["relative"] = [dict(m, target=m["target"] + lap * TOUR_LENGTH)
+                        for m in TOUR[i]["relative"]]
+    return stop
+
+
+@dataclass(frozen=True)
+class Ingestion:
+    """The same stops posted over HTTP and stepped in-process on a copy of the map."""
+
+    label: str
+    nodes: int
+    stops: int
+    http_seconds: float
+    map_seconds: float
+
+    @property
+    def ratio(self) -> float:
+        """Observations/s over HTTP over the map's own steps/s."""
+        return self.map_seconds / self.http_seconds
+
+
+def compare_ingestion(server: Server, map_id: str, local: TopologicalMap,
+                      stops: Sequence[dict[str, object]], label: str) -> Ingestion:
+    """Post ``stops`` to the server's map and step them on ``local`` (the same map in
+    this process), ``INGEST_CHUNK`` at a time, alternating."""
+    nodes = local.node_count
+    payloads = [payload_of(ObservationIn.model_validate(stop)) for stop in stops]
+    http = steps = 0.0
+    with httpx.Client(base_url=server.url, headers=server.auth(), timeout=120.0) as client:
+        for chunk in range(0, len(stops), INGEST_CHUNK):
+            start = time.perf_counter()
+            for stop in stops[chunk: chunk + INGEST_CHUNK]:
+                response = client.post(f"/maps/{map_id}/observations", json=stop)
+                if response.status_code != 201:
+                    raise RuntimeError(f"{label}: {response.status_code} {response.text}")
+            http += time.perf_counter() - start
+            start = time.perf_counter()
+            for payload in payloads[chunk: chunk + INGEST_CHUNK]:
+                observe_stored(local, payload, None)
+            steps += time.perf_counter() - start
+    return Ingestion(label, nodes, len(stops), http, steps)
+
+
+def post_all(server: Server, map_id: str, stops: Iterator[dict[str, object]], count: int
+             ) -> float:
+    """Post ``count`` stops; the seconds it took (a line of progress every 100)."""
+    start = time.perf_counter()
+    with httpx.Client(base_url=server.url, headers=server.auth(), timeout=120.0) as client:
+        for n, stop in enumerate(itertools.islice(stops, count), 1):
+            response = client.post(f"/maps/{map_id}/observations", json=stop)
+            if response.status_code != 201:
+                raise RuntimeError(f"building {map_id}: {response.status_code} {response.text}")
+            if n % 100 == 0:
+                print(f"  {map_id}: {n}/{count} observations, "
+                      f"{time.perf_counter() - start:.0f} s", flush=True)
+    return time.perf_counter() - start
+
+
+def local_map(data_dir: Path, map_id: str, load: Callable[[Services], None] = lambda _: None
+              ) -> tuple[Services, TopologicalMap]:
+    """The map ``map_id`` of a store opened in this process (after ``load``)."""
+    services = Services.open(Settings(data_dir=data_dir, token="b" * 32, load_sample=False))
+    load(services)
+    return services, services.maps.get(map_id).ready()
+
+
+@dataclass(frozen=True)
+class Restart:
+    process_seconds: float
+    """From the start of the server process to its first ``/health`` answer."""
+    map_seconds: float
+    """From there to the first answer of ``GET /maps/{id}`` of the big map."""
+    warm_ms: list[float]
+    """Later ``GET /maps/{id}`` of it, one after the other."""
+
+
+def restart(server: Server, map_id: str) -> Restart:
+    server.stop()
+    start = time.perf_counter()
+    server.start()
+    listening = time.perf_counter()
+    response = server.client.get(f"/maps/{map_id}")
+    if response.status_code != 200:
+        raise RuntimeError(f"after the restart: {response.status_code} {response.text}")
+    answered = time.perf_counter()
+    warm = []
+    for _ in range(WARM_GETS):
+        sent = time.perf_counter()
+        server.client.get(f"/maps/{map_id}").raise_for_status()
+        warm.append(1e3 * (time.perf_counter() - sent))
+    return Restart(listening - start, answered - listening, warm)
+
+
+def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, str]:
+    """Build the big map over HTTP, restart the server, compare ingestion on it; also
+    the seconds the build took and the restart's log lines."""
+    if server.client.post("/maps", json={"id": BIG_MAP}, headers=server.auth()
+                          ).status_code != 201:
+        raise RuntimeError(f"map {BIG_MAP!r} could not be created")
+    stops = (lap_stop(j) for j in itertools.count())
+    built = post_all(server, BIG_MAP, stops, BIG_NODES)
+    log_before = len(server.log)
+    restarted = restart(server, BIG_MAP)
+    restart_log = server.log[log_before:]
+    server.stop()  # copied while stopped: the copy is the state the server restarts from
+    copy = tmp / "big-copy"
+    shutil.copytree(server.data_dir, copy)
+    server.start()
+    services, local = local_map(copy, BIG_MAP)
+    try:
+        more = [lap_stop(j) for j in range(BIG_NODES, BIG_NODES + INGEST_TIMED)]
+        ingestion = compare_ingestion(server, BIG_MAP, local, more, f"{BIG_NODES}-node map")
+    finally:
+        services.close()
+    return ingestion, restarted, built, restart_log
+
+
+def sample_ingestion(server: Server, tmp: Path) -> Ingestion:
+    """Ingestion on the sample map, before the load phases grow it."""
+    services, local = local_map(
+        tmp / "sample-copy", "sample", lambda s: load_sample_tour(s.maps, "sample"))
+    try:
+        stops = [observation(n) for n in range(INGEST_TIMED)]
+        return compare_ingestion(server, "sample", local, stops, "sample map")
+    finally:
+        services.close()
+
+
+# -- driver ---------------------------------------------------------------------------
+def load_phases(server: Server, run: Callable[..., list[Result]]) -> list[Result]:
+    regions = [r["id"] for r in server.client.get("/maps/sample/regions").json()]
+    paths = fresh_queries(regions, 20_000)
+    results: list[Result] = []
+    for cases in PHASES:
+        stop = walked(server)
+        for case in cases:
+            warm_up(server, case, stop, paths)
+        phase = run(server, cases, stop + 1, paths[:-1])
+        load = os.getloadavg()[0]
+        results += [dataclasses.replace(r, load_average=load) for r in phase]
+    fresh = next(r for r in results if r.case.fresh)
+    if fresh.requests > len(paths) - 1:
+        print(f"note: the fresh queries repeated ({fresh.requests} requests, "
+              f"{len(paths) - 1} distinct)")
+    return results
+
+
+def verdict(met: bool) -> str:
+    return "met" if met else "NOT met"
+
+
+def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: Restart
+                  ) -> None:
+    cached = next(r for r in results if r.case == QUERY)
+    readers = next(r for r in results if r.case == READERS)
+    fresh = next(r for r in results if r.case.fresh)
+    print("targets, measured in this run:")
+    print(f"  cached query: {cached.per_second:.0f} req/s, p99 {cached.p99_ms:.1f} ms "
+          f"(>= {TARGET_RPS:.0f}, <= {TARGET_P99_MS:.0f}): "
+          f"{verdict(cached.per_second >= TARGET_RPS and cached.p99_ms <= TARGET_P99_MS)}")
+    print(f"  readers' p99 with a writer on the same map: {readers.p99_ms:.1f} ms "
+          f"(<= {TARGET_READER_P99_MS:.0f}): "
+          f"{verdict(readers.p99_ms <= TARGET_READER_P99_MS)}")
+    for ingestion in ingestions:
+        http_rate = ingestion.stops / ingestion.http_seconds
+        map_rate = ingestion.stops / ingestion.map_seconds
+        print(f"  ingestion, {ingestion.label} (from {ingestion.nodes} nodes, "
+              f"{ingestion.stops} stops): HTTP {http_rate:.1f}/s, the map in-process "
+              f"{map_rate:.1f}/s, ratio {ingestion.ratio:.2f} (>= {TARGET_INGEST_RATIO}): "
+              f"{verdict(ingestion.ratio >= TARGET_INGEST_RATIO)}")
+    print(f"  region queries, a new concept each time: {fresh.per_second:.0f}/s, "
+          f"p50 {fresh.p50_ms:.0f} ms (>= {TARGET_NEW_QUERIES_PER_S:.0f}/s): "
+          f"{verdict(fresh.per_second >= TARGET_NEW_QUERIES_PER_S)}")
+    print(f"  {BIG_NODES}-observation map after a restart: the process answered /health "
+          f"in {big.process_seconds:.1f} s, the map {big.map_seconds:.2f} s later "
+          f"(<= {TARGET_RESTART_S:.0f}): {verdict(big.map_seconds <= TARGET_RESTART_S)}")
+    warm = statistics.median(big.warm_ms)
+    print(f"  warm GET /maps/{BIG_MAP}: median {warm:.1f} ms, max {max(big.warm_ms):.1f} ms "
+          f"(<= {TARGET_WARM_GET_MS:.0f}): {verdict(max(big.warm_ms) <= TARGET_WARM_GET_MS)}")
+
+
 def main() -> None:
     generator = "wrk" if shutil.which("wrk") else "python (httpx asyncio)"
     run = run_wrk if generator == "wrk" else run_python
     print(f"load generator: {generator}; {DURATION_S:.0f} s per case; "
-          f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    with tempfile.TemporaryDirectory(prefix="credalmap-bench-") as tmp:
-        server = Server(Path(tmp) / "data", sample=True).start()
+          f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores",
+          flush=True)
+    with tempfile.TemporaryDirectory(prefix="credalmap-bench-") as name:
+        tmp = Path(name)
+        server = Server(tmp / "data", sample=True).start()
         try:
-            results: list[Result] = []
-            for cases in PHASES:
-                stop = walked(server)
-                for case in cases:
-                    warm_up(server, case, stop)
-                phase = run(server, cases, stop + 1)
-                load = os.getloadavg()[0]
-                results += [dataclasses.replace(r, load_average=load) for r in phase]
+            ingestions = [sample_ingestion(server, tmp)]
+            results = load_phases(server, run)
             observations = walked(server) + TOUR_LENGTH
+            print_table(results)
+            print(f"the sample map had {observations} observations at the end", flush=True)
+            print(f"building a {BIG_NODES}-observation map over HTTP ...", flush=True)
+            ingestion, big, built, restart_log = big_map_part(server, tmp)
+            ingestions.append(ingestion)
         finally:
             server.close()
-    print_table(results)
-    print(f"the sample map had {observations} observations at the end")
-    cached = next(r for r in results if r.case == QUERY)
-    met = cached.per_second >= TARGET_RPS and cached.p99_ms <= TARGET_P99_MS
-    print(f"cached query target (>= {TARGET_RPS:.0f} req/s, p99 <= {TARGET_P99_MS:.0f} ms): "
-          f"{'met' if met else 'NOT met'}")
+    print(f"built in {built:.0f} s ({BIG_NODES / built:.1f} observations/s on average)")
+    replay_lines = [ln for ln in restart_log.splitlines() if "snapshot" in ln or "replay" in ln]
+    if replay_lines:
+        print("the restart's log said:", *replay_lines, sep="\n  ")
+    print_targets(results, ingestions, big)

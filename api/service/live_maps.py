@@ -26,7 +26,7 @@ from api.service.classifier import Classifier
 from api.service.errors import ApiError, BadRequest, Conflict, NotFound, no_such_map
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import MapLanguage, check_readable
-from api.service.observations import map_objects_of
+from api.service.observations import observe_stored
 from api.service.published import PublishedMap, published
 from api.service.settings import Settings
 from api.service.snapshots import map_digest, restored
@@ -42,7 +42,6 @@ from api.service.store import (
 )
 from api.service.tokens import digest, new_token
 from credal.labels import region_labels
-from mapping.frame import RelativeMeasurement
 from mapping.label_prior import Objects, PriorSource
 from mapping.language import DEFAULT_SPEAKER, Question
 from mapping.topological_map import TopologicalMap
@@ -349,14 +348,7 @@ class MapRegistry:
             live.language = MapLanguage(live.record.labels)
         live.ontology_version = ontology_version
         try:
-            live.topological_map.observe(
-                tuple(payload["odometry"]),
-                map_objects_of(payload),
-                [RelativeMeasurement(m["target"], tuple(m["pose"]), tuple(m["sigmas"]))
-                 for m in payload["relative"]],
-                image=image,
-                timestamp=payload["timestamp"],
-            )
+            observe_stored(live.topological_map, payload, image)
         except InputError as error:  # the map's own checks (e.g. a measurement target)
             raise BadRequest(str(error)) from error
         except RuntimeError as error:

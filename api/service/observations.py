@@ -13,7 +13,9 @@ from typing import Any
 
 from api.service.classifier import Evidence, counts_of
 from credal.objects import ObjectEvidence
+from mapping.filter import StepInfo
 from mapping.frame import Pose, RelativeMeasurement
+from mapping.topological_map import TopologicalMap
 
 
 def observed_evidence(objects: Mapping[str, int] | None,
@@ -56,3 +58,16 @@ def map_objects_of(payload: Mapping[str, Any]) -> dict[str, int] | list[ObjectEv
     return [ObjectEvidence(d["label"], None if d["likelihood"] is None
                            else (float(d["likelihood"][0]), float(d["likelihood"][1])))
             for d in payload["detections"]]
+
+
+def observe_stored(topological_map: TopologicalMap, payload: Mapping[str, Any],
+                   image: bytes | None) -> StepInfo:
+    """Step the map by a stored observation (``TopologicalMap.observe``'s errors)."""
+    return topological_map.observe(
+        tuple(payload["odometry"]),
+        map_objects_of(payload),
+        [RelativeMeasurement(m["target"], tuple(m["pose"]), tuple(m["sigmas"]))
+         for m in payload["relative"]],
+        image=image,
+        timestamp=payload["timestamp"],
+    )

@@ -5,13 +5,14 @@ from __future__ import annotations
 import asyncio
 import json
 import threading
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, File, Form, Request, Response, UploadFile
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
+from api.service.cache import Computed
 from api.service.errors import NotFound
 from api.service.limits import MAX_ANGLE, MAX_DISTANCE, MAX_TEXT
 from api.service.services import Services
@@ -84,13 +85,7 @@ def map_png(map_id: MapId, request: Request, services: ServicesDep) -> Response:
 async def get_map(map_id: MapId, request: Request, services: ServicesDep) -> Response:
     """Poses of the most probable map, its edges, and its regions (kept like
     ``/regions``)."""
-    record = services.maps.record(map_id)
-    require_map_reader(request, map_id, record.read_token_hash)
-    body: bytes = await services.cache.through(
-        ("map", map_id), record, services.knowledge.current.version,
-        lambda: state_json(services, map_id),
-    )
-    return Response(body, media_type="application/json")
+    return await _kept_json("map", map_id, request, services, state_json)
 
 
 @router.delete("/{map_id:map_id}", status_code=204, response_class=Response,
@@ -107,11 +102,17 @@ async def get_regions(map_id: MapId, request: Request, services: ServicesDep) ->
 
     Kept (``api.service.cache``) until the map or the ontology changes: a repeated read is served
     on the event loop without touching the particles."""
+    return await _kept_json("regions", map_id, request, services, regions_json)
+
+
+async def _kept_json(kind: str, map_id: str, request: Request, services: Services,
+                     compute: Callable[[Services, str], Computed[bytes]]) -> Response:
+    """A JSON view of a readable map, from the answer cache or computed and kept."""
     record = services.maps.record(map_id)
     require_map_reader(request, map_id, record.read_token_hash)
     body: bytes = await services.cache.through(
-        ("regions", map_id), record, services.knowledge.current.version,
-        lambda: regions_json(services, map_id),
+        (kind, map_id), record, services.knowledge.current.version,
+        lambda: compute(services, map_id),
     )
     return Response(body, media_type="application/json")
 

@@ -55,21 +55,30 @@ class FilterState:
 
 # -- writing ---------------------------------------------------------------------------
 def dumps(state: FilterState) -> bytes:
-    document = {
+    """The state as one JSON document, encoded a frame and a particle at a time: a call of
+    the C encoder holds the interpreter lock until it returns, and the service snapshots
+    a map while its other threads answer readers, so no call encodes the whole map
+    (docs/design.md §8.10)."""
+    head = {
         "format": FORMAT,
         "version": VERSION,
         "labels": list(state.labels),
         "settings": asdict(state.settings),
         "rng": state.rng_state,
         "standard_normals": state.standard_normals.tolist(),
-        "frames": [_frame_json(frame) for frame in state.frames],
         "language": [asdict(item) for item in state.language],
         "prior": [{"objects": [_key_entry_json(entry) for entry in key],
                    "bounds": bounds.tolist(),
                    "alpha": alpha.tolist()} for key, (bounds, alpha) in state.prior.items()],
-        "particles": [_particle_json(particle) for particle in state.particles],
     }
-    return json.dumps(document, allow_nan=False, separators=(",", ":")).encode()
+    frames = ",".join(_encoded(_frame_json(frame)) for frame in state.frames)
+    particles = ",".join(_encoded(_particle_json(p)) for p in state.particles)
+    return (f'{_encoded(head)[:-1]},"frames":[{frames}],"particles":[{particles}]}}'
+            ).encode()
+
+
+def _encoded(document: dict[str, Any]) -> str:
+    return json.dumps(document, allow_nan=False, separators=(",", ":"))
 
 
 def _frame_json(frame: Frame) -> dict[str, Any]:

@@ -9,7 +9,7 @@ docs/design.md §1.5, §2.6, §3.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -215,3 +215,15 @@ class Result:
     def __getitem__(self, node: int | str) -> tuple[float, float]:
         i = self.network.index(node) if isinstance(node, str) else node
         return float(self.lower[i]), float(self.upper[i])
+
+
+def ancestors(start: Iterable[int], parents: Callable[[int], Iterable[int]]) -> set[int]:
+    """``start`` and every node above it, given each node's parents."""
+    seen: set[int] = set()
+    stack = list(start)
+    while stack:
+        node = stack.pop()
+        if node not in seen:
+            seen.add(node)
+            stack.extend(parents(node))
+    return seen

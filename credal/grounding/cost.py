@@ -61,7 +61,7 @@ def grounding_cost(vocabulary: Vocabulary, shape: Shape) -> GroundingCost:
     for label, _, _ in shape:
         if label is None:
             continue
-        for observed in vocabulary.labels if options.negative_labels else (label,):
+        for observed in (label, *vocabulary.sets_false(label)):
             walk.reach(ConceptName(observed), OBJECT)
     return GroundingCost(walk.nodes, walk.deepest)
 

@@ -27,6 +27,7 @@ from api.service.errors import ApiError, BadRequest, Conflict, NotFound, no_such
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import MapLanguage, check_readable
 from api.service.observations import observe_stored
+from api.service.ontology_fit import map_misfit_error
 from api.service.published import PublishedMap, published
 from api.service.settings import Settings
 from api.service.snapshots import map_digest, restored
@@ -141,9 +142,12 @@ class MapRegistry:
             self._acknowledgements.forget(map_id)
             if not self._store.delete_map(map_id):
                 raise no_such_map(map_id)
+            self._knowledge.forget_map(map_id)
 
     def get(self, map_id: str) -> LiveMap:
-        """The live map, replayed from its log on first use."""
+        """The live map, replayed from its log on first use; 409 while the ontology in
+        force lacks concepts the map uses (``api.service.ontology_fit``)."""
+        self._check_fit(map_id)
         live = self._live_map(map_id)
         with live.lock:
             if live.topological_map is None:
@@ -152,12 +156,18 @@ class MapRegistry:
 
     def published(self, map_id: str) -> tuple[LiveMap, PublishedMap]:
         """The live map and its newest committed state, without waiting for a writer
-        (only for the replay of a map not read since the start)."""
+        (only for the replay of a map not read since the start); 409 as ``get``."""
+        self._check_fit(map_id)
         live = self._live_map(map_id)
         view = live.published
         if view is None:
             view = self.get(map_id).view()
         return live, view
+
+    def _check_fit(self, map_id: str) -> None:
+        misfit = self._knowledge.misfit(map_id)
+        if misfit is not None:
+            raise map_misfit_error(misfit, self._knowledge.current.version)
 
     def _live_map(self, map_id: str) -> LiveMap:
         with self._lock:
@@ -178,6 +188,8 @@ class MapRegistry:
                 self.get(record.id)
             except NotFound:
                 continue  # deleted meanwhile
+            except Conflict:
+                continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
 

@@ -1,11 +1,15 @@
-"""Detection speed on one core and accuracy by warp strength, on generated 640x480 scenes.
+"""Detection accuracy and speed on one core, on generated 640x480 scenes, on photographs
+and seeds held out of tuning, and on the rendered sample tour.
 
     .venv/bin/python -m benchmarks.bench_detect [--scenes 40] [--empty 20] [--seed 7]
 
-Four tables: the default detector's CPU time per frame and frames per second; how it
-grows with 1, 5, 10, 20 templates; precision and recall by instance scale, perspective
-and occlusion; the speed/recall trade-off of the default, its neighbours, ``ACCURATE``
-and plain SIFT on frames and templates (docs/benchmarks.md, "detect").
+Tables: (1) precision, recall (all, textured and texture-poor templates), exact counts
+and CPU frames per second of the default detector and the accurate setting, on the
+tuning scenes and on the held-out ones apart; (2) recall per template and (3) per
+concept; (4) speed and accuracy for 1, 5, 10, 20 templates; (5) recall and precision by
+instance scale, perspective and occlusion, held-out scenes; (6) the speed/recall
+trade-off of other settings, tuning scenes; (7) recall per template on the frames of
+the rendered sample tour (docs/benchmarks.md, "detect").
 """
 
 from __future__ import annotations
@@ -16,7 +20,8 @@ import statistics
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 
 import cv2
@@ -26,7 +31,14 @@ from perception.detector import ACCURATE, FAST_FRAME_SIFT, Detection, Detector, 
 from perception.features import SiftParams
 from perception.geometry import image_corners, signed_area
 from perception.library import DEFAULT_TEMPLATE_PARAMS, TemplateLibrary
-from perception.synthetic.photos import EXTRA_TEMPLATE_GROUPS, TEMPLATE_GROUPS
+from perception.synthetic.photos import (
+    BACKGROUNDS,
+    EXTRA_TEMPLATE_GROUPS,
+    HELD_OUT_GROUPS,
+    TEMPLATE_GROUPS,
+    TEXTURE_POOR_GROUPS,
+    Crop,
+)
 from perception.synthetic.scenes import (
     Instance,
     Scene,
@@ -39,7 +51,6 @@ from perception.synthetic.scenes import (
 from perception.synthetic.scoring import Accuracy, SceneScore, score_scene
 
 FRAMES = SceneParams(size=(640, 480), scale=(0.3, 1.0))
-EMPTY_FRAMES = replace(FRAMES, instances=(0, 0), distractors=(2, 5))
 TEMPLATE_COUNT = 10
 SCALING_COUNTS = (1, 5, 10, 20)
 GROUPS = TEMPLATE_GROUPS[:5] + EXTRA_TEMPLATE_GROUPS + TEMPLATE_GROUPS[5:]
@@ -48,6 +59,38 @@ GROUPS = TEMPLATE_GROUPS[:5] + EXTRA_TEMPLATE_GROUPS + TEMPLATE_GROUPS[5:]
 SCALE_BINS = ((0.30, 0.45), (0.45, 0.60), (0.60, 0.80), (0.80, 1.00))
 PERSPECTIVE_BINS = ((0.00, 0.05), (0.05, 0.10), (0.10, 0.25))
 OCCLUSION_BINS = ((0.00, 0.01), (0.01, 0.20), (0.20, 0.40))
+
+HELD_OUT_BACKGROUNDS = ("balbianello-5", "brick")
+
+
+@dataclass(frozen=True)
+class Split:
+    """One side of the tuning/held-out split: the concept slots (two crops at most
+    each), the first seeds of its scenes and empty scenes, and its frames."""
+
+    name: str
+    groups: tuple[tuple[Crop, ...], ...]
+    scene_seed: int
+    empty_seed: int
+    frames: SceneParams
+
+
+TUNING = Split(
+    "tuning",
+    (*TEMPLATE_GROUPS[:4], TEMPLATE_GROUPS[4][:1], EXTRA_TEMPLATE_GROUPS[0],
+     EXTRA_TEMPLATE_GROUPS[3], *TEXTURE_POOR_GROUPS),
+    1_000_000,
+    2_000_000,
+    replace(FRAMES, backgrounds=tuple(b for b in BACKGROUNDS if b not in HELD_OUT_BACKGROUNDS)),
+)
+"""The scenes every setting was chosen on: 10 templates (two texture-poor) from the
+catalogue, two backgrounds left out."""
+
+HELD_OUT = Split("held-out", HELD_OUT_GROUPS, 3_000_000, 4_000_000, FRAMES)
+"""Scenes of photographs (``HELD_OUT_GROUPS``: 10 templates, two texture-poor), seeds
+and backgrounds no setting was chosen on."""
+
+SPLITS = (TUNING, HELD_OUT)
 
 
 def pin_to_one_core() -> str:
@@ -59,14 +102,24 @@ def pin_to_one_core() -> str:
 
 
 def template_set(count: int, seed: int) -> TemplateSet:
-    """``count`` distinct templates: one per concept while there are enough concept
-    slots, else two per concept for every slot."""
+    """``count`` distinct templates of the catalogue: one per concept while there are
+    enough concept slots, else two per concept for every slot."""
     concepts, per_concept = (count, 1) if count <= len(GROUPS) else (len(GROUPS), 2)
-    names = [f"Object{n:02d}" for n in range(1, concepts + 1)]
-    full = make_template_set(names, seed, crops_per_concept=per_concept, groups=GROUPS)
+    full = make_template_set(_names(concepts), seed, crops_per_concept=per_concept,
+                             groups=GROUPS)
     if len(full.templates) < count:
         raise SystemExit(f"the photo catalogue holds only {len(full.templates)} templates")
     return TemplateSet(full.templates[:count], full.distractors)
+
+
+def split_templates(split: Split, seed: int) -> TemplateSet:
+    """The split's templates: every slot a concept, with up to two crops."""
+    return make_template_set(_names(len(split.groups)), seed, crops_per_concept=2,
+                             groups=split.groups)
+
+
+def _names(count: int) -> list[str]:
+    return [f"Object{n:02d}" for n in range(1, count + 1)]
 
 
 def detector_for(
@@ -99,6 +152,14 @@ class Run:
     def fps(self) -> float:
         return 1.0 / statistics.fmean(self.seconds)
 
+    def __add__(self, other: Run) -> Run:
+        return Run(
+            self.scenes + other.scenes,
+            self.detections + other.detections,
+            self.seconds + other.seconds,
+            self.wall_seconds + other.wall_seconds,
+        )
+
 
 def run(detector: Detector, scenes: Sequence[Scene]) -> Run:
     return run_interleaved([detector], scenes)[0]
@@ -122,11 +183,41 @@ def run_interleaved(detectors: Sequence[Detector], scenes: Sequence[Scene]) -> l
     ]
 
 
-def scenes_of(templates: TemplateSet, count: int, empty: int) -> tuple[list[Scene], list[Scene]]:
+def scenes_of(
+    templates: TemplateSet, count: int, empty: int, split: Split = TUNING
+) -> tuple[list[Scene], list[Scene]]:
+    """``count`` scenes of ``templates`` and ``empty`` scenes without any, from the
+    split's seeds and frames."""
+    empty_frames = replace(split.frames, instances=(0, 0), distractors=(2, 5))
     return (
-        [make_scene(templates, 1_000_000 + seed, FRAMES) for seed in range(count)],
-        [make_empty_scene(templates, 2_000_000 + seed, EMPTY_FRAMES) for seed in range(empty)],
+        [make_scene(templates, split.scene_seed + seed, split.frames) for seed in range(count)],
+        [make_empty_scene(templates, split.empty_seed + seed, empty_frames)
+         for seed in range(empty)],
     )
+
+
+# -- recall by template, concept and texture ---------------------------------------
+
+
+def hits_by(result: Run, key: Callable[[Instance], str]) -> dict[str, tuple[int, int]]:
+    """(found, present) instances per ``key`` of the instance."""
+    found: Counter[str] = Counter()
+    present: Counter[str] = Counter()
+    for scene, score in zip(result.scenes, result.scores, strict=True):
+        for instance, hit in zip(scene.instances, score.found, strict=True):
+            present[key(instance)] += 1
+            found[key(instance)] += hit
+    return {name: (found[name], present[name]) for name in sorted(present)}
+
+
+def texture_of(detector: Detector) -> Callable[[Instance], str]:
+    """An instance's template kind in the detector's library: textured or texture-poor."""
+    poor = {t.path.stem for t in detector.library.templates if t.texture_poor}
+    return lambda instance: "texture-poor" if instance.template in poor else "textured"
+
+
+def _recall(hits: dict[str, tuple[int, int]], name: str) -> str:
+    return _ratio(*hits.get(name, (0, 0)))
 
 
 # -- warp strength of an outline ---------------------------------------------------
@@ -212,12 +303,13 @@ def _ratio(numerator: int, denominator: int) -> str:
 # -- output -------------------------------------------------------------------------
 
 
-def print_table(title: str, header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
+def print_table(title: str, header: Sequence[str], rows: Iterable[Sequence[str]]) -> None:
+    rows = list(rows)
     widths = [max(len(str(c)) for c in column) for column in zip(header, *rows, strict=True)]
     print(title)
     for line in (header, ["-" * w for w in widths], *rows):
         print("  ".join(f"{c:<{w}}" for c, w in zip(line, widths, strict=True)).rstrip())
-    print()
+    print(flush=True)
 
 
 def accuracy_cells(scenes: Run, empty: Run) -> list[str]:
@@ -266,6 +358,11 @@ BEFORE = DetectorParams(sift=SiftParams(max_side=1600, contrast_threshold=0.015)
 TRADE_OFFS: tuple[tuple[str, DetectorParams, SiftParams], ...] = (
     ("default: keypoints at 1/2 size, sigma 1.2", DetectorParams(), DEFAULT_TEMPLATE_PARAMS),
     (
+        "default without pixel confirmation",
+        replace(DetectorParams(), confirm_budget=0),
+        DEFAULT_TEMPLATE_PARAMS,
+    ),
+    (
         "default, min inliers 7",
         replace(DetectorParams(), min_inliers=7),
         DEFAULT_TEMPLATE_PARAMS,
@@ -280,13 +377,100 @@ TRADE_OFFS: tuple[tuple[str, DetectorParams, SiftParams], ...] = (
     ("ACCURATE: keypoints on the doubled frame", ACCURATE, DEFAULT_TEMPLATE_PARAMS),
     ("before: plain SIFT, 3 template scales, min 12", BEFORE, PLAIN_TEMPLATES),
 )
-"""Settings of table 4: (label, detector, template features)."""
+"""Settings of table 6: (label, detector, template features)."""
+
+SETTINGS = (("default", DetectorParams()), ("accurate", ACCURATE))
+"""The two settings ``credalmap detect`` offers (``--accurate``)."""
+
+
+# -- the tables ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SplitRuns:
+    """One split's templates and, per setting of ``SETTINGS``, its detector and runs."""
+
+    split: Split
+    templates: TemplateSet
+    detectors: tuple[Detector, ...]
+    scenes: tuple[Run, ...]
+    empty: tuple[Run, ...]
+
+
+def run_split(split: Split, seed: int, count: int, empty: int) -> SplitRuns:
+    templates = split_templates(split, seed)
+    scenes, empties = scenes_of(templates, count, empty, split)
+    detectors = tuple(detector_for(templates, params) for _, params in SETTINGS)
+    return SplitRuns(split, templates, detectors, tuple(run_interleaved(detectors, scenes)),
+                     tuple(run_interleaved(detectors, empties)))
+
+
+def headline_rows(runs: SplitRuns) -> list[list[str]]:
+    rows = []
+    for (name, _), detector, scenes, empty in zip(
+        SETTINGS, runs.detectors, runs.scenes, runs.empty, strict=True
+    ):
+        kinds = hits_by(scenes, texture_of(detector))
+        poor = sum(t.texture_poor for t in detector.library.templates)
+        accuracy = Accuracy.of(scenes.scores)
+        rows.append([
+            runs.split.name, name, f"{len(detector.library.templates)} ({poor})",
+            str(accuracy.true_positives + accuracy.false_negatives),
+            _recall(kinds, "textured"), _recall(kinds, "texture-poor"),
+            *accuracy_cells(scenes, empty), *speed_cells(scenes + empty)[:4],
+        ])
+    return rows
+
+
+def template_rows(name: str, detector: Detector, templates: TemplateSet,
+                  results: Sequence[Run]) -> list[list[str]]:
+    """Per template: the split, its name, concept, photo, keypoints, instances and the
+    recall of each run."""
+    hits = [hits_by(r, lambda i: i.template) for r in results]
+    crops = {t.name: t.crop for t in templates.templates}
+    rows = []
+    for template in detector.library.templates:
+        stem = template.path.stem
+        crop = crops[stem]
+        rows.append([
+            name, stem, template.concept, f"{crop.photo} {crop.box}",
+            f"{len(template.features)}{' poor' if template.texture_poor else ''}",
+            str(hits[0].get(stem, (0, 0))[1]), *(_recall(h, stem) for h in hits),
+        ])
+    return rows
+
+
+def concept_rows(runs: SplitRuns) -> list[list[str]]:
+    hits = [hits_by(r, lambda i: i.concept) for r in runs.scenes]
+    per_concept = Counter(t.concept for t in runs.templates.templates)
+    return [
+        [runs.split.name, concept, str(per_concept[concept]), str(present),
+         *(_recall(h, concept) for h in hits)]
+        for concept, (_, present) in hits[0].items()
+    ]
+
+
+def sample_tour_scenes(seed: int = 0) -> tuple[TemplateSet, list[Scene]]:
+    """The templates and the frames (with their truth) of the rendered sample tour that
+    ``credalmap label`` is tried on (``api.labeling.sample``)."""
+    from api.labeling.sample import SceneRenderer
+    from mapping.simulator import simulate_tour
+
+    renderer = SceneRenderer(seed)
+    scenes: list[Scene] = []
+
+    def render(label: str, objects: dict[str, int]) -> bytes:
+        scenes.append(renderer.scene(objects))
+        return b""
+
+    simulate_tour(seed, None, render)
+    return renderer.templates, scenes
 
 
 def main(argv: Sequence[str] = ()) -> int:
     """Run the benchmark; ``argv`` are its options (``python -m benchmarks`` passes none)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scenes", type=int, default=40, help="scenes with templates")
+    parser.add_argument("--scenes", type=int, default=40, help="scenes with templates, per split")
     parser.add_argument("--empty", type=int, default=20, help="scenes without templates")
     parser.add_argument("--seed", type=int, default=7, help="seed of the template sets")
     args = parser.parse_args(argv)
@@ -294,23 +478,33 @@ def main(argv: Sequence[str] = ()) -> int:
     width, height = FRAMES.size
     print(f"{pinned}; frames {width}x{height}; OpenCV {cv2.__version__}\n")
 
-    templates = template_set(TEMPLATE_COUNT, args.seed)
-    scenes, empty = scenes_of(templates, args.scenes, args.empty)
-    detector = detector_for(templates)
-    main_run, empty_run = run(detector, scenes), run(detector, empty)
-    both = Run(
-        main_run.scenes + empty_run.scenes,
-        main_run.detections + empty_run.detections,
-        main_run.seconds + empty_run.seconds,
-        main_run.wall_seconds + empty_run.wall_seconds,
+    splits = [run_split(split, args.seed, args.scenes, args.empty) for split in SPLITS]
+    print_table(
+        f"1. Default and accurate detector, {args.scenes} scenes with templates and "
+        f"{args.empty} without per split; recall over instances (of textured and of "
+        "texture-poor templates apart), CPU time on one core",
+        ["scenes", "setting", "templates (poor)", "instances", "recall textured",
+         "recall poor", "precision", "recall", "exact counts", "empty scenes quiet",
+         "ms mean", "ms median", "ms p95", "frames/s"],
+        [row for runs in splits for row in headline_rows(runs)],
     )
     print_table(
-        f"1. Default detector, {TEMPLATE_COUNT} templates, {len(both.seconds)} frames "
-        f"({args.scenes} with templates, {args.empty} without), CPU time on one core",
-        SPEED_AND_ACCURACY,
-        [speed_cells(both) + accuracy_cells(main_run, empty_run)],
+        "2. Recall per template (keypoints: over the template's scales; poor: "
+        "texture-poor, warned about at load)",
+        ["scenes", "template", "concept", "photo (x, y, w, h)", "keypoints", "instances",
+         *(name for name, _ in SETTINGS)],
+        [row for runs in splits
+         for row in template_rows(runs.split.name, runs.detectors[0], runs.templates,
+                                  runs.scenes)],
+    )
+    print_table(
+        "3. Recall per concept",
+        ["scenes", "concept", "templates", "instances", *(name for name, _ in SETTINGS)],
+        [row for runs in splits for row in concept_rows(runs)],
     )
 
+    tuning = splits[0]
+    scenes, empty = list(tuning.scenes[0].scenes), list(tuning.empty[0].scenes)
     sets = [template_set(count, args.seed) for count in SCALING_COUNTS]
     detectors = [detector_for(own) for own in sets]
     timed = run_interleaved(detectors, [*scenes, *empty])
@@ -325,33 +519,45 @@ def main(argv: Sequence[str] = ()) -> int:
             + accuracy_cells(run(own_detector, own_scenes), run(own_detector, own_empty))
         )
     print_table(
-        f"2. Number of templates: time on the {len(both.seconds)} frames of table 1, "
-        f"accuracy on {args.scenes // 2} + {args.empty // 2} scenes of each template set",
+        f"4. Number of templates: time on the {len(timed[0].seconds)} tuning frames of "
+        f"table 1, accuracy on {args.scenes // 2} + {args.empty // 2} scenes of each "
+        "template set (catalogue photos)",
         ["templates", "descriptors", *SPEED_AND_ACCURACY],
         scaling,
     )
 
+    held_out = splits[1]
     print_table(
-        f"3. Accuracy by warp strength, default detector, {TEMPLATE_COUNT} templates",
+        f"5. Accuracy by warp strength, default detector, {TEMPLATE_COUNT} held-out "
+        "templates",
         ["warp", "bin", "instances", "recall", "precision"],
-        warp_table(templates, main_run),
+        warp_table(held_out.templates, held_out.scenes[0]),
     )
 
     trade_offs = []
     for label, params, template_params in TRADE_OFFS:
-        other = detector_for(templates, params, template_params)
+        other = detector_for(tuning.templates, params, template_params)
         with_templates, without = run(other, scenes), run(other, empty)
-        every = Run(
-            (),
-            (),
-            with_templates.seconds + without.seconds,
-            with_templates.wall_seconds + without.wall_seconds,
-        )
-        trade_offs.append([label, *speed_cells(every), *accuracy_cells(with_templates, without)])
+        trade_offs.append([label, *speed_cells(with_templates + without),
+                           *accuracy_cells(with_templates, without)])
     print_table(
-        f"4. Speed against recall, {TEMPLATE_COUNT} templates, the frames of table 1",
+        f"6. Speed against recall, {TEMPLATE_COUNT} templates, the tuning frames of table 1",
         ["setting", *SPEED_AND_ACCURACY],
         trade_offs,
+    )
+
+    sample_templates, sample_scenes = sample_tour_scenes()
+    sample_detectors = [detector_for(sample_templates, params) for _, params in SETTINGS]
+    sample_runs = run_interleaved(sample_detectors, sample_scenes)
+    size = "x".join(str(n) for n in sample_scenes[0].image.shape[::-1])
+    print_table(
+        f"7. The rendered sample tour ({len(sample_scenes)} frames of {size}, seed 0): "
+        "recall per template; precision "
+        + ", ".join(f"{Accuracy.of(r.scores).precision:.3f} ({name})"
+                    for (name, _), r in zip(SETTINGS, sample_runs, strict=True)),
+        ["scenes", "template", "concept", "photo (x, y, w, h)", "keypoints", "instances",
+         *(name for name, _ in SETTINGS)],
+        template_rows("sample tour", sample_detectors[0], sample_templates, sample_runs),
     )
     return 0
 

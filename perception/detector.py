@@ -3,8 +3,10 @@
 SIFT on the frame, frame-to-library matching with a ratio test against the nearest
 rival, Hough voting for each template's pose (``perception.hough``), a RANSAC homography
 per pose cluster with a minimum of inliers and a plausible outline
-(``perception.geometry``), one count per object. The steps, the settings and the
-confidence: docs/design.md §4.2-4.3.
+(``perception.geometry``), one count per object. A texture-poor template, which rarely
+reaches the inliers, also has the poses of a few agreeing matches confirmed by its
+pixels (``perception.confirmation``). The steps, the settings and the confidence:
+docs/design.md §4.2-4.3.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from perception.confirmation import ConfirmParams, FramePyramid, confirm
 from perception.features import SiftParams, compute_features
 from perception.geometry import (
     ShapeBounds,
@@ -22,10 +25,11 @@ from perception.geometry import (
     points_in_convex_quad,
     project,
     quad_iou,
+    signed_area,
 )
 from perception.hough import HoughParams, MatchedKeypoints, pose_clusters
 from perception.images import read_gray
-from perception.library import DEFAULT_MIN_INLIERS, Template, TemplateLibrary
+from perception.library import Template, TemplateLibrary
 from perception.limits import DEFAULT_MAX_PIXELS
 from perception.matching import (
     DescriptorIndex,
@@ -54,7 +58,12 @@ class DetectorParams:
     * ``similarity_tolerance``/``similarity_iterations``: the cheap screen of a cluster,
       a similarity RANSAC whose tolerance is this fraction of the predicted size;
     * ``duplicate_iou``: overlap above which two detections of a concept are one object;
-    * ``max_pixels``: largest frame accepted by ``detect_file``.
+    * ``max_pixels``: largest frame accepted by ``detect_file``;
+    * ``confirmation``, ``confirm_votes``, ``confirm_tolerance``, ``confirm_per_template``,
+      ``confirm_budget``: the pixel confirmation of texture-poor templates' poses
+      (``perception.confirmation``): poses of at least this many matches agreeing on a
+      similarity within this fraction of the predicted size, at most so many per
+      template and so many per frame (the strongest first).
     """
 
     sift: SiftParams = FAST_FRAME_SIFT
@@ -64,13 +73,18 @@ class DetectorParams:
     hough: HoughParams = field(default_factory=HoughParams)
     neighbours: int = 4
     twin_radius: float = 3.0
-    min_inliers: int = DEFAULT_MIN_INLIERS
+    min_inliers: int = 8
     half_count: float = 15.0
     max_instances: int = 20
     similarity_tolerance: float = 0.15
     similarity_iterations: int = 300
     duplicate_iou: float = 0.5
     max_pixels: int = DEFAULT_MAX_PIXELS
+    confirmation: ConfirmParams = field(default_factory=ConfirmParams)
+    confirm_votes: int = 2
+    confirm_tolerance: float = 0.04
+    confirm_per_template: int = 3
+    confirm_budget: int = 8
 
 
 ACCURATE = DetectorParams(
@@ -85,7 +99,9 @@ there, hence the higher minimum (docs/design.md §4.2)."""
 @dataclass(frozen=True, eq=False)
 class Detection:
     """One object instance: its concept, the template that found it, the template's
-    outline projected into the frame, and the evidence behind it."""
+    outline projected into the frame, and the evidence behind it. ``correlation`` is
+    set when the template's pixels confirmed the pose (then ``inliers`` counts the few
+    matches that proposed it)."""
 
     concept: str
     template: Path
@@ -93,14 +109,34 @@ class Detection:
     inliers: int
     inlier_ratio: float
     confidence: float
+    correlation: float | None = None
 
     def to_json(self) -> dict:
-        return {
+        found = {
             "concept": self.concept,
             "box": [[round(float(x), 2), round(float(y), 2)] for x, y in self.corners],
             "inliers": self.inliers,
             "confidence": round(self.confidence, 4),
         }
+        if self.correlation is not None:
+            found["correlation"] = round(self.correlation, 4)
+        return found
+
+
+@dataclass(frozen=True, eq=False)
+class _Pose:
+    """A texture-poor template's pose proposed by agreeing matches (their template and
+    frame points, (N, 2) each), awaiting pixel confirmation; ``matched`` holds the frame
+    points of all the template's matches."""
+
+    template: Template
+    homography: np.ndarray
+    seeds: tuple[np.ndarray, np.ndarray]
+    matched: np.ndarray
+
+    @property
+    def votes(self) -> int:
+        return len(self.seeds[0])
 
 
 class Detector:
@@ -136,6 +172,7 @@ class Detector:
         frame_idx, library_idx = self._distinctive_matches(frame.descriptors)
         owners = self._template_of[library_idx]
         found: list[Detection] = []
+        poses: list[_Pose] = []
         for number, template in enumerate(self.library.templates):
             mine = owners == number
             f, t = frame_idx[mine], library_idx[mine]
@@ -147,7 +184,11 @@ class Detector:
                 self._sizes[t],
                 self._angles[t],
             )
-            found += self._instances(template, matches)
+            instances = self._instances(template, matches)
+            found += instances
+            if template.texture_poor:
+                poses += self._proposed_poses(template, matches, instances)
+        found += self._confirmed(gray, poses, found)
         return self._without_duplicates(found)
 
     def _distinctive_matches(self, descriptors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -216,17 +257,16 @@ class Detector:
         iterations = iterations_to_find(
             len(members), params.min_inliers, 2, params.ransac.confidence
         )
-        _, agree = cv2.estimateAffinePartial2D(
-            source[members].astype(np.float32),
-            target[members].astype(np.float32),
-            method=cv2.RANSAC,
-            ransacReprojThreshold=loose,
-            maxIters=min(params.similarity_iterations, iterations),
-            confidence=params.ransac.confidence,
+        screen = _similarity(
+            source[members],
+            target[members],
+            loose,
+            min(params.similarity_iterations, iterations),
+            params.ransac.confidence,
         )
-        if agree is None or agree.sum() < params.min_inliers:
+        if screen is None or screen[1].sum() < params.min_inliers:
             return None
-        members = members[agree.ravel().astype(bool)]
+        members = members[screen[1]]
         fit = fit_homography(source[members], target[members], params.ransac, params.min_inliers)
         if fit is None or fit[1].sum() < params.min_inliers:
             return None
@@ -257,6 +297,89 @@ class Detector:
         )
         return detection, inside
 
+    def _proposed_poses(
+        self, template: Template, matches: MatchedKeypoints, instances: list[Detection]
+    ) -> list[_Pose]:
+        """Poses of a texture-poor template that a few matches agree on (Hough bins of
+        ``confirm_votes`` or more, a similarity within ``confirm_tolerance``) away from
+        the instances already found, strongest first."""
+        params = self.params
+        size = (template.features.width, template.features.height)
+        outlines = [d.corners for d in instances]
+        poses: list[_Pose] = []
+        for cluster in pose_clusters(matches, size, params.confirm_votes, params.hough):
+            if len(poses) >= params.confirm_per_template:
+                break
+            scale = _median(matches.frame_sizes[cluster] / matches.template_sizes[cluster])
+            fit = _similarity(
+                matches.template_points[cluster],
+                matches.frame_points[cluster],
+                max(params.ransac.threshold, params.confirm_tolerance * scale * max(size)),
+                params.similarity_iterations,
+                params.ransac.confidence,
+            )
+            if fit is None or fit[1].sum() < params.confirm_votes:
+                continue
+            homography = np.vstack([fit[0], [0.0, 0.0, 1.0]])
+            if implausibility(homography, template.corners, params.shape) is not None:
+                continue
+            outline, _ = project(homography, template.corners)
+            if any(quad_iou(outline, o) >= params.duplicate_iou for o in outlines):
+                continue
+            outlines.append(outline)
+            agree = cluster[fit[1]]
+            seeds = (matches.template_points[agree], matches.frame_points[agree])
+            poses.append(_Pose(template, homography, seeds, matches.frame_points))
+        return poses
+
+    def _confirmed(
+        self, gray: np.ndarray, poses: list[_Pose], found: list[Detection]
+    ) -> list[Detection]:
+        """Detections of the proposed poses the template's pixels confirm, at most
+        ``confirm_budget`` tried, those of most votes first."""
+        params = self.params
+        if not poses:
+            return []
+        pyramid = FramePyramid(gray)
+        confirmed: list[Detection] = []
+        for pose in sorted(poses, key=lambda p: -p.votes)[: params.confirm_budget]:
+            template = pose.template
+            size = (template.features.width, template.features.height)
+            result = confirm(template.thumbnail, size, pyramid, pose.homography,
+                             params.confirmation)
+            if result is None or result[0] < params.confirmation.min_correlation:
+                continue
+            correlation, homography = result
+            if implausibility(homography, template.corners, params.shape) is not None:
+                continue
+            outline, _ = project(homography, template.corners)
+            # The alignment must still explain the matches that proposed it: a plain
+            # template can otherwise slide onto a plain part of itself or of the frame.
+            moved, _ = project(homography, pose.seeds[0])
+            reach = params.similarity_tolerance * np.sqrt(abs(signed_area(outline)))
+            if np.any(np.linalg.norm(moved - pose.seeds[1], axis=1) > reach):
+                continue
+            if any(
+                d.concept == template.concept
+                and quad_iou(d.corners, outline) >= params.duplicate_iou
+                for d in found + confirmed
+            ):
+                continue
+            inside = int(points_in_convex_quad(pose.matched, outline).sum())
+            ratio = pose.votes / max(inside, pose.votes)
+            confirmed.append(
+                Detection(
+                    concept=template.concept,
+                    template=template.path,
+                    corners=outline,
+                    inliers=pose.votes,
+                    inlier_ratio=ratio,
+                    confidence=ratio * pose.votes / (pose.votes + params.half_count),
+                    correlation=correlation,
+                )
+            )
+        return confirmed
+
     def _without_duplicates(self, detections: list[Detection]) -> list[Detection]:
         """Keep one detection per object: two templates of a concept may both find it."""
         kept: list[Detection] = []
@@ -268,6 +391,25 @@ class Detector:
             ):
                 kept.append(candidate)
         return kept
+
+
+def _similarity(
+    source: np.ndarray, target: np.ndarray, tolerance: float, iterations: int,
+    confidence: float,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """RANSAC similarity (2x3) from (N, 2) source to target points and its inlier mask,
+    or None when none was found."""
+    model, agree = cv2.estimateAffinePartial2D(
+        source.astype(np.float32),
+        target.astype(np.float32),
+        method=cv2.RANSAC,
+        ransacReprojThreshold=tolerance,
+        maxIters=iterations,
+        confidence=confidence,
+    )
+    if model is None or agree is None:
+        return None
+    return model, agree.ravel().astype(bool)
 
 
 def _median(values: np.ndarray) -> float:

@@ -68,7 +68,3 @@ class UnknownConceptError(TemplateLibraryError):
 
 class EmptyTemplateFolderError(TemplateLibraryError):
     """A library folder without concept sub-folders, or a concept folder without images."""
-
-
-class FeaturelessTemplateError(TemplateLibraryError):
-    """A template with too few SIFT keypoints to ever reach the minimum inlier count."""

@@ -1,9 +1,10 @@
 """A template library: one sub-folder per object concept, each holding template images.
 
 ``templates/Chair/*.png``, ``templates/Monitor/*.jpg``, ... and ``templates/.sift-cache/``
-(features, written on first load: an unchanged library loads without decoding an image,
-``perception.cache``). Folder names must be concepts the ontology declares
-(docs/design.md §4.1).
+(features and thumbnails, written on first load: an unchanged library loads without
+decoding an image, ``perception.cache``). Folder names must be concepts the ontology
+declares. A template with few keypoints is kept, and named in the library's warnings: it
+is texture-poor and found less often (docs/design.md §4.1).
 """
 
 from __future__ import annotations
@@ -14,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from perception.cache import FeatureCache, cache_key
+from perception.cache import Described, FeatureCache, cache_key
+from perception.confirmation import thumbnail
 from perception.errors import (
     EmptyTemplateFolderError,
-    FeaturelessTemplateError,
     ImageTooLargeError,
     TemplateLibraryError,
     UnknownConceptError,
@@ -31,9 +32,11 @@ IMAGE_SUFFIXES = frozenset(
     {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp", ".pgm", ".ppm", ".pnm", ".gif"}
 )
 CACHE_DIR_NAME = ".sift-cache"
-DEFAULT_MIN_INLIERS = 8
-"""The detector's default minimum inlier count, repeated here because a template with
-fewer keypoints than that can never be detected (see ``perception.detector``)."""
+MIN_KEYPOINTS = 100
+"""Keypoints (over all scales of ``DEFAULT_TEMPLATE_PARAMS``) below which a template is
+texture-poor: on generated scenes such templates get too few matches for the
+detector's inlier test, and are found mostly by pixel confirmation
+(``perception.confirmation``), less often (docs/design.md §4.1)."""
 
 DEFAULT_TEMPLATE_PARAMS = SiftParams(
     max_side=640, pyramid=(1.0, 0.7, 0.5, 0.35, 0.25), detection_scale=0.6
@@ -50,11 +53,14 @@ to 0.6, whose doubled octave is a little finer than its own grid."""
 
 @dataclass(frozen=True, eq=False)
 class Template:
-    """One template image of a concept and its features (in the image's own pixels)."""
+    """One template image of a concept: its features (in the image's own pixels), its
+    thumbnail (``perception.confirmation``) and whether it is texture-poor."""
 
     concept: str
     path: Path
     features: Features
+    thumbnail: np.ndarray
+    texture_poor: bool = False
 
     @property
     def corners(self) -> np.ndarray:
@@ -62,11 +68,37 @@ class Template:
         return image_corners(self.features.width, self.features.height)
 
 
+@dataclass(frozen=True)
+class TexturePoorTemplate:
+    """A template the library keeps although it has few keypoints: it will be found
+    less often. ``str()`` is the warning a user reads."""
+
+    path: Path
+    keypoints: int
+    minimum: int
+
+    @property
+    def reason(self) -> str:
+        return (
+            f"only {self.keypoints} SIFT keypoints, fewer than the minimum of {self.minimum} "
+            "for reliable detection: this texture-poor template will be found less often, "
+            "mostly when large in the frame and not partly hidden (a larger, sharper or "
+            "more textured view of the object helps)"
+        )
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.reason}"
+
+
 @dataclass(frozen=True, eq=False)
 class TemplateLibrary:
+    """The templates of a folder. ``warnings``: the texture-poor ones, for the caller
+    to show (the command line prints them, the service logs them)."""
+
     folder: Path
     templates: tuple[Template, ...]
     params: SiftParams
+    warnings: tuple[TexturePoorTemplate, ...] = ()
 
     @property
     def concepts(self) -> tuple[str, ...]:
@@ -81,13 +113,14 @@ class TemplateLibrary:
         cache_dir: str | Path | None = None,
         params: SiftParams = DEFAULT_TEMPLATE_PARAMS,
         max_pixels: int = DEFAULT_MAX_PIXELS,
-        min_keypoints: int = DEFAULT_MIN_INLIERS,
+        min_keypoints: int = MIN_KEYPOINTS,
     ) -> TemplateLibrary:
         """Load (and cache) every template under ``folder``.
 
         ``known_concepts`` is the ontology's vocabulary; None skips the check (for
         callers, like image-to-image matching, that have no ontology). ``cache_dir``
-        defaults to ``folder/.sift-cache``.
+        defaults to ``folder/.sift-cache``. A template with fewer than
+        ``min_keypoints`` keypoints is texture-poor: kept, and warned about.
         """
         folder = Path(folder)
         if not folder.is_dir():
@@ -95,6 +128,7 @@ class TemplateLibrary:
         cache = FeatureCache(folder / CACHE_DIR_NAME if cache_dir is None else cache_dir)
         known = None if known_concepts is None else frozenset(known_concepts)
         templates: list[Template] = []
+        warnings: list[TexturePoorTemplate] = []
         for concept_dir in _concept_folders(folder):
             concept = concept_dir.name
             if known is not None and concept not in known:
@@ -103,17 +137,17 @@ class TemplateLibrary:
             if not images:
                 raise EmptyTemplateFolderError(concept_dir, f"no template images for {concept!r}")
             for path in images:
-                features = _features(path, cache, params, max_pixels)
-                if len(features) < min_keypoints:
-                    raise FeaturelessTemplateError(
-                        path,
-                        f"only {len(features)} SIFT keypoints; at least {min_keypoints} are "
-                        "needed to ever be detected (use a larger or more textured image)",
-                    )
-                templates.append(Template(concept, path, features))
+                described = _described(path, cache, params, max_pixels)
+                count = len(described.features)
+                poor = count < min_keypoints
+                if poor:
+                    warnings.append(TexturePoorTemplate(path, count, min_keypoints))
+                templates.append(
+                    Template(concept, path, described.features, described.thumbnail, poor)
+                )
         if not templates:
             raise EmptyTemplateFolderError(folder, "no concept sub-folders with template images")
-        return cls(folder, tuple(templates), params)
+        return cls(folder, tuple(templates), params, tuple(warnings))
 
 
 def _concept_folders(folder: Path) -> list[Path]:
@@ -136,16 +170,20 @@ def _image_files(concept_dir: Path) -> list[Path]:
     )
 
 
-def _features(path: Path, cache: FeatureCache, params: SiftParams, max_pixels: int) -> Features:
+def _described(
+    path: Path, cache: FeatureCache, params: SiftParams, max_pixels: int
+) -> Described:
     data = read_bytes(path)
     key = cache_key(data, params)
     cached = cache.get(key)
     if cached is not None:
-        if cached.width * cached.height > max_pixels:
+        width, height = cached.features.width, cached.features.height
+        if width * height > max_pixels:
             raise ImageTooLargeError(
-                path, f"{cached.width}x{cached.height} pixels exceeds the limit of {max_pixels}"
+                path, f"{width}x{height} pixels exceeds the limit of {max_pixels}"
             )
         return cached
-    features = compute_features(decode_gray(data, path, max_pixels), params)
-    cache.put(key, features)
-    return features
+    gray = decode_gray(data, path, max_pixels)
+    described = Described(compute_features(gray, params), thumbnail(gray))
+    cache.put(key, described)
+    return described

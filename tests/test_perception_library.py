@@ -11,15 +11,21 @@ import pytest
 
 import perception.library as library_module
 from perception.cache import FeatureCache, cache_key
+from perception.confirmation import THUMBNAIL_SIDE
 from perception.errors import (
     CorruptImageError,
     EmptyTemplateFolderError,
-    FeaturelessTemplateError,
     TemplateLibraryError,
     UnknownConceptError,
 )
 from perception.features import SiftParams, compute_features
-from perception.library import CACHE_DIR_NAME, TemplateLibrary
+from perception.library import (
+    CACHE_DIR_NAME,
+    DEFAULT_TEMPLATE_PARAMS,
+    MIN_KEYPOINTS,
+    TemplateLibrary,
+)
+from perception.synthetic.photos import TEXTURE_POOR_GROUPS
 from perception.synthetic.scenes import make_template_set
 
 KNOWN = ("Chair", "Monitor", "Table")
@@ -188,9 +194,48 @@ def test_corrupt_template_image_is_named(folder: Path) -> None:
     assert caught.value.path == bad
 
 
-def test_featureless_template_is_an_error(folder: Path) -> None:
+def test_texture_poor_templates_are_kept_and_warned_about_by_name_count_and_minimum(
+    folder: Path,
+) -> None:
     flat = folder / "Monitor" / "flat.png"
     cv2.imwrite(str(flat), np.full((120, 120), 128, np.uint8))
-    with pytest.raises(FeaturelessTemplateError, match="only 0 SIFT keypoints") as caught:
-        TemplateLibrary.load(folder, KNOWN)
-    assert caught.value.path == flat
+    clock = folder / "Table" / "clock.png"
+    clock.parent.mkdir()
+    cv2.imwrite(str(clock), TEXTURE_POOR_GROUPS[0][0].image())
+    for _ in range(2):  # described, then read from the cache: the same warnings
+        library = TemplateLibrary.load(folder, KNOWN)
+        by_path = {t.path: t for t in library.templates}
+        assert set(by_path) >= {flat, clock}  # the library still builds, with both
+        clock_keypoints = len(compute_features(cv2.imread(str(clock), cv2.IMREAD_GRAYSCALE),
+                                               DEFAULT_TEMPLATE_PARAMS))
+        assert 0 < clock_keypoints < MIN_KEYPOINTS
+        assert [(w.path, w.keypoints, w.minimum) for w in library.warnings] == [
+            (flat, 0, MIN_KEYPOINTS), (clock, clock_keypoints, MIN_KEYPOINTS)]
+        assert str(library.warnings[1]).startswith(
+            f"{clock}: only {clock_keypoints} SIFT keypoints, fewer than the minimum of "
+            f"{MIN_KEYPOINTS}")
+        assert {p for p, t in by_path.items() if t.texture_poor} == {flat, clock}
+        assert all(len(t.features) >= MIN_KEYPOINTS for t in library.templates
+                   if not t.texture_poor)
+
+
+def test_the_minimum_is_a_setting(folder: Path) -> None:
+    library = TemplateLibrary.load(folder, KNOWN)
+    fewest = min(len(t.features) for t in library.templates)
+    assert TemplateLibrary.load(folder, KNOWN, min_keypoints=fewest).warnings == ()
+    stricter = TemplateLibrary.load(folder, KNOWN, min_keypoints=fewest + 1)
+    assert [w.keypoints for w in stricter.warnings] == [fewest]
+
+
+def test_each_template_keeps_a_thumbnail_of_its_image(folder: Path, template_set) -> None:
+    for _ in range(2):  # described, then read from the cache
+        library = TemplateLibrary.load(folder, KNOWN)
+        for template in library.templates:
+            image = next(t.image for t in template_set.templates if t.name == template.path.stem)
+            small = template.thumbnail
+            assert small.dtype == np.uint8 and max(small.shape) == THUMBNAIL_SIDE
+            height, width = image.shape
+            assert small.shape[1] / small.shape[0] == pytest.approx(width / height, rel=0.05)
+            # the thumbnail is the image: its enlargement correlates with it
+            grown = cv2.resize(small, (width, height), interpolation=cv2.INTER_LINEAR)
+            assert np.corrcoef(grown.ravel(), image.ravel())[0, 1] > 0.8

@@ -16,7 +16,14 @@ import pytest
 
 from perception.geometry import image_corners, signed_area
 from perception.library import TemplateLibrary
-from perception.synthetic.photos import BACKGROUNDS, DISTRACTOR_CROPS, Crop, photo
+from perception.synthetic.photos import (
+    BACKGROUNDS,
+    DISTRACTOR_CROPS,
+    HELD_OUT_GROUPS,
+    TEXTURE_POOR_GROUPS,
+    Crop,
+    photo,
+)
 from perception.synthetic.scenes import (
     CATALOGUE,
     EMPTY_SCENE_PARAMS,
@@ -190,6 +197,34 @@ def test_catalogue_crops_are_disjoint_regions_inside_their_photos() -> None:
     x, y, width, height = crops[0].box
     moved = Crop(crops[0].photo, (x + width // 2, y, width, height))
     assert _overlap_area(crops[0], moved) == (width - width // 2) * height
+
+
+def test_texture_poor_and_held_out_crops_are_disjoint_and_from_other_photos() -> None:
+    catalogue = [c for group in CATALOGUE for c in group]
+    extra = [c for group in TEXTURE_POOR_GROUPS + HELD_OUT_GROUPS for c in group]
+    for crop in extra:
+        x, y, width, height = crop.box
+        rows, cols = photo(crop.photo).shape
+        assert min(x, y) >= 0 and x + width <= cols and y + height <= rows, crop
+    templates = catalogue + extra
+    for i, a in enumerate(templates):
+        for b in templates[i + 1 :]:
+            if a.photo == b.photo:
+                assert _overlap_area(a, b) == 0, (a, b)
+    held_out = {c.photo for group in HELD_OUT_GROUPS for c in group}
+    tuning = {c.photo for c in catalogue} | {c.photo for g in TEXTURE_POOR_GROUPS for c in g}
+    assert not held_out & tuning
+    assert not (held_out | tuning) & set(BACKGROUNDS)
+
+
+@pytest.mark.parametrize("groups", [TEXTURE_POOR_GROUPS, HELD_OUT_GROUPS])
+def test_a_template_photo_is_never_a_distractor_in_the_same_set(groups) -> None:
+    # the clock, coffee and rocket photos are distractors of the catalogue's sets
+    assert {c.photo for g in groups for c in g} & {c.photo for c in DISTRACTOR_CROPS}
+    templates = make_template_set([f"C{i}" for i in range(len(groups))], seed=1, groups=groups)
+    template_photos = {t.crop.photo for t in templates.templates}
+    assert templates.distractors
+    assert template_photos.isdisjoint(d.crop.photo for d in templates.distractors)
 
 
 def test_ten_concepts_get_ten_distinct_templates_and_foreign_distractors() -> None:

@@ -1,7 +1,8 @@
 """`credalmap detect --templates DIR IMAGE... [--json]`: find template objects in images.
 
 Prints each image's detections (concept, inliers, confidence, outline), or one JSON
-list with an ``error`` for an image that cannot be read. Exit status: 0 when every image
+list with an ``error`` for an image that cannot be read; a texture-poor template is
+warned about on stderr. Exit status: 0 when every image
 was read, 1 when some could not be (the others are still reported), 2 when the ontology
 or the template library is unusable. Options and output: docs/command-line.md.
 """
@@ -79,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
     except (OntologyError, UnknownFormatError, PerceptionInputError) as error:
         print(f"credalmap detect: {error}", file=sys.stderr)
         return 2
+    for warning in library.warnings:
+        print(f"credalmap detect: warning: {warning}", file=sys.stderr)
     params = ACCURATE if args.accurate else DetectorParams()
     detector = Detector(library, replace(params, max_pixels=args.max_pixels))
     report: list[dict] = []

@@ -100,6 +100,8 @@ def label_dataset(options: LabelingOptions, stream: TextIO | None = None) -> Lab
         print(f"label: {dataset.path} ({dataset.kind}, {dataset.records} records, "
               f"{done_before} done before) on {executor.description}",
               file=stream, flush=True)
+        for warning in library.warnings if library else ():
+            print(f"label: warning: {warning}", file=stream, flush=True)
         start = time.perf_counter()
         items = perceive_frames(dataset, FramePerceiver(ontology, library), journal, executor,
                                 options.batch_size, stream)

@@ -13,12 +13,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import cv2
 
 from mapping.dataset import write_bag, write_folder
 from mapping.simulator import SimulationSettings, Tour, simulate_tour
 from ontology.errors import InternalError
+
+if TYPE_CHECKING:
+    from perception.synthetic.scenes import Scene
 
 RENDERED_CONCEPTS = ("Chair", "Table", "Monitor", "Cabinet", "Board", "Door", "Sign",
                      "Extinguisher")
@@ -44,6 +48,13 @@ class SceneRenderer:
         self._next_seed = seed
 
     def __call__(self, label: str, objects: dict[str, int]) -> bytes:
+        ok, encoded = cv2.imencode(".png", self.scene(objects).image)
+        if not ok:
+            raise InternalError("could not PNG-encode a rendered frame")
+        return encoded.tobytes()
+
+    def scene(self, objects: dict[str, int]) -> Scene:
+        """The next frame, with its ground truth (the detect benchmark scores on it)."""
         from dataclasses import replace
 
         from perception.synthetic.scenes import TemplateSet, make_empty_scene, make_scene
@@ -52,15 +63,10 @@ class SceneRenderer:
         shown = tuple(t for t in self.templates.templates if objects.get(t.concept, 0) > 0)
         count = sum(objects[c] for c in {t.concept for t in shown})
         if count == 0:
-            scene = make_empty_scene(self.templates, self._next_seed,
-                                     replace(self.params, instances=(0, 0)))
-        else:
-            scene = make_scene(TemplateSet(shown, self.templates.distractors), self._next_seed,
-                               replace(self.params, instances=(count, count)))
-        ok, encoded = cv2.imencode(".png", scene.image)
-        if not ok:
-            raise InternalError("could not PNG-encode a rendered frame")
-        return encoded.tobytes()
+            return make_empty_scene(self.templates, self._next_seed,
+                                    replace(self.params, instances=(0, 0)))
+        return make_scene(TemplateSet(shown, self.templates.distractors), self._next_seed,
+                          replace(self.params, instances=(count, count)))
 
 
 def write_sample_tour(

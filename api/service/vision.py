@@ -9,6 +9,7 @@ features are computed. Frames are decoded from memory.
 
 from __future__ import annotations
 
+import logging
 import shutil
 import tempfile
 import threading
@@ -24,6 +25,8 @@ from perception.images import decode_gray
 from perception.library import TemplateLibrary
 from perception.likelihoods import to_evidence
 
+log = logging.getLogger("credalmap.templates")
+
 #: A stamp of a folder tree: every file's path, mtime and size.
 Stamp = tuple[tuple[str, int, int], ...]
 
@@ -34,6 +37,10 @@ def _stamp(folder: Path) -> Stamp:
         for p in sorted(folder.rglob("*"))
         if p.is_file() and not p.relative_to(folder).parts[0].startswith(".")
     )
+
+
+def _inside(path: Path, folder: Path) -> Path | str:
+    return path.relative_to(folder) if path.is_relative_to(folder) else ""
 
 
 class Vision:
@@ -85,13 +92,17 @@ class Vision:
             shutil.rmtree(folder, ignore_errors=True)
 
     def _load(self, folder: Path, what: str) -> TemplateLibrary:
+        """Load and log its warnings; errors and warnings name the file inside the
+        library, never the temporary folder an upload sits in."""
         try:
-            return TemplateLibrary.load(folder, self._knowledge.current.ontology.concepts,
-                                        max_pixels=self._max_pixels)
+            library = TemplateLibrary.load(folder, self._knowledge.current.ontology.concepts,
+                                           max_pixels=self._max_pixels)
         except (TemplateLibraryError, ImageError) as error:
-            # Name the file inside the library, never the temporary folder it sits in.
-            where = error.path.relative_to(folder) if error.path.is_relative_to(folder) else ""
-            raise BadRequest(f"{what}: {where}: {error.reason}") from error
+            raise BadRequest(f"{what}: {_inside(error.path, folder)}: {error.reason}"
+                             ) from error
+        for warning in library.warnings:
+            log.warning("%s: %s: %s", what, _inside(warning.path, folder), warning.reason)
+        return library
 
     def detect(self, library: TemplateLibrary, image: bytes) -> list[ObjectEvidence]:
         """One ``ObjectEvidence`` per object instance detected in the image."""

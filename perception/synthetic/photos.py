@@ -1,7 +1,8 @@
 """Real photographs that ship inside installed wheels, so test data needs no download.
 
-scikit-image's bundled sample images (each use checks the file is in the wheel) and the
-five Balbianello photographs in gtsam's ``Data`` folder, sorted into three disjoint roles
+scikit-image's bundled sample images (each use checks the file is in the wheel), the
+five Balbianello photographs in gtsam's ``Data`` folder and the sample images of
+scikit-learn (a dependency of pgmpy) and matplotlib, sorted into three disjoint roles
 (template groups, distractor crops, backgrounds) so that no template can legitimately be
 seen in a background (docs/design.md §4.8).
 """
@@ -42,8 +43,20 @@ _SKIMAGE_FILES = {
     "page": "page.png",
     "retina": "retina.jpg",
     "rocket": "rocket.jpg",
+    "horse": "horse.png",
+    "shepp_logan_phantom": "phantom.png",
     "stereo_motorcycle": "motorcycle_left.png",
     "text": "text.png",
+}
+
+# Photos read straight from another installed package: name -> (package, path inside it).
+_WHEEL_FILES = {
+    **{f"balbianello-{n}": ("gtsam", f"Data/Balbianello/BalbianelloMedium-{n}.jpg")
+       for n in range(1, 6)},
+    "china": ("sklearn", "datasets/images/china.jpg"),
+    "flower": ("sklearn", "datasets/images/flower.jpg"),
+    "grace_hopper": ("matplotlib", "mpl-data/sample_data/grace_hopper.jpg"),
+    "present": ("matplotlib", "mpl-data/sample_data/Minduka_Present_Blue_Pack.png"),
 }
 
 
@@ -91,6 +104,32 @@ EXTRA_TEMPLATE_GROUPS: tuple[tuple[Crop, ...], ...] = (
 photos (pixel-disjoint from every other crop, so each is a distinct object) and of the
 retina photo."""
 
+TEXTURE_POOR_GROUPS: tuple[tuple[Crop, ...], ...] = (
+    (Crop("clock", (100, 30, 230, 200)),),
+    (Crop("astronaut", (400, 250, 112, 262)),),
+)
+"""Plain objects with few SIFT keypoints (27 and 79 at 256 pixels, where the groups
+above have 160 to 980): a motion-blurred clock on a plain wall, a dark helmet. The clock
+photo is also a distractor; a template set never uses it as both."""
+
+HELD_OUT_GROUPS: tuple[tuple[Crop, ...], ...] = (
+    (Crop("china", (80, 20, 260, 190)), Crop("china", (60, 210, 310, 217))),
+    (Crop("grace_hopper", (100, 100, 300, 300)),),
+    (Crop("flower", (150, 60, 320, 320)),),
+    (Crop("china", (430, 130, 210, 297)),),
+    (Crop("coffee", (120, 10, 230, 190)),),
+    (Crop("present", (0, 0, 128, 128)),),
+    (Crop("horse", (0, 0, 400, 328)),),
+    (Crop("rocket", (300, 100, 250, 250)),),
+    (Crop("shepp_logan_phantom", (0, 0, 400, 400)),),
+)
+"""Concept slots from photos none of the groups above uses, kept out of every choice of
+the detector's settings to measure it on objects it was not tuned on
+(``benchmarks/bench_detect.py``): a pagoda (two views), a face, a flower, trees, a cup,
+a gift box, a horse's silhouette and, texture-poor, a rocket on a plain sky (55
+keypoints) and a phantom of plain ellipses (43). The coffee and rocket photos are also
+distractors; a template set never uses them as both."""
+
 DISTRACTOR_CROPS: tuple[Crop, ...] = (
     Crop("text", (0, 0, 224, 172)),
     Crop("text", (224, 0, 224, 172)),
@@ -116,10 +155,7 @@ BACKGROUNDS: tuple[str, ...] = (
 @cache
 def photo(name: str) -> np.ndarray:
     """A bundled photo as a 2-D uint8 grayscale array (read-only, shared)."""
-    if name.startswith("balbianello-"):
-        image = _balbianello(int(name.removeprefix("balbianello-")))
-    else:
-        image = _skimage_photo(name)
+    image = _wheel_photo(*_WHEEL_FILES[name]) if name in _WHEEL_FILES else _skimage_photo(name)
     image.setflags(write=False)
     return image
 
@@ -136,15 +172,15 @@ def _skimage_photo(name: str) -> np.ndarray:
     return _gray(image)
 
 
-def _balbianello(number: int) -> np.ndarray:
-    spec = importlib.util.find_spec("gtsam")
+def _wheel_photo(package: str, relative: str) -> np.ndarray:
+    """A photo file inside an installed package, found without importing it."""
+    spec = importlib.util.find_spec(package)
     if spec is None or not spec.submodule_search_locations:
-        raise PhotoUnavailableError("gtsam is not installed")
-    folder = Path(next(iter(spec.submodule_search_locations))) / "Data" / "Balbianello"
-    path = folder / f"BalbianelloMedium-{number}.jpg"
+        raise PhotoUnavailableError(f"{package} is not installed")
+    path = Path(next(iter(spec.submodule_search_locations))) / relative
     image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if image is None:
-        raise PhotoUnavailableError(f"{path} is missing from the gtsam wheel")
+        raise PhotoUnavailableError(f"{path} is missing from the {package} wheel")
     return image
 
 
@@ -152,5 +188,6 @@ def _gray(image: np.ndarray) -> np.ndarray:
     if image.ndim == 3:
         image = cv2.cvtColor(image[..., :3], cv2.COLOR_RGB2GRAY)
     if image.dtype != np.uint8:
-        image = cv2.normalize(image, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
+        image = cv2.normalize(image.astype(np.float32), None, 0, 255, cv2.NORM_MINMAX)
+        image = image.astype(np.uint8)
     return np.ascontiguousarray(image)

@@ -95,14 +95,15 @@ def make_template_set(
         for number, crop in enumerate(group[:count], start=1):
             image = _resize_longer_side(crop.image(), template_side)
             templates.append(TemplateImage(crop, image, concept, f"{concept}-{number}"))
-    # Distractors come from photos no template comes from; the extra groups are not
+    # Distractors come from photos no template comes from; the other groups are not
     # distractors (most are regions of template photos), so scenes of up to nine
     # concepts do not depend on them.
     template_photos = {t.crop.photo for t in templates}
-    unused = [c for group in TEMPLATE_GROUPS for c in group if c.photo not in template_photos]
+    unused = [c for group in TEMPLATE_GROUPS for c in group]
     distractors = tuple(
         Patch(crop, _resize_longer_side(crop.image(), template_side))
         for crop in (*DISTRACTOR_CROPS, *unused)
+        if crop.photo not in template_photos
     )
     return TemplateSet(tuple(templates), distractors)
 
@@ -118,7 +119,8 @@ class SceneParams:
     contrast * (v - 128) + 128 + brightness; ``blur`` is a Gaussian sigma (pixels) per
     pasted crop; ``noise`` the sigma of Gaussian noise over the whole frame.
     ``placement_attempts``: random spots tried for a crop before it is left out
-    (instances never overlap one another, nor distractors).
+    (instances never overlap one another, nor distractors). ``backgrounds``: the photos
+    a background is drawn from (a benchmark keeps some out of its tuning scenes).
     """
 
     size: tuple[int, int] = (960, 720)
@@ -134,6 +136,7 @@ class SceneParams:
     occlusion_probability: float = 0.35
     occlusion: tuple[float, float] = (0.1, 0.35)
     placement_attempts: int = 60
+    backgrounds: tuple[str, ...] = BACKGROUNDS
 
 
 EMPTY_SCENE_PARAMS = SceneParams(instances=(0, 0), distractors=(2, 5))
@@ -169,7 +172,7 @@ def make_scene(templates: TemplateSet, seed: int, params: SceneParams | None = N
     """One scene, fully determined by ``templates``, ``seed`` and ``params``."""
     params = params or SceneParams()
     rng = np.random.default_rng(seed)
-    canvas = _Canvas(_background(rng, params.size))
+    canvas = _Canvas(_background(rng, params.size, params.backgrounds))
     placed: list[np.ndarray] = []
     pasted: list[tuple[TemplateImage, np.ndarray, int]] = []
     for _ in range(_draw_count(rng, params.instances)):
@@ -218,11 +221,13 @@ def _resize_longer_side(image: np.ndarray, side: int) -> np.ndarray:
     return cv2.resize(image, size, interpolation=interpolation)
 
 
-def _background(rng: np.random.Generator, size: tuple[int, int]) -> np.ndarray:
-    """A background photo scaled to cover the frame (plus up to 30% zoom), cropped at
-    a random place."""
+def _background(
+    rng: np.random.Generator, size: tuple[int, int], names: Sequence[str]
+) -> np.ndarray:
+    """One of the ``names`` photos scaled to cover the frame (plus up to 30% zoom),
+    cropped at a random place."""
     width, height = size
-    source = photo(BACKGROUNDS[int(rng.integers(len(BACKGROUNDS)))])
+    source = photo(names[int(rng.integers(len(names)))])
     zoom = max(width / source.shape[1], height / source.shape[0]) * rng.uniform(1.0, 1.3)
     scaled = cv2.resize(
         source,

@@ -1,0 +1,177 @@
+"""Pixel confirmation of poses (perception.confirmation) and the texture-poor templates the
+detector finds with it: real photographs, real SIFT, known homographies as the oracle."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from perception.confirmation import (
+    THUMBNAIL_SIDE,
+    ConfirmParams,
+    FramePyramid,
+    confirm,
+    thumbnail,
+)
+from perception.detector import Detection, Detector, DetectorParams
+from perception.geometry import image_corners, project, quad_iou
+from perception.library import TemplateLibrary
+from perception.synthetic.photos import TEXTURE_POOR_GROUPS, photo
+from perception.synthetic.scenes import make_template_set
+
+PARAMS = ConfirmParams()
+
+
+def _background() -> np.ndarray:
+    return cv2.resize(photo("balbianello-3"), (640, 480), interpolation=cv2.INTER_AREA)
+
+
+def _homography(template: np.ndarray, quad: np.ndarray) -> np.ndarray:
+    height, width = template.shape
+    return cv2.getPerspectiveTransform(
+        image_corners(width, height).astype(np.float32), quad.astype(np.float32)
+    ).astype(np.float64)
+
+
+def _paste(frame: np.ndarray, template: np.ndarray, quad: np.ndarray) -> np.ndarray:
+    homography = _homography(template, quad)
+    size = (frame.shape[1], frame.shape[0])
+    # shrink first (area averaging), as a camera integrates light
+    scale = np.sqrt(cv2.contourArea(quad.astype(np.float32)) / template.size)
+    small = cv2.resize(template, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    homography = homography @ np.linalg.inv(
+        _homography(template, image_corners(small.shape[1], small.shape[0]))
+    )
+    warped = cv2.warpPerspective(small, homography, size, flags=cv2.INTER_LINEAR)
+    mask = cv2.warpPerspective(np.full_like(small, 255), homography, size) > 127
+    out = frame.copy()
+    out[mask] = warped[mask]
+    return out
+
+
+def _similarity(template: np.ndarray, scale: float, angle: float, centre) -> np.ndarray:
+    """A quad: the template scaled, rotated by ``angle`` degrees and centred."""
+    height, width = template.shape
+    corners = image_corners(width, height) - [(width - 1) / 2, (height - 1) / 2]
+    c, s = np.cos(np.radians(angle)), np.sin(np.radians(angle))
+    return corners @ (scale * np.array([[c, -s], [s, c]])).T + centre
+
+
+PHOTO = photo("camera")[40:296, 140:396].copy()  # a man with a camera, 256 x 256
+TRUE_QUAD = np.array([[210.0, 120.0], [400.0, 140.0], [390.0, 330.0], [205.0, 310.0]])
+
+
+def _start_off(template: np.ndarray, true_quad: np.ndarray) -> np.ndarray:
+    """The true pose moved by a few percent of its size, turned 4 degrees, 8% larger:
+    what two or three matches propose."""
+    centre = true_quad.mean(axis=0)
+    turned = _similarity(template, 1.0, 4.0, (0, 0))
+    turned = turned / np.linalg.norm(turned[1] - turned[0]) * np.linalg.norm(
+        true_quad[1] - true_quad[0]
+    )
+    return _homography(template, turned * 1.08 + centre + [7.0, -5.0])
+
+
+def test_a_rough_pose_is_refined_onto_the_pasted_template() -> None:
+    frame = _paste(_background(), PHOTO, TRUE_QUAD)
+    start = _start_off(PHOTO, TRUE_QUAD)
+    before, _ = project(start, image_corners(256, 256))
+    assert np.abs(before - TRUE_QUAD).max() > 10  # the start is clearly off
+    result = confirm(thumbnail(PHOTO), (256, 256), FramePyramid(frame), start, PARAMS)
+    assert result is not None
+    correlation, refined = result
+    assert correlation > PARAMS.min_correlation
+    after, _ = project(refined, image_corners(256, 256))
+    # ECC aligns at the thumbnail's resolution: within about one of its pixels
+    pixel = np.linalg.norm(TRUE_QUAD[1] - TRUE_QUAD[0]) / THUMBNAIL_SIDE
+    assert np.abs(after - TRUE_QUAD).max() < 1.5 * pixel < np.abs(before - TRUE_QUAD).max() / 3
+
+
+def test_the_same_pose_on_a_frame_without_the_template_is_not_confirmed() -> None:
+    start = _start_off(PHOTO, TRUE_QUAD)
+    result = confirm(thumbnail(PHOTO), (256, 256), FramePyramid(_background()), start, PARAMS)
+    assert result is None or result[0] < PARAMS.min_correlation
+
+
+def test_the_thumbnail_has_the_template_aspect_at_the_fixed_side() -> None:
+    wide = photo("astronaut")[:100, :300]
+    small = thumbnail(wide)
+    assert small.shape == (16, THUMBNAIL_SIDE) and small.dtype == np.uint8
+
+
+def test_pyramid_levels_keep_pixel_centres() -> None:
+    frame = np.zeros((240, 320), np.uint8)
+    frame[99:102, 199:202] = 255  # a dot centred on (200, 100)
+    pyramid = FramePyramid(frame)
+    assert len(pyramid.levels) == 5 and pyramid.levels[4].shape == (15, 20)
+    for wanted, level_number in ((1.0, 0), (1.9, 0), (2.0, 1), (5.0, 2), (100.0, 4)):
+        level, to_level = pyramid.level_for(wanted)
+        assert level is pyramid.levels[level_number]
+        if level_number <= 2:
+            x, y, _ = to_level @ [200.0, 100.0, 1.0]
+            rows, cols = np.indices(level.shape)  # the dot's centroid, level pixels
+            weight = level.sum()
+            centre = (cols * level).sum() / weight, (rows * level).sum() / weight
+            assert centre == (pytest.approx(x, abs=0.05), pytest.approx(y, abs=0.05))
+
+
+# -- the detector ----------------------------------------------------------------------
+
+CLOCK = TEXTURE_POOR_GROUPS[0][0]
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory) -> TemplateLibrary:
+    """Two textured templates and the clock, a texture-poor one."""
+    folder = make_template_set(["Chair", "Monitor"], seed=2).write(
+        tmp_path_factory.mktemp("lib")
+    )
+    (folder / "Clock").mkdir()
+    cv2.imwrite(str(folder / "Clock" / "clock.png"), CLOCK.image())
+    return TemplateLibrary.load(folder, ("Chair", "Monitor", "Clock"))
+
+
+def _clock_scene(library: TemplateLibrary) -> tuple[np.ndarray, np.ndarray]:
+    clock = next(t for t in library.templates if t.concept == "Clock")
+    image = cv2.imread(str(clock.path), cv2.IMREAD_GRAYSCALE)
+    quad = _similarity(image, 0.8, 20.0, (330.0, 250.0))
+    return _paste(_background(), image, quad), quad
+
+
+def test_the_clock_is_texture_poor_and_warned_about(library: TemplateLibrary) -> None:
+    (warning,) = library.warnings
+    assert warning.path == Path(library.folder, "Clock", "clock.png")
+    assert [t.concept for t in library.templates if t.texture_poor] == ["Clock"]
+
+
+def test_a_texture_poor_template_is_found_by_pixel_confirmation(
+    library: TemplateLibrary,
+) -> None:
+    frame, quad = _clock_scene(library)
+    (found,) = [d for d in Detector(library).detect(frame) if d.concept == "Clock"]
+    assert found.correlation is not None and found.correlation >= PARAMS.min_correlation
+    assert quad_iou(found.corners, quad) > 0.85
+    assert found.inliers < DetectorParams().min_inliers  # too few for the inlier test ...
+    without = Detector(library, replace(DetectorParams(), confirm_budget=0))
+    assert not [d for d in without.detect(frame) if d.concept == "Clock"]  # ... alone
+    assert 0.0 < found.confidence < 0.7  # doubtful evidence (design §4.4)
+
+
+def test_no_texture_poor_detection_without_the_template(library: TemplateLibrary) -> None:
+    detector = Detector(library)
+    for name in ("balbianello-1", "balbianello-4", "grass", "brick"):
+        frame = cv2.resize(photo(name), (640, 480), interpolation=cv2.INTER_AREA)
+        assert detector.detect(frame) == [], name
+
+
+def test_only_confirmed_detections_report_a_correlation(library: TemplateLibrary) -> None:
+    frame, _ = _clock_scene(library)
+    detections = Detector(library).detect(frame)
+    confirmed = [d.to_json() for d in detections if d.correlation is not None]
+    assert confirmed and all("correlation" in d for d in confirmed)
+    plain = Detection("Chair", Path("c.png"), image_corners(10, 10), 20, 0.9, 0.5)
+    assert "correlation" not in plain.to_json()

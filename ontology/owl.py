@@ -4,6 +4,8 @@ The mapping lives in ``ontology.owl_export`` (``to_graph``) and ``ontology.owl_i
 (``from_graph``); this module moves graphs to and from files: RDF/XML written by
 owlready2, everything parsed with rdflib. rdflib and owlready2 are imported here and in
 the owl_* modules only, never by ``ontology/__init__.py`` (docs/design.md §1.8).
+``read`` is strict: the file must be a CRALC ontology in OWL. ``import_file`` takes the
+ALC part of any OWL 2 file, with the imports found beside it, and reports the rest.
 """
 
 from __future__ import annotations
@@ -11,22 +13,27 @@ from __future__ import annotations
 import io
 import os
 import xml.sax
+from collections import Counter
 from pathlib import Path
 from xml.etree import ElementTree
 
 from rdflib import Graph, URIRef
 from rdflib.exceptions import ParserError
+from rdflib.namespace import OWL, RDF
 from rdflib.term import Node
 
 from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
 from ontology.files import replace_atomically
 from ontology.model import Ontology
 from ontology.owl_export import to_graph
-from ontology.owl_import import from_graph
+from ontology.owl_import import DEFAULT_INTERVAL, Imported, from_graph, import_graph
+from ontology.owl_imports import resolve
+from ontology.owl_names import local_name
+from ontology.owl_report import Finding
 from ontology.owl_vocabulary import ontology_iri
-from ontology.syntax import Span
+from ontology.syntax import Interval, Span
 
-__all__ = ["EXTENSIONS", "from_graph", "read", "to_graph", "write"]
+__all__ = ["EXTENSIONS", "Imported", "from_graph", "import_file", "read", "to_graph", "write"]
 
 #: rdflib parser/serialiser name of each OWL file extension.
 EXTENSIONS = {".owl": "xml", ".rdf": "xml", ".ttl": "turtle", ".nt": "nt"}
@@ -36,16 +43,60 @@ _OWL_XML_ROOT = "{http://www.w3.org/2002/07/owl#}Ontology"
 
 
 def read(path: str | os.PathLike[str]) -> Ontology:
-    """Read an OWL 2 ontology in RDF/XML, Turtle or N-Triples (by extension)."""
-    source = str(path)
-    rdf_format = _format_of(Path(path))
+    """Read a CRALC ontology in OWL 2, RDF/XML, Turtle or N-Triples (by extension),
+    strictly: anything outside the mapping of docs/owl-annotations.md is an error."""
+    return from_graph(_read_graph(Path(path)), str(path))
+
+
+def import_file(path: str | os.PathLike[str], strict: bool = False,
+                default_interval: Interval = DEFAULT_INTERVAL) -> Imported:
+    """The ontology of an OWL 2 file and the report of its import.
+
+    Leniently (the default) its ALC part, with the ``owl:imports`` found beside it
+    (``ontology.owl_imports``); strictly, as ``read``.
+    """
+    path = Path(path)
+    graph = _read_graph(path)
+    if strict:
+        return import_graph(graph, str(path), strict=True)
+    header, findings = _main_header(graph)
+    graph, imported = resolve(path, graph, _read_graph, tuple(EXTENSIONS))
+    return import_graph(graph, str(path), strict=False, header=header,
+                        findings=[*findings, *imported], default_interval=default_interval)
+
+
+def _main_header(graph: Graph) -> tuple[URIRef | None, list[Finding]]:
+    """The file's own owl:Ontology (its IRI names the namespace of its classes): the one
+    header, else the one no other header imports, else, with no header at all, the
+    namespace most of the file's classes and properties are in (None: the reader says
+    what is wrong)."""
+    headers = sorted(h for h in graph.subjects(RDF.type, OWL.Ontology) if isinstance(h, URIRef))
+    imported = set(graph.objects(None, OWL.imports))
+    if len(headers) > 1:
+        own = [h for h in headers if h not in imported] or headers
+        return own[0], [Finding("several owl:Ontology headers in one file", f"<{own[0]}>",
+                                "the first one no other imports names the ontology")]
+    if headers:
+        return headers[0], []
+    entities = [str(s) for kind in (OWL.Class, OWL.ObjectProperty)
+                for s in graph.subjects(RDF.type, kind) if isinstance(s, URIRef)]
+    namespaces = Counter(e[: len(e) - len(local_name(e))] for e in entities)
+    if not namespaces:
+        return None, []
+    namespace = min(namespaces, key=lambda n: (-namespaces[n], n))
+    return URIRef(namespace), [Finding("no owl:Ontology header", f"<{namespace}>",
+                                       "named by the namespace of most of its classes")]
+
+
+def _read_graph(path: Path) -> Graph:
+    rdf_format = _format_of(path)
     try:
-        data = Path(path).read_bytes()
+        data = path.read_bytes()
     except OSError as error:
         raise OntologyFormatError(
-            [Diagnostic(None, f"{source}: cannot read: {error.strerror or error}")]
+            [Diagnostic(None, f"{path}: cannot read: {error.strerror or error}")]
         ) from error
-    return from_graph(_parse(data, rdf_format, Path(path)), source)
+    return _parse(data, rdf_format, path)
 
 
 def _parse(data: bytes, rdf_format: str, path: Path) -> Graph:
@@ -56,6 +107,12 @@ def _parse(data: bytes, rdf_format: str, path: Path) -> Graph:
             f"{source}: this is OWL/XML syntax, which is not supported: save it as RDF/XML "
             "or Turtle (Protégé: File > Save as... > RDF/XML Syntax)"
         ))])
+    syntax = _other_owl_syntax(data)
+    if syntax is not None:
+        raise OntologyFormatError([Diagnostic(None, (
+            f"{source}: this is OWL {syntax} syntax, which is not supported: save it as "
+            "RDF/XML or Turtle (Protégé: File > Save as... > RDF/XML Syntax)"
+        ))])
     graph = Graph()
     try:
         graph.parse(data=data, format=rdf_format, publicID=path.absolute().as_uri())
@@ -64,6 +121,17 @@ def _parse(data: bytes, rdf_format: str, path: Path) -> Graph:
     if root is not None:
         graph = _resolve_fragments(graph, root.get(_XML_BASE, ""))
     return graph
+
+
+def _other_owl_syntax(data: bytes) -> str | None:
+    """"Manchester" or "functional" when the file starts as those OWL syntaxes do."""
+    lines = (line.strip() for line in data.splitlines())
+    first = next((line for line in lines if line and not line.startswith((b"#", b"//"))), b"")
+    if first.startswith((b"Prefix:", b"Ontology:")):
+        return "Manchester"
+    if first.startswith((b"Prefix(", b"Ontology(")):
+        return "functional"
+    return None
 
 
 def write(ontology: Ontology, path: str | os.PathLike[str]) -> None:

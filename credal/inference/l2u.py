@@ -12,7 +12,7 @@ children) and a backward pass in reverse order (Λ, and λ messages to the paren
 update reading the newest messages, so news travels the whole depth of the network in
 one sweep and the UAI benchmarks settle in 3 to 40 sweeps. Where a loopy network has several
 fixed points (deterministic rows), which one is reached can depend on the schedule;
-``tests/data/l2u_fixed_points.json`` holds the engine to the fixed points that an
+``tests/credal/data/l2u_fixed_points.json`` holds the engine to the fixed points that an
 independent, vectorised implementation of these equations reached.
 
 The sweeps run compiled (``kernels``, numba): the loops over nodes and parent vertices

@@ -549,12 +549,13 @@ def main(argv: Sequence[str] = ()) -> int:
     sample_templates, sample_scenes = sample_tour_scenes()
     sample_detectors = [detector_for(sample_templates, params) for _, params in SETTINGS]
     sample_runs = run_interleaved(sample_detectors, sample_scenes)
+    sample_accuracy = [Accuracy.of(r.scores) for r in sample_runs]
     size = "x".join(str(n) for n in sample_scenes[0].image.shape[::-1])
     print_table(
         f"7. The rendered sample tour ({len(sample_scenes)} frames of {size}, seed 0): "
-        "recall per template; precision "
-        + ", ".join(f"{Accuracy.of(r.scores).precision:.3f} ({name})"
-                    for (name, _), r in zip(SETTINGS, sample_runs, strict=True)),
+        "recall per template; precision and recall "
+        + ", ".join(f"{a.precision:.3f} and {a.recall:.3f} ({name})"
+                    for (name, _), a in zip(SETTINGS, sample_accuracy, strict=True)),
         ["scenes", "template", "concept", "photo (x, y, w, h)", "keypoints", "instances",
          *(name for name, _ in SETTINGS)],
         template_rows("sample tour", sample_detectors[0], sample_templates, sample_runs),

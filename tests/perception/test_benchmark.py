@@ -1,13 +1,27 @@
 """The warp measures of ``benchmarks/bench_detect.py``, against outlines built by hand,
-and its template sets."""
+and its template sets and splits."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from benchmarks.bench_detect import outline_perspective, outline_scale, template_set
+from benchmarks.bench_detect import (
+    HELD_OUT,
+    HELD_OUT_BACKGROUNDS,
+    TUNING,
+    Run,
+    hits_by,
+    outline_perspective,
+    outline_scale,
+    split_templates,
+    template_set,
+)
+from perception.detector import Detection
 from perception.geometry import image_corners
+from perception.synthetic.scenes import Instance, Scene
 
 SIZE = (200, 100)
 
@@ -42,3 +56,31 @@ def test_template_sets_hold_the_asked_number_of_distinct_templates(count: int) -
     assert len(templates) == count
     assert len({t.crop for t in templates}) == count
     assert len({t.name for t in templates}) == count
+
+
+def test_the_held_out_split_shares_no_photo_seed_or_background_with_tuning() -> None:
+    tuning, held_out = split_templates(TUNING, seed=7), split_templates(HELD_OUT, seed=7)
+    assert len(tuning.templates) == len(held_out.templates) == 10
+    assert {t.crop.photo for t in tuning.templates}.isdisjoint(
+        t.crop.photo for t in held_out.templates)
+    seeds = [range(s, s + 100_000) for s in
+             (TUNING.scene_seed, TUNING.empty_seed, HELD_OUT.scene_seed, HELD_OUT.empty_seed)]
+    assert all(a[-1] < b[0] for a, b in zip(seeds, seeds[1:], strict=False))
+    assert not set(TUNING.frames.backgrounds) & set(HELD_OUT_BACKGROUNDS)
+    assert set(HELD_OUT_BACKGROUNDS) <= set(HELD_OUT.frames.backgrounds)
+
+
+def _instance(concept: str, template: str) -> Instance:
+    return Instance(concept, template, image_corners(*SIZE) + 10.0, 1.0)
+
+
+def test_hits_by_counts_found_and_present_instances_per_key() -> None:
+    a, b = _instance("Chair", "Chair-1"), _instance("Chair", "Chair-2")
+    c = _instance("Door", "Door-1")
+    found = Detection("Chair", Path("Chair-1.png"), a.corners, 20, 0.9, 0.5)
+    blank = np.zeros((1, 1), np.uint8)
+    scenes = (Scene(0, blank, (a, c)), Scene(1, blank, (b,)))
+    result = Run(scenes, ((found,), ()), (0.1, 0.1), (0.1, 0.1))
+    assert hits_by(result, lambda i: i.template) == {
+        "Chair-1": (1, 1), "Chair-2": (0, 1), "Door-1": (0, 1)}
+    assert hits_by(result, lambda i: i.concept) == {"Chair": (1, 2), "Door": (0, 1)}

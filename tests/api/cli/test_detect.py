@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import cv2
@@ -12,6 +13,7 @@ import pytest
 from api.cli import main
 from perception.detector import ACCURATE, DetectorParams
 from perception.geometry import image_corners
+from perception.library import MIN_KEYPOINTS
 from perception.synthetic.photos import photo
 from perception.synthetic.scenes import make_template_set
 
@@ -110,3 +112,20 @@ def test_unknown_concept_folder_fails_before_any_image(workspace, tmp_path, caps
         == 2
     )
     assert "no.cralc: no such file" in capsys.readouterr().err
+
+
+def test_a_texture_poor_template_is_warned_about_and_the_library_still_works(
+    workspace, tmp_path, capsys
+) -> None:
+    folder, two_chairs, _ = workspace
+    library = tmp_path / "templates"
+    shutil.copytree(folder, library, ignore=shutil.ignore_patterns(".sift-cache"))
+    plain = library / "Monitor" / "plain.png"
+    cv2.imwrite(str(plain), np.full((160, 160), 128, np.uint8))
+    status = main(["detect", "--templates", str(library), str(two_chairs), "--json"])
+    assert status == 0
+    captured = capsys.readouterr()
+    assert (f"credalmap detect: warning: {plain}: only 0 SIFT keypoints, fewer than the "
+            f"minimum of {MIN_KEYPOINTS}") in captured.err
+    assert captured.err.count("warning:") == 1  # the textured templates are not named
+    assert [d["concept"] for d in json.loads(captured.out)[0]["detections"]] == ["Chair"] * 2

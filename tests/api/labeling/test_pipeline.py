@@ -22,6 +22,8 @@ from api.labeling.sample import write_sample_tour
 from credal.classify import classify
 from mapping.simulator import SimulationSettings
 from ontology import default_ontology
+from perception.library import MIN_KEYPOINTS
+from perception.synthetic.scenes import make_template_set
 
 SMALL = SimulationSettings(laps=1, rooms=("Office", "Classroom"), enter_rate=1.0)
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -185,3 +187,26 @@ def test_corrupt_frames_are_skipped_and_reported(sample, tmp_path):
 def test_an_unusable_dataset_is_a_labeling_error(tmp_path):
     with pytest.raises(LabelingError, match="not a dataset"):
         label_dataset(LabelingOptions(tmp_path, tmp_path / "out"), io.StringIO())
+
+
+@pytest.mark.slow
+def test_texture_poor_templates_are_warned_about_before_labeling(sample, tmp_path):
+    templates = make_template_set(["Chair"], seed=4).write(tmp_path / "templates")
+    plain = templates / "Cabinet" / "plain.png"
+    plain.parent.mkdir()
+    Image.fromarray(np.full((160, 160), 128, np.uint8)).save(plain)
+    dataset = tmp_path / "tour"
+    dataset.mkdir()
+    (dataset / "meta.json").write_bytes((sample.folder / "meta.json").read_bytes())
+    lines = (sample.folder / "frames.jsonl").read_text().splitlines()[:4]
+    (dataset / "frames.jsonl").write_text("\n".join(lines) + "\n")
+    log = io.StringIO()
+    summary = label_dataset(LabelingOptions(dataset, tmp_path / "out", templates=templates),
+                            log)
+    assert summary.frames == len(lines)
+    warnings = [line for line in log.getvalue().splitlines() if "warning" in line]
+    assert warnings == [f"label: warning: {plain}: only 0 SIFT keypoints, fewer than the "
+                        f"minimum of {MIN_KEYPOINTS} for reliable detection: this "
+                        "texture-poor template will be found less often, mostly when large "
+                        "in the frame and not partly hidden (a larger, sharper or more "
+                        "textured view of the object helps)"]

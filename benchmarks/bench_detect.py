@@ -5,11 +5,12 @@ and seeds held out of tuning, and on the rendered sample tour.
 
 Tables: (1) precision, recall (all, textured and texture-poor templates), exact counts
 and CPU frames per second of the default detector and the accurate setting, on the
-tuning scenes and on the held-out ones apart; (2) recall per template and (3) per
-concept; (4) speed and accuracy for 1, 5, 10, 20 templates; (5) recall and precision by
-instance scale, perspective and occlusion, held-out scenes; (6) the speed/recall
-trade-off of other settings, tuning scenes; (7) recall per template on the frames of
-the rendered sample tour (docs/benchmarks.md, "detect").
+tuning scenes, the held-out ones and the held-out photographs on fresh seeds apart;
+(2) recall per template and (3) per concept; (4) speed and accuracy for 1, 5, 10, 20
+templates; (5) recall and precision by instance scale, perspective and occlusion,
+held-out scenes; (6) the speed/recall trade-off of other settings, tuning scenes;
+(7) recall per template on the frames of the rendered sample tour (docs/benchmarks.md,
+"detect").
 """
 
 from __future__ import annotations
@@ -90,7 +91,11 @@ HELD_OUT = Split("held-out", HELD_OUT_GROUPS, 3_000_000, 4_000_000, FRAMES)
 """Scenes of photographs (``HELD_OUT_GROUPS``: 10 templates, two texture-poor), seeds
 and backgrounds no setting was chosen on."""
 
-SPLITS = (TUNING, HELD_OUT)
+FRESH = replace(HELD_OUT, name="fresh", scene_seed=5_000_000, empty_seed=6_000_000)
+"""The held-out photographs on seeds no choice saw: the held-out scenes above showed
+the false detections the smallest confirmed size removes (docs/design.md §4.2)."""
+
+SPLITS = (TUNING, HELD_OUT, FRESH)
 
 
 def pin_to_one_core() -> str:

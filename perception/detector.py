@@ -17,7 +17,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from perception.confirmation import ConfirmParams, FramePyramid, confirm
+from perception.confirmation import THUMBNAIL_SIDE, ConfirmParams, FramePyramid, confirm
 from perception.features import SiftParams, compute_features
 from perception.geometry import (
     ShapeBounds,
@@ -63,7 +63,8 @@ class DetectorParams:
       ``confirm_budget``: the pixel confirmation of texture-poor templates' poses
       (``perception.confirmation``): poses of at least this many matches agreeing on a
       similarity within this fraction of the predicted size, at most so many per
-      template and so many per frame (the strongest first).
+      template and so many per frame (the strongest first); ``confirm_min_side``: the
+      smallest instance (frame pixels along the template's longer side) confirmed.
     """
 
     sift: SiftParams = FAST_FRAME_SIFT
@@ -85,6 +86,7 @@ class DetectorParams:
     confirm_tolerance: float = 0.04
     confirm_per_template: int = 3
     confirm_budget: int = 8
+    confirm_min_side: float = 1.5 * THUMBNAIL_SIDE
 
 
 ACCURATE = DetectorParams(
@@ -324,7 +326,9 @@ class Detector:
             if implausibility(homography, template.corners, params.shape) is not None:
                 continue
             outline, _ = project(homography, template.corners)
-            if any(quad_iou(outline, o) >= params.duplicate_iou for o in outlines):
+            if _longer_side(outline, size) < params.confirm_min_side or any(
+                quad_iou(outline, o) >= params.duplicate_iou for o in outlines
+            ):
                 continue
             outlines.append(outline)
             agree = cluster[fit[1]]
@@ -353,6 +357,8 @@ class Detector:
             if implausibility(homography, template.corners, params.shape) is not None:
                 continue
             outline, _ = project(homography, template.corners)
+            if _longer_side(outline, size) < params.confirm_min_side:
+                continue
             # The alignment must still explain the matches that proposed it: a plain
             # template can otherwise slide onto a plain part of itself or of the frame.
             moved, _ = project(homography, pose.seeds[0])
@@ -410,6 +416,14 @@ def _similarity(
     if model is None or agree is None:
         return None
     return model, agree.ravel().astype(bool)
+
+
+def _longer_side(outline: np.ndarray, size: tuple[int, int]) -> float:
+    """The template's longer side in the frame, by the outline's area: a thumbnail
+    compared with fewer frame pixels than about its own matches any smooth patch as well
+    as the plain template it shows (docs/design.md §4.2)."""
+    width, height = size
+    return float(np.sqrt(abs(signed_area(outline)) / (width * height)) * max(size))
 
 
 def _median(values: np.ndarray) -> float:

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from benchmarks.bench_detect import (
+    FRESH,
     HELD_OUT,
     HELD_OUT_BACKGROUNDS,
     TUNING,
@@ -63,11 +64,12 @@ def test_the_held_out_split_shares_no_photo_seed_or_background_with_tuning() -> 
     assert len(tuning.templates) == len(held_out.templates) == 10
     assert {t.crop.photo for t in tuning.templates}.isdisjoint(
         t.crop.photo for t in held_out.templates)
-    seeds = [range(s, s + 100_000) for s in
-             (TUNING.scene_seed, TUNING.empty_seed, HELD_OUT.scene_seed, HELD_OUT.empty_seed)]
+    seeds = [range(s, s + 100_000) for split in (TUNING, HELD_OUT, FRESH)
+             for s in (split.scene_seed, split.empty_seed)]
     assert all(a[-1] < b[0] for a, b in zip(seeds, seeds[1:], strict=False))
     assert not set(TUNING.frames.backgrounds) & set(HELD_OUT_BACKGROUNDS)
     assert set(HELD_OUT_BACKGROUNDS) <= set(HELD_OUT.frames.backgrounds)
+    assert FRESH.groups == HELD_OUT.groups
 
 
 def _instance(concept: str, template: str) -> Instance:

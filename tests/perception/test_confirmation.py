@@ -175,3 +175,13 @@ def test_only_confirmed_detections_report_a_correlation(library: TemplateLibrary
     assert confirmed and all("correlation" in d for d in confirmed)
     plain = Detection("Chair", Path("c.png"), image_corners(10, 10), 20, 0.9, 0.5)
     assert "correlation" not in plain.to_json()
+
+
+def test_instances_smaller_than_the_minimum_side_are_not_confirmed(
+    library: TemplateLibrary,
+) -> None:
+    frame, quad = _clock_scene(library)
+    side = max(np.linalg.norm(quad[1] - quad[0]), np.linalg.norm(quad[3] - quad[0]))
+    assert side > DetectorParams().confirm_min_side  # found by default (test above)
+    strict = Detector(library, replace(DetectorParams(), confirm_min_side=side * 1.1))
+    assert not [d for d in strict.detect(frame) if d.concept == "Clock"]

@@ -4,7 +4,7 @@ Table 1, per number of objects (an office mix): nodes of the lifted network, tem
 compile time, a cold call, warm calls with new counts (median and p90 wall, median CPU),
 a repeated identical call, sweeps and convergence. Table 2: exact against L2U on a small
 loopy grounding and their largest gap (they differ: L2U treats a loop's parents as
-independent). docs/benchmarks.md, "classify".
+independent); the Table-1 places are in bench_table1. docs/benchmarks.md, "classify".
 """
 
 from __future__ import annotations
@@ -131,7 +131,7 @@ def main() -> None:
     print("classify() on the bundled ontology, office mixes (times in ms)")
     print_table([speed_row(n) for n in SIZES])
     print()
-    print("exact vs L2U on a small loopy grounding (unlifted, exact vertex enumeration)")
+    print("exact vs L2U on a small loopy grounding (unlifted, exact bounds)")
     rows = gap_rows()
     print_table(rows)
     print(f"largest gap: {max(r['gap'] for r in rows):.4f}")

@@ -9,7 +9,7 @@ already knows into constants. The nodes, lifting and simplification: docs/design
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from types import MappingProxyType
 
@@ -26,7 +26,7 @@ from credal.grounding.template import (
     NodeSpec,
     Template,
 )
-from credal.network import Kind
+from credal.network import Kind, ancestors
 from ontology.errors import InternalError
 from ontology.printer import format_concept
 from ontology.syntax import (
@@ -122,11 +122,9 @@ class _Compiler:
             individual = self.objects[k].name
             if label is None:
                 continue
-            if self.options.negative_labels:
-                for other in self.vocabulary.labels:
-                    hard[(other, individual)] = 0
+            for other in self.vocabulary.sets_false(label):
+                hard[(other, individual)] = 0
             if is_soft:
-                hard.pop((label, individual), None)
                 soft[(label, individual)] = k
             else:
                 hard[(label, individual)] = 1
@@ -341,7 +339,7 @@ def _pruned(
     """Keep the ancestors of query and evidence nodes that are connected to a query node
     (the rest is barren or independent of every query), renumbered parents-first."""
     query_nodes = [q for q in queries.values() if not isinstance(q, Fixed)]
-    needed = _ancestors(nodes, [*query_nodes, *hard, *soft])
+    needed = ancestors([*query_nodes, *hard, *soft], lambda i: (e.node for e in nodes[i].parents))
     component = _components(nodes, needed)
     wanted = {component[q] for q in query_nodes}
     kept = [i for i in sorted(needed) if component[i] in wanted]
@@ -364,17 +362,6 @@ def _pruned(
         hard=MappingProxyType({index[i]: v for i, v in hard.items() if i in index}),
         soft=MappingProxyType({index[i]: k for i, k in soft.items() if i in index}),
     )
-
-
-def _ancestors(nodes: Sequence[NodeSpec], start: Iterable[int]) -> set[int]:
-    seen: set[int] = set()
-    stack = list(start)
-    while stack:
-        node = stack.pop()
-        if node not in seen:
-            seen.add(node)
-            stack.extend(e.node for e in nodes[node].parents)
-    return seen
 
 
 def _components(nodes: Sequence[NodeSpec], members: set[int]) -> dict[int, int]:

@@ -88,8 +88,8 @@ TUNING = Split(
 catalogue, two backgrounds left out."""
 
 HELD_OUT = Split("held-out", HELD_OUT_GROUPS, 3_000_000, 4_000_000, FRAMES)
-"""Scenes of photographs (``HELD_OUT_GROUPS``: 10 templates, two texture-poor), seeds
-and backgrounds no setting was chosen on."""
+"""Scenes of photographs (``HELD_OUT_GROUPS``: 10 templates, two texture-poor) and seeds
+no setting was chosen on, on every background (the two the tuning scenes lack too)."""
 
 FRESH = replace(HELD_OUT, name="fresh", scene_seed=5_000_000, empty_seed=6_000_000)
 """The held-out photographs on seeds no choice saw: the held-out scenes above showed

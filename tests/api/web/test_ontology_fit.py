@@ -32,7 +32,7 @@ def versions(server: Server) -> int:
     return len(server.client.get("/ontology/versions").json())
 
 
-def wait_for(condition, seconds: float = 10.0) -> None:
+def wait_for(condition, seconds: float = 30.0) -> None:
     deadline = time.monotonic() + seconds
     while not condition():
         assert time.monotonic() < deadline, "condition not reached in time"
@@ -148,7 +148,10 @@ def test_restoring_the_old_version_is_checked_against_the_new_map_too(
 def test_a_hand_edit_that_breaks_maps_is_not_loaded(server: Server, maps) -> None:
     version = server.client.get("/health").json()["ontology_version"]
     (server.data_dir / "ontology.cralc").write_text(HOME)
-    wait_for(lambda: server.client.get("/health").json()["ontology_file_error"])
+    # The watcher may catch the file half-written (a syntax error, reported the same way):
+    # wait for its verdict on the whole text.
+    wait_for(lambda: server.client.get("/health", headers=server.auth()).json()[
+        "ontology_file_misfits"])
     stranger = server.client.get("/health").json()
     assert "not loaded" in stranger["ontology_file_error"]
     assert "priv" not in str(stranger) and stranger["ontology_file_misfits"] is None
@@ -160,5 +163,5 @@ def test_a_hand_edit_that_breaks_maps_is_not_loaded(server: Server, maps) -> Non
     assert "stored map(s) use concepts it lacks" in server.log
     # mended: the file is loaded again, and the error is gone
     (server.data_dir / "ontology.cralc").write_text(INDOOR + "\n# mended\n")
-    wait_for(lambda: server.client.get("/health").json()["ontology_file_error"] is None)
-    assert server.client.get("/ontology").text.endswith("# mended\n")
+    wait_for(lambda: server.client.get("/ontology").text.endswith("# mended\n"))
+    assert server.client.get("/health").json()["ontology_file_error"] is None

@@ -26,9 +26,10 @@ from tqdm import tqdm
 from mapping.dirichlet import Interval
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
-from mapping.label_prior import Objects, PriorSource
+from mapping.label_prior import PriorSource
 from mapping.metrics import TourScore, score_tour
 from mapping.particle import distinct_states
+from mapping.sighting import Objects
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.solver import SYNC_EVERY
 from mapping.table_prior import table_prior

@@ -16,15 +16,16 @@ import statistics
 import sys
 import time
 from collections import Counter
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from tqdm import tqdm
 
 from mapping.filter import FilterSettings
-from mapping.label_prior import Objects, PriorSource
+from mapping.label_prior import PriorSource
 from mapping.region_metrics import PairCounts, RegionScore, score_regions
+from mapping.sighting import Objects
 from mapping.simulation import FAMILIES, HELD_OUT_FAMILY, simulate
 from mapping.simulation.diagnosis import FAILURES, failures, stop_rows, write_rows
 from mapping.simulator import Tour, simulate_tour
@@ -49,14 +50,20 @@ class Run:
 
 def credal_prior() -> tuple[tuple[str, ...], PriorSource]:
     """The bundled ontology's region labels and its credal classifier (as the service
-    and ``credalmap label`` use them)."""
+    and ``credalmap label`` use them). Its answers are kept across the tours: each map
+    caches its own, and the same sightings recur from tour to tour."""
     from credal.labels import label_intervals, region_labels
     from ontology import default_ontology
 
     ontology = default_ontology()
+    answers: dict[Hashable, Mapping[str, tuple[float, float]]] = {}
 
     def prior_of(objects: Objects) -> Mapping[str, tuple[float, float]]:
-        return label_intervals(ontology, objects).intervals
+        key = tuple(sorted(objects.items())) if isinstance(objects, Mapping) \
+            else tuple(objects)
+        if key not in answers:
+            answers[key] = label_intervals(ontology, objects).intervals
+        return answers[key]
 
     return tuple(region_labels(ontology)), prior_of
 

@@ -50,11 +50,17 @@ def pseudo_counts(
 
     A label absent from ``intervals`` is vacuous, [0, 1]: nothing is known about it.
     """
-    lower, upper = conditioned(_bounds(intervals, labels))
+    lower, upper = conditioned(label_bounds(intervals, labels))
+    return np.maximum(total_strength(lower, upper, strength) * interval_point(lower, upper),
+                      floor)
+
+
+def total_strength(lower: np.ndarray, upper: np.ndarray,
+                   strength: float = DEFAULT_STRENGTH) -> float:
+    """The Dirichlet's total strength n + s = s / w the intervals are worth (w their mean
+    width), capped at ``MAX_TOTAL_STRENGTH``."""
     width = float(np.mean(upper - lower))
-    total_strength = MAX_TOTAL_STRENGTH if width <= 0.0 else min(strength / width,
-                                                                  MAX_TOTAL_STRENGTH)
-    return np.maximum(total_strength * interval_point(lower, upper), floor)
+    return MAX_TOTAL_STRENGTH if width <= 0.0 else min(strength / width, MAX_TOTAL_STRENGTH)
 
 
 def conditioned(bounds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -80,7 +86,10 @@ def interval_point(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     return point / total
 
 
-def _bounds(intervals: Mapping[str, Interval], labels: Sequence[str]) -> np.ndarray:
+def label_bounds(intervals: Mapping[str, Interval], labels: Sequence[str]) -> np.ndarray:
+    """(K, 2) [lower, upper] per label, in ``labels``' order; a label absent from
+    ``intervals`` is [0, 1]; ``IntervalError`` naming a label whose interval is not a
+    probability interval."""
     if not labels:
         raise IntervalError("no labels: a Dirichlet needs at least one label")
     rows = []

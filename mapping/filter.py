@@ -1,15 +1,20 @@
-"""The Rao-Blackwellized particle filter over topologies (docs/design.md section 6).
+"""The Rao-Blackwellized particle filter over topologies (docs/design.md §6).
 
 Each particle samples the topology (which loop closures are true); given it, the poses
-are Gaussian (``mapping.gaussian``) and region labels Dirichlet, so those are exact per particle.
+are Gaussian (``mapping.gaussian``), so those are exact per particle. The regions and
+their labels are the map's, shared by the particles (``mapping.regions``): they follow
+from the stops' evidence and from the closures weighed over all particles.
 
-One step for the new frame (node n). Particles share their map states copy-on-write
-(``mapping.particle``), so step 1 runs once per distinct state, and what steps 2-3
-compute from a state alone (the proposal distribution, the gated density of a
+One step for the new frame (node n) flows one way: the stop's evidence, the particles'
+poses and loop closures, then the regions. Particles share their map states
+copy-on-write (``mapping.particle``), so step 1 runs once per distinct state, and what
+steps 2-3 compute from a state alone (the proposal distribution, the gated density of a
 measurement) is computed once per state; only the random choices are per particle:
 
-1. add node n with an odometry factor; put it in a region (``mapping.regions``),
-   whose Dirichlet gains the pseudo-counts of the node's credal prior;
+0. read the stop's evidence (``mapping.evidence``): its sighting's label intervals and
+   its label likelihood a, relative to the empty sighting; a sighting the prior source
+   refuses leaves the filter untouched;
+1. add node n with an odometry factor;
 2. propose up to ``proposals`` older nodes (``mapping.proposals``); each proposes its
    place (the class of nodes the particle's closures join), and a place is validated
    once: the validator is asked about the place's latest visit, then, if that one
@@ -19,15 +24,14 @@ measurement) is computed once per state; only the random choices are per particl
    reach the same state, where particles that measured different stops of one place
    would each hold their own Gaussian of the same topology (on copies of a looped
    1000-node map: 2 distinct states per step instead of 17, a quarter of the time).
-   A returned
-   measurement z with covariance R is gated by the squared
-   Mahalanobis distance of z against the prediction ẑ = x_j^{-1} x_n with
-   S = Σ_rel + R (Σ_rel from the joint marginal of x_j, x_n: the poses are
-   marginalised, not fixed at their means; ``mapping.gaussian``);
+   A returned measurement z with covariance R is gated by the squared Mahalanobis
+   distance of z against the prediction ẑ = x_j^{-1} x_n with S = Σ_rel + R (Σ_rel
+   from the joint marginal of x_j, x_n: the poses are marginalised, not fixed at their
+   means; ``mapping.gaussian``);
 3. decide "same place" against "different place". With prior π, detection rate p_d,
    false-match rate p_f, outlier density ρ over relative poses and the semantic
-   predictive of the node's labels a under the region of j (Dirichlet mean m_j) against
-   the map's label frequencies f (``semantic_ratio``):
+   predictive of the stop's likelihood a under the region of j (label distribution
+   m_j) against the map's label frequencies f (``semantic_ratio``):
 
        same:      π · p_d · N(z; ẑ, S) · Σ_k a_k m_jk
        different: (1 - π) · p_f · ρ · Σ_k a_k f_k
@@ -40,40 +44,39 @@ measurement) is computed once per state; only the random choices are per particl
    test three stops of one place rather than one, and a place adds one factor: more
    would tie node n to stops the place's closures already tie together.
    Accepted closures go into the Gaussian at once, so the next candidate is judged on
-   updated poses; a closure joining two regions merges them;
-4. normalise; resample systematically when N_eff < N / 2 (copies share the state).
+   updated poses;
+4. the regions take node n, with the weight of the particles that closed a loop from
+   it to each older node (its closure mass);
+5. normalise; resample systematically when N_eff < N / 2 (copies share the state).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import gtsam
 import numpy as np
 
 from credal.objects import ObjectEvidence
-from mapping import regions
 from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.errors import MapInputError
+from mapping.evidence import StopEvidence
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.geometry import error_vector, gaussian_log_density, pose2, relative_covariance
-from mapping.label_prior import LabelPrior, Objects, counts_of, sightings_of
+from mapping.label_prior import LabelPrior
 from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
 from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
-from mapping.proposals import (
-    Proposal,
-    label_frequencies,
-    proposal_distribution,
-    semantic_ratio,
-)
+from mapping.proposals import Proposal, SemanticRatios, proposal_distribution
+from mapping.regions import Regions, RegionSettings
 from mapping.resampling import (
     effective_sample_size,
     needs_resampling,
     normalized,
     systematic_indices,
 )
+from mapping.sighting import Sighting
 
 ANCHOR_SIGMAS = (1e-3, 1e-3, 1e-4)
 CHI2_3DOF_999 = 16.266
@@ -94,8 +97,8 @@ class FilterSettings:
     detection_rate: float = 0.8
     false_match_rate: float = 0.05
     outlier_area: float = 400.0
-    region_gap: float = 6.0
     monte_carlo_samples: int = 32
+    regions: RegionSettings = field(default_factory=RegionSettings)
 
     def __post_init__(self) -> None:
         if self.particles < 1 or self.proposals < 0 or self.min_gap < 1:
@@ -136,6 +139,7 @@ class ParticleFilter:
         start = MapState()  # all particles begin in one state
         self.particles = [Particle(start) for _ in range(self.settings.particles)]
         self.frames: list[Frame] = []
+        self.regions = Regions(label_prior, self.settings.regions)
 
     @property
     def weights(self) -> np.ndarray:
@@ -149,47 +153,39 @@ class ParticleFilter:
         node = len(self.frames)
         if frame.index != node:
             raise MapInputError(f"frame index {frame.index} out of order: expected {node}")
-        if detections is not None and counts_of(sightings_of(detections)) != counts_of(
-                sightings_of(frame.objects)):
+        sighting = Sighting.of(frame.objects if detections is None else detections)
+        if detections is not None and sighting.counts != Sighting.of(frame.objects).counts:
             raise MapInputError(f"frame {frame.index}: detections {list(detections)} do not "
                                 f"count as its objects {frame.objects}")
-        objects: Objects = frame.objects if detections is None else detections
-        # asks the prior source first: objects it refuses leave the filter untouched
-        node_labels = self.label_prior.point(objects)
-        self.label_prior.evidence(objects)
+        evidence = StopEvidence.read(sighting, self.label_prior)
         self.frames.append(frame)
         for state in distinct_states(self.particles):
-            self._advance(state, frame, objects)
+            self._add_pose(state, frame)
         measurements: dict[int, RelativeMeasurement | None] = {}  # the validator's, per old node
-        closures = [self._close_loops(p, frame, node_labels, measurements)
+        semantic = SemanticRatios(self.regions, evidence.likelihood)
+        closures = [self._close_loops(p, frame, semantic, measurements)
                     for p in self.particles]
         weights = self.weights
         resample = needs_resampling(weights)
         info = StepInfo(node, _closure_probability(closures, weights),
                         effective_sample_size(weights), resample)
+        self.regions.observe(evidence, frame.odometry, info.closure_probability)
         if resample:
             self._resample(weights)
         return info
 
     # -- one state: the part of a step that does not depend on chance ------------------
-    def _advance(self, state: MapState, frame: Frame, objects: Objects) -> None:
-        """Add the frame's node to the state, for all its particles at once: odometry,
-        then its region."""
-        step_length = self._add_pose(state, frame)
-        region = regions.choose_region(state, objects, self.label_prior, step_length,
-                                       self.settings.region_gap)
-        regions.add_node(state, region, objects, self.label_prior)
-
-    def _add_pose(self, state: MapState, frame: Frame) -> float:
+    def _add_pose(self, state: MapState, frame: Frame) -> None:
+        """Add the frame's node with its odometry factor, for all the state's particles
+        at once."""
         node = frame.index
         if node == 0:
             state.extend(PoseUpdate(0, None, frame.odometry, ANCHOR_SIGMAS, frame.odometry))
-            return 0.0
+            return
         motion = pose2(self.frames[node - 1].odometry).between(pose2(frame.odometry))
         initial = state.pose(node - 1).compose(motion)
         state.extend(PoseUpdate(node - 1, node, _xyt(motion), self._odometry_sigmas(motion),
                                 _xyt(initial)))
-        return float(np.hypot(motion.x(), motion.y()))
 
     def _odometry_sigmas(self, motion: gtsam.Pose2) -> Pose:
         length = float(np.hypot(motion.x(), motion.y()))
@@ -198,7 +194,7 @@ class ParticleFilter:
 
     # -- one particle: its proposals and their chances --------------------------------
     def _close_loops(
-        self, particle: Particle, frame: Frame, node_labels: np.ndarray,
+        self, particle: Particle, frame: Frame, semantic: SemanticRatios,
         measurements: dict[int, RelativeMeasurement | None],
     ) -> list[int]:
         node = frame.index
@@ -206,10 +202,9 @@ class ParticleFilter:
         if len(candidates) == 0 or self.settings.proposals == 0:
             return []
         state = particle.state
-        proposal = state.derived(("proposal", node, node_labels.tobytes()), lambda: Proposal(
-            proposal_distribution(state, node, node_labels, candidates,
-                                  self.standard_normals, self.settings.semantic_weight)),
-            reads_regions=True)
+        proposal = state.derived(("proposal", node), lambda: Proposal(
+            proposal_distribution(state, node, semantic, candidates,
+                                  self.standard_normals, self.settings.semantic_weight)))
         chosen = proposal.draw(self.rng, min(self.settings.proposals, proposal.support))
         latest = state.derived(("latest visits", len(candidates)),
                                lambda: latest_visits(state.places(), len(candidates)))
@@ -227,7 +222,7 @@ class ParticleFilter:
             log_density = self._gated_log_density(particle.state, old, node, measurement)
             if log_density is None:
                 continue
-            if self._decide(particle, old, log_density, node_labels):
+            if self._decide(particle, log_density, float(semantic.of_node[old])):
                 self._add_closure(particle, old, node, measurement)
                 accepted.append(old)
         return accepted
@@ -265,14 +260,12 @@ class ParticleFilter:
 
         return state.derived(("gate", old, node, measurement), compute)
 
-    def _decide(
-        self, particle: Particle, old: int, log_density: float, node_labels: np.ndarray
-    ) -> bool:
-        """Weigh "node is at the place of old" against "a different place"; sample it."""
+    def _decide(self, particle: Particle, log_density: float, semantic_ratio: float) -> bool:
+        """Weigh "node is at the place of old" against "a different place" (the measured
+        density and the semantic ratio of old's region); sample it."""
         s = self.settings
         log_same = (math.log(s.prior_same_place * s.detection_rate) + log_density
-                    + math.log(semantic_ratio(node_labels, particle.region_of(old).dirichlet,
-                                               label_frequencies(particle.state))))
+                    + math.log(semantic_ratio))
         log_different = math.log(
             max((1.0 - s.prior_same_place) * s.false_match_rate, 1e-300)
             / (s.outlier_area * 2.0 * math.pi)
@@ -284,11 +277,10 @@ class ParticleFilter:
     def _add_closure(
         self, particle: Particle, old: int, node: int, measurement: RelativeMeasurement
     ) -> None:
-        """Move the particle to the state with the closure (regions merged there once,
-        for every particle of its state that takes the same closure)."""
+        """Move the particle to the state with the closure (the same child state for
+        every particle of its state that takes the same closure)."""
         particle.state = particle.state.after(
-            PoseUpdate(old, node, measurement.pose, measurement.sigmas),
-            lambda child: regions.join(child, old, node, self.label_prior))
+            PoseUpdate(old, node, measurement.pose, measurement.sigmas))
 
     def _resample(self, weights: np.ndarray) -> None:
         """Copies share their state (copy-on-write, ``mapping.particle``)."""

@@ -1,9 +1,10 @@
-"""Language evidence anchored to nodes, so that it survives particles and region merges.
+"""Language evidence anchored to nodes, so that it survives region merges and revisions.
 
 Each ``LabelEvidence`` item is anchored to the nodes of its region when it is given
-(``anchor``); in a particle its ``weight`` pseudo-counts go to the regions holding those
-nodes, in proportion to how many each holds (``language_counts``), so a merge of two
-regions adds their language parts. Why: docs/design.md §7.7.
+(``anchor``); its ``weight`` pseudo-counts go to the regions holding those nodes now, in
+proportion to how many each holds (``language_counts``), so a merge of two regions adds
+their language parts, and a revision that moves a node moves its share. Why:
+docs/design.md §7.7.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from mapping.errors import MapInputError
-from mapping.particle import MapState
 
 
 @dataclass(frozen=True)
@@ -64,22 +64,14 @@ def anchor(
 
 
 def language_counts(
-    particle: MapState, evidence: Sequence[AnchoredEvidence], label_count: int
+    node_region: Sequence[int], evidence: Sequence[AnchoredEvidence], label_count: int
 ) -> dict[int, np.ndarray]:
-    """Language pseudo-counts per region id of ``particle`` (regions without any: absent)."""
+    """Language pseudo-counts per region id, given each node's region (regions without
+    any: absent)."""
     counts: dict[int, np.ndarray] = {}
     for item in evidence:
         share = item.weight / len(item.nodes)
         for node in item.nodes:
-            region_id = particle.node_region[node]
+            region_id = node_region[node]
             counts.setdefault(region_id, np.zeros(label_count))[item.label] += share
     return counts
-
-
-def apply_language(
-    particle: MapState, evidence: Sequence[AnchoredEvidence], label_count: int
-) -> None:
-    """Replace the language part of every region of ``particle``."""
-    counts = language_counts(particle, evidence, label_count)
-    for region_id in list(particle.regions):
-        particle.writable_region(region_id).language = counts.get(region_id)

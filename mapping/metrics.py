@@ -18,6 +18,7 @@ import numpy as np
 from mapping.filter import FilterSettings
 from mapping.frame import Frame, truths_of
 from mapping.label_prior import PriorSource
+from mapping.posterior import most_probable_label
 from mapping.topological_map import TopologicalMap
 
 
@@ -94,8 +95,8 @@ def score_map(
     truth = true_topology(frames)
     truths = truths_of(frames)
     true_poses = np.array([t.pose for t in truths])
-    predicted_labels = [max(d, key=d.__getitem__) for d in
-                        (topological_map.pose_label_distribution(i) for i in range(len(frames)))]
+    predicted_labels = [most_probable_label(topological_map.pose_label_distribution(i))
+                        for i in range(len(frames))]
     return TourScore(
         mass_on_true_topology=topological_map.topology_mass().get(truth, 0.0),
         topological_accuracy=topological_accuracy(topological_map.map_topology(), truth),

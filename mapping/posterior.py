@@ -1,44 +1,33 @@
-"""Posterior queries, marginalised over the weighted particles.
+"""Posterior queries over the weighted particles: topologies and the most probable one.
 
-Region ids are particle-local, so a region is asked about through its nodes
-(``node_label_distributions``: one (n, K) table per particle); ``regions`` are read from
-the most probable particle, and functions that need the particles' topologies accept them
-precomputed. Why: docs/design.md §6.12.
+The regions and their label distributions are the map's, shared by every particle
+(``mapping.regions``), so label queries read them directly; what differs between
+particles is the topology (and the poses given it). Functions that need the particles'
+topologies accept them precomputed, so one query over the whole map computes each
+particle's topology once.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from mapping.particle import Particle
 
 Topology = tuple[int, ...]
+UNKNOWN = "unknown"
+TIE = 1e-9
+"""Probabilities closer than this are tied."""
 
 
-def node_label_distributions(particles: Sequence[Particle], weights: np.ndarray) -> np.ndarray:
-    """(n, K): row i is P(label | node i) = Σ_p w_p E[θ | region_p(i)]."""
-    total: np.ndarray | None = None
-    for particle, weight in zip(particles, weights, strict=True):
-        ids = sorted(particle.regions)
-        table = np.array([particle.regions[rid].label_distribution for rid in ids])
-        rows = table[np.searchsorted(ids, particle.node_region)]
-        total = weight * rows if total is None else total + weight * rows
-    assert total is not None, "a filter always has particles"
-    return total
-
-
-def pose_label_distribution(
-    particles: Sequence[Particle], weights: np.ndarray, node: int
-) -> np.ndarray:
-    """P(label | node) = Σ_i w_i E[θ | region_i(node)]."""
-    total: np.ndarray | None = None
-    for particle, weight in zip(particles, weights, strict=True):
-        row = weight * particle.region_of(node).label_distribution
-        total = row if total is None else total + row
-    assert total is not None, "a filter always has particles"
-    return total
+def most_probable_label(distribution: Mapping[str, float]) -> str:
+    """The label more probable than every other, else ``unknown``: a flat distribution (a
+    region without evidence) or a tie at the top is not broken by the labels' order."""
+    ranked = sorted(distribution.items(), key=lambda item: -item[1])
+    if not ranked or (len(ranked) > 1 and ranked[0][1] - ranked[1][1] <= TIE):
+        return UNKNOWN
+    return ranked[0][0]
 
 
 def topologies(particles: Sequence[Particle]) -> list[Topology]:

@@ -3,10 +3,12 @@
 Spatial: ``S_j ∝ E[1 / (1 + γ d²)]``, d the distance between node j and the new node,
 the expectation over the Gaussian of their relative position (``expected_spatial_kernel``).
 
-Semantic: the same kernel reweighted by how well the new node's labels fit j's region,
-``T_j ∝ E[1 / (1 + γ d²)] · ρ_j`` with ρ_j = ``semantic_ratio``: the predictive of the
-node's labels a under the region's Dirichlet mean against their predictive under the
-map's label frequencies f, ``Σ_k a_k m_jk / Σ_k a_k f_k``. It is the likelihood ratio the
+Semantic: the same kernel reweighted by how well the new stop's label likelihood fits j's
+region, ``T_j ∝ E[1 / (1 + γ d²)] · ρ_j`` with ρ_j = ``semantic_ratio``: the predictive
+of the stop's likelihood a (relative to the empty sighting, ``mapping.label_prior``)
+under the region's label distribution against its predictive under the map's label
+frequencies f, ``Σ_k a_k m_jk / Σ_k a_k f_k``; a stop that saw nothing has a uniform a
+and ratio 1 everywhere. It is the likelihood ratio the
 filter weighs a closure with (``mapping.filter``), so T is proportional to the filter's own
 posterior of "node n is the place of j" given the poses and the labels: agreeing on a frequent label
 (two hallway stops) says little, agreeing on a rare one (two offices) much; a region of
@@ -39,7 +41,9 @@ hit true revisits is what decides how fast the filter finds loops.
 Cost: the spatial kernel needs every candidate's marginal covariance; the state's
 Gaussian keeps them all (``mapping.gaussian``: a new node adds one, a loop closure
 updates all in one vectorised rank-3 step). The kernel and the proposal are computed
-once per state, not per particle. Candidates are not pruned by
+once per state, not per particle; the semantic ratios read the map's regions, which the
+particles share, so they are computed once per step (``SemanticRatios``). Candidates are
+not pruned by
 distance: when drift has made the poses uncertain the kernel is flat and a far node of a
 matching region is what the semantic part should find.
 """
@@ -51,6 +55,7 @@ import numpy as np
 from mapping.gaussian import read_only
 from mapping.geometry import GAMMA, expected_spatial_kernel, relative_positions
 from mapping.particle import MapState
+from mapping.regions import Regions
 from ontology.errors import InternalError
 
 
@@ -78,55 +83,40 @@ def spatial_kernel(
     return state.derived(key, compute)
 
 
-def region_label_distributions(state: MapState) -> tuple[np.ndarray, np.ndarray]:
-    """Every region's Dirichlet mean, one row per region, and the row of each region id
-    (an array indexed by id; cached per state until a region changes)."""
+class SemanticRatios:
+    """``semantic_ratio`` of a new stop's likelihood for every older node's region, from
+    the map's regions as they are during the step (shared by every particle)."""
 
-    def compute() -> tuple[np.ndarray, np.ndarray]:
-        dirichlets = np.array([r.dirichlet for r in state.regions.values()])
-        row_of = np.full(state.next_region_id, -1)
-        row_of[list(state.regions)] = np.arange(len(state.regions))
-        return (read_only(row_of),
-                read_only(dirichlets / dirichlets.sum(axis=1, keepdims=True)))
-
-    return state.derived(("region_label_distributions",), compute, reads_regions=True)
-
-
-def label_frequencies(state: MapState) -> np.ndarray:
-    """Share of nodes per label, each node counted by its region's label distribution,
-    with one pseudo-node per label (Laplace) so that no label is ever impossible
-    (cached per state)."""
-
-    def compute() -> np.ndarray:
-        _, distributions = region_label_distributions(state)
-        sizes = np.array([len(r.nodes) for r in state.regions.values()], dtype=float)
-        total = sizes @ distributions
-        return (total + 1.0) / (state.node_count + len(total))
-
-    return state.derived(("label_frequencies",), compute, reads_regions=True)
+    def __init__(self, regions: Regions, likelihood: np.ndarray) -> None:
+        self.likelihood = likelihood
+        ids = regions.ids
+        if not ids:
+            self.of_node = np.zeros(0)
+            return
+        table = np.array([regions.label_distribution(r) for r in ids])
+        sizes = np.array([len(regions.nodes(r)) for r in ids], dtype=float)
+        self.frequencies = label_frequencies(table, sizes)
+        ratios = _predictive_ratio(table @ likelihood, float(likelihood @ self.frequencies))
+        self.of_node = read_only(ratios[np.searchsorted(ids, regions.region)])
 
 
-def semantic_ratio(
-    node_labels: np.ndarray, region_alpha: np.ndarray, frequencies: np.ndarray
-) -> float:
-    """P(node's labels | same region as j) / P(node's labels | some other place).
+def label_frequencies(distributions: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """Share of nodes per label, each region's nodes counted by its label distribution,
+    with one pseudo-node per label (Laplace) so that no label is ever impossible."""
+    total = sizes @ distributions
+    return (total + 1.0) / (sizes.sum() + len(total))
 
-    ``node_labels`` (the node's own credal point) acts as a soft label observation;
-    its predictive under the region's Dirichlet is Σ_k a_k α_k / Σα, against
-    Σ_k a_k f_k for another place, drawn with the map's label frequencies f. So two
-    hallway stops agreeing says little (most places are hallway), two offices more.
+
+def semantic_ratio(likelihood: np.ndarray, region: np.ndarray,
+                   frequencies: np.ndarray) -> float:
+    """P(the stop's reading | same region as j) / P(... | some other place).
+
+    ``likelihood`` (the stop's label likelihood) acts as a soft label observation; its
+    predictive under the region's label distribution is Σ_k a_k m_k, against Σ_k a_k f_k
+    for another place, drawn with the map's label frequencies f. So two hallway stops
+    agreeing says little (most places are hallway), two offices more.
     """
-    return float(_predictive_ratio(node_labels @ (region_alpha / region_alpha.sum()),
-                                   float(node_labels @ frequencies)))
-
-
-def semantic_ratios(state: MapState, node_labels: np.ndarray, candidates: np.ndarray
-                    ) -> np.ndarray:
-    """``semantic_ratio`` of each candidate's region, for all regions in one product."""
-    row_of, distributions = region_label_distributions(state)
-    ratios = _predictive_ratio(distributions @ node_labels,
-                               float(node_labels @ label_frequencies(state)))
-    return ratios[row_of[np.asarray(state.node_region)[candidates]]]
+    return float(_predictive_ratio(likelihood @ region, float(likelihood @ frequencies)))
 
 
 def _predictive_ratio(same: np.ndarray, other: float) -> np.ndarray:
@@ -137,7 +127,7 @@ def _predictive_ratio(same: np.ndarray, other: float) -> np.ndarray:
 def proposal_distribution(
     state: MapState,
     new_node: int,
-    node_labels: np.ndarray,
+    semantic: SemanticRatios,
     candidates: np.ndarray,
     standard_normals: np.ndarray,
     semantic_weight: float,
@@ -148,9 +138,9 @@ def proposal_distribution(
     spatial = kernel / kernel.sum()
     if semantic_weight == 0.0:
         return spatial
-    reweighted = kernel * semantic_ratios(state, node_labels, candidates)
-    semantic = reweighted / reweighted.sum()
-    return (1.0 - semantic_weight) * spatial + semantic_weight * semantic
+    reweighted = kernel * semantic.of_node[candidates]
+    semantic_part = reweighted / reweighted.sum()
+    return (1.0 - semantic_weight) * spatial + semantic_weight * semantic_part
 
 
 class Proposal:

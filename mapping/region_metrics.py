@@ -10,7 +10,7 @@ reachable topology, and region counts. Each measure: docs/region-test-ground.md,
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,17 +20,8 @@ from scipy.sparse.csgraph import connected_components
 from mapping import metrics
 from mapping.errors import MapInputError
 from mapping.frame import Frame, truths_of
+from mapping.posterior import most_probable_label
 from mapping.topological_map import TopologicalMap
-
-UNKNOWN = "unknown"
-
-
-def predicted_label(distribution: Mapping[str, float]) -> str:
-    """The most probable label, or ``unknown`` when all are equally probable."""
-    values = np.array(list(distribution.values()))
-    if np.ptp(values) <= 1e-9:
-        return UNKNOWN
-    return max(distribution, key=distribution.__getitem__)
 
 
 def contingency(a: Sequence[Hashable], b: Sequence[Hashable]) -> np.ndarray:
@@ -139,7 +130,7 @@ class RegionScore:
 def score_regions(topological_map: TopologicalMap, frames: Sequence[Frame]) -> RegionScore:
     """Every measure of the module docstring for a map built from ``frames``."""
     truths = truths_of(frames)
-    predicted = [predicted_label(topological_map.pose_label_distribution(i))
+    predicted = [most_probable_label(topological_map.pose_label_distribution(i))
                  for i in range(len(frames))]
     actual = [t.label for t in truths]
     regions = topological_map.regions()

@@ -1,194 +1,442 @@
-"""Region segmentation of a particle's nodes: label continuity, place proximity, merging.
+"""The map's regions: stops grouped into rooms and corridors, their labels, their ids
+(docs/design.md §6.7).
 
-A region is one place individual of the ontology: every object detected at any of its
-nodes is its content (``Region.objects``, the largest count seen at one node). Its
-credal part of the Dirichlet is the IDM inversion of the label intervals of those
-objects (with their detections' likelihoods, below), ``α = s/K + evidence(objects)``
-(``LabelPrior``), so the region's posterior and the interval the service reports for it
-(``P(Office | region 3)``) come from the same classification. A stop's objects are a
-partial view of the place: an office stop that misses the cabinet classifies as a
-classroom, and summing the stops' pseudo-counts let such views outvote the full ones;
-the classification of the union does not, and one spurious object moves it little
-(``contains`` is not observed, so a chair in a hallway lowers Hallway's upper bound only
-softly).
+Regions are shared by every particle. They follow from the stops' evidence along the
+path (``mapping.segmentation``) and from the loop closures the particles accepted, read
+as their total weight (the closure mass of ``ParticleFilter.step``): place identity
+averaged over the topologies, not one topology's. So the filter runs the evidence model
+and the segmentation once per step, after the particles' loop closures, and nothing of
+it per particle.
 
-Detections may come with likelihood bounds (``ObjectEvidence``). Per concept the region
-keeps the stop with the largest count and, with it, that stop's likelihoods (the first
-such stop on a tie): the count is the best guess of how many instances there are, and
-the likelihoods say how sure the detector was of exactly those instances. Mixing
-instances of several stops (say the most confident ones) would pair a count from one
-view with confidences from another and let repeated doubtful sightings of one object
-pass for a sure one; stops are not independent views of the same instances. Doubt
-weakens what each instance says: when the objects all argue for one label, the region's
-label distribution ends closer to uniform than with sure detections; doubting the one
-object that tells two labels apart (an office's cabinet) leans to the other label
-instead, as the classifier does. Counts-only input behaves as sure detections do.
+Each step, ``observe`` decodes the window of the latest stops again (the stops before
+it are fixed) and then fixes the stop that leaves the window. A fixed stop's closures
+with a mass of at least ``merge_mass`` merge its region with the region of the stop it
+closed to, when the two can be one area (neither label distribution argues against the
+other, ``can_be_one_area``): a closure at a doorway links a room and a corridor without
+making them one. A merged region keeps the older (smaller) id.
 
-A new node stays in the current region (the previous node's) unless
-
-* its objects argue for another area. With ``a`` the node's own credal point
-  (``LabelPrior.point``, a likelihood over labels) and ``m`` the region's label
-  distribution (its Dirichlet mean), "the node is in the region" explains the node by
-  ``Σ_k a_k m_k`` and "the node starts an area of its own label" at best by
-  ``max_k a_k``. The node starts a new region when that generalised likelihood ratio
-
-      Λ = max_k a_k / Σ_k a_k m_k
-
-  reaches the prior odds against a change, ``DECISIVE_ODDS = (1 - h) / h`` with
-  ``h = CHANGE_PROBABILITY`` the prior probability that a stop starts a new area: the
-  posterior odds of a new area are then at least even. h = 1/3 (areas of three stops
-  on average: rooms one or two stops deep, hallway runs of a few stops between doors)
-  gives 2. A region decided on label r (m one-hot) gives the plain ratio a_b / a_r;
-  an undecided region (one lone door so far) is judged by every label it might be. An
-  ambiguous stop (a lone door, nothing seen) has a flat ``a`` and Λ near 1: it
-  continues the current area (docs/design.md section 4, continuity). Interval dominance
-  would be the credal test, but the classifier's lower bounds are often all zero,
-  which would never split anything. A region without any evidence yet absorbs the
-  node; or
-* it is farther than ``region_gap`` from the previous node (the robot jumped).
-
-A one-stop undecided region followed by a stop that fits the area before it was a blip
-(a spurious detection) and the walk continues in that area. A loop closure that joins
-nodes of two regions merges them (``join``) when they can be one area.
+Region ids are kept: a region keeps its id for as long as it has stops, a revision
+gives a region created in the window the id it had, and a region that loses every stop
+(merged, or dissolved by a revision) records where its stops went (``moved``), so a
+client's "region N" either still answers or learns where N went. ``changes`` logs, per
+observation, the regions that lost stops (``RegionChange``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import bisect
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from mapping.label_prior import LabelPrior, Objects, Sightings, counts_of, query_of, sightings_of
-from mapping.particle import MapState, Region
+from mapping.dirichlet import DEFAULT_STRENGTH
+from mapping.errors import MapInputError
+from mapping.evidence import (
+    Contents,
+    EvidenceSettings,
+    StopEvidence,
+    credal_strength,
+    label_distribution,
+    robust_sighting,
+)
+from mapping.label_prior import LabelPrior
+from mapping.segmentation import (
+    Before,
+    Decoder,
+    SegmentationSettings,
+    Step,
+    WindowStop,
+    place_weight,
+)
+from mapping.sighting import Sighting
 
-CHANGE_PROBABILITY = 1.0 / 3.0
-DECISIVE_ODDS = (1.0 - CHANGE_PROBABILITY) / CHANGE_PROBABILITY
-
-
-def choose_region(
-    particle: MapState, objects: Objects, label_prior: LabelPrior,
-    step_length: float, region_gap: float,
-) -> Region:
-    """The region the particle's next node goes to (created if new; see module docs).
-
-    A blip, one undecided stop between stops of one area (a spurious detection in a
-    hallway), does not split the area: the stop after it returns to the area before.
-    """
-    if particle.node_count == 0:
-        return particle.new_region(label_prior.base)
-    current = particle.region_of(particle.node_count - 1)
-    if step_length > region_gap:
-        return particle.new_region(label_prior.base)
-    if _is_blip(particle, current):
-        before = particle.region_of(particle.node_count - 2)
-        if region_label(before) is not None and not starts_new_region(objects, before,
-                                                                      label_prior):
-            return before
-    if not starts_new_region(objects, current, label_prior):
-        return current
-    return particle.new_region(label_prior.base)
+CHANGE_ODDS = 2.0
+"""The odds at which one label distribution argues against another (``argues_against``)."""
 
 
-def _is_blip(particle: MapState, region: Region) -> bool:
-    """The region is the last node alone, undecided, after an earlier node."""
-    last = particle.node_count - 1
-    return last >= 1 and region.nodes == [last] and region_label(region) is None
+@dataclass(frozen=True)
+class RegionSettings:
+    """The segmentation's path model, the evidence model, and the closure mass that
+    merges regions."""
+
+    segmentation: SegmentationSettings = field(default_factory=SegmentationSettings)
+    evidence: EvidenceSettings = field(default_factory=EvidenceSettings)
+    merge_mass: float = 0.5
+    merge_adjacent: bool = True
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.merge_mass <= 1.0:
+            raise MapInputError(f"merge_mass must be in (0, 1], got {self.merge_mass}")
 
 
-def starts_new_region(
-    node_objects: Objects, region: Region, label_prior: LabelPrior
-) -> bool:
-    """The node's objects argue against the region (module docstring)."""
-    if has_no_evidence(region) or not sightings_of(node_objects):
-        return False
-    return argues_against(label_prior.point(node_objects), region.label_distribution)
+@dataclass(frozen=True)
+class RegionChange:
+    """Region ``region`` lost stops at observation ``observations``: to the regions
+    ``into``; ``gone``: it has no stop left (merged, or dissolved by a revision)."""
+
+    observations: int
+    region: int
+    into: tuple[int, ...]
+    gone: bool
+
+
+class Regions:
+    """The regions of one map (module docstring)."""
+
+    def __init__(self, prior: LabelPrior, settings: RegionSettings | None = None) -> None:
+        self.prior = prior
+        self.settings = settings or RegionSettings()
+        self.labels = len(prior.labels)
+        self.evidence: list[StopEvidence] = []
+        self.closures: list[tuple[tuple[int, float], ...]] = []
+        """Per stop: (earlier stop, closure mass) of the particles' accepted closures."""
+        self.region: list[int] = []
+        """Per stop: its region id."""
+        self.stacks: list[tuple[int, ...]] = []
+        """Per stop: the path's stack after it (``mapping.segmentation``)."""
+        self.moved: dict[int, tuple[int, ...]] = {}
+        """Per region id that has no stop any more: the regions its stops went to."""
+        self.changes: list[RegionChange] = []
+        self.next_id = 0
+        self._fixed = 0
+        """Stops before this one are fixed (left the window)."""
+        self._xy: list[np.ndarray] = []
+        self._path: list[float] = []
+        self._near: list[tuple[tuple[int, float], ...]] = []
+        self._members: dict[int, list[int]] = {}
+        self._fixed_contents: dict[int, Contents] = {}
+        self._contents: dict[int, Contents] = {}
+        self._run: Contents | None = None
+        """The contents of the run of stops ending at the last fixed one (all in one
+        region), which starts at ``_run_start``."""
+        self._run_start = 0
+        self._stack: tuple[int, ...] = ()
+        self._seen: dict[str, int] = {}
+        self._language: dict[int, np.ndarray] = {}
+        self._distributions: dict[int, np.ndarray] = {}
+
+    # -- input -------------------------------------------------------------------------
+    def observe(self, evidence: StopEvidence, odometry: Sequence[float],
+                closure_mass: Mapping[int, float]) -> None:
+        """Add the next stop: its evidence, its odometry reading and the particles'
+        closure mass to earlier stops; decode the window, fix the stop that leaves it."""
+        node = len(self.evidence)
+        self.evidence.append(evidence)
+        self.closures.append(tuple(sorted((int(old), float(mass))
+                                          for old, mass in closure_mass.items() if mass > 0)))
+        self._add_position(node, odometry)
+        for name in evidence.sighting.concepts:
+            self._seen[name] = self._seen.get(name, 0) + 1
+        self.region.append(-1)
+        self.stacks.append(())
+        lag = self.settings.segmentation.lag
+        while self._fixed < node - lag + 1:
+            self._fix(self._fixed, node)
+        self._decode(node)
+
+    def _add_position(self, node: int, odometry: Sequence[float]) -> None:
+        xy = np.array([float(odometry[0]), float(odometry[1])])
+        step = float(np.hypot(*(xy - self._xy[-1]))) if self._xy else 0.0
+        self._path.append(self._path[-1] + step if self._path else 0.0)
+        self._xy.append(xy)
+        settings = self.settings.segmentation
+        first = bisect.bisect_left(self._path, self._path[-1] - settings.proximity_path)
+        near = []
+        for old in range(first, node):
+            weight = place_weight(xy - self._xy[old], self._path[-1] - self._path[old],
+                                  settings)
+            if weight > 1e-3:
+                near.append((old, weight))
+        self._near.append(tuple(near))
+
+    def _base_rate(self, name: str) -> float:
+        """The map's share of stops that saw ``name`` (half a stop added, so it is never
+        0 or 1)."""
+        return (self._seen.get(name, 0) + 0.5) / (len(self.evidence) + 1.0)
+
+    # -- the window ----------------------------------------------------------------------
+    def _decode(self, node: int) -> None:
+        first = self._fixed
+        window = [WindowStop(n, self.evidence[n], self._near[n], self.closures[n])
+                  for n in range(first, node + 1)]
+        before = Before(self.region.__getitem__, self._fixed_contents, self._stack, self._run)
+        decoder = Decoder(self.prior, self.settings.segmentation, self._base_rate)
+        self._apply(first, decoder.decode(window, before), len(self.evidence))
+
+    def _apply(self, first: int, steps: Sequence[Step], observations: int) -> None:
+        """Put the window's stops where the best path has them (module docstring: ids)."""
+        previous = self.region[first:]
+        ids = self._ids(first, steps, previous)
+        touched = {r for r in previous if r >= 0}
+        for offset, step in enumerate(steps):
+            node = first + offset
+            self.region[node] = ids.get(step.group, step.group)
+            self.stacks[node] = tuple(ids.get(g, g) for g in step.stack)
+            touched.add(self.region[node])
+        for region in touched:
+            self._rebuild(region, first)
+        self._record_moves(first, previous, observations)
+
+    def _ids(self, first: int, steps: Sequence[Step], previous: Sequence[int]
+             ) -> dict[int, int]:
+        """Ids for the path's new groups: the id of a region created in the window that
+        the group's first stop was in, else a new id."""
+        ids: dict[int, int] = {}
+        kept = {step.group for step in steps if step.group >= 0}
+        for offset, step in enumerate(steps):
+            if step.group >= 0 or step.group in ids:
+                continue
+            before = previous[offset]
+            if (before >= 0 and before not in kept and before not in ids.values()
+                    and before not in self._fixed_contents):
+                ids[step.group] = before
+            else:
+                ids[step.group] = self.next_id
+                self.next_id += 1
+        return ids
+
+    def _rebuild(self, region: int, first: int) -> None:
+        members = [n for n in self._members.get(region, []) if n < first]
+        members += [n for n in range(first, len(self.region)) if self.region[n] == region]
+        self._distributions.pop(region, None)
+        if not members:
+            self._members.pop(region, None)
+            self._contents.pop(region, None)
+            return
+        self._members[region] = members
+        contents = self._fixed_contents.get(region, Contents(self.labels))
+        for node in members:
+            if node >= first:
+                contents = contents.plus(self.evidence[node])
+        self._contents[region] = contents
+
+    def _record_moves(self, first: int, previous: Sequence[int], observations: int) -> None:
+        went: dict[int, set[int]] = {}
+        for offset, before in enumerate(previous):
+            after = self.region[first + offset]
+            if before >= 0 and before != after:
+                went.setdefault(before, set()).add(after)
+        for region, into in sorted(went.items()):
+            gone = region not in self._members
+            self._log(RegionChange(observations, region, tuple(sorted(into)), gone))
+
+    def _log(self, change: RegionChange) -> None:
+        self.changes.append(change)
+        if change.gone:
+            self.moved[change.region] = change.into
+
+    # -- fixing a stop -------------------------------------------------------------------
+    def _fix(self, node: int, now: int) -> None:
+        region = self.region[node]
+        self._fixed_contents[region] = self._fixed_contents.get(
+            region, Contents(self.labels)).plus(self.evidence[node])
+        if not (node > 0 and self.region[node - 1] == region and self._run is not None):
+            self._run, self._run_start = Contents(self.labels), node
+        self._run = self._run.plus(self.evidence[node])
+        self._stack = self.stacks[node]
+        self._fixed = node + 1
+        for old, mass in self.closures[node]:
+            if mass >= self.settings.merge_mass:
+                self._merge(self.region[old], self.region[node], now)
+        if self.settings.merge_adjacent and node > 0 and self.region[node - 1] != region:
+            self._merge_adjacent(self.region[node - 1], self.region[node], now)
+
+    def _merge_adjacent(self, a: int, b: int, now: int) -> None:
+        """Two regions the path passes straight between are one area when both are
+        decided on the same label: the path model gives a new area another label than the
+        one left, so the change point was a mistake."""
+        first, second = self.label_distribution(a), self.label_distribution(b)
+        if decided(first) is not None and decided(first) == decided(second):
+            self._merge(a, b, now)
+
+    def _merge(self, a: int, b: int, now: int) -> None:
+        """Merge regions ``a`` and ``b`` into the older one when they can be one area."""
+        if a == b or not can_be_one_area(self.label_distribution(a),
+                                         self.label_distribution(b)):
+            return
+        keep, gone = min(a, b), max(a, b)
+        moved = self._members.pop(gone)
+        for node in moved:
+            self.region[node] = keep
+        self._members[keep] = sorted(self._members[keep] + moved)
+        for table in (self._fixed_contents, self._contents):
+            if gone in table:
+                table[keep] = table[keep].union(table.pop(gone)) if keep in table \
+                    else table.pop(gone)
+        for node in range(self._fixed, len(self.stacks)):
+            self.stacks[node] = _relabelled(self.stacks[node], gone, keep)
+        self._stack = _relabelled(self._stack, gone, keep)
+        self._distributions.pop(keep, None)
+        self._distributions.pop(gone, None)
+        self._log(RegionChange(now + 1, gone, (keep,), True))
+
+    # -- reading -------------------------------------------------------------------------
+    @property
+    def ids(self) -> list[int]:
+        """The ids of the regions that have stops, ascending."""
+        return sorted(self._members)
+
+    def nodes(self, region: int) -> list[int]:
+        return list(self._members[region])
+
+    def contents(self, region: int) -> Contents:
+        return self._contents[region]
+
+    def sighting(self, region: int) -> Sighting:
+        """The region's contents as its credal prior classifies them: the robust union,
+        doubtful concepts soft (``mapping.evidence.robust_sighting``)."""
+        return robust_sighting(self._contents[region], self.settings.evidence)
+
+    def label_distribution(self, region: int) -> np.ndarray:
+        """P(label | region): the evidence model's reading of its stops, with the
+        language's pseudo-counts folded in (``dirichlet``)."""
+        if region not in self._distributions:
+            dirichlet = self.dirichlet(region)
+            self._distributions[region] = dirichlet / dirichlet.sum()
+        return self._distributions[region]
+
+    def dirichlet(self, region: int) -> np.ndarray:
+        """The region's Dirichlet: the credal part, its label distribution times the
+        strength of its credal prior (the imprecise Dirichlet model's, ``mapping.dirichlet``)
+        plus one per stop that saw something; then the language's pseudo-counts."""
+        contents = self._contents[region]
+        distribution = label_distribution(contents, self.prior, self.settings.evidence)
+        strength = (contents.informative
+                    + credal_strength(self.sighting(region), self.prior)
+                    if contents.informative else DEFAULT_STRENGTH)
+        credal = strength * distribution
+        language = self._language.get(region)
+        return credal if language is None else credal + language
+
+    def node_distributions(self) -> np.ndarray:
+        """(n, K): row i is P(label | the region of stop i)."""
+        ids = self.ids
+        if not ids:
+            return np.zeros((0, self.labels))
+        table = np.array([self.label_distribution(r) for r in ids])
+        return table[np.searchsorted(ids, self.region)]
+
+    def where(self, region: int) -> tuple[int, ...]:
+        """The regions that now hold the stops of ``region``: itself while it has stops,
+        else where they went, followed to regions that have stops."""
+        if region in self._members:
+            return (region,)
+        if region not in self.moved:
+            raise MapInputError(f"no region {region} was ever part of this map")
+        found: list[int] = []
+        for into in self.moved[region]:
+            found += [r for r in self.where(into) if r not in found]
+        return tuple(sorted(found))
+
+    # -- snapshots -----------------------------------------------------------------------
+    def state(self) -> dict[str, Any]:
+        """What ``restore`` needs besides the frames and the prior cache, as JSON types:
+        each stop's region, closures and (where some instance is doubtful) sighting, the
+        window's stacks, the fixed part's stack and run, the ids' history."""
+        return {
+            "region": list(self.region),
+            "closures": [[node, [[old, mass] for old, mass in closures]]
+                         for node, closures in enumerate(self.closures) if closures],
+            "sightings": [[node, [[name, None if bounds is None else list(bounds)]
+                                  for name, bounds in e.sighting.instances]]
+                          for node, e in enumerate(self.evidence) if not e.sighting.is_sure],
+            "fixed": self._fixed,
+            "run_start": self._run_start,
+            "stack": list(self._stack),
+            "stacks": [list(stack) for stack in self.stacks[self._fixed:]],
+            "next_id": self.next_id,
+            "changes": [[c.observations, c.region, list(c.into), c.gone] for c in self.changes],
+        }
+
+    def restore(self, document: Mapping[str, Any], odometry: Sequence[Sequence[float]],
+                counts: Sequence[Mapping[str, int]]) -> None:
+        """Rebuild the regions ``state`` saved, for a map whose frames have these odometry
+        readings and object counts (a fresh ``Regions`` only; the prior cache must hold
+        every sighting's answer). ``MapInputError`` naming what does not fit."""
+        if self.evidence:
+            raise MapInputError("regions restore into an empty map only")
+        soft = {int(node): Sighting(tuple((str(name), None if b is None else
+                                           (float(b[0]), float(b[1])))
+                                          for name, b in instances))
+                for node, instances in document["sightings"]}
+        regions = [int(r) for r in document["region"]]
+        if len(regions) != len(counts) or len(odometry) != len(counts):
+            raise MapInputError(f"{len(regions)} stops' regions for {len(counts)} frames")
+        closures = {int(node): tuple((int(old), float(mass)) for old, mass in items)
+                    for node, items in document["closures"]}
+        for node in range(len(counts)):
+            sighting = soft.get(node, Sighting.of_counts(counts[node]))
+            if sighting.counts != {k: v for k, v in counts[node].items() if v > 0}:
+                raise MapInputError(f"stop {node}: its sighting does not count as its frame")
+            evidence = StopEvidence.read(sighting, self.prior)
+            self.evidence.append(evidence)
+            self.closures.append(closures.get(node, ()))
+            self._add_position(node, odometry[node])
+            for name in sighting.concepts:
+                self._seen[name] = self._seen.get(name, 0) + 1
+        self.region = regions
+        self._fixed = int(document["fixed"])
+        self._run_start = int(document["run_start"])
+        window = [tuple(int(g) for g in stack) for stack in document["stacks"]]
+        if not 0 <= self._run_start <= self._fixed <= len(regions) or \
+                len(window) != len(regions) - self._fixed:
+            raise MapInputError("the fixed part, its run and the window do not fit the stops")
+        self.stacks = [()] * self._fixed + window
+        self._stack = tuple(int(g) for g in document["stack"])
+        self.next_id = int(document["next_id"])
+        if any(not 0 <= r < self.next_id for r in regions):
+            raise MapInputError(f"stop regions must be ids below {self.next_id}")
+        for node, region in enumerate(regions):
+            self._members.setdefault(region, []).append(node)
+            if node < self._fixed:
+                self._fixed_contents[region] = self._fixed_contents.get(
+                    region, Contents(self.labels)).plus(self.evidence[node])
+            self._contents[region] = self._contents.get(
+                region, Contents(self.labels)).plus(self.evidence[node])
+        self._run = None
+        for node in range(self._run_start, self._fixed):
+            self._run = (self._run or Contents(self.labels)).plus(self.evidence[node])
+        for observations, region, into, gone in document["changes"]:
+            self._log(RegionChange(int(observations), int(region),
+                                   tuple(int(r) for r in into), bool(gone)))
+
+    # -- language ------------------------------------------------------------------------
+    def set_language(self, counts: Mapping[int, np.ndarray]) -> None:
+        """Replace every region's language pseudo-counts (regions absent: none)."""
+        self._language = {region: np.asarray(value, dtype=float)
+                          for region, value in counts.items()}
+        self._distributions.clear()
+
+    def language(self, region: int) -> np.ndarray | None:
+        return self._language.get(region)
+
+
+def decided(distribution: np.ndarray) -> int | None:
+    """The label the distribution is decided on (at least ``CHANGE_ODDS`` times as
+    probable as any other), else None."""
+    best = int(np.argmax(distribution))
+    others = np.delete(distribution, best)
+    return best if not len(others) or distribution[best] >= CHANGE_ODDS * others.max() \
+        else None
 
 
 def argues_against(likelihood: np.ndarray, region: np.ndarray) -> bool:
-    """True when the generalised likelihood ratio of "an area of the node's own best
-    label" against "the area whose labels are distributed as ``region``" reaches
-    ``DECISIVE_ODDS``."""
-    return float(np.max(likelihood)) >= DECISIVE_ODDS * float(np.dot(likelihood, region))
+    """The generalised likelihood ratio of "an area of the best label of ``likelihood``"
+    against "an area whose labels are distributed as ``region``" reaches ``CHANGE_ODDS``."""
+    return float(np.max(likelihood)) >= CHANGE_ODDS * float(np.dot(likelihood, region))
 
 
-def has_no_evidence(region: Region) -> bool:
-    """The region's Dirichlet is still the symmetric prior."""
-    return bool(np.allclose(region.dirichlet, region.dirichlet[0]))
-
-
-def region_label(region: Region) -> int | None:
-    """The region's label once it is decided, else None: decided when its best label is
-    at least ``DECISIVE_ODDS`` times as probable as the runner-up, the odds that also
-    make a stop start a new area."""
-    distribution = region.label_distribution
-    best = int(np.argmax(distribution))
-    runner_up = float(np.max(np.delete(distribution, best), initial=0.0))
-    return best if distribution[best] >= DECISIVE_ODDS * runner_up else None
-
-
-def add_node(
-    particle: MapState, region: Region, objects: Objects, label_prior: LabelPrior
-) -> None:
-    """Put the particle's next node in ``region``; its Dirichlet becomes that of the
-    region's objects, the node's included (module docstring)."""
-    region = particle.writable_region(region.id)
-    particle.node_region.append(region.id)
-    region.nodes.append(particle.node_count - 1)
-    _set_sightings(region, _largest([region.sightings, sightings_of(objects)]), label_prior)
-
-
-def join(particle: MapState, old: int, node: int, label_prior: LabelPrior) -> Region:
-    """A loop closure says ``node`` is at the place of ``old``: merge their regions if
-    they can be one area (``can_be_one_area``).
-
-    Two regions of different kinds stay apart: a loop closure at a doorway links a room
-    and a hallway without making them one area.
-    """
-    source, target = particle.node_region[node], particle.node_region[old]
-    if source == target or not can_be_one_area(particle.regions[source],
-                                               particle.regions[target]):
-        return particle.regions[source]
-    return _merge(particle, source, target, label_prior)
-
-
-def can_be_one_area(a: Region, b: Region) -> bool:
-    """Neither region's label distribution argues against the other's, by the test that
-    splits regions applied both ways (each distribution in turn as the likelihood); a
-    region without evidence fits any."""
-    if has_no_evidence(a) or has_no_evidence(b):
+def can_be_one_area(a: np.ndarray, b: np.ndarray) -> bool:
+    """Neither label distribution argues against the other (each in turn as the
+    likelihood); a uniform one (no evidence) fits any."""
+    if np.ptp(a) <= 1e-9 or np.ptp(b) <= 1e-9:
         return True
-    first, second = a.label_distribution, b.label_distribution
-    return not (argues_against(first, second) or argues_against(second, first))
+    return not (argues_against(a, b) or argues_against(b, a))
 
 
-def _merge(particle: MapState, a: int, b: int, label_prior: LabelPrior) -> Region:
-    """Merge regions ``a`` and ``b`` into the older one (smaller id): one place, whose
-    objects are both regions' and whose credal part is the prior of those objects; the
-    language parts add up, as the shares of anchor nodes do
-    (``mapping.language_anchoring``)."""
-    keep, gone = particle.writable_region(min(a, b)), particle.regions.pop(max(a, b))
-    for node in gone.nodes:
-        particle.node_region[node] = keep.id
-    keep.nodes = sorted(keep.nodes + gone.nodes)
-    _set_sightings(keep, _largest([keep.sightings, gone.sightings]), label_prior)
-    if gone.language is not None:
-        keep.language = gone.language if keep.language is None else keep.language + gone.language
-    return keep
-
-
-def _set_sightings(region: Region, sightings: Sightings, label_prior: LabelPrior) -> None:
-    """Make ``sightings`` the region's objects and its credal part their prior."""
-    region.objects = counts_of(sightings)
-    region.likelihoods = {name: instances for name, instances in sightings.items()
-                          if any(item is not None for item in instances)}
-    region.alpha = label_prior.base + label_prior.evidence(query_of(sightings))
-
-
-def _largest(views: Iterable[Sightings]) -> Sightings:
-    """Per concept, the instances of the first view with the largest count (module docs)."""
-    largest: Sightings = {}
-    for view in views:
-        for name, instances in view.items():
-            if len(instances) > len(largest.get(name, ())):
-                largest[name] = instances
-    return largest
+def _relabelled(stack: tuple[int, ...], gone: int, keep: int) -> tuple[int, ...]:
+    """The stack with ``gone`` read as ``keep``, each region at its top-most place."""
+    relabelled = [keep if g == gone else g for g in stack]
+    return tuple(reversed(dict.fromkeys(reversed(relabelled))))

@@ -2,10 +2,14 @@
 
 A snapshot is the whole filter state (labels, settings, the generator's state, the
 normal draws, the frames as ``mapping.frame_json`` records, the anchored language
-evidence, the prior cache, and per particle its weight, regions, closures and update
-list), so that restoring it and feeding the later observations gives exactly the state a
-full replay gives. Version 1 snapshots read too. Anything malformed raises
-``SnapshotError`` naming the field. What is stored and why: docs/design.md §6.13.
+evidence, the prior cache, the regions' state, and per particle its weight, closures and
+update list), so that restoring it and feeding the later observations gives exactly the
+state a full replay gives. Anything malformed raises ``SnapshotError`` naming the field.
+Versions 1 and 2 are refused: they hold each particle's regions of the earlier region
+model, not the segmentation's state (the window, the stacks, the closure mass each stop
+had), which cannot be recovered from them; the service then rebuilds the map from its
+log, as it does for any snapshot it cannot use. What is stored and why: docs/design.md
+§6.13.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ import base64
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, is_dataclass
 from typing import Any
 
 import numpy as np
@@ -23,15 +27,15 @@ from mapping.errors import MappingError
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
 from mapping.frame_json import frame_from_record, frame_to_record
-from mapping.label_prior import ObjectKey
 from mapping.language_anchoring import AnchoredEvidence
-from mapping.particle import MapState, Particle, PoseUpdate, Region
+from mapping.particle import MapState, Particle, PoseUpdate
+from mapping.sighting import Instance, Sighting
 from mapping.solver import PoseSolver
 from ontology.errors import InputError
 
 FORMAT = "credalmap.topological-map"
-VERSION = 2
-READABLE_VERSIONS = (1, 2)
+VERSION = 3
+READABLE_VERSIONS = (3,)
 
 
 class SnapshotError(MappingError, InputError):
@@ -49,8 +53,10 @@ class FilterState:
     standard_normals: np.ndarray
     frames: list[Frame]
     language: tuple[AnchoredEvidence, ...]
-    prior: dict[ObjectKey, tuple[np.ndarray, np.ndarray]]
+    prior: dict[Sighting, np.ndarray]
     particles: list[Particle]
+    regions: dict[str, Any]
+    """``Regions.state()``, JSON types."""
 
 
 # -- writing ---------------------------------------------------------------------------
@@ -64,10 +70,10 @@ def dumps(state: FilterState) -> bytes:
         "standard_normals": state.standard_normals.tolist(),
         "frames": [_frame_json(frame) for frame in state.frames],
         "language": [asdict(item) for item in state.language],
-        "prior": [{"objects": [_key_entry_json(entry) for entry in key],
-                   "bounds": bounds.tolist(),
-                   "alpha": alpha.tolist()} for key, (bounds, alpha) in state.prior.items()],
+        "prior": [{"objects": _sighting_json(sighting), "bounds": bounds.tolist()}
+                  for sighting, bounds in state.prior.items()],
         "particles": [_particle_json(particle) for particle in state.particles],
+        "regions": state.regions,
     }
     return json.dumps(document, allow_nan=False, separators=(",", ":")).encode()
 
@@ -79,31 +85,22 @@ def _frame_json(frame: Frame) -> dict[str, Any]:
     return record
 
 
-def _key_entry_json(entry: tuple) -> list[Any]:
-    if len(entry) == 2:
-        return list(entry)
-    name, count, likelihoods = entry
-    return [name, count, [None if item is None else list(item) for item in likelihoods]]
-
-
-def _region_json(region: Region) -> dict[str, Any]:
-    document = {"id": region.id, "nodes": region.nodes, "objects": region.objects,
-                "alpha": region.alpha.tolist(),
-                "language": None if region.language is None else region.language.tolist()}
-    if region.likelihoods:
-        document["likelihoods"] = {name: [None if item is None else list(item)
-                                          for item in instances]
-                                   for name, instances in region.likelihoods.items()}
-    return document
+def _sighting_json(sighting: Sighting) -> list[list[Any]]:
+    """Per concept ``[name, count]`` when its instances are sure, else ``[name, count,
+    likelihoods]`` with one ``[low, high]`` or null per instance."""
+    entries = []
+    for name, count in sighting.counts.items():
+        likelihoods = [None if b is None else list(b) for n, b in sighting.instances
+                       if n == name]
+        entries.append([name, count] if all(b is None for b in likelihoods)
+                       else [name, count, likelihoods])
+    return entries
 
 
 def _particle_json(particle: Particle) -> dict[str, Any]:
     return {
         "log_weight": particle.log_weight,
-        "next_region_id": particle.next_region_id,
-        "node_region": particle.node_region,
         "loop_closures": [list(edge) for edge in particle.loop_closures],
-        "regions": [_region_json(r) for r in particle.regions.values()],
         "pose_updates": [asdict(update) for update in particle.pose_updates],
     }
 
@@ -119,7 +116,9 @@ def loads(data: bytes) -> FilterState:
         raise SnapshotError(f"not a map snapshot: the 'format' field must be {FORMAT!r}")
     if document.get("version") not in READABLE_VERSIONS:
         raise SnapshotError(f"snapshot version {document.get('version')!r} is not supported "
-                            f"(this build reads versions {READABLE_VERSIONS})")
+                            f"(this build reads version {VERSION}; earlier ones hold "
+                            "regions of another region model: rebuild the map from its "
+                            "observations)")
     field = "labels"
     try:
         labels = tuple(_strings(document["labels"]))
@@ -141,14 +140,16 @@ def loads(data: bytes) -> FilterState:
         prior = {}
         for i, item in enumerate(document["prior"]):
             field = f"prior[{i}]"
-            key = tuple(_key_entry(entry) for entry in item["objects"])
-            prior[key] = (_floats(item["bounds"], (len(labels), 2)),
-                          _floats(item["alpha"], (len(labels),)))
+            prior[_sighting(item["objects"])] = _floats(item["bounds"], (len(labels), 2))
         particles: list[Particle] = []
         states: dict[tuple[PoseUpdate, ...], tuple[dict[str, Any], MapState]] = {}
         for i, item in enumerate(document["particles"]):
             field = f"particles[{i}]"
-            particles.append(_particle(item, len(frames), len(labels), states))
+            particles.append(_particle(item, len(frames), states))
+        field = "regions"
+        regions = document["regions"]
+        if not isinstance(regions, dict):
+            raise SnapshotError("expected an object")
     except (KeyError, TypeError, ValueError, IndexError, AttributeError, RuntimeError) as error:
         # RuntimeError: gtsam refusing the updates (a factor on a node never initialised)
         raise SnapshotError(f"snapshot field {field}: {type(error).__name__}: {error}") from error
@@ -156,15 +157,23 @@ def loads(data: bytes) -> FilterState:
         raise SnapshotError(f"snapshot field particles: {len(particles)} particles, "
                             f"settings say {settings.particles}")
     return FilterState(labels, settings, rng_state, normals, frames, tuple(language), prior,
-                       particles)
+                       particles, regions)
 
 
-def _settings(item: dict[str, Any]) -> FilterSettings:
-    names = {f.name for f in fields(FilterSettings)}
-    if set(item) != names:
-        raise SnapshotError(f"fields must be {sorted(names)}, got {sorted(item)}")
-    values: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in item.items()}
-    return FilterSettings(**values)
+def _settings(item: dict[str, Any], kind: type = FilterSettings) -> Any:
+    """A settings dataclass from its ``asdict``: every field, nested settings alike."""
+    names = {f.name: f for f in fields(kind)}
+    if not isinstance(item, dict) or set(item) != set(names):
+        raise SnapshotError(f"{kind.__name__} fields must be {sorted(names)}, got "
+                            f"{sorted(item) if isinstance(item, dict) else item!r}")
+    values: dict[str, Any] = {}
+    for name, value in item.items():
+        default = getattr(kind(), name)
+        if is_dataclass(default):
+            values[name] = _settings(value, type(default))
+        else:
+            values[name] = tuple(value) if isinstance(value, list) else value
+    return kind(**values)
 
 
 def _frame(item: dict[str, Any], index: int) -> Frame:
@@ -177,15 +186,19 @@ def _frame(item: dict[str, Any], index: int) -> Frame:
     return frame_from_record({**item, "image": None}, image=image)
 
 
-def _key_entry(entry: list[Any]) -> tuple:
-    """``[name, count]`` or ``[name, count, likelihoods]`` (one per instance)."""
-    if len(entry) == 2:
-        return (str(entry[0]), int(entry[1]))
-    name, count, likelihoods = entry
-    instances = _likelihoods(likelihoods)
-    if len(instances) != int(count):
-        raise SnapshotError(f"{name!r}: {len(instances)} likelihoods for a count of {count}")
-    return (str(name), int(count), instances)
+def _sighting(entries: list[Any]) -> Sighting:
+    """A sighting from ``_sighting_json``'s entries."""
+    instances: list[Instance] = []
+    for entry in entries:
+        if len(entry) == 2:
+            instances += [(str(entry[0]), None)] * int(entry[1])
+            continue
+        name, count, likelihoods = entry
+        found = _likelihoods(likelihoods)
+        if len(found) != int(count):
+            raise SnapshotError(f"{name!r}: {len(found)} likelihoods for a count of {count}")
+        instances += [(str(name), b) for b in found]
+    return Sighting(tuple(instances))
 
 
 def _likelihoods(values: list[Any]) -> tuple[tuple[float, float] | None, ...]:
@@ -208,7 +221,7 @@ def _anchored(item: dict[str, Any], node_count: int, label_count: int) -> Anchor
 
 
 def _particle(
-    item: dict[str, Any], node_count: int, label_count: int,
+    item: dict[str, Any], node_count: int,
     states: dict[tuple[PoseUpdate, ...], tuple[dict[str, Any], MapState]],
 ) -> Particle:
     """One particle. Particles stored with the same state (all but the weight equal)
@@ -220,32 +233,13 @@ def _particle(
     stored = {key: value for key, value in item.items() if key != "log_weight"}
     if updates in states and states[updates][0] == stored:
         return Particle(states[updates][1], log_weight)
-    state = _state(item, updates, node_count, label_count)
-    states.setdefault(updates, (stored, state))
-    return Particle(state, log_weight)
-
-
-def _state(item: dict[str, Any], updates: tuple[PoseUpdate, ...], node_count: int,
-           label_count: int) -> MapState:
-    node_region = [int(r) for r in item["node_region"]]
-    regions = {}
-    for r in item["regions"]:
-        language = r["language"]
-        region = Region(int(r["id"]), [_node(n, node_count) for n in r["nodes"]],
-                        {str(k): int(v) for k, v in r["objects"].items()},
-                        _floats(r["alpha"], (label_count,)),
-                        None if language is None else _floats(language, (label_count,)),
-                        {str(k): _likelihoods(v) for k, v in r.get("likelihoods", {}).items()})
-        if any(len(v) != region.objects.get(k) for k, v in region.likelihoods.items()):
-            raise SnapshotError(f"region {region.id}: likelihoods {region.likelihoods} do not "
-                                f"match its objects {region.objects}")
-        regions[region.id] = region
-    if len(node_region) != node_count or any(r not in regions for r in node_region):
-        raise SnapshotError("node_region must give a stored region for every frame")
     loop_closures = [(_node(a, node_count), _node(b, node_count))
                      for a, b in item["loop_closures"]]
-    return MapState(PoseSolver.replayed(updates), node_region, regions, loop_closures,
-                    int(item["next_region_id"]))
+    state = MapState(PoseSolver.replayed(updates), loop_closures)
+    if state.node_count != node_count:
+        raise SnapshotError(f"the updates make {state.node_count} nodes, not {node_count}")
+    states.setdefault(updates, (stored, state))
+    return Particle(state, log_weight)
 
 
 def _update(item: dict[str, Any], node_count: int) -> PoseUpdate:

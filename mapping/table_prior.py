@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from mapping.dirichlet import Interval
-from mapping.label_prior import Objects
+from mapping.sighting import Objects
 
 EXTERIOR = frozenset({"Sign", "Extinguisher", "Switchbox"})
 INTERIOR = frozenset({"Chair", "Table", "Monitor", "Cabinet", "Printer"})

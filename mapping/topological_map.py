@@ -6,6 +6,11 @@ the same order rebuilds the same state (the service stores observations, not par
 ``snapshot``/``restore`` save and load that state (``mapping.snapshot``, JSON), so a
 replay can start from a snapshot instead; ``set_language_evidence`` adds what the
 language model says about regions (``mapping.language_anchoring``).
+
+A region id is kept while the region has stops; one that lost them all (merged, or
+dissolved when the segmentation revised the latest stops) is ``gone``: ``region`` and
+``label_distribution`` raise ``RegionGone`` naming the regions its stops went to, and
+``region_changes`` lists, per observation, the regions that lost stops and where to.
 """
 
 from __future__ import annotations
@@ -21,33 +26,44 @@ from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.errors import MapInputError
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
-from mapping.label_prior import (
-    LabelPrior,
-    Objects,
-    PriorSource,
-    counts_of,
-    query_of,
-    sightings_of,
-)
-from mapping.language_anchoring import AnchoredEvidence, LabelEvidence, anchor, apply_language
-from mapping.particle import Particle, distinct_states
+from mapping.label_prior import LabelPrior, PriorSource
+from mapping.language_anchoring import AnchoredEvidence, LabelEvidence, anchor, language_counts
+from mapping.particle import Particle
+from mapping.posterior import most_probable_label
+from mapping.regions import RegionChange, Regions
+from mapping.sighting import Objects
 
 
 @dataclass(frozen=True)
 class RegionSummary:
-    """A region of the most probable map, with its label distribution over all particles."""
+    """A region of the map with its label distribution and the evidence its credal
+    interval classifies."""
 
     id: int
     nodes: tuple[int, ...]
     objects: dict[str, int]
+    """Per concept, the largest count one of its stops saw."""
     label_distribution: dict[str, float]
     evidence: Objects
-    """The region's objects as its credal prior was asked about them: counts when every
-    detection was sure, else one ``ObjectEvidence`` per instance with its likelihood."""
+    """The region's contents as its credal prior classifies them (``Sighting.query``):
+    counts when every concept is sure, else one ``ObjectEvidence`` per instance, a
+    doubtful concept's with its presence likelihood (``mapping.evidence``)."""
 
     @property
     def label(self) -> str:
-        return max(self.label_distribution, key=self.label_distribution.__getitem__)
+        """The most probable label, or ``unknown`` when no label is more probable than
+        every other (``mapping.posterior.most_probable_label``)."""
+        return most_probable_label(self.label_distribution)
+
+
+class RegionGone(MapInputError):
+    """A region id that no longer has stops; ``into``: the regions that hold them now."""
+
+    def __init__(self, region: int, into: tuple[int, ...]) -> None:
+        self.region, self.into = region, into
+        where = ", ".join(str(r) for r in into)
+        super().__init__(f"region {region} is gone: its stops are in region"
+                         f"{'s' if len(into) > 1 else ''} {where}")
 
 
 class TopologicalMap:
@@ -73,7 +89,8 @@ class TopologicalMap:
         f = self._filter
         return snapshot.dumps(snapshot.FilterState(
             self.labels, f.settings, f.rng.bit_generator.state, f.standard_normals,
-            list(f.frames), self._language, f.label_prior.answers(), f.particles))
+            list(f.frames), self._language, f.label_prior.answers(), f.particles,
+            f.regions.state()))
 
     @classmethod
     def restore(
@@ -100,9 +117,16 @@ class TopologicalMap:
         f.standard_normals = state.standard_normals
         f.frames = state.frames
         f.particles = state.particles
-        for key, (bounds, alpha) in state.prior.items():
-            f.label_prior.remember(key, bounds, alpha)
+        for sighting, bounds in state.prior.items():
+            f.label_prior.remember(sighting, bounds)
+        try:
+            f.regions.restore(state.regions, [frame.odometry for frame in state.frames],
+                              [frame.objects for frame in state.frames])
+        except (KeyError, TypeError, ValueError, IndexError) as error:
+            raise snapshot.SnapshotError(f"snapshot field regions: {type(error).__name__}: "
+                                         f"{error}") from error
         restored._language = state.language
+        restored._apply_language()
         return restored
 
     # -- language ----------------------------------------------------------------------
@@ -110,15 +134,18 @@ class TopologicalMap:
         """Replace all language pseudo-counts of the map with ``evidence``.
 
         Region ids are those ``regions()`` reports now; each item is anchored to that
-        region's nodes and, in every particle, counts for the region(s) holding them
-        (``mapping.language_anchoring``). ValueError for an unknown region or label, and
-        then nothing changes.
+        region's nodes and counts for the region(s) holding them, then and after every
+        later step (``mapping.language_anchoring``). ``MapInputError`` for an unknown
+        region or label, and then nothing changes.
         """
-        region_nodes = {summary.id: summary.nodes for summary in self.regions()}
-        anchored = anchor(evidence, region_nodes, self.labels)
-        for state in distinct_states(self.particles):
-            apply_language(state, anchored, len(self.labels))
+        regions = self._filter.regions
+        anchored = anchor(evidence, {r: regions.nodes(r) for r in regions.ids}, self.labels)
         self._language = anchored
+        self._apply_language()
+
+    def _apply_language(self) -> None:
+        regions = self._filter.regions
+        regions.set_language(language_counts(regions.region, self._language, len(self.labels)))
 
     @property
     def language_evidence(self) -> tuple[AnchoredEvidence, ...]:
@@ -144,7 +171,9 @@ class TopologicalMap:
             counts = _checked_objects(objects)
         else:
             detections = _checked_detections(objects)
-            counts = counts_of(sightings_of(detections))
+            counts = {}  # in the order detected: the frame record keeps the caller's order
+            for detection in detections:
+                counts[detection.label] = counts.get(detection.label, 0) + 1
         frame = Frame(
             index=index,
             timestamp=float(index if timestamp is None else timestamp),
@@ -158,7 +187,10 @@ class TopologicalMap:
     def observe_frame(self, frame: Frame, detections: Sequence[ObjectEvidence] | None = None
                       ) -> StepInfo:
         """Add a stop given as a ``Frame``; ``detections`` as for ``ParticleFilter.step``."""
-        return self._filter.step(frame, detections)
+        info = self._filter.step(frame, detections)
+        if self._language:
+            self._apply_language()
+        return info
 
     # -- queries -----------------------------------------------------------------------
     @property
@@ -171,6 +203,11 @@ class TopologicalMap:
         return tuple(self._filter.frames)
 
     @property
+    def region_map(self) -> Regions:
+        """The map's regions (``mapping.regions``): read them, never change them."""
+        return self._filter.regions
+
+    @property
     def particles(self) -> list[Particle]:
         return self._filter.particles
 
@@ -179,38 +216,48 @@ class TopologicalMap:
         return self._filter.weights
 
     def regions(self) -> list[RegionSummary]:
-        if self.node_count == 0:
-            return []
-        return self._regions(self._posterior())
+        """Every region that has stops, by id."""
+        return [self._summary(region) for region in self._filter.regions.ids]
 
-    def _posterior(self) -> _Posterior:
-        """What the whole-map queries share, computed once per query."""
-        particles, weights = self.particles, self.weights
-        known = posterior.topologies(particles)
-        return _Posterior(weights, known, posterior.best_particle(particles, weights, known),
-                          posterior.node_label_distributions(particles, weights))
+    def region(self, region_id: int) -> RegionSummary:
+        """The region ``region_id``; ``RegionGone`` when it has no stops any more,
+        ``MapInputError`` when it never existed."""
+        where = self._filter.regions.where(region_id)
+        if where != (region_id,):
+            raise RegionGone(region_id, where)
+        return self._summary(region_id)
 
-    def _regions(self, summary: _Posterior) -> list[RegionSummary]:
-        return [
-            RegionSummary(region.id, tuple(region.nodes), dict(region.objects),
-                          self._named(np.mean(summary.node_labels[region.nodes], axis=0)),
-                          query_of({name: instances for name, instances
-                                    in region.sightings.items() if instances}))
-            for region in sorted(summary.best.regions.values(), key=lambda r: r.id)
-        ]
+    def region_of_pose(self, pose_index: int) -> RegionSummary:
+        """The region of node ``pose_index``."""
+        self._check_pose(pose_index)
+        return self._summary(self._filter.regions.region[pose_index])
+
+    def region_changes(self, since: int = 0) -> list[RegionChange]:
+        """The regions that lost stops at the observations after the first ``since``."""
+        return [c for c in self._filter.regions.changes if c.observations > since]
+
+    def _summary(self, region: int) -> RegionSummary:
+        regions = self._filter.regions
+        return RegionSummary(region, tuple(regions.nodes(region)),
+                             dict(regions.contents(region).largest),
+                             self._named(regions.label_distribution(region)),
+                             regions.sighting(region).query())
 
     def label_distribution(self, region_id: int) -> dict[str, float]:
-        for summary in self.regions():
-            if summary.id == region_id:
-                return summary.label_distribution
-        raise KeyError(f"no region {region_id}; regions are "
-                       f"{[r.id for r in self.regions()]}")
+        return self.region(region_id).label_distribution
+
+    def dirichlet(self, region_id: int) -> dict[str, float]:
+        """The region's Dirichlet parameters: its credal part plus its language part
+        (``mapping.regions.Regions.dirichlet``); ``label_distribution`` is its mean."""
+        return self._named(self._filter.regions.dirichlet(self.region(region_id).id))
 
     def pose_label_distribution(self, pose_index: int) -> dict[str, float]:
+        return self.region_of_pose(pose_index).label_distribution
+
+    def _check_pose(self, pose_index: int) -> None:
         if not 0 <= pose_index < self.node_count:
-            raise IndexError(f"pose {pose_index} out of range: the map has {self.node_count}")
-        return self._named(posterior.pose_label_distribution(
-            self.particles, self.weights, pose_index))
+            raise MapInputError(f"pose {pose_index} out of range: the map has "
+                                f"{self.node_count}")
 
     def topology_mass(self) -> dict[tuple[int, ...], float]:
         return posterior.topology_mass(self.particles, self.weights)
@@ -233,21 +280,26 @@ class TopologicalMap:
         """The map state as plain JSON types."""
         weights = self.weights
         result: dict = {"labels": list(self.labels), "nodes": [], "loop_closures": [],
-                        "regions": [], "topologies": []}
+                        "regions": [], "topologies": [], "moved_regions": {}}
         if self.node_count:
-            summary = self._posterior()
-            mass = posterior.topology_mass(self.particles, weights, summary.known)
+            particles = self.particles
+            known = posterior.topologies(particles)
+            best = posterior.best_particle(particles, weights, known)
+            mass = posterior.topology_mass(particles, weights, known)
+            regions = self._filter.regions
+            summaries = self.regions()
+            by_id = {r.id: r for r in summaries}
             result |= {
                 "nodes": [
                     {"index": i, "pose": [float(v) for v in pose],
-                     "label_distribution": self._named(summary.node_labels[i])}
-                    for i, pose in enumerate(summary.best.poses())
+                     "label_distribution": by_id[regions.region[i]].label_distribution}
+                    for i, pose in enumerate(best.poses())
                 ],
-                "loop_closures": [list(edge) for edge in summary.best.loop_closures],
-                "regions": [asdict(r) | {"nodes": list(r.nodes)}
-                            for r in self._regions(summary)],
+                "loop_closures": [list(edge) for edge in best.loop_closures],
+                "regions": [asdict(r) | {"nodes": list(r.nodes)} for r in summaries],
                 "topologies": [{"places": list(key), "probability": p}
                                for key, p in mass.items()],
+                "moved_regions": {str(r): list(regions.where(r)) for r in sorted(regions.moved)},
             }
         result["effective_sample_size"] = float(1.0 / np.sum(weights**2))
         return result
@@ -259,15 +311,6 @@ class TopologicalMap:
 
     def _named(self, distribution: np.ndarray) -> dict[str, float]:
         return {label: float(p) for label, p in zip(self.labels, distribution, strict=True)}
-
-
-@dataclass(frozen=True)
-class _Posterior:
-    weights: np.ndarray
-    known: list[tuple[int, ...]]
-    best: Particle
-    node_labels: np.ndarray
-    """(n, K) P(label | node)."""
 
 
 def _checked_pose(pose: Sequence[float]) -> Pose:

@@ -26,7 +26,9 @@ from api.web.app import create_app
 from api.web.routers import maps as maps_router
 from api.web.routers import query as query_router
 from credal.classify import classify
+from credal.objects import ObjectEvidence
 from ontology.model import Ontology
+from tests.region_evidence import robust_evidence
 
 pytestmark = pytest.mark.anyio
 
@@ -105,7 +107,8 @@ async def service(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> AsyncItera
     app.state.services.close()
 
 
-def office(current: Ontology, objects: dict[str, int]) -> tuple[float, float]:
+def office(current: Ontology, objects: dict[str, int] | list[ObjectEvidence]
+           ) -> tuple[float, float]:
     """The oracle: the credal classifier called directly."""
     return classify(current, objects).intervals["Office"]
 
@@ -137,7 +140,8 @@ async def test_a_new_observation_invalidates_the_answer(service: Service) -> Non
     assert objects == {"Chair": 1, "Table": 1, "Monitor": 1, "Cabinet": 1}
     after = await service.query()
     assert service.answers.calls == 2
-    expected = office(ontology.default_ontology(), objects)
+    expected = office(ontology.default_ontology(),
+                      robust_evidence([{"Chair": 1, "Table": 1}, {"Monitor": 1, "Cabinet": 1}]))
     assert interval(after) == pytest.approx(expected, abs=1e-12)
     assert interval(after) != pytest.approx(interval(before), abs=1e-3)
     await service.query()
@@ -203,5 +207,6 @@ async def test_concurrent_misses_share_one_computation(service: Service) -> None
     answers = await asyncio.gather(*(service.query() for _ in range(8)))
     assert service.answers.calls == 2
     assert all(a == answers[0] for a in answers)
-    expected = office(ontology.default_ontology(), await service.region_objects())
+    expected = office(ontology.default_ontology(),
+                      robust_evidence([{"Chair": 1, "Table": 1}, {"Monitor": 1, "Cabinet": 1}]))
     assert interval(answers[0]) == pytest.approx(expected, abs=1e-12)

@@ -14,10 +14,12 @@ from tests.api_server import Server
 HALL = {"Sign": 1, "Extinguisher": 1, "Switchbox": 1, "Door": 1}
 OFFICE = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
 CLASSROOM = {"Chair": 4, "Table": 2, "Board": 1}
-#: A corridor walked along +x: hall, room, hall, room, hall, two stops each (five regions,
-#: as the hallway stops are decisive against the room stops); the robot turns round at
-#: the last stop, so every other region is "down the hall".
-STOPS = [HALL, HALL, OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL]
+#: A corridor walked along +x with rooms off it: hall, room, hall, room, ..., two stops
+#: each (the corridor one region, each room one, as the hallway stops are decisive
+#: against the room stops); the robot turns round at the last stop, so every room is
+#: "down the hall".
+STOPS = [HALL, HALL, OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL,
+         OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL]
 UNREADABLE = "this is is the office"
 
 

@@ -18,7 +18,8 @@ LABELS = ("Office", "Classroom", "Hallway", "Room")
 HALL = {"Sign": 1, "Extinguisher": 1}
 OFFICE = {"Chair": 2, "Monitor": 1}
 CLASSROOM = {"Chair": 4, "Board": 1}
-STOPS = [HALL, HALL, OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL]
+STOPS = [HALL, HALL, OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL,
+         OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL]
 
 
 def walk(topological_map: TopologicalMap, language: MapLanguage, stops: range) -> None:
@@ -34,12 +35,12 @@ def said() -> tuple[TopologicalMap, MapLanguage]:
     topological_map = TopologicalMap(LABELS, table_prior, seed=1,
                                      settings=FilterSettings(particles=4))
     language = MapLanguage(LABELS)
-    walk(topological_map, language, range(6))
-    language.describe(topological_map, "the kitchen is down the hall", 6)
+    walk(topological_map, language, range(10))
+    language.describe(topological_map, "the kitchen is down the hall", 10)
     first = language.ask(topological_map, 100.0)
     assert first is not None
     language.answer(topological_map, first.id, False)
-    walk(topological_map, language, range(6, len(STOPS)))
+    walk(topological_map, language, range(10, len(STOPS)))
     language.describe(topological_map, "this is the office", len(STOPS), source="observation")
     assert language.ask(topological_map, 500.0) is not None
     return topological_map, language

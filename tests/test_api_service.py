@@ -18,11 +18,13 @@ import numpy as np
 import pytest
 
 import ontology
+from api.sample import TOUR_PATH
 from credal.classify import classify
 from credal.labels import label_intervals, region_labels
 from credal.objects import ObjectEvidence
-from mapping.dirichlet import DEFAULT_STRENGTH, pseudo_counts
+from mapping.dirichlet import conditioned, interval_point, label_bounds
 from tests.api_server import Server
+from tests.region_evidence import robust_evidence
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +62,9 @@ def test_default_query_answers_from_the_sample_map(server: Server) -> None:
     answer = server.client.get("/query", params={"q": "P(Office|region 3)"}).json()
     regions = {r["id"]: r for r in server.client.get("/maps/sample/regions").json()}
     region = regions[3]
-    expected = oracle({k: v for k, v in region["objects"].items() if v > 0})["Office"]
+    stops = json.loads(TOUR_PATH.read_text())["observations"]
+    evidence = robust_evidence([stops[pose]["objects"] for pose in region["poses"]])
+    expected = label_intervals(ontology.default_ontology(), evidence).intervals["Office"]
     assert answer["map"] == "sample" and answer["region"] == 3
     assert (answer["lower"], answer["upper"]) == pytest.approx(expected, abs=1e-12)
     assert answer["posterior"] == pytest.approx(region["labels"]["Office"])
@@ -258,10 +262,15 @@ def test_detections_in_an_observation_are_counted(server: Server) -> None:
 
 
 def test_doubtful_detections_move_a_region_less_than_sure_ones(server: Server) -> None:
-    """Oracle: one stop makes one region in every particle, whose label distribution is
-    its IDM pseudo-counts (``mapping.dirichlet``) of the classifier's label intervals for
-    those detections, normalised."""
+    """Oracle: one stop makes one region, whose label distribution is the credal point p
+    of the classifier's label intervals for those detections times the stop's likelihood
+    p / p(nothing seen), normalised (docs/design.md §5.5-5.6)."""
     labels = tuple(region_labels(ontology.default_ontology()))
+
+    def point(objects: list[ObjectEvidence]) -> np.ndarray:
+        intervals = label_intervals(ontology.default_ontology(), objects).intervals
+        return interval_point(*conditioned(label_bounds(intervals, labels)))
+
     new_map(server, "hall-sure")
     new_map(server, "hall-doubtful")
     distributions = {}
@@ -276,8 +285,8 @@ def test_doubtful_detections_move_a_region_less_than_sure_ones(server: Server) -
         (region,) = server.client.get(f"/maps/{map_id}/regions").json()
         evidence = [ObjectEvidence(d["label"], likelihood) for d in detections]
         intervals = label_intervals(ontology.default_ontology(), evidence).intervals
-        alpha = np.maximum(pseudo_counts(intervals, labels), DEFAULT_STRENGTH / len(labels))
-        expected = dict(zip(labels, alpha / alpha.sum(), strict=True))
+        posterior = point(evidence) ** 2 / point([])
+        expected = dict(zip(labels, posterior / posterior.sum(), strict=True))
         assert region["labels"] == pytest.approx(expected, rel=1e-9)
         # the intervals shown, and a query of the region, read the same likelihoods
         assert set(region["intervals"]) == set(labels)

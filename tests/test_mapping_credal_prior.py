@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from credal.classify import classify
+from mapping.dirichlet import DEFAULT_STRENGTH, pseudo_counts
 from mapping.filter import FilterSettings
 from mapping.label_prior import LabelPrior
 from mapping.metrics import score_tour
+from mapping.sighting import Sighting
 from mapping.simulator import SimulationSettings, simulate_tour
 from ontology import default_ontology
 
@@ -33,12 +36,14 @@ def prior_of():
 def test_the_classifier_s_intervals_become_a_dirichlet_for_the_right_label(
     prior_of, objects, label
 ) -> None:
-    label_prior = LabelPrior(LABELS, prior_of)
-    alpha = label_prior.alpha(objects)
+    alpha = pseudo_counts(prior_of(objects), LABELS)
     assert LABELS[int(alpha.argmax())] == label
     # the classifier's upper bounds sum below one: conditioned, every lower bound 0 gives
     # mean width 1/K, so the total strength is s K
-    assert alpha.sum() == pytest.approx(label_prior.strength * len(LABELS))
+    assert alpha.sum() == pytest.approx(DEFAULT_STRENGTH * len(LABELS))
+    # and the map's credal point of the sighting is the Dirichlet's mean
+    point = LabelPrior(LABELS, prior_of).point(Sighting.of_counts(objects))
+    np.testing.assert_allclose(point, alpha / alpha.sum())
 
 
 def test_a_tour_with_the_real_classifier(prior_of) -> None:

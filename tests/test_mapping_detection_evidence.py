@@ -1,9 +1,8 @@
 """Detections with likelihoods as map input: a doubtful one moves a region's label less.
 
 Oracle: the credal classifier called directly (``credal.labels.label_intervals``) on the
-same ``ObjectEvidence``, turned into IDM pseudo-counts by ``mapping.dirichlet``; the
-region's credal part must be exactly those pseudo-counts (``LabelPrior.evidence`` clips
-at the prior share, so the oracle does too).
+same ``ObjectEvidence``: a stop's likelihood is its point relative to the empty place's,
+and a region's interval classifies its contents with every doubtful concept soft.
 """
 
 from __future__ import annotations
@@ -15,8 +14,11 @@ import pytest
 
 from credal.labels import label_intervals, region_labels
 from credal.objects import ObjectEvidence
-from mapping.dirichlet import DEFAULT_STRENGTH, pseudo_counts
+from mapping.dirichlet import conditioned, interval_point
+from mapping.evidence import StopEvidence
 from mapping.filter import FilterSettings
+from mapping.label_prior import LabelPrior
+from mapping.sighting import Sighting
 from mapping.snapshot import SnapshotError
 from mapping.topological_map import TopologicalMap
 from ontology import default_ontology
@@ -31,11 +33,15 @@ def prior_of(objects):
     return label_intervals(ONTOLOGY, objects).intervals
 
 
-def oracle_alpha(objects) -> np.ndarray:
-    """s/K + max(α(objects) - s/K, 0): what one region holding ``objects`` must have."""
-    base = DEFAULT_STRENGTH / len(LABELS)
-    alpha = pseudo_counts(label_intervals(ONTOLOGY, objects).intervals, LABELS)
-    return base + np.maximum(alpha - base, 0.0)
+def oracle_likelihood(objects) -> np.ndarray:
+    """The point of the classifier's answer relative to the empty place's, normalised."""
+    def point(query):
+        bounds = np.array([label_intervals(ONTOLOGY, query).intervals[k] for k in LABELS])
+        lower, upper = conditioned(bounds)
+        return interval_point(lower, upper)
+
+    ratio = point(objects) / point({})
+    return ratio / ratio.sum()
 
 
 def office(likelihood: tuple[float, float] | None) -> list[ObjectEvidence]:
@@ -51,22 +57,30 @@ def one_region_map(*stops) -> TopologicalMap:
     return topological_map
 
 
-def only_region(topological_map: TopologicalMap):
-    regions = [r for p in topological_map.particles for r in p.regions.values()]
-    assert len({r.id for r in regions}) == 1
-    return regions[0]
-
-
 def distance_from_uniform(distribution: dict[str, float]) -> float:
     return float(np.abs(np.array(list(distribution.values())) - 1 / len(LABELS)).sum())
 
 
-def test_a_region_s_credal_part_is_the_classification_of_its_detections() -> None:
-    detections = office(DOUBT)
-    region = only_region(one_region_map(detections))
-    np.testing.assert_allclose(region.alpha, oracle_alpha(detections), rtol=1e-12)
-    assert region.objects == {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
-    assert region.likelihoods["Chair"] == (DOUBT, DOUBT)
+def test_a_stop_is_read_with_its_detections_likelihoods() -> None:
+    prior = LabelPrior(LABELS, prior_of)
+    for likelihood in (None, DOUBT):
+        detections = office(likelihood)
+        evidence = StopEvidence.read(Sighting.of(detections), prior)
+        np.testing.assert_allclose(evidence.likelihood, oracle_likelihood(detections),
+                                   rtol=1e-12)
+
+
+def test_a_region_keeps_its_concepts_doubt_and_its_interval_classifies_it() -> None:
+    """Seen only doubtfully, a concept stays doubtful in the region's contents (its most
+    confident detection's bounds); seen surely once, it is sure."""
+    first = [ObjectEvidence("Chair"), ObjectEvidence("Monitor", DOUBT)]
+    second = [ObjectEvidence("Chair", DOUBT), ObjectEvidence("Chair", (1.5, 4.0)),
+              ObjectEvidence("Monitor", (1.1, 1.5))]
+    topological_map = one_region_map(first, second)
+    (region,) = topological_map.regions()
+    assert region.objects == {"Chair": 2, "Monitor": 1}
+    assert sorted((e.label, e.likelihood) for e in region.evidence) == [
+        ("Chair", None), ("Chair", None), ("Monitor", DOUBT)]
 
 
 @pytest.mark.parametrize(("names", "label"), [
@@ -86,24 +100,14 @@ def test_doubtful_detections_leave_the_label_closer_to_uniform_than_sure_ones(
     assert distances[0] > distances[1] > distances[2]
 
 
-def test_doubting_the_object_that_tells_an_office_from_a_classroom_leans_to_classroom(
-) -> None:
-    """Not every doubt flattens: the classifier reads a doubtful cabinet as maybe no
-    cabinet, and without one chairs and a table say classroom. The map follows it."""
+def test_a_doubtful_office_stays_an_office_closer_to_uniform() -> None:
+    """Doubt about every piece of an office's furniture weakens what it says without
+    turning it into a classroom: its likelihood, relative to the empty place, still
+    favours Office."""
     sure, doubtful = one_region_map(office(None)), one_region_map(office(DOUBT))
-    assert sure.regions()[0].label == "Office"
-    assert doubtful.regions()[0].label == "Classroom"
-
-
-def test_per_concept_the_stop_with_the_largest_count_is_kept_with_its_likelihoods() -> None:
-    first = [ObjectEvidence("Chair"), ObjectEvidence("Monitor", DOUBT)]
-    second = [ObjectEvidence("Chair", DOUBT), ObjectEvidence("Chair", (1.5, 4.0)),
-              ObjectEvidence("Monitor")]  # a tie on Monitor: the first stop's stays
-    region = only_region(one_region_map(first, second))
-    kept = [ObjectEvidence("Chair", DOUBT), ObjectEvidence("Chair", (1.5, 4.0)),
-            ObjectEvidence("Monitor", DOUBT)]
-    assert region.objects == {"Chair": 2, "Monitor": 1}
-    np.testing.assert_allclose(region.alpha, oracle_alpha(kept), rtol=1e-12)
+    assert sure.regions()[0].label == doubtful.regions()[0].label == "Office"
+    assert distance_from_uniform(doubtful.label_distribution(0)) < \
+        distance_from_uniform(sure.label_distribution(0))
 
 
 def test_sure_detections_are_exactly_their_counts() -> None:
@@ -125,12 +129,11 @@ def test_a_snapshot_keeps_the_likelihoods_and_continues_like_the_full_run() -> N
     assert restored.label_distribution(0) == full.label_distribution(0)
 
 
-def test_a_snapshot_with_likelihoods_that_do_not_match_its_counts_is_refused() -> None:
+def test_a_snapshot_whose_doubtful_sighting_does_not_count_as_its_frame_is_refused() -> None:
     data = one_region_map(office(DOUBT)).snapshot().decode()
-    broken = data.replace(f'"Chair":[[{DOUBT[0]},{DOUBT[1]}],[{DOUBT[0]},{DOUBT[1]}]]',
-                          f'"Chair":[[{DOUBT[0]},{DOUBT[1]}]]', 1)
+    broken = data.replace(f'["Chair",[{DOUBT[0]},{DOUBT[1]}]],', "", 1)
     assert broken != data
-    with pytest.raises(SnapshotError, match=r"particles\[0\].*likelihoods"):
+    with pytest.raises(SnapshotError, match="regions.*does not count as its frame"):
         TopologicalMap.restore(broken.encode(), LABELS, prior_of)
 
 

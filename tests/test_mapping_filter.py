@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from mapping.closure_validation import ImageMatchValidator, measurement_in_data
-from mapping.filter import FilterSettings, semantic_ratio
+from mapping.filter import FilterSettings
 from mapping.frame import Frame, RelativeMeasurement
 from mapping.metrics import score_map, true_topology
+from mapping.proposals import semantic_ratio
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
@@ -63,9 +64,9 @@ def test_posterior_queries_are_distributions(tour, mapped) -> None:
     assert mapped.map_topology() == next(iter(mapped.topology_mass()))
     regions = mapped.regions()
     assert sorted(n for r in regions for n in r.nodes) == list(range(len(tour.frames)))
-    with pytest.raises(KeyError, match="no region 999"):
+    with pytest.raises(ValueError, match="no region 999"):
         mapped.label_distribution(999)
-    with pytest.raises(IndexError, match="out of range"):
+    with pytest.raises(ValueError, match="out of range"):
         mapped.pose_label_distribution(len(tour.frames))
 
 
@@ -118,7 +119,7 @@ def test_measurement_in_data_looks_up_the_target() -> None:
 
 
 def test_semantic_ratio_by_hand() -> None:
-    region = np.array([6.0, 2.0, 2.0])  # Dirichlet mean (0.6, 0.2, 0.2)
+    region = np.array([0.6, 0.2, 0.2])  # the region's label distribution
     frequencies = np.array([0.5, 0.25, 0.25])
     # a node sure of label 0: 0.6 if it is that region, 0.5 if it is some other place
     assert semantic_ratio(np.array([1.0, 0.0, 0.0]), region, frequencies) == \

@@ -161,8 +161,7 @@ def test_the_shared_spatial_kernel_is_each_particles_own(mapped) -> None:
     node = mapped.node_count - 1
     candidates = np.arange(node - 1)
     for particle in mapped.particles:
-        loner = MapState(PoseSolver.replayed(particle.pose_updates),
-                         node_region=particle.node_region)  # a state of its own
+        loner = MapState(PoseSolver.replayed(particle.pose_updates))  # a state of its own
         np.testing.assert_array_equal(
             spatial_kernel(particle.state, node, candidates, normals),
             spatial_kernel(loner, node, candidates, normals))
@@ -199,7 +198,6 @@ def test_copies_keep_their_own_isam2(mapped) -> None:
         pose = copy.pose(node + step).compose(gtsam.Pose2(1.0, 0.0, 0.0))
         copy.state.extend(PoseUpdate(node + step, node + step + 1, (1.0, 0.0, 0.0), SIGMAS,
                                      (pose.x(), pose.y(), pose.theta())))
-        copy.node_region.append(copy.node_region[-1])
     assert copy.state.isam.getFactorsUnsafe().size() > factors
     assert original.state.isam.getFactorsUnsafe().size() == factors
     assert original.node_count == node + 1

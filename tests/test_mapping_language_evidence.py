@@ -1,5 +1,5 @@
-"""Language evidence on the map: Dirichlet α = credal part + language part, anchored to
-nodes so that it follows regions through particles and merges."""
+"""Language evidence on the map: the region's Dirichlet is its credal part plus the
+language's pseudo-counts, anchored to nodes so that it follows regions through merges."""
 
 from __future__ import annotations
 
@@ -8,57 +8,43 @@ import pytest
 
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
-from mapping.label_prior import LabelPrior
 from mapping.language import LabelEvidence
-from mapping.language_anchoring import AnchoredEvidence, apply_language
-from mapping.particle import Particle
-from mapping.regions import add_node, choose_region, join
+from mapping.language_anchoring import AnchoredEvidence, language_counts
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
 HALLWAY = {"Sign": 1, "Extinguisher": 1}
 OFFICE = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
-PRIOR = LabelPrior(LABELS, table_prior)
 STOPS = [HALLWAY, HALLWAY, OFFICE, OFFICE, HALLWAY]
 
 
 def walked(stops: list[dict[str, int]]) -> TopologicalMap:
-    """A straight walk, 3 m a stop, no loop closures: every particle has the same regions."""
+    """A straight walk, 10 m a stop, no loop closures."""
     topological_map = TopologicalMap(LABELS, table_prior, seed=1,
                                      settings=FilterSettings(particles=3))
     for i, objects in enumerate(stops):
-        topological_map.observe((3.0 * i, 0.0, 0.0), objects)
+        topological_map.observe((10.0 * i, 0.0, 0.0), objects)
     return topological_map
 
 
-def credal_alpha(stops: list[dict[str, int]]) -> np.ndarray:
-    """The oracle: the region's credal part, the IDM base plus the evidence of all the
-    region's objects (per concept the largest count seen at one stop)."""
-    objects: dict[str, int] = {}
-    for stop in stops:
-        for name, count in stop.items():
-            objects[name] = max(objects.get(name, 0), count)
-    return PRIOR.base + PRIOR.evidence(objects)
-
-
-def dirichlet_mean(alpha: np.ndarray) -> dict[str, float]:
-    return dict(zip(LABELS, alpha / alpha.sum(), strict=True))
+def vector(named: dict[str, float]) -> np.ndarray:
+    return np.array([named[label] for label in LABELS])
 
 
 def test_evidence_adds_its_pseudo_counts_to_the_region() -> None:
     topological_map = walked(STOPS)
     office = next(r for r in topological_map.regions() if r.nodes == (2, 3))
-    assert topological_map.label_distribution(office.id) == pytest.approx(
-        dirichlet_mean(credal_alpha(STOPS[2:4])))
+    hallway = next(r for r in topological_map.regions() if 0 in r.nodes)
+    credal = vector(topological_map.dirichlet(office.id))
+    untouched = topological_map.label_distribution(hallway.id)
     topological_map.set_language_evidence([LabelEvidence(office.id, "Classroom", 6.0),
                                            LabelEvidence(office.id, "Office", 1.5)])
-    expected = credal_alpha(STOPS[2:4]) + np.array([1.5, 6.0, 0.0, 0.0])
-    assert topological_map.label_distribution(office.id) == pytest.approx(
-        dirichlet_mean(expected))
-    hallway = next(r for r in topological_map.regions() if r.nodes == (0, 1))
-    assert topological_map.label_distribution(hallway.id) == pytest.approx(
-        dirichlet_mean(credal_alpha(STOPS[:2])))  # other regions untouched
+    expected = credal + np.array([1.5, 6.0, 0.0, 0.0])
+    np.testing.assert_allclose(vector(topological_map.dirichlet(office.id)), expected)
+    np.testing.assert_allclose(vector(topological_map.label_distribution(office.id)),
+                               expected / expected.sum())
+    assert topological_map.label_distribution(hallway.id) == pytest.approx(untouched)
 
 
 def test_replacing_evidence_undoes_the_old() -> None:
@@ -90,45 +76,35 @@ def test_bad_evidence_is_refused_and_changes_nothing(item, message) -> None:
     assert topological_map.language_evidence == language
 
 
-def test_evidence_follows_a_region_merge() -> None:
-    particle = Particle()
-    for objects in [HALLWAY, OFFICE, HALLWAY, HALLWAY]:
-        add_node(particle, choose_region(particle, objects, PRIOR, 3.0, 6.0), objects, PRIOR)
-    assert particle.node_region == [0, 1, 2, 2]
-    evidence = [AnchoredEvidence((2, 3), 2, 4.0), AnchoredEvidence((0,), 0, 1.0)]
-    apply_language(particle, evidence, len(LABELS))
-    credal = credal_alpha([HALLWAY, HALLWAY, HALLWAY])
-    join(particle, 0, 3, PRIOR)  # a loop closure: region 2 merges into region 0
-    assert particle.node_region == [0, 1, 0, 0] and 2 not in particle.regions
-    merged = particle.regions[0]
-    np.testing.assert_allclose(merged.language, [1.0, 0.0, 4.0, 0.0])
-    np.testing.assert_allclose(merged.label_distribution,
-                               (credal + merged.language) / (credal.sum() + 5.0))
-    assert particle.regions[1].language is None  # the office got nothing
-
-
 def test_evidence_split_between_regions_goes_by_anchor_nodes() -> None:
-    particle = Particle()
-    for objects in [HALLWAY, HALLWAY, OFFICE, OFFICE]:
-        add_node(particle, choose_region(particle, objects, PRIOR, 3.0, 6.0), objects, PRIOR)
-    # anchored to a region another particle drew as nodes 1..3: 1 of 3 nodes in region 0
-    apply_language(particle, [AnchoredEvidence((1, 2, 3), 1, 3.0)], len(LABELS))
-    np.testing.assert_allclose(particle.regions[0].language, [0.0, 1.0, 0.0, 0.0])
-    np.testing.assert_allclose(particle.regions[1].language, [0.0, 2.0, 0.0, 0.0])
+    """Anchored to nodes 1..3 while node 1 is in region 0 and nodes 2, 3 in region 1:
+    one third of the weight each node."""
+    counts = language_counts([0, 0, 1, 1], [AnchoredEvidence((1, 2, 3), 1, 3.0),
+                                            AnchoredEvidence((0,), 2, 1.0)], len(LABELS))
+    np.testing.assert_allclose(counts[0], [0.0, 1.0, 1.0, 0.0])
+    np.testing.assert_allclose(counts[1], [0.0, 2.0, 0.0, 0.0])
 
 
-def test_evidence_on_the_map_moves_with_a_loop_closure() -> None:
-    """Hallway, office, hallway, then a stop measured to be back at stop 1: the particles
-    that accept the closure merge the hallways and carry the evidence into the merger."""
-    topological_map = walked([HALLWAY, HALLWAY, OFFICE, HALLWAY])
-    later = next(r for r in topological_map.regions() if r.nodes == (3,))
+def test_evidence_follows_its_nodes_into_the_region_that_holds_them_later() -> None:
+    """Hallway, office, then hallway stops, the language naming the later corridor; later
+    stops (one measured back at stop 1) move and merge regions: the evidence stays with
+    its nodes, all of its weight, and only the language part changes."""
+    topological_map = walked([HALLWAY, HALLWAY, OFFICE, HALLWAY, HALLWAY])
+    later = topological_map.region_of_pose(4)
     topological_map.set_language_evidence([LabelEvidence(later.id, "Hallway", 3.0)])
-    topological_map.observe((3.0, 0.0, 0.0), HALLWAY,
-                            [RelativeMeasurement(1, (0.0, 0.0, 0.0), (0.1, 0.1, 0.05))])
-    merged = [p for p in topological_map.particles if p.node_region[1] == p.node_region[3]]
-    assert merged  # the measurement is exact: the closure is taken
-    for particle in topological_map.particles:
-        region = particle.region_of(3)
-        assert region.language is not None and region.language[2] == pytest.approx(3.0)
-        assert sum(r.language.sum() for r in particle.regions.values()
-                   if r.language is not None) == pytest.approx(3.0)
+    for k in range(4):
+        topological_map.observe((10.0 * (5 + k), 0.0, 0.0), HALLWAY,
+                                [RelativeMeasurement(1, (0.0, 0.0, 0.0), (0.1, 0.1, 0.05))]
+                                if k == 0 else None)
+    regions = topological_map.region_map
+    anchor = topological_map.language_evidence[0].nodes
+    share = {r: sum(regions.region[n] == r for n in anchor) / len(anchor) for r in regions.ids}
+    with_language = {r: regions.dirichlet(r) for r in regions.ids}
+    for region in regions.ids:
+        language = regions.language(region)
+        assert (0.0 if language is None else language[2]) == pytest.approx(3.0 * share[region])
+    topological_map.set_language_evidence([])
+    for region in regions.ids:
+        added = with_language[region] - regions.dirichlet(region)
+        np.testing.assert_allclose(added, [0.0, 0.0, 3.0 * share[region], 0.0], atol=1e-12)
+    assert sum(share.values()) == pytest.approx(1.0)

@@ -36,15 +36,6 @@ def test_a_copy_is_independent_of_its_original() -> None:
     assert len(copy.pose_updates) == 4 and len(original.pose_updates) == 3
 
 
-def test_copy_of_a_copy_does_not_share_regions() -> None:
-    original = chain(2)
-    original.new_region(np.ones(3))
-    copy = original.copy()
-    copy.regions[0].nodes.append(7)
-    copy.regions[0].alpha[0] = 9.0
-    assert original.regions[0].nodes == [] and original.regions[0].alpha[0] == 1.0
-
-
 def test_topology_is_the_partition_the_closures_induce() -> None:
     particle = chain(7)
     particle.state.loop_closures = [(1, 3), (3, 6), (0, 5)]

@@ -14,7 +14,8 @@ from mapping.filter import FilterSettings
 from mapping.label_prior import LabelPrior
 from mapping.metrics import score_tour, true_topology
 from mapping.particle import MapState
-from mapping.proposals import Proposal, label_frequencies, proposal_distribution, spatial_kernel
+from mapping.proposals import Proposal, SemanticRatios, proposal_distribution, spatial_kernel
+from mapping.sighting import Sighting
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
@@ -29,32 +30,36 @@ TWO_PROPOSALS = FilterSettings(particles=20, proposals=2)
 @pytest.fixture(scope="module")
 def office_map() -> tuple[TopologicalMap, np.ndarray]:
     """Hallway stops, an office, hallway again: a map with regions of both kinds, and
-    the credal point of one more office stop."""
+    the likelihood of one more office stop."""
     labels = ("Office", "Classroom", "Hallway", "Room")
     topological_map = TopologicalMap(labels, table_prior, settings=FilterSettings(particles=1))
     hallway, office = {"Sign": 1, "Extinguisher": 1}, {"Chair": 2, "Monitor": 2, "Cabinet": 1}
     for x, objects in enumerate([hallway, hallway, office, office, hallway, hallway]):
         topological_map.observe((3.0 * x, 0.0, 0.0), objects)
-    return topological_map, LabelPrior(labels, table_prior).point(office)
+    return topological_map, LabelPrior(labels, table_prior).likelihood(
+        Sighting.of_counts(office))
 
 
 def test_the_proposal_by_hand(office_map) -> None:
-    topological_map, labels = office_map
+    topological_map, likelihood = office_map
     state: MapState = topological_map.particles[0].state
     new_node = state.node_count - 1
     candidates = np.arange(new_node - 1)
     normals = np.random.default_rng(0).standard_normal((64, 2))
     kernel = spatial_kernel(state, new_node, candidates, normals)
     # the map's label frequencies, node by node, one pseudo-node per label
-    means = [state.region_of(j).dirichlet / state.region_of(j).dirichlet.sum()
+    means = [np.array(list(topological_map.pose_label_distribution(j).values()))
              for j in range(state.node_count)]
-    frequencies = (np.sum(means, axis=0) + 1.0) / (state.node_count + len(labels))
-    assert label_frequencies(state) == pytest.approx(frequencies)
-    ratio = np.array([labels @ means[j] / (labels @ frequencies) for j in candidates])
+    frequencies = (np.sum(means, axis=0) + 1.0) / (state.node_count + len(likelihood))
+    semantic_ratios = SemanticRatios(topological_map.region_map, likelihood)
+    assert semantic_ratios.frequencies == pytest.approx(frequencies)
+    ratio = np.array([likelihood @ means[j] / (likelihood @ frequencies) for j in candidates])
+    assert semantic_ratios.of_node[candidates] == pytest.approx(ratio)
     spatial = kernel / kernel.sum()
     semantic = kernel * ratio / (kernel * ratio).sum()
 
     beta = 0.3
+    labels = semantic_ratios
     proposal = proposal_distribution(state, new_node, labels, candidates, normals, beta)
     assert proposal == pytest.approx((1 - beta) * spatial + beta * semantic)
     assert proposal.sum() == pytest.approx(1.0)
@@ -96,17 +101,17 @@ def test_proposals_hit_true_revisits_more_often_than_spatial_ones(monkeypatch) -
 def test_the_full_filter_is_not_worse_than_the_baseline_on_a_drifting_tour() -> None:
     """Tour 3 under strong drift with two proposals a step: a proposal whose semantic
     part chooses regions anywhere on the map loses the true topology with every filter
-    seed here, while the spatial baseline keeps it with two of three."""
+    seed here, while the spatial baseline keeps it (most of the mass on it) with two of
+    three. The full filter must keep it with as many seeds."""
     tour = simulate_tour(3, DRIFT)
 
-    def mean_mass(settings: FilterSettings) -> float:
-        return fmean(score_tour(tour.frames, tour.labels, table_prior, settings,
-                                seed=seed).mass_on_true_topology for seed in (0, 1, 2))
+    def kept(settings: FilterSettings) -> int:
+        return sum(score_tour(tour.frames, tour.labels, table_prior, settings,
+                              seed=seed).mass_on_true_topology > 0.5 for seed in (0, 1, 2))
 
-    full = mean_mass(TWO_PROPOSALS)
-    baseline = mean_mass(replace(TWO_PROPOSALS, semantic_weight=0.0))
-    assert baseline > 0.5  # the loops can be found from the poses alone
-    assert full >= baseline - 1e-9
+    baseline = kept(replace(TWO_PROPOSALS, semantic_weight=0.0))
+    assert baseline >= 2  # the loops can be found from the poses alone
+    assert kept(TWO_PROPOSALS) >= baseline
 
 
 @pytest.mark.parametrize("seed", range(6))

@@ -12,13 +12,13 @@ from hypothesis import strategies as st
 
 from mapping.frame import Frame, FrameTruth, RelativeMeasurement
 from mapping.metrics import true_topology
+from mapping.posterior import UNKNOWN
+from mapping.posterior import most_probable_label as predicted_label
 from mapping.region_metrics import (
-    UNKNOWN,
     PairCounts,
     accuracy_by_label,
     adjusted_rand_index,
     contingency,
-    predicted_label,
     reachable_topology,
     same_place_pairs,
     score_regions,
@@ -103,7 +103,7 @@ def test_accuracy_by_label_and_the_unknown_label() -> None:
                                ["Office", "Office", "Classroom", "Hallway"])
     assert counts == {"Office": (1, 2), "Classroom": (0, 1), "Hallway": (0, 1)}
     assert predicted_label({"Office": 1 / 3, "Classroom": 1 / 3, "Hallway": 1 / 3}) == UNKNOWN
-    assert predicted_label({"Office": 0.4, "Classroom": 0.2, "Hallway": 0.4}) == "Office"
+    assert predicted_label({"Office": 0.4, "Classroom": 0.2, "Hallway": 0.4}) == UNKNOWN  # a tie
     assert predicted_label({"Office": 0.1, "Classroom": 0.2, "Hallway": 0.7}) == "Hallway"
 
 

@@ -1,120 +1,128 @@
-"""Region segmentation: label continuity, blips, and merging when a loop closure joins."""
+"""The map's regions: rooms left back into their corridor, merges on closure mass, and
+region ids that are kept or say where they went."""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 
+from mapping.evidence import StopEvidence
 from mapping.filter import FilterSettings
-from mapping.frame import RelativeMeasurement
 from mapping.label_prior import LabelPrior
-from mapping.particle import Particle
-from mapping.regions import DECISIVE_ODDS, add_node, choose_region, join, region_label
+from mapping.regions import (
+    RegionChange,
+    Regions,
+    argues_against,
+    can_be_one_area,
+    decided,
+)
+from mapping.segmentation import Step
+from mapping.sighting import Sighting
+from mapping.simulation import simulate
 from mapping.table_prior import table_prior
-from mapping.topological_map import TopologicalMap
+from mapping.topological_map import RegionGone, TopologicalMap
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
+PRIOR = LabelPrior(LABELS, table_prior)
 HALLWAY = {"Sign": 1, "Extinguisher": 1}
 OFFICE = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
-PRIOR = LabelPrior(LABELS, table_prior)
 
 
-def segmented(stops: list[dict[str, int]]) -> Particle:
-    """A particle whose nodes were put in regions one after another, 3 m apart."""
-
-    particle = Particle()
-    for objects in stops:
-        region = choose_region(particle, objects, PRIOR, 3.0, 6.0)
-        add_node(particle, region, objects, PRIOR)
-    return particle
-
-
-def test_a_decisive_change_of_label_starts_a_region_and_ambiguity_continues() -> None:
-    particle = segmented([HALLWAY, {}, {"Door": 1}, OFFICE, {"Door": 1}, HALLWAY])
-    assert particle.node_region == [0, 0, 0, 1, 1, 2]
-    assert LABELS[region_label(particle.regions[0])] == "Hallway"
-    assert LABELS[region_label(particle.regions[1])] == "Office"
+def regions_of(stops: list[dict[str, int]], positions: list[tuple[float, float]] | None = None,
+               closures: dict[int, dict[int, float]] | None = None) -> Regions:
+    """The regions of stops 10 m apart (or at ``positions``), with closure mass."""
+    regions = Regions(PRIOR)
+    for k, objects in enumerate(stops):
+        x, y = positions[k] if positions else (10.0 * k, 0.0)
+        regions.observe(StopEvidence.read(Sighting.of_counts(objects), PRIOR), (x, y, 0.0),
+                        (closures or {}).get(k, {}))
+    return regions
 
 
-def test_a_one_stop_blip_does_not_split_the_area() -> None:
-    # a spurious chair in a hallway: undecided one-stop region, then back to the hallway
-    particle = segmented([HALLWAY, HALLWAY, {"Chair": 1}, HALLWAY, HALLWAY])
-    assert particle.node_region == [0, 0, 1, 0, 0]
-    assert particle.regions[0].nodes == [0, 1, 3, 4]
+def test_a_room_is_left_back_into_its_corridor_region() -> None:
+    regions = regions_of([HALLWAY, HALLWAY, OFFICE, OFFICE, HALLWAY, HALLWAY])
+    assert regions.region == [0, 0, 1, 1, 0, 0]
+    assert regions.nodes(0) == [0, 1, 4, 5] and regions.ids == [0, 1]
+    assert LABELS[decided(regions.label_distribution(0))] == "Hallway"
+    assert LABELS[decided(regions.label_distribution(1))] == "Office"
 
 
-def test_region_dirichlet_is_the_credal_prior_of_all_its_objects() -> None:
-    # one place: a chair seen at one stop and a monitor at the next are both in it, and
-    # seeing the chair again adds nothing
-    particle = Particle()
-    region = particle.new_region(PRIOR.base)
-    for objects in [{"Chair": 1}, {"Monitor": 1}, {}, {"Chair": 1}]:
-        add_node(particle, region, objects, PRIOR)
-    expected = PRIOR.base + PRIOR.evidence({"Chair": 1, "Monitor": 1})
-    np.testing.assert_allclose(region.alpha, expected)
-    assert not np.allclose(expected, PRIOR.base + PRIOR.evidence({"Chair": 1}))
+def test_the_stop_back_at_the_door_returns_to_the_corridor_by_its_place() -> None:
+    """Leaving a room, a stop that sees only a door is at the place the room was entered
+    from: odometry puts it there, and the corridor region takes it."""
+    stops = [HALLWAY, {"Door": 1}, {"Door": 1, **OFFICE}, OFFICE, {"Door": 1}, HALLWAY]
+    positions = [(0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (3.0, 5.5), (3.1, 0.2), (6.0, 0.0)]
+    regions = regions_of(stops, positions)
+    assert regions.region[4] == regions.region[1] == regions.region[0]
+    assert regions.region[2] == regions.region[3] != regions.region[0]
 
 
-def test_closure_merges_two_regions_of_the_same_kind_into_the_older() -> None:
-    particle = segmented([HALLWAY, OFFICE, HALLWAY, HALLWAY])
-    assert particle.node_region == [0, 1, 2, 2]
-    join(particle, 0, 3, PRIOR)
-    assert particle.node_region == [0, 1, 0, 0]
-    assert sorted(particle.regions) == [0, 1]
-    assert particle.regions[0].nodes == [0, 2, 3]
-    np.testing.assert_allclose(particle.regions[0].alpha, PRIOR.base + PRIOR.evidence(HALLWAY))
+def test_a_fixed_stop_s_closures_merge_regions_of_one_kind_into_the_older() -> None:
+    """An office, a corridor, the office again, then a corridor the path cannot tell is
+    the first (region 2); a stop closed to both corridors merges them once it is fixed."""
+    stops = [OFFICE, OFFICE, HALLWAY, HALLWAY, OFFICE, OFFICE, *[HALLWAY] * 6]
+    regions = regions_of(stops, closures={8: {2: 1.0, 6: 1.0}})
+    assert regions.region == [0, 0, 1, 1, 0, 0, 1, 1, 1, 1, 1, 1]
+    assert regions.moved == {2: (1,)}
+    assert regions.changes == [RegionChange(12, 2, (1,), True)]
+    assert regions.where(2) == (1,) and regions.where(1) == (1,)
+    with pytest.raises(ValueError, match="no region 7"):
+        regions.where(7)
 
 
-def test_closure_between_decided_different_labels_keeps_regions_apart() -> None:
-    particle = segmented([HALLWAY, OFFICE, OFFICE])
-    join(particle, 0, 2, PRIOR)
-    assert particle.node_region == [0, 1, 1]
-    assert sorted(particle.regions) == [0, 1]
+def test_a_closure_does_not_merge_regions_of_different_kinds() -> None:
+    stops = [*[HALLWAY] * 3, *[OFFICE] * 3, *[HALLWAY] * 4]
+    # stop 5 (office) closed to stop 1 (corridor) with little mass: no pull, no merge
+    regions = regions_of(stops, closures={5: {1: 0.6}})
+    assert sorted(set(regions.region)) == [0, 1]
+    assert regions.moved == {}
 
 
-def test_loop_closure_in_the_filter_merges_the_regions() -> None:
-    """Hallway -> office -> back to the same hallway stop, with a measured closure."""
-    topological_map = TopologicalMap(LABELS, table_prior, seed=0,
-                                     settings=FilterSettings(particles=3))
-    topological_map.observe((0.0, 0.0, 0.0), HALLWAY)
-    topological_map.observe((0.0, 3.0, math.pi / 2), OFFICE)
-    topological_map.observe((0.0, 0.0, -math.pi / 2), HALLWAY)
-    before = topological_map.regions()
-    info = topological_map.observe(
-        (3.0, 0.0, 0.0), HALLWAY)  # walks on: still the new hallway region, no closure
-    assert info.closure_probability == {}
-    assert len(before) == 3
-    topological_map.observe(
-        (0.0, 0.0, math.pi), HALLWAY,
-        [RelativeMeasurement(0, (0.0, 0.0, math.pi), (0.1, 0.1, 0.05))])
-    assert [r.nodes for r in topological_map.regions()] == [(0, 2, 3, 4), (1,)]
-    assert topological_map.topology_mass() == {(0, 1, 2, 3, 0): pytest.approx(1.0)}
-    office = topological_map.label_distribution(1)
-    assert max(office, key=office.__getitem__) == "Office"
+def test_window_ids_are_kept_and_dissolved_regions_say_where_they_went() -> None:
+    """The bookkeeping of a revision, with the decoder's steps written by hand: a region
+    the window made keeps its id when a revision keeps its first stop, and one whose
+    stops all moved records where to."""
+    regions = regions_of([HALLWAY, HALLWAY, HALLWAY])
+    assert regions.region == [0, 0, 0]
+    regions.observe(StopEvidence.read(Sighting.of_counts(OFFICE), PRIOR), (30.0, 0.0, 0.0), {})
+    assert regions.region == [0, 0, 0, 1]
+    window = regions._fixed
+    # a revision that moves the office stop into a new region of the path (-1): it is
+    # the region the stop was in, so the id stays
+    regions._apply(window, [Step(0, (0,)), Step(0, (0,)), Step(-1, (0, -1))][-(4 - window):], 4)
+    assert regions.region == [0, 0, 0, 1] and regions.changes == []
+    # a revision that puts it back into the corridor: region 1 is gone, into region 0
+    regions._apply(window, [Step(0, (0,))] * (4 - window), 5)
+    assert regions.region == [0, 0, 0, 0]
+    assert regions.moved == {1: (0,)} and regions.where(1) == (0,)
+    assert regions.changes == [RegionChange(5, 1, (0,), True)]
+    # the next new region gets a fresh id, never the gone one
+    regions._apply(window, [*[Step(0, (0,))] * (3 - window), Step(-1, (0, -1))], 6)
+    assert regions.region == [0, 0, 0, 2]
+    assert regions.changes[-1] == RegionChange(6, 0, (2,), False)  # 0 kept its id, split
 
 
-def test_the_likelihood_ratio_splits_a_hallway_from_an_office_and_not_a_door() -> None:
-    """With the credal classifier: a hallway stop (sign, extinguisher) after an office
-    starts a region, a lone door after it does not. Oracle: Λ = max a / (a · m) from
-    the classifier's points, m the office region's Dirichlet mean α(office) / Σ α."""
-    from credal.labels import label_intervals, region_labels
-    from ontology import default_ontology
+def test_on_a_tour_every_gone_region_answers_where_its_stops_are() -> None:
+    tour = simulate("twin_corridors", 1)
+    topological_map = TopologicalMap(tour.labels, table_prior, seed=0,
+                                     settings=FilterSettings(particles=4))
+    for frame in tour.frames:
+        topological_map.observe_frame(frame)
+    current = {r.id for r in topological_map.regions()}
+    changes = topological_map.region_changes()
+    gone = {c.region for c in changes if c.gone}
+    assert gone and not gone & current
+    for region in gone:
+        with pytest.raises(RegionGone) as raised:
+            topological_map.region(region)
+        assert raised.value.into and set(raised.value.into) <= current
+    assert all(c.into and c.observations <= len(tour.frames) for c in changes)
+    assert topological_map.region_changes(since=len(tour.frames)) == []
 
-    ontology = default_ontology()
-    labels = tuple(region_labels(ontology))
-    prior = LabelPrior(labels, lambda objects: label_intervals(ontology, objects).intervals)
-    office = {"Chair": 2, "Table": 1, "Monitor": 2, "Cabinet": 1, "Door": 1}
-    hallway, lone_door = {"Sign": 1, "Extinguisher": 1}, {"Door": 1}
-    office_alpha, hallway_alpha = (prior.base + prior.evidence(o) for o in (office, hallway))
-    a = prior.point(hallway)
-    assert float(a.max() / a.dot(office_alpha / office_alpha.sum())) >= DECISIVE_ODDS
-    hallway_mean = hallway_alpha / hallway_alpha.sum()
-    door = prior.point(lone_door)
-    assert float(door.max() / door.dot(hallway_mean)) < DECISIVE_ODDS
-    particle = Particle()
-    for objects in (office, office, hallway, lone_door, hallway):
-        region = choose_region(particle, objects, prior, 3.0, 6.0)
-        add_node(particle, region, objects, prior)
-    assert particle.node_region == [0, 0, 1, 1, 1]
+
+def test_one_area_tests_by_hand() -> None:
+    hallway, office = np.array([0.05, 0.05, 0.9, 0.0]), np.array([0.8, 0.1, 0.05, 0.05])
+    assert argues_against(office, hallway) and not can_be_one_area(office, hallway)
+    assert can_be_one_area(np.full(4, 0.25), office)
+    assert decided(np.array([0.5, 0.3, 0.1, 0.1])) is None
+    assert decided(office) == 0

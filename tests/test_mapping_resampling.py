@@ -70,10 +70,11 @@ def test_filter_resamples_exactly_when_the_rule_says(log_weights: list[float],
     particle_filter = ParticleFilter(
         LabelPrior(("Office", "Hallway"), table_prior), FilterSettings(particles=4), seed=1)
     particle_filter.step(still_frame(0))
+    mark: dict[int, int] = {}  # a state of its own per particle, marked by its id
     for tag, (particle, log_weight) in enumerate(zip(particle_filter.particles, log_weights,
                                                      strict=True)):
-        marked = particle.copy()  # a state of its own, with a mark that copies carry along
-        marked.state.next_region_id = 100 + tag
+        marked = particle.copy()
+        mark[id(marked.state)] = 100 + tag
         marked.log_weight = log_weight
         particle_filter.particles[tag] = marked
     info = particle_filter.step(still_frame(1))
@@ -82,7 +83,7 @@ def test_filter_resamples_exactly_when_the_rule_says(log_weights: list[float],
         assert info.effective_sample_size == pytest.approx(1 / (0.49 + 0.03))
         assert [p.log_weight for p in particle_filter.particles] == [0.0] * 4
         # systematic: the 0.7 particle gets floor or ceil of 4 * 0.7 = 2.8 copies
-        tags = [p.next_region_id for p in particle_filter.particles]
+        tags = [mark[id(p.state)] for p in particle_filter.particles]
         assert tags.count(100) in (2, 3)
         # copies share their parent's state (copy-on-write): one state per parent
         assert len({id(p.state) for p in particle_filter.particles}) == len(set(tags))

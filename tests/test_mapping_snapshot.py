@@ -70,7 +70,7 @@ def _tampered(data: bytes, change) -> bytes:
 @pytest.mark.parametrize(("change", "message"), [
     (lambda d: d.update(version=VERSION + 1), "version"),
     (lambda d: d.update(format="something else"), "format"),
-    (lambda d: d["particles"][2]["node_region"].append(0), r"particles\[2\]"),
+    (lambda d: d["particles"][2].update(log_weight="heavy"), r"particles\[2\]"),
     (lambda d: d["particles"][0]["pose_updates"][3].update(first=10_000), r"particles\[0\]"),
     (lambda d: d["particles"][1]["pose_updates"][4].update(initial=None), r"particles\[1\]"),
     (lambda d: d["frames"][4].update(odometry=[0.0, "x", 1.0]), r"frames\[4\]"),
@@ -134,11 +134,11 @@ def test_the_priors_answers_travel_with_the_snapshot(tour, halfway) -> None:
     assert restored.snapshot() == full.snapshot()
 
 
-def test_a_version_1_snapshot_still_restores(tour, halfway) -> None:
-    document = json.loads(halfway[0].snapshot())
-    document["version"] = 1
-    for particle in document["particles"]:  # version 1 holds marginals, ignored
-        particle["covariances"] = [[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]]
-    restored = TopologicalMap.restore(json.dumps(document).encode(), tour.labels, table_prior)
-    assert restored.to_json() == halfway[0].to_json()
-    assert json.loads(restored.snapshot())["version"] == VERSION == 2
+def test_snapshots_of_the_earlier_region_model_are_refused(tour, halfway) -> None:
+    """Versions 1 and 2 hold per-particle regions, not the segmentation's state: refused
+    with a SnapshotError, on which the service replays the map's log."""
+    for version in (1, 2):
+        document = json.loads(halfway[0].snapshot())
+        document["version"] = version
+        with pytest.raises(SnapshotError, match="rebuild the map"):
+            TopologicalMap.restore(json.dumps(document).encode(), tour.labels, table_prior)

@@ -12,6 +12,7 @@ import numpy as np
 
 from mapping import metrics
 from mapping.frame import Frame
+from mapping.posterior import most_probable_label
 from mapping.topological_map import TopologicalMap
 
 
@@ -21,8 +22,8 @@ def accuracy(topological_map: TopologicalMap, frames: Sequence[Frame]) -> dict[s
     truths = [f.truth for f in frames if f.truth is not None]
     if not frames or len(truths) != len(frames):
         return None
-    predicted = [max(d, key=d.__getitem__) for d in
-                 (topological_map.pose_label_distribution(i) for i in range(len(frames)))]
+    predicted = [most_probable_label(topological_map.pose_label_distribution(i))
+                 for i in range(len(frames))]
     scores = {
         "label_accuracy": metrics.label_accuracy(predicted, [t.label for t in truths]),
         "segmentation_jaccard": metrics.region_jaccard(

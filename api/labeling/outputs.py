@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from api.labeling.source import Skipped
+from mapping.posterior import most_probable_label
 
 LABELS_CSV = "labels.csv"
 SKIPPED_CSV = "skipped.csv"
@@ -56,7 +57,7 @@ def write_labels(path: Path, rows: Sequence[LabelRow], concepts: Sequence[str],
             bounds = [number(v) for c in concepts for v in row.intervals[c]]
             means = [number(row.label_mean[label]) for label in labels]
             area = "" if row.area is None else str(row.area)
-            label = max(labels, key=row.label_mean.__getitem__)
+            label = most_probable_label(row.label_mean)
             writer.writerow([row.frame, number(row.time), area, row.region, label, *bounds,
                              *means])
 

@@ -31,7 +31,7 @@ from credal.labels import label_intervals, region_labels
 from mapping.dirichlet import interval_point
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
-from mapping.label_prior import Objects
+from mapping.sighting import Objects
 from mapping.topological_map import TopologicalMap
 from ontology.model import Ontology
 from perception.continuity import Area, areas

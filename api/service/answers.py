@@ -89,7 +89,7 @@ def answer(query: Query, services: Services) -> Computed[Answer]:
             else:
                 pose = condition.pose
                 summary = live.region_of_pose(pose)
-                distribution = live.ready().pose_label_distribution(pose)
+                distribution = summary.label_distribution
         region = summary.id
         objects = summary.evidence
         if isinstance(query.concept, ConceptName):

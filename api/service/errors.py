@@ -24,6 +24,11 @@ class ApiError(ServiceError):
         self.message = message
         self.details = list(details or [])
 
+    @property
+    def extra(self) -> dict[str, object]:
+        """Fields the body carries besides ``error`` and ``details``."""
+        return {}
+
 
 class BadRequest(ApiError):
     status = 400
@@ -43,6 +48,21 @@ class NotFound(ApiError):
 
 class Conflict(ApiError):
     status = 409
+
+
+class Gone(ApiError):
+    """A region id that no longer has poses: ``moved_to`` names the regions that hold
+    them now, so a client can ask again there."""
+
+    status = 410
+
+    def __init__(self, message: str, moved_to: list[int]) -> None:
+        super().__init__(message)
+        self.moved_to = list(moved_to)
+
+    @property
+    def extra(self) -> dict[str, object]:
+        return {"moved_to": self.moved_to}
 
 
 class PayloadTooLarge(ApiError):

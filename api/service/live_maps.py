@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from api.service.classifier import Classifier
-from api.service.errors import ApiError, BadRequest, Conflict, NotFound
+from api.service.errors import ApiError, BadRequest, Conflict, Gone, NotFound
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import LanguageStateError, MapLanguage, check_readable
 from api.service.observations import map_objects_of
@@ -29,12 +29,15 @@ from api.service.settings import Settings
 from api.service.store import LanguageEvent, MapRecord, MapSnapshot, Store, StoredObservation
 from api.service.tokens import digest, new_token
 from credal.labels import region_labels
+from mapping.errors import MapInputError
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
-from mapping.label_prior import Objects, PriorSource
+from mapping.label_prior import PriorSource
 from mapping.language import Question
+from mapping.regions import RegionChange
+from mapping.sighting import Objects
 from mapping.snapshot import SnapshotError
-from mapping.topological_map import RegionSummary, TopologicalMap
+from mapping.topological_map import RegionGone, RegionSummary, TopologicalMap
 from ontology.errors import InputError, InternalError
 
 log = logging.getLogger("credalmap.maps")
@@ -65,20 +68,23 @@ class LiveMap:
         return self.language
 
     def region(self, region_id: int) -> RegionSummary:
-        summaries = self.ready().regions()
-        for summary in summaries:
-            if summary.id == region_id:
-                return summary
-        known = [r.id for r in summaries]
-        raise NotFound(f"map {self.record.id!r} has no region {region_id}; regions: {known}")
+        """Region ``region_id``; ``Gone`` (410, naming where its poses went) when it has no
+        poses any more, ``NotFound`` when the map never had it."""
+        topological_map = self.ready()
+        try:
+            return topological_map.region(region_id)
+        except RegionGone as gone:
+            raise Gone(f"map {self.record.id!r}: {gone}", list(gone.into)) from gone
+        except MapInputError as error:
+            known = [r.id for r in topological_map.regions()]
+            raise NotFound(f"map {self.record.id!r} has no region {region_id}; regions: "
+                           f"{known}") from error
 
     def region_of_pose(self, pose: int) -> RegionSummary:
-        for summary in self.ready().regions():
-            if pose in summary.nodes:
-                return summary
-        raise NotFound(
-            f"map {self.record.id!r} has no pose {pose}; poses: 0..{self.observations - 1}"
-        )
+        if not 0 <= pose < self.observations:
+            raise NotFound(f"map {self.record.id!r} has no pose {pose}; poses: "
+                           f"0..{self.observations - 1}")
+        return self.ready().region_of_pose(pose)
 
 
 @dataclass(frozen=True)
@@ -176,8 +182,14 @@ class MapRegistry:
                 checkpoint = state_digest(live)
                 self._store.put_checkpoint(map_id, seq, checkpoint)
                 self._put_snapshot(live, version, checkpoint)
-            region = next((r.id for r in live.ready().regions() if seq in r.nodes), None)
+            region = live.ready().region_of_pose(seq).id
         return Accepted(seq, seq + 1, region)
+
+    def region_changes(self, map_id: str, since: int) -> list[RegionChange]:
+        """The regions that lost poses at the observations after the first ``since``."""
+        live = self.get(map_id)
+        with live.lock:
+            return live.ready().region_changes(since)
 
     # -- language --------------------------------------------------------------------
     def describe(self, map_id: str, text: str) -> None:

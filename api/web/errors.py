@@ -32,6 +32,8 @@ def errors(*statuses: int) -> dict[int | str, dict[str, Any]]:
 
 WRITE_ERRORS = errors(401, 403, 413, 422)
 READ_ERRORS = errors(401, 403, 404, 422)
+REGION_ERRORS = errors(410)
+"""Reads that name a region: 410 when the region has no poses any more (``moved_to``)."""
 
 
 ERROR_ID_BYTES = 6
@@ -39,7 +41,7 @@ ERROR_ID_BYTES = 6
 
 
 def _error(status: int, message: str, details: list[str] | None = None,
-           **extra: str) -> JSONResponse:
+           **extra: object) -> JSONResponse:
     return JSONResponse({"error": message, "details": details or [], **extra},
                         status_code=status)
 
@@ -47,7 +49,7 @@ def _error(status: int, message: str, details: list[str] | None = None,
 def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(ApiError)
     async def api_error(_: Request, error: ApiError) -> JSONResponse:
-        return _error(error.status, error.message, error.details)
+        return _error(error.status, error.message, error.details, **error.extra)
 
     @app.exception_handler(InputError)
     async def input_error(_: Request, error: InputError) -> JSONResponse:

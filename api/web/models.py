@@ -36,6 +36,11 @@ class ErrorOut(BaseModel):
     details: list[str] = []
     error_id: str | None = Field(
         default=None, description="a 500's id, also in the server's log line of the error")
+    moved_to: list[int] | None = Field(
+        default=None,
+        description="a 410's: the regions that now hold the poses of the region asked about "
+                    "(it was merged into another, or a revision of the latest poses moved "
+                    "them); ask again with one of these ids")
 
 
 class Health(BaseModel):
@@ -169,9 +174,23 @@ class RegionOut(BaseModel):
     id: int
     poses: list[int]
     objects: dict[str, int]
-    label: str | None = Field(description="most probable label")
-    labels: dict[str, float] = Field(description="posterior label distribution")
-    intervals: dict[str, IntervalOut] = Field(description="credal intervals of the labels")
+    label: str | None = Field(
+        description="the most probable label of the posterior; 'unknown' when no label is "
+                    "more probable than every other (a region whose poses saw nothing, "
+                    "or an exact tie)")
+    labels: dict[str, float] = Field(
+        description="the posterior: the region's label distribution over the map's "
+                    "labels, which exclude each other and sum to one. It combines the "
+                    "credal classification of the region's objects with every pose's "
+                    "evidence (and what people said), so it may lie outside the "
+                    "intervals")
+    intervals: dict[str, IntervalOut] = Field(
+        description="per label, the credal classification of the region's objects as "
+                    "one place: bounds of P(label | objects) over the ontology's credal "
+                    "set, objects seen at few of its poses as soft evidence. Bounds of "
+                    "one label, not a distribution: they need not sum to one, and lower "
+                    "bounds are often 0 (the ontology does not say the objects are inside "
+                    "the place)")
 
 
 class PoseOut(BaseModel):
@@ -192,14 +211,20 @@ class MapStateOut(MapOut):
 class QueryOut(BaseModel):
     query: str
     concept: str
-    lower: Probability
-    upper: Probability
+    lower: Probability = Field(
+        description="lower bound of P(concept | evidence) over the ontology's credal set; "
+                    "for a region or pose, the evidence is the region's objects as one "
+                    "place (objects seen at few of its poses soft)")
+    upper: Probability = Field(description="upper bound of the same probability")
     map: str | None
     region: int | None
     pose: int | None
     objects: dict[str, int]
     posterior: float | None = Field(
-        description="the map's posterior probability of the label, for label concepts"
+        description="for a concept that is one of the map's labels: the map's posterior "
+                    "probability of it for the region, from its label distribution over "
+                    "mutually exclusive labels (the interval's classification combined "
+                    "with every pose's evidence), so it may lie outside [lower, upper]"
     )
     converged: bool
     engine: str

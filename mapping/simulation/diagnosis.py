@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mapping.frame import truths_of
-from mapping.region_metrics import UNKNOWN, predicted_label
+from mapping.posterior import UNKNOWN, most_probable_label
 from mapping.simulator import Tour
 from mapping.topological_map import TopologicalMap
 
@@ -65,7 +65,7 @@ def stop_rows(topological_map: TopologicalMap, tour: Tour) -> list[StopRow]:
         targets = {truths[m.target].place == truth.place for m in frame.relative}
         rows.append(StopRow(
             stop=t, place=truth.place, true_region=truth.region, true_label=truth.label,
-            region=region_of[t], label=predicted_label(distribution),
+            region=region_of[t], label=most_probable_label(distribution),
             distribution=distribution, seen=dict(frame.objects), in_view=dict(in_view),
             spurious={c: n - in_view.get(c, 0) for c, n in frame.objects.items()
                       if n > in_view.get(c, 0)},

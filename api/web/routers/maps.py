@@ -37,6 +37,7 @@ from api.web.models import (
     Pose2D,
     RegionOut,
 )
+from mapping.regions import RegionChange
 
 router = APIRouter(prefix="/maps", tags=["maps"])
 #: Matplotlib's pyplot is not thread-safe: one rendering at a time.
@@ -146,8 +147,12 @@ def add_image_observation(
             responses={200: {"content": {"text/event-stream": {}}}, **READ_ERRORS})
 async def map_events(map_id: MapId, request: Request, services: ServicesDep
                      ) -> StreamingResponse:
-    """Server-Sent Events: an ``map`` event with the observation count whenever it changes
-    (and once at the start), ``deleted`` when the map goes away."""
+    """Server-Sent Events: a ``map`` event with the observation count whenever it changes
+    (and once at the start); a ``regions`` event after it when regions lost poses at the
+    new observations (``{"changes": [{"observations", "region", "into", "gone"}]}``: region
+    ``region`` lost poses to the regions ``into`` at observation ``observations``, and
+    ``gone`` says it has none left, so ``P(C | region N)`` for it answers 410);
+    ``deleted`` when the map goes away."""
     record = await run_in_threadpool(services.maps.record, map_id)
     require_map_reader(request, map_id, record.read_token_hash)
     return StreamingResponse(
@@ -155,6 +160,11 @@ async def map_events(map_id: MapId, request: Request, services: ServicesDep
         media_type="text/event-stream",
         headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"},
     )
+
+
+def _changes_json(changes: list[RegionChange]) -> dict[str, object]:
+    return {"changes": [{"observations": c.observations, "region": c.region,
+                         "into": list(c.into), "gone": c.gone} for c in changes]}
 
 
 async def _event_stream(map_id: str, request: Request, services: Services
@@ -168,9 +178,13 @@ async def _event_stream(map_id: str, request: Request, services: Services
             yield "event: deleted\ndata: {}\n\n"
             return
         if record.observations != last_count:
-            last_count = record.observations
+            since, last_count = last_count, record.observations
             quiet = 0.0
             yield f"event: map\ndata: {json.dumps({'observations': last_count})}\n\n"
+            if since is not None:
+                changes = await run_in_threadpool(services.maps.region_changes, map_id, since)
+                if changes:
+                    yield f"event: regions\ndata: {json.dumps(_changes_json(changes))}\n\n"
         elif quiet >= KEEPALIVE_SECONDS:
             quiet = 0.0
             yield ": keep-alive\n\n"

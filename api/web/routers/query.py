@@ -29,14 +29,18 @@ QUERY_HELP = (
 )
 
 
-@router.get("/query", response_model=QueryOut, responses=errors(400, 401, 403, 404, 422))
+@router.get("/query", response_model=QueryOut,
+            responses=errors(400, 401, 403, 404, 410, 422))
 async def run_query(
     q: Annotated[str, Query(max_length=2000, description=QUERY_HELP,
                             examples=["P(Office | region 3)"])],
     request: Request,
     services: ServicesDep,
 ) -> Response:
-    """Lower and upper probability of a concept given a region, a pose or objects."""
+    """Lower and upper probability of a concept given a region, a pose or objects.
+
+    A region that has no poses any more (merged into another, or moved by a revision of
+    the latest poses) answers 410 with ``moved_to``, the regions that hold its poses."""
     try:
         parsed = parse_query(q)
     except QuerySyntaxError as error:

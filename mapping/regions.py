@@ -298,17 +298,21 @@ class Regions:
         return self._distributions[region]
 
     def dirichlet(self, region: int) -> np.ndarray:
-        """The region's Dirichlet: the credal part, its label distribution times the
-        strength of its credal prior (the imprecise Dirichlet model's, ``mapping.dirichlet``)
-        plus one per stop that saw something; then the language's pseudo-counts."""
+        """The region's Dirichlet: its credal part plus the language's pseudo-counts."""
+        credal = self.credal(region)
+        language = self._language.get(region)
+        return credal if language is None else credal + language
+
+    def credal(self, region: int) -> np.ndarray:
+        """The credal part of the region's Dirichlet: the evidence model's label
+        distribution times the strength of its credal prior (the imprecise Dirichlet
+        model's, ``mapping.dirichlet``) plus one per stop that saw something."""
         contents = self._contents[region]
         distribution = label_distribution(contents, self.prior, self.settings.evidence)
         strength = (contents.informative
                     + credal_strength(self.sighting(region), self.prior)
                     if contents.informative else DEFAULT_STRENGTH)
-        credal = strength * distribution
-        language = self._language.get(region)
-        return credal if language is None else credal + language
+        return strength * distribution
 
     def node_distributions(self) -> np.ndarray:
         """(n, K): row i is P(label | the region of stop i)."""

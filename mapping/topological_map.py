@@ -48,6 +48,9 @@ class RegionSummary:
     """The region's contents as its credal prior classifies them (``Sighting.query``):
     counts when every concept is sure, else one ``ObjectEvidence`` per instance, a
     doubtful concept's with its presence likelihood (``mapping.evidence``)."""
+    credal: dict[str, float]
+    """The credal part of the region's Dirichlet: what its stops saw, without language
+    (what language weighs its descriptions against)."""
 
     @property
     def label(self) -> str:
@@ -241,7 +244,8 @@ class TopologicalMap:
         return RegionSummary(region, tuple(regions.nodes(region)),
                              dict(regions.contents(region).largest),
                              self._named(regions.label_distribution(region)),
-                             regions.sighting(region).query())
+                             regions.sighting(region).query(),
+                             self._named(regions.credal(region)))
 
     def label_distribution(self, region_id: int) -> dict[str, float]:
         return self.region(region_id).label_distribution

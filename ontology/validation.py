@@ -3,7 +3,9 @@
 ``validate`` collects every problem rather than stopping at the first, each at its
 ``file:line:col``: names declared once and legal, every used name declared (with a "did
 you mean"), intervals inside [0, 1], one probabilistic shape per concept and one
-assessment per role, acyclic definitions, well-formed types. The rules:
+assessment per role, acyclic definitions, well-formed types, grounding declarations
+of declared concepts made once (what they must say of the hierarchy is checked on the
+valid ontology, ``ontology.grounding``). The rules:
 docs/ontology-language.md, "Rules a file must satisfy"; why: docs/design.md §1.3-1.4.
 """
 
@@ -13,7 +15,9 @@ import difflib
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+from ontology.dependencies import is_acyclic, path
 from ontology.errors import Diagnostic, OntologyError
+from ontology.grounding import declaration_problems
 from ontology.printer import format_concept, format_interval, is_name
 from ontology.syntax import (
     And,
@@ -22,15 +26,18 @@ from ontology.syntax import (
     ConceptDeclaration,
     ConceptName,
     Definition,
+    DetectionRule,
     Exists,
     Forall,
     Inclusion,
     Interval,
+    LabelDeclaration,
     Not,
     Or,
     ProbabilisticInclusion,
     RoleAssessment,
     RoleDeclaration,
+    RootDeclaration,
     Span,
     TypeDeclaration,
 )
@@ -45,6 +52,7 @@ def validate(axioms: Sequence[Axiom]) -> None:
     diagnostics += _check_probabilistic_shapes(axioms)
     diagnostics += _check_everything_has_a_probability(axioms, vocabulary)
     diagnostics += _check_acyclic(axioms)
+    diagnostics += declaration_problems(axioms)
     if diagnostics:
         raise OntologyError(sorted(diagnostics, key=_position))
 
@@ -72,7 +80,8 @@ class _DeclaredNames:
     roles: dict[str, Span | None]
 
 
-def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaration,
+def _declared_names(axiom: ConceptDeclaration | RoleDeclaration | TypeDeclaration
+                    | LabelDeclaration | DetectionRule,
                     names: Sequence[str]) -> Iterator[tuple[str, Span | None]]:
     """Each name of a declaration with its own span (the declaration's when unknown)."""
     spans = axiom.name_spans if len(axiom.name_spans) == len(names) else ()
@@ -91,7 +100,7 @@ def _check_declarations(axioms: Sequence[Axiom]) -> tuple[_DeclaredNames, list[D
         else:
             continue
         for name, span in _declared_names(axiom, axiom.names):
-            if not is_name(name):
+            if not is_name(name, kind):
                 diagnostics.append(Diagnostic(span, _bad_name(kind, name)))
             if name in vocabulary.concepts:
                 earlier, first = "concept", vocabulary.concepts[name]
@@ -143,6 +152,17 @@ def _names_used_by(axiom: Axiom) -> Iterator[tuple[str, str, Span | None]]:
         case TypeDeclaration(concepts=concepts):
             for name, span in _declared_names(axiom, concepts):
                 yield "concept", name, span
+        case RootDeclaration(name=name):
+            yield "concept", name, axiom.name_span or axiom.span
+        case LabelDeclaration(names=names):
+            for name, span in _declared_names(axiom, names):
+                yield "concept", name, span
+        case DetectionRule(label=label, sets_false=sets_false, keeps=keeps):
+            if label is not None:
+                yield "concept", label, axiom.label_span or axiom.span
+            listed = sets_false if sets_false is not None else keeps
+            for name, span in _declared_names(axiom, listed):
+                yield "concept", name, span
 
 
 def _check_names_used(axioms: Sequence[Axiom], vocabulary: _DeclaredNames) -> list[Diagnostic]:
@@ -190,7 +210,7 @@ def _check_types(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     for axiom in axioms:
         if not isinstance(axiom, TypeDeclaration):
             continue
-        if not is_name(axiom.name):
+        if not is_name(axiom.name, "type"):
             diagnostics.append(Diagnostic(axiom.span, _bad_name("type", axiom.name)))
         if axiom.name in seen:
             diagnostics.append(Diagnostic(
@@ -380,7 +400,7 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
     diagnostics = []
     for axiom, parent in arcs:
         child = axiom.name
-        path_back = _path(uses, parent, child)
+        path_back = path(uses, parent, child)
         if path_back is None:
             uses.setdefault(child, []).append(parent)
         else:
@@ -390,40 +410,7 @@ def _check_acyclic(axioms: Sequence[Axiom]) -> list[Diagnostic]:
 
 
 def _is_acyclic(arcs: list[tuple[_DescribingAxiom, str]]) -> bool:
-    """Kahn's algorithm: the graph is a DAG iff repeatedly removing nodes that use nothing
-    (still present) removes every node."""
     uses: dict[str, set[str]] = {}
-    used_by: dict[str, set[str]] = {}
     for axiom, parent in arcs:
         uses.setdefault(axiom.name, set()).add(parent)
-        uses.setdefault(parent, set())
-        used_by.setdefault(parent, set()).add(axiom.name)
-    pending = {node: len(parents) for node, parents in uses.items()}
-    ready = [node for node, count in pending.items() if count == 0]
-    removed = 0
-    while ready:
-        node = ready.pop()
-        removed += 1
-        for child in used_by.get(node, ()):
-            pending[child] -= 1
-            if pending[child] == 0:
-                ready.append(child)
-    return removed == len(uses)
-
-
-def _path(uses: dict[str, list[str]], start: str, goal: str) -> list[str] | None:
-    """A path start -> ... -> goal along "uses" arcs, or None (depth-first search)."""
-    came_from: dict[str, str | None] = {start: None}
-    stack = [start]
-    while stack:
-        node = stack.pop()
-        if node == goal:
-            path = [node]
-            while (previous := came_from[path[-1]]) is not None:
-                path.append(previous)
-            return path[::-1]
-        for successor in uses.get(node, ()):
-            if successor not in came_from:
-                came_from[successor] = node
-                stack.append(successor)
-    return None
+    return is_acyclic(uses)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from api.service.classifier import Classifier
-from api.service.errors import ApiError, BadRequest, Conflict, Gone, NotFound
+from api.service.errors import ApiError, BadRequest, Conflict, Gone, NotFound, no_such_map
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import LanguageStateError, MapLanguage, check_readable
 from api.service.observations import map_objects_of
@@ -33,7 +33,7 @@ from mapping.errors import MapInputError
 from mapping.filter import FilterSettings
 from mapping.frame import RelativeMeasurement
 from mapping.label_prior import PriorSource
-from mapping.language import Question
+from mapping.language import DEFAULT_SPEAKER, Question
 from mapping.regions import RegionChange
 from mapping.sighting import Objects
 from mapping.snapshot import SnapshotError
@@ -120,14 +120,14 @@ class MapRegistry:
     def record(self, map_id: str) -> MapRecord:
         record = self._store.get_map(map_id)
         if record is None:
-            raise NotFound(f"there is no map {map_id!r}")
+            raise no_such_map(map_id)
         return record
 
     def delete(self, map_id: str) -> None:
         with self._lock:
             self._live.pop(map_id, None)
             if not self._store.delete_map(map_id):
-                raise NotFound(f"there is no map {map_id!r}")
+                raise no_such_map(map_id)
 
     def get(self, map_id: str) -> LiveMap:
         """The live map, replayed from its log on first use."""
@@ -164,7 +164,7 @@ class MapRegistry:
                                      f"0..{seq - 1} exist before pose {seq}")
             version = self._knowledge.current.version
             if payload.get("label_text"):
-                check_readable(payload["label_text"])
+                live.said().check(payload["label_text"])
             # Unknown labels are refused here, before the log or the map is touched.
             self._classifier.classify(
                 {k: v for k, v in payload["objects"].items() if v > 0}, version
@@ -192,13 +192,14 @@ class MapRegistry:
             return live.ready().region_changes(since)
 
     # -- language --------------------------------------------------------------------
-    def describe(self, map_id: str, text: str) -> None:
+    def describe(self, map_id: str, text: str, speaker: str = DEFAULT_SPEAKER) -> None:
         """Ground and apply a description, then log it; a refused one writes nothing."""
         check_readable(text)
 
         def apply(live: LiveMap) -> LanguageEvent:
-            live.said().describe(live.ready(), text, live.observations)
-            return LanguageEvent(live.observations, "description", {"text": text})
+            live.said().describe(live.ready(), text, live.observations, speaker=speaker)
+            return LanguageEvent(live.observations, "description",
+                                 {"text": text, "speaker": speaker})
 
         self._said(map_id, apply)
 
@@ -254,7 +255,7 @@ class MapRegistry:
             raise
         except sqlite3.IntegrityError as error:  # the map was deleted meanwhile
             self._evict(map_id, live)
-            raise NotFound(f"there is no map {map_id!r}") from error
+            raise no_such_map(map_id) from error
         except BaseException:
             self._evict(map_id, live)
             raise
@@ -400,7 +401,8 @@ class MapRegistry:
         language, topological_map = live.said(), live.ready()
         try:
             if event.kind == "description":
-                language.describe(topological_map, event.payload["text"], event.after)
+                language.describe(topological_map, event.payload["text"], event.after,
+                                  speaker=event.payload.get("speaker", DEFAULT_SPEAKER))
             elif event.kind == "answer":
                 language.answer(topological_map, event.payload["question_id"],
                                 event.payload["yes"])

@@ -13,9 +13,10 @@ from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.service.errors import NotFound
+from api.service.limits import MAX_ANGLE, MAX_DISTANCE, MAX_TEXT
 from api.service.services import Services
 from api.service.store import MapRecord
-from api.web.bodies import payload_of
+from api.web.bodies import evidence_of, payload_of
 from api.web.deps import (
     MapId,
     ReadableMap,
@@ -24,7 +25,7 @@ from api.web.deps import (
     require_map_reader,
     require_writer,
 )
-from api.web.errors import READ_ERRORS, WRITE_ERRORS, errors
+from api.web.errors import JSON_BODY_ERRORS, READ_ERRORS, WRITE_ERRORS, errors
 from api.web.map_views import regions_json, state_view
 from api.web.models import (
     Detection,
@@ -37,9 +38,10 @@ from api.web.models import (
     Pose2D,
     RegionOut,
 )
+from api.web.routing import TokenFirstRoute
 from mapping.regions import RegionChange
 
-router = APIRouter(prefix="/maps", tags=["maps"])
+router = APIRouter(prefix="/maps", tags=["maps"], route_class=TokenFirstRoute)
 #: Matplotlib's pyplot is not thread-safe: one rendering at a time.
 _RENDER_LOCK = threading.Lock()
 EVENT_POLL_SECONDS = 0.25
@@ -52,7 +54,8 @@ def _map_out(record: MapRecord) -> MapOut:
 
 
 @router.post("", status_code=201, response_model=MapCreatedOut,
-             dependencies=[Depends(require_writer)], responses={**errors(409), **WRITE_ERRORS})
+             dependencies=[Depends(require_writer)],
+             responses={**errors(409), **WRITE_ERRORS, **JSON_BODY_ERRORS})
 def create_map(body: MapCreateIn, services: ServicesDep) -> MapCreatedOut:
     """Create an empty map. A private map's read token is in the answer, and only there."""
     record, token = services.maps.create(body.id, private=body.private, seed=body.seed)
@@ -67,7 +70,7 @@ def list_maps(request: Request, services: ServicesDep) -> list[MapOut]:
 
 
 # Declared before /{map_id} so that "sample.png" is not read as a map id.
-@router.get("/{map_id}.png", response_class=Response,
+@router.get("/{map_id:map_id}.png", response_class=Response,
             responses={200: {"content": {"image/png": {}}}, **READ_ERRORS})
 def map_png(live: ReadableMap) -> Response:
     """The most probable map drawn as a PNG (regions coloured by their label)."""
@@ -76,14 +79,14 @@ def map_png(live: ReadableMap) -> Response:
     return Response(png, media_type="image/png")
 
 
-@router.get("/{map_id}", response_model=MapStateOut, responses=READ_ERRORS)
+@router.get("/{map_id:map_id}", response_model=MapStateOut, responses=READ_ERRORS)
 def get_map(live: ReadableMap, services: ServicesDep) -> MapStateOut:
     """Poses of the most probable map, its edges, and its regions."""
     with live.lock:
         return state_view(live, services.classifier)
 
 
-@router.delete("/{map_id}", status_code=204, response_class=Response,
+@router.delete("/{map_id:map_id}", status_code=204, response_class=Response,
                dependencies=[Depends(require_writer)], responses={**errors(404), **WRITE_ERRORS})
 def delete_map(map_id: MapId, services: ServicesDep) -> Response:
     """Delete a map and its whole log."""
@@ -91,7 +94,7 @@ def delete_map(map_id: MapId, services: ServicesDep) -> Response:
     return Response(status_code=204)
 
 
-@router.get("/{map_id}/regions", response_model=list[RegionOut], responses=READ_ERRORS)
+@router.get("/{map_id:map_id}/regions", response_model=list[RegionOut], responses=READ_ERRORS)
 async def get_regions(map_id: MapId, request: Request, services: ServicesDep) -> Response:
     """Every region: posterior label distribution and credal intervals of its labels.
 
@@ -106,28 +109,29 @@ async def get_regions(map_id: MapId, request: Request, services: ServicesDep) ->
     return Response(body, media_type="application/json")
 
 
-@router.post("/{map_id}/observations", status_code=201, response_model=ObservationOut,
+@router.post("/{map_id:map_id}/observations", status_code=201, response_model=ObservationOut,
              dependencies=[Depends(require_writer)],
-             responses={**errors(400, 404), **WRITE_ERRORS})
+             responses={**errors(404), **WRITE_ERRORS, **JSON_BODY_ERRORS})
 def add_observation(map_id: MapId, body: ObservationIn, services: ServicesDep
                     ) -> ObservationOut:
     """Add one stop of the robot. It is committed to the store before this answers."""
+    services.classifier.check_budget(evidence_of(body), "this observation's objects")
     accepted = services.maps.observe(map_id, payload_of(body), image=None)
     return ObservationOut(map=map_id, pose=accepted.pose, observations=accepted.observations,
                           region=accepted.region)
 
 
-@router.post("/{map_id}/observations/image", status_code=201, response_model=ObservationOut,
+@router.post("/{map_id:map_id}/observations/image", status_code=201, response_model=ObservationOut,
              dependencies=[Depends(require_writer)],
              responses={**errors(400, 404), **WRITE_ERRORS})
 def add_image_observation(
     map_id: MapId,
     services: ServicesDep,
     image: Annotated[UploadFile, File(description="the camera frame at this stop")],
-    x: Annotated[float, Form(ge=-1e4, le=1e4, allow_inf_nan=False)],
-    y: Annotated[float, Form(ge=-1e4, le=1e4, allow_inf_nan=False)],
-    theta: Annotated[float, Form(ge=-10, le=10, allow_inf_nan=False)],
-    label_text: Annotated[str | None, Form(max_length=500)] = None,
+    x: Annotated[float, Form(ge=-MAX_DISTANCE, le=MAX_DISTANCE, allow_inf_nan=False)],
+    y: Annotated[float, Form(ge=-MAX_DISTANCE, le=MAX_DISTANCE, allow_inf_nan=False)],
+    theta: Annotated[float, Form(ge=-MAX_ANGLE, le=MAX_ANGLE, allow_inf_nan=False)],
+    label_text: Annotated[str | None, Form(max_length=MAX_TEXT)] = None,
 ) -> ObservationOut:
     """Add a stop from its image: objects are detected with the service's template library,
     each with its confidence as a likelihood (a doubtful detection moves the map less);
@@ -138,12 +142,13 @@ def add_image_observation(
     detections = [Detection(label=d.label, likelihood=d.likelihood) for d in detected]
     body = ObservationIn(odometry=Pose2D(x=x, y=y, theta=theta), detections=detections,
                          label_text=label_text)
+    services.classifier.check_budget(evidence_of(body), "the objects detected in this image")
     accepted = services.maps.observe(map_id, payload_of(body), image=data)
     return ObservationOut(map=map_id, pose=accepted.pose, observations=accepted.observations,
                           region=accepted.region)
 
 
-@router.get("/{map_id}/events", response_class=StreamingResponse,
+@router.get("/{map_id:map_id}/events", response_class=StreamingResponse,
             responses={200: {"content": {"text/event-stream": {}}}, **READ_ERRORS})
 async def map_events(map_id: MapId, request: Request, services: ServicesDep
                      ) -> StreamingResponse:

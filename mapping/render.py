@@ -48,7 +48,7 @@ def render_png(
     colour = {label: palette(i % 10) for i, label in enumerate(labels)}
     drawn = list(regions)
     if any(region.label not in colour for region in drawn):
-        colour[UNKNOWN] = "0.85"
+        colour[UNKNOWN] = (0.85, 0.85, 0.85, 1.0)  # light grey
     figure, axes = plt.subplots(figsize=(size_inches, size_inches))
     try:
         axes.plot(poses[:, 0], poses[:, 1], color="0.6", linewidth=1, zorder=1)

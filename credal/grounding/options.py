@@ -22,10 +22,12 @@ class GroundingOptions:
 
     - ``place_root``: the place concepts reported are ``ontology.concepts_under(place_root)``;
       with ``observe_place_root``, place_root(x) is observed true (x is a place).
-    - ``labels``: the detector's label set; a detected object has its label true and, with
-      ``negative_labels``, every other label of the set false. ``None`` takes the leaves
-      under ``object_root``: concept names told to be under it that are not defined and
-      have no concept included under them.
+    - ``labels``: the detector's label set; a detected object has its label true.
+      ``None`` takes the leaves under ``object_root``: concept names told to be under it
+      that are not defined and have no concept included under them.
+    - Which labels a detection sets false is the ontology's own declaration
+      (``detection sets false ...``, ``ontology.grounding``; every other label by
+      default), not an option: one declaration for every consumer.
     - ``self_pairs``: role nodes r(a, a) exist (x may be its own content, near is reflexive).
     - ``observe_contains``: contains(x, o) observed true for each detected object. Off by
       default: a robot can misidentify an object or see one through a door.
@@ -38,7 +40,6 @@ class GroundingOptions:
     observe_place_root: bool = True
     object_root: str = "Object"
     labels: tuple[str, ...] | None = None
-    negative_labels: bool = True
     self_pairs: bool = True
     contains_role: str = "contains"
     observe_contains: bool = False
@@ -56,7 +57,8 @@ class Vocabulary:
     """``GroundingOptions`` read against one ontology, checked once.
 
     ``place_allowed`` / ``object_allowed`` are the concept names instantiated for the place
-    and for objects, or ``None`` when every concept is.
+    and for objects, or ``None`` when every concept is. ``negatives`` pairs each label
+    with the labels a detection of it sets false (``sets_false``).
     """
 
     ontology: Ontology
@@ -65,6 +67,7 @@ class Vocabulary:
     labels: tuple[str, ...]
     place_allowed: frozenset[str] | None
     object_allowed: frozenset[str] | None
+    negatives: tuple[tuple[str, tuple[str, ...]], ...]
 
     @classmethod
     def resolve(cls, ontology: Ontology, options: GroundingOptions) -> Vocabulary:
@@ -87,7 +90,12 @@ class Vocabulary:
             labels=labels,
             place_allowed=_type_concepts(ontology, options.place_type, "place_type"),
             object_allowed=_type_concepts(ontology, options.object_type, "object_type"),
+            negatives=_negatives(ontology, labels),
         )
+
+    def sets_false(self, label: str) -> tuple[str, ...]:
+        """The labels a detection of ``label`` sets false."""
+        return dict(self.negatives)[label]
 
 
 def leaf_labels(ontology: Ontology, object_root: str) -> tuple[str, ...]:
@@ -105,6 +113,20 @@ def _labels(ontology: Ontology, options: GroundingOptions) -> tuple[str, ...]:
     if unknown:
         raise GroundingError(f"labels {unknown} are not concepts of the ontology")
     return tuple(dict.fromkeys(options.labels))
+
+
+def _negatives(
+    ontology: Ontology, labels: tuple[str, ...]
+) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """Per label, what the ontology declares a detection of it sets false (among the
+    labels); a label the ontology does not list as a detector label (``labels`` given as
+    an option) sets every other label false, the declarations' own default."""
+    declared = ontology.grounding.negative_map
+    out = []
+    for label in labels:
+        negated = declared.get(label, frozenset(labels) - {label})
+        out.append((label, tuple(other for other in labels if other in negated)))
+    return tuple(out)
 
 
 def _type_concepts(ontology: Ontology, name: str | None, option: str) -> frozenset[str] | None:

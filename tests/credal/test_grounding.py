@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 
 import pytest
 
@@ -25,7 +26,7 @@ from credal.grounding import (
 from credal.inference import L2U, Exact
 from credal.network import CredalNetwork, Kind
 from credal.objects import ObjectEvidence
-from ontology import default_ontology, parse
+from ontology import DEFAULT_ONTOLOGY_PATH, Ontology, default_ontology, parse
 from ontology.errors import OntologyError
 from ontology.syntax import (
     And,
@@ -333,6 +334,46 @@ def test_default_label_set_is_the_leaves_under_object():
         "Table", "Chair", "Cabinet", "Monitor", "Printer",
         "Sign", "Extinguisher", "Switchbox", "Board", "Door",
     )
+
+
+def observed_labels(ontology: Ontology, objects) -> dict[str, int]:
+    """The hard evidence on the labels of o1, by label."""
+    grounding = ground(ontology, objects, lift=False, simplify=False)
+    names = {grounding.network.nodes[i].name: v for i, v in grounding.evidence.hard.items()}
+    return {name[: -len("(o1)")]: v for name, v in names.items() if name.endswith("(o1)")}
+
+
+def indoor_with(rules: str) -> Ontology:
+    """The bundled ontology with ``rules`` in place of its own detection rule."""
+    own = "detection sets false other labels\n"
+    text = Path(DEFAULT_ONTOLOGY_PATH).read_text(encoding="utf-8")
+    assert text.count(own) == 1
+    return parse(text.replace(own, rules))
+
+
+def test_a_detection_sets_every_other_label_false_by_default():
+    labels = leaf_labels(default_ontology(), "Object")
+    seen = observed_labels(default_ontology(), {"Chair": 1})
+    assert seen == {label: int(label == "Chair") for label in labels}
+    assert observed_labels(indoor_with(""), {"Chair": 1}) == seen  # the undeclared default
+
+
+def test_which_labels_a_detection_sets_false_is_the_ontologys_declaration():
+    paper = observed_labels(indoor_with("detection sets false other labels except Board\n"),
+                            {"Chair": 1})
+    assert "Board" not in paper and paper["Table"] == 0 and paper["Chair"] == 1
+    assert len(paper) == len(leaf_labels(default_ontology(), "Object")) - 1
+    only = observed_labels(indoor_with("detection sets false other labels\n"
+                                       "detection of Chair sets false Table\n"), {"Chair": 1})
+    assert only == {"Chair": 1, "Table": 0}
+    none = observed_labels(indoor_with("detection sets false nothing\n"), {"Chair": 1})
+    assert none == {"Chair": 1}
+    # sparing Board leaves Classroom (which wants a board) more likely
+    objects = {"Chair": 2, "Table": 1}
+    default = l2u_intervals(ground(default_ontology(), objects))
+    spared = l2u_intervals(ground(
+        indoor_with("detection sets false other labels except Board\n"), objects))
+    assert spared["Classroom"][1] > default["Classroom"][1] + 0.05
 
 
 def test_types_restrict_the_concepts_of_each_individual():

@@ -370,6 +370,11 @@ class Regions:
             raise MapInputError(f"{len(regions)} stops' regions for {len(counts)} frames")
         closures = {int(node): tuple((int(old), float(mass)) for old, mass in items)
                     for node, items in document["closures"]}
+        for node, items in closures.items():
+            if not 0 <= node < len(counts) or any(
+                    not 0 <= old < node or not 0.0 <= mass <= 1.0 + 1e-9 for old, mass in items):
+                raise MapInputError(f"stop {node}: closures must be to earlier stops, with "
+                                    "a mass in [0, 1]")
         for node in range(len(counts)):
             sighting = soft.get(node, Sighting.of_counts(counts[node]))
             if sighting.counts != {k: v for k, v in counts[node].items() if v > 0}:
@@ -392,6 +397,8 @@ class Regions:
         self.next_id = int(document["next_id"])
         if any(not 0 <= r < self.next_id for r in regions):
             raise MapInputError(f"stop regions must be ids below {self.next_id}")
+        if any(g not in regions for stack in (self._stack, *window) for g in stack):
+            raise MapInputError("the path's stacks name regions that hold no stop")
         for node, region in enumerate(regions):
             self._members.setdefault(region, []).append(node)
             if node < self._fixed:

@@ -76,6 +76,9 @@ def _tampered(data: bytes, change) -> bytes:
     (lambda d: d["frames"][4].update(odometry=[0.0, "x", 1.0]), r"frames\[4\]"),
     (lambda d: d["settings"].update(particles=7), "particles"),
     (lambda d: d.pop("rng"), "rng"),
+    (lambda d: d["regions"].update(stack=[99]), "stacks name regions that hold no stop"),
+    (lambda d: d["regions"].update(closures=[[5, [[9, 0.5]]]]), "stop 5: closures"),
+    (lambda d: d["regions"]["region"].append(0), "regions for"),
 ])
 def test_corrupt_or_foreign_snapshots_are_refused(tour, halfway, change, message) -> None:
     data = _tampered(halfway[0].snapshot(), change)

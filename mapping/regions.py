@@ -314,14 +314,6 @@ class Regions:
                     if contents.informative else DEFAULT_STRENGTH)
         return strength * distribution
 
-    def node_distributions(self) -> np.ndarray:
-        """(n, K): row i is P(label | the region of stop i)."""
-        ids = self.ids
-        if not ids:
-            return np.zeros((0, self.labels))
-        table = np.array([self.label_distribution(r) for r in ids])
-        return table[np.searchsorted(ids, self.region)]
-
     def where(self, region: int) -> tuple[int, ...]:
         """The regions that now hold the stops of ``region``: itself while it has stops,
         else where they went, followed to regions that have stops."""

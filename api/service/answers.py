@@ -90,7 +90,7 @@ def answer(query: Query, services: Services) -> Computed[Answer]:
         else:
             pose = condition.pose
             summary = view.region_of_pose(pose)
-            distribution = view.pose_label_distribution(pose)
+            distribution = summary.label_distribution
         region = summary.id
         objects = summary.evidence
         if isinstance(query.concept, ConceptName):

@@ -43,8 +43,10 @@ from api.service.store import (
 )
 from api.service.tokens import digest, new_token
 from credal.labels import region_labels
-from mapping.label_prior import Objects, PriorSource
+from mapping.label_prior import PriorSource
 from mapping.language import DEFAULT_SPEAKER, Question
+from mapping.regions import RegionChange
+from mapping.sighting import Objects
 from mapping.topological_map import TopologicalMap
 from ontology.errors import InputError, InternalError
 
@@ -253,6 +255,12 @@ class MapRegistry:
         except OSError:
             log.exception("map %r: the acknowledgement record was not written",
                           acknowledged.map_id)
+
+    def region_changes(self, map_id: str, since: int) -> list[RegionChange]:
+        """The regions that lost poses at the observations after the first ``since``."""
+        live = self.get(map_id)
+        with live.lock:
+            return live.ready().region_changes(since)
 
     # -- language --------------------------------------------------------------------
     def describe(self, map_id: str, text: str, speaker: str = DEFAULT_SPEAKER) -> None:

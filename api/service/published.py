@@ -14,8 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from api.service.errors import NotFound
-from mapping.topological_map import MapSummary, RegionSummary, TopologicalMap
+from api.service.errors import Gone, NotFound
+from mapping.regions import holders
+from mapping.topological_map import MapSummary, RegionSummary, TopologicalMap, gone_message
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,9 +42,14 @@ class PublishedMap:
         return self.summary.loop_closures
 
     def region(self, region_id: int) -> RegionSummary:
+        """Region ``region_id``; ``Gone`` (410, naming the regions that hold its poses now)
+        when it has none any more, ``NotFound`` when the map never had it."""
         for summary in self.regions:
             if summary.id == region_id:
                 return summary
+        if region_id in self.summary.moved:
+            into = holders(region_id, {r.id for r in self.regions}, self.summary.moved)
+            raise Gone(f"map {self.map_id!r}: {gone_message(region_id, into)}", list(into))
         known = [r.id for r in self.regions]
         raise NotFound(f"map {self.map_id!r} has no region {region_id}; regions: {known}")
 
@@ -60,12 +66,6 @@ class PublishedMap:
         from mapping.render import render_png  # matplotlib: imported when first drawn
 
         return render_png(self.labels, self.poses, self.loop_closures, self.regions)
-
-    def pose_label_distribution(self, pose: int) -> dict[str, float]:
-        """P(label | pose), ``NotFound`` for a pose the map does not have."""
-        self.region_of_pose(pose)
-        row = self.summary.node_labels[pose]
-        return {label: float(p) for label, p in zip(self.labels, row, strict=True)}
 
 
 def published(map_id: str, topological_map: TopologicalMap, observations: int

@@ -45,6 +45,8 @@ _DESCRIPTIONS = {
     404: "no such map (or a private one, to a caller without its token), region, pose "
          "or version",
     409: "a conflict with the map's state",
+    410: "a region that has no poses any more (merged, or dissolved by a revision): "
+         "'moved_to' names the regions that hold them now",
     413: "the body is over this route's size limit",
     415: "a body that should be JSON sent without 'Content-Type: application/json'",
     422: "the request does not match the schema",
@@ -56,6 +58,8 @@ WRITE_ERRORS = errors(401, 403, 413, 422)
 #: schema's.
 JSON_BODY_ERRORS = errors(400, 413, 415, 422)
 READ_ERRORS = errors(404, 422)
+REGION_ERRORS = errors(410)
+"""Reads that name a region: 410 when the region has no poses any more (``moved_to``)."""
 
 
 ERROR_ID_BYTES = 6
@@ -67,7 +71,7 @@ def error_body(message: str, details: list[str] | None = None) -> dict[str, Any]
 
 
 def _error(status: int, message: str, details: list[str] | None = None,
-           headers: dict[str, str] | None = None, **extra: str) -> JSONResponse:
+           headers: dict[str, str] | None = None, **extra: object) -> JSONResponse:
     return JSONResponse(error_body(message, details) | extra, status_code=status,
                         headers=headers)
 
@@ -109,7 +113,7 @@ def _undecoded_body(error: RequestValidationError) -> bool:
 def install_error_handlers(app: FastAPI) -> None:
     @app.exception_handler(ApiError)
     async def api_error(_: Request, error: ApiError) -> JSONResponse:
-        return _error(error.status, error.message, error.details)
+        return _error(error.status, error.message, error.details, None, **error.extra)
 
     @app.exception_handler(InputError)
     async def input_error(_: Request, error: InputError) -> JSONResponse:

@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 
 from mapping.closure_validation import ImageMatchValidator, measurement_in_data
-from mapping.filter import FilterSettings, semantic_ratio
+from mapping.filter import FilterSettings
 from mapping.frame import Frame, RelativeMeasurement
 from mapping.metrics import score_map, true_topology
+from mapping.proposals import semantic_ratio
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
@@ -63,9 +64,9 @@ def test_posterior_queries_are_distributions(tour, mapped) -> None:
     assert mapped.map_topology() == next(iter(mapped.topology_mass()))
     regions = mapped.regions()
     assert sorted(n for r in regions for n in r.nodes) == list(range(len(tour.frames)))
-    with pytest.raises(KeyError, match="no region 999"):
+    with pytest.raises(ValueError, match="no region 999"):
         mapped.label_distribution(999)
-    with pytest.raises(IndexError, match="out of range"):
+    with pytest.raises(ValueError, match="out of range"):
         mapped.pose_label_distribution(len(tour.frames))
 
 
@@ -118,7 +119,7 @@ def test_measurement_in_data_looks_up_the_target() -> None:
 
 
 def test_semantic_ratio_by_hand() -> None:
-    region = np.array([6.0, 2.0, 2.0])  # Dirichlet mean (0.6, 0.2, 0.2)
+    region = np.array([0.6, 0.2, 0.2])  # the region's label distribution
     frequencies = np.array([0.5, 0.25, 0.25])
     # a node sure of label 0: 0.6 if it is that region, 0.5 if it is some other place
     assert semantic_ratio(np.array([1.0, 0.0, 0.0]), region, frequencies) == \
@@ -155,6 +156,15 @@ def test_a_measurement_to_a_future_frame_is_refused() -> None:
 def test_render_png_draws_the_map(mapped) -> None:
     png = mapped.render_png()
     assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 5000
+
+
+def test_a_map_whose_stops_saw_nothing_is_unknown_and_drawn() -> None:
+    topological_map = TopologicalMap(("Office", "Hallway"), table_prior, settings=FAST)
+    topological_map.observe((0.0, 0.0, 0.0), {})
+    [region] = topological_map.regions()
+    assert region.label == "unknown"
+    assert region.label_distribution == pytest.approx({"Office": 0.5, "Hallway": 0.5})
+    assert topological_map.render_png().startswith(b"\x89PNG\r\n\x1a\n")
 
 
 def test_objects_the_prior_source_refuses_change_nothing() -> None:

@@ -226,7 +226,10 @@ async function ask(event) {
     $("query-result").textContent =
       `${answer.query}\n∈ [${answer.lower.toFixed(3)}, ${answer.upper.toFixed(3)}]` +
       (answer.posterior === null ? "" : `, posterior ${answer.posterior.toFixed(3)}`) +
-      ` (${answer.engine}${answer.converged ? "" : ", not converged"})`;
+      ` (${answer.engine}${answer.converged ? "" : ", not converged"})` +
+      (answer.posterior === null ? "" : "\ninterval: the credal classification of the " +
+       "region's objects; posterior: the region's label distribution (labels exclude " +
+       "each other), so it may lie outside the interval");
   } catch (error) {
     $("query-result").textContent = `error: ${error.message}`;
   }

@@ -58,7 +58,8 @@ def test_view_of_a_topological_map() -> None:
     labels = ("Office", "Hallway")
 
     def prior_of(objects):
-        if objects.get("Monitor"):
+        seen = objects if isinstance(objects, dict) else {d.label: 1 for d in objects}
+        if seen.get("Monitor"):
             return {"Office": (0.7, 0.9), "Hallway": (0.0, 0.1)}
         return {"Office": (0.0, 0.1), "Hallway": (0.7, 0.9)}
 

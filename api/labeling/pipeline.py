@@ -41,7 +41,7 @@ from mapping.dataset import DEFAULT_SLOP, BagReading, Topics
 from mapping.dirichlet import interval_point
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
-from mapping.label_prior import Objects
+from mapping.sighting import Objects
 from mapping.topological_map import TopologicalMap
 from ontology.model import Ontology
 from perception.continuity import Area, areas
@@ -146,6 +146,8 @@ def label_dataset(options: LabelingOptions, stream: TextIO | None = None,
                     else f"{dataset.records} records")
         print(f"label: {dataset.path} ({dataset.kind}, {expected}, {done_before} done "
               f"before) on {executor.description}", file=stream, flush=True)
+        for texture_poor in library.warnings if library else ():
+            print(f"label: warning: {texture_poor}", file=stream, flush=True)
         start = time.perf_counter()
         pairing = Pairing() if dataset.kind == "bag" else None
         images = None

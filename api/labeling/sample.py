@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import cv2
 import numpy as np
@@ -26,6 +27,9 @@ from mapping.dataset import write_bag, write_folder
 from mapping.frame import Pose
 from mapping.simulator import Place, SimulationSettings, Tour, simulate_tour
 from ontology.errors import InternalError
+
+if TYPE_CHECKING:
+    from perception.synthetic.scenes import Scene
 
 RENDERED_CONCEPTS = ("Chair", "Table", "Monitor", "Cabinet", "Board", "Door", "Sign",
                      "Extinguisher")
@@ -133,6 +137,32 @@ class PlaceRenderer:
         lit = contrast * (seen - 128.0) + 128.0 + rng.uniform(-v.brightness, v.brightness)
         noisy = lit + rng.normal(0.0, v.noise, lit.shape)
         return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+
+
+class SceneRenderer:
+    """A fresh scene of the objects seen at each stop, with its ground truth (the detect
+    benchmark scores detection on the sample tour's stops with it)."""
+
+    def __init__(self, seed: int, size: tuple[int, int] = FRAME_SIZE) -> None:
+        from perception.synthetic.scenes import SceneParams, make_template_set
+
+        self.templates = make_template_set(RENDERED_CONCEPTS, seed)
+        self.params = SceneParams(size=size, scale=(0.35, 0.7), rotation=(-30.0, 30.0),
+                                  distractors=(0, 1), occlusion_probability=0.0)
+        self._next_seed = seed
+
+    def scene(self, objects: dict[str, int]) -> Scene:
+        """The next frame, with its ground truth."""
+        from perception.synthetic.scenes import TemplateSet, make_empty_scene, make_scene
+
+        self._next_seed += 1
+        shown = tuple(t for t in self.templates.templates if objects.get(t.concept, 0) > 0)
+        count = sum(objects[c] for c in {t.concept for t in shown})
+        if count == 0:
+            return make_empty_scene(self.templates, self._next_seed,
+                                    replace(self.params, instances=(0, 0)))
+        return make_scene(TemplateSet(shown, self.templates.distractors), self._next_seed,
+                          replace(self.params, instances=(count, count)))
 
 
 def write_sample_tour(

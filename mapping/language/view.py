@@ -137,7 +137,7 @@ def fuse(
 
 
 def view_of_map(topological_map: TopologicalMap) -> MapView:
-    """The view of a ``TopologicalMap``'s most probable particle.
+    """The view of a ``TopologicalMap``'s regions.
 
     A region's position is the mean of its nodes' estimated positions, its heading their
     circular mean heading; its label distribution and strength are those of the credal

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import asdict
+
 from fastapi import APIRouter, Request
 
 from api.service.ontology_fit import Misfit
 from api.web.deps import ServicesDep, is_writer
-from api.web.models import Health, MisfitOut
+from api.web.models import DamageOut, Health, MisfitOut
 from api.web.routing import TokenFirstRoute
 
 router = APIRouter(tags=["service"], route_class=TokenFirstRoute)
@@ -15,8 +17,8 @@ router = APIRouter(tags=["service"], route_class=TokenFirstRoute)
 @router.get("/health", response_model=Health)
 def health(request: Request, services: ServicesDep) -> Health:
     """The maps counted are those the caller can list: private ones only for the holder
-    of the write token (``GET /maps``); which maps the ontology does not fit is told to
-    that holder only."""
+    of the write token (``GET /maps``); which maps the ontology does not fit, and the
+    damage found in the store, are told to that holder only (they name maps)."""
     writer = is_writer(request)
     knowledge = services.knowledge
     return Health(
@@ -26,6 +28,8 @@ def health(request: Request, services: ServicesDep) -> Health:
         ontology_file_error=knowledge.file_error,
         maps_not_fitting=_listed(knowledge.misfits) if writer else None,
         ontology_file_misfits=_listed(knowledge.file_misfits) if writer else None,
+        damage=([DamageOut(**asdict(d)) for d in services.store.damage()]
+                if writer else None),
     )
 
 

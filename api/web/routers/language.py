@@ -52,7 +52,7 @@ def _language_out(live: LiveMap, services: Services) -> LanguageOut:
             groundings=[_grounding_out(g) for g in said.groundings(live.ready())],
             speakers=[SpeakerOut(speaker=s.speaker, reliability=s.reliability,
                                  reports=s.reports) for s in said.speakers()],
-            regions=regions_view(live, services.classifier),
+            regions=regions_view(live.view(), services.classifier),
         )
 
 

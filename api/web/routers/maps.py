@@ -5,13 +5,14 @@ from __future__ import annotations
 import asyncio
 import json
 import threading
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, File, Form, Request, Response, UploadFile
 from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
+from api.service.cache import Computed
 from api.service.errors import NotFound
 from api.service.limits import MAX_ANGLE, MAX_DISTANCE, MAX_TEXT
 from api.service.services import Services
@@ -19,14 +20,13 @@ from api.service.store import MapRecord
 from api.web.bodies import evidence_of, payload_of
 from api.web.deps import (
     MapId,
-    ReadableMap,
     ServicesDep,
     is_writer,
     require_map_reader,
     require_writer,
 )
 from api.web.errors import JSON_BODY_ERRORS, READ_ERRORS, WRITE_ERRORS, errors
-from api.web.map_views import regions_json, state_view
+from api.web.map_views import regions_json, state_json
 from api.web.models import (
     Detection,
     MapCreatedOut,
@@ -39,6 +39,7 @@ from api.web.models import (
     RegionOut,
 )
 from api.web.routing import TokenFirstRoute
+from mapping.regions import RegionChange
 
 router = APIRouter(prefix="/maps", tags=["maps"], route_class=TokenFirstRoute)
 #: Matplotlib's pyplot is not thread-safe: one rendering at a time.
@@ -71,18 +72,21 @@ def list_maps(request: Request, services: ServicesDep) -> list[MapOut]:
 # Declared before /{map_id} so that "sample.png" is not read as a map id.
 @router.get("/{map_id:map_id}.png", response_class=Response,
             responses={200: {"content": {"image/png": {}}}, **READ_ERRORS})
-def map_png(live: ReadableMap) -> Response:
+def map_png(map_id: MapId, request: Request, services: ServicesDep) -> Response:
     """The most probable map drawn as a PNG (regions coloured by their label)."""
-    with live.lock, _RENDER_LOCK:
-        png = live.ready().render_png()
+    record = services.maps.record(map_id)
+    require_map_reader(request, map_id, record.read_token_hash)
+    _, view = services.maps.published(map_id)
+    with _RENDER_LOCK:
+        png = view.render_png()
     return Response(png, media_type="image/png")
 
 
 @router.get("/{map_id:map_id}", response_model=MapStateOut, responses=READ_ERRORS)
-def get_map(live: ReadableMap, services: ServicesDep) -> MapStateOut:
-    """Poses of the most probable map, its edges, and its regions."""
-    with live.lock:
-        return state_view(live, services.classifier)
+async def get_map(map_id: MapId, request: Request, services: ServicesDep) -> Response:
+    """Poses of the most probable map, its edges, and its regions (kept like
+    ``/regions``)."""
+    return await _kept_json("map", map_id, request, services, state_json)
 
 
 @router.delete("/{map_id:map_id}", status_code=204, response_class=Response,
@@ -99,11 +103,17 @@ async def get_regions(map_id: MapId, request: Request, services: ServicesDep) ->
 
     Kept (``api.service.cache``) until the map or the ontology changes: a repeated read is served
     on the event loop without touching the particles."""
+    return await _kept_json("regions", map_id, request, services, regions_json)
+
+
+async def _kept_json(kind: str, map_id: str, request: Request, services: Services,
+                     compute: Callable[[Services, str], Computed[bytes]]) -> Response:
+    """A JSON view of a readable map, from the answer cache or computed and kept."""
     record = services.maps.record(map_id)
     require_map_reader(request, map_id, record.read_token_hash)
     body: bytes = await services.cache.through(
-        ("regions", map_id), record, services.knowledge.current.version,
-        lambda: regions_json(services, map_id),
+        (kind, map_id), record, services.knowledge.current.version,
+        lambda: compute(services, map_id),
     )
     return Response(body, media_type="application/json")
 
@@ -151,8 +161,12 @@ def add_image_observation(
             responses={200: {"content": {"text/event-stream": {}}}, **READ_ERRORS})
 async def map_events(map_id: MapId, request: Request, services: ServicesDep
                      ) -> StreamingResponse:
-    """Server-Sent Events: an ``map`` event with the observation count whenever it changes
-    (and once at the start), ``deleted`` when the map goes away."""
+    """Server-Sent Events: a ``map`` event with the observation count whenever it changes
+    (and once at the start); a ``regions`` event after it when regions lost poses at the
+    new observations (``{"changes": [{"observations", "region", "into", "gone"}]}``: region
+    ``region`` lost poses to the regions ``into`` at observation ``observations``, and
+    ``gone`` says it has none left, so ``P(C | region N)`` for it answers 410);
+    ``deleted`` when the map goes away."""
     record = await run_in_threadpool(services.maps.record, map_id)
     require_map_reader(request, map_id, record.read_token_hash)
     return StreamingResponse(
@@ -160,6 +174,11 @@ async def map_events(map_id: MapId, request: Request, services: ServicesDep
         media_type="text/event-stream",
         headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"},
     )
+
+
+def _changes_json(changes: list[RegionChange]) -> dict[str, object]:
+    return {"changes": [{"observations": c.observations, "region": c.region,
+                         "into": list(c.into), "gone": c.gone} for c in changes]}
 
 
 async def _event_stream(map_id: str, request: Request, services: Services
@@ -173,9 +192,13 @@ async def _event_stream(map_id: str, request: Request, services: Services
             yield "event: deleted\ndata: {}\n\n"
             return
         if record.observations != last_count:
-            last_count = record.observations
+            since, last_count = last_count, record.observations
             quiet = 0.0
             yield f"event: map\ndata: {json.dumps({'observations': last_count})}\n\n"
+            if since is not None:
+                changes = await run_in_threadpool(services.maps.region_changes, map_id, since)
+                if changes:
+                    yield f"event: regions\ndata: {json.dumps(_changes_json(changes))}\n\n"
         elif quiet >= KEEPALIVE_SECONDS:
             quiet = 0.0
             yield ": keep-alive\n\n"

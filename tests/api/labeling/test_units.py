@@ -10,6 +10,7 @@ import pytest
 
 from api.labeling.errors import LabelingError
 from api.labeling.journal import Journal
+from api.labeling.outputs import LabelRow, write_labels
 from api.labeling.perceive import FrameResult
 from api.labeling.pipeline import LabelingOptions, best_label, run_filter
 from api.labeling.posegraphs import optimise, problem_for
@@ -174,3 +175,17 @@ def test_the_labeler_s_map_takes_the_frames_doubtful_detections():
     assert labelled.snapshot() == direct.snapshot()
     counted = run_filter(nodes, labels, ontology, options)
     assert counted.label_distribution(0) != labelled.label_distribution(0)
+
+
+def test_a_frame_whose_region_saw_nothing_is_labelled_unknown(tmp_path):
+    """labels.csv keeps its columns; a region without evidence (uniform) reads unknown,
+    never the first label."""
+    labels = ("Office", "Classroom", "Hallway")
+    flat = {label: 1 / 3 for label in labels}
+    rows = [LabelRow(0, 0.0, None, 0, {"Office": (0.0, 1.0)}, flat),
+            LabelRow(1, 1.0, None, 1, {"Office": (0.2, 0.9)},
+                     {"Office": 0.7, "Classroom": 0.2, "Hallway": 0.1})]
+    write_labels(tmp_path / "labels.csv", rows, ["Office"], labels)
+    lines = (tmp_path / "labels.csv").read_text().splitlines()
+    assert lines[0].split(",")[:5] == ["frame", "time", "area", "region", "label"]
+    assert [line.split(",")[4] for line in lines[1:]] == ["unknown", "Office"]

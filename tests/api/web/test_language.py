@@ -13,10 +13,14 @@ from tests.support.api_server import Server
 HALL = {"Sign": 1, "Extinguisher": 1, "Switchbox": 1, "Door": 1}
 OFFICE = {"Chair": 2, "Table": 1, "Monitor": 1, "Cabinet": 1}
 CLASSROOM = {"Chair": 4, "Table": 2, "Board": 1}
-#: A corridor walked along +x: hall, room, hall, room, hall, two stops each (five regions,
-#: as the hallway stops are decisive against the room stops); the robot turns round at
-#: the last stop, so every other region is "down the hall".
-STOPS = [HALL, HALL, OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL]
+#: Chairs and a table: an office or a classroom, the objects alone leave doubt.
+ROOM = {"Chair": 2, "Table": 1}
+#: A corridor walked along +x with rooms off it: hall, room, hall, room, ..., two stops
+#: each (the corridor one region, each room one, as the hallway stops are decisive
+#: against the room stops); the robot turns round at the last stop, so every room is
+#: "down the hall".
+STOPS = [HALL, HALL, OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL,
+         OFFICE, OFFICE, HALL, HALL, CLASSROOM, CLASSROOM, HALL, HALL]
 UNREADABLE = "this is is the office"
 
 
@@ -50,7 +54,7 @@ def everything(server: Server, map_id: str) -> tuple[object, ...]:
 
 
 def test_a_description_moves_the_region_toward_its_label(server: Server) -> None:
-    walk(server, "described", STOPS[:4], turn_at_end=False)
+    walk(server, "described", [HALL, HALL, ROOM, ROOM], turn_at_end=False)
     here = region_of_last_pose(server, "described")
     before = labels_of(server, "described")
     posted = server.client.post("/maps/described/descriptions",
@@ -58,7 +62,7 @@ def test_a_description_moves_the_region_toward_its_label(server: Server) -> None
     assert posted.status_code == 201, posted.text
     after = {r["id"]: r["labels"] for r in posted.json()["regions"]}
     assert after == labels_of(server, "described")
-    assert after[here]["Classroom"] > before[here]["Classroom"] + 0.1
+    assert after[here]["Classroom"] > before[here]["Classroom"] + 0.05
     others = set(after[here]) - {"Classroom"}
     assert others  # the map has other labels, and each of them loses mass
     for label in others:

@@ -88,6 +88,10 @@ def test_page_shows_region_labels_and_follows_the_map(server: Server, browser) -
     answer = server.client.get("/query", params={"q": "P(Office | region 3)"}).json()
     expected = f'[{answer["lower"]:.3f}, {answer["upper"]:.3f}]'
     wait(browser, lambda d: expected in d.find_element(By.ID, "query-result").text)
+    # The page says what the interval and the posterior each are.
+    assert "may lie outside the interval" in browser.find_element(By.ID, "query-result").text
+    key = browser.find_element(By.ID, "regions-key").text
+    assert "credal classification" in key and "exclude each other" in key
 
     # A new observation reaches the page through the event stream, without a reload.
     status = browser.find_element(By.ID, "status")

@@ -51,7 +51,7 @@ class Conflict(ApiError):
 
 
 class Gone(ApiError):
-    """A region id that no longer has poses: ``moved_to`` names the regions that hold
+    """A region id without poses: ``moved_to`` names the regions that hold
     them now, so a client can ask again there."""
 
     status = 410

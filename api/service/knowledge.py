@@ -95,7 +95,7 @@ class KnowledgeBase:
         return self._misfits.get(map_id)
 
     def forget_map(self, map_id: str) -> None:
-        """A deleted map no longer stands in the way of any ontology."""
+        """A deleted map stands in the way of no ontology."""
         self._misfits.pop(map_id, None)
 
     def replace(self, text: str, source: str, *, origin: str = "<request>",
@@ -123,7 +123,7 @@ class KnowledgeBase:
         return self._current
 
     def restore(self, version: int, *, force: bool = False) -> CurrentOntology:
-        """Put the text of an earlier version in force again (as a new version whose source
+        """Make the text of an earlier version current (as a new version whose source
         is ``restore``), checked as ``replace`` checks; ``KeyError`` for no such version."""
         stored = self._store.ontology_version(version)
         if stored is None:

@@ -74,7 +74,7 @@ async def put_ontology(request: Request, services: ServicesDep,
 )
 async def restore_version(version: Annotated[int, Path(ge=1, le=2**62)],
                           services: ServicesDep, force: Force = False) -> OntologyVersionOut:
-    """Put an earlier version in force again (stored as a new version, source
+    """Make an earlier version current (stored as a new version, source
     ``restore``), checked against the stored maps as ``PUT`` checks."""
     if services.store.ontology_version(version) is None:
         raise NotFound(f"there is no ontology version {version}")

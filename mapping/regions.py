@@ -44,6 +44,7 @@ from mapping.evidence import (
 from mapping.label_prior import LabelPrior
 from mapping.segmentation import (
     Before,
+    ContentRates,
     Decoder,
     SegmentationSettings,
     Step,
@@ -151,10 +152,24 @@ class Regions:
                 near.append((old, weight))
         self._near.append(tuple(near))
 
-    def _base_rate(self, name: str) -> float:
-        """The map's share of stops that saw ``name`` (half a stop added, so it is never
-        0 or 1)."""
-        return (self._seen.get(name, 0) + 0.5) / (len(self.evidence) + 1.0)
+    def _content_rates(self) -> ContentRates:
+        """The map's share of stops that saw each concept (half a stop added, so it is
+        never 0 or 1), and per label the share among the regions' stops weighed by their
+        label distributions, drawn towards the map's share by ``label_rate_strength``
+        stops."""
+        total = len(self.evidence) + 1.0
+        overall = {name: (n + 0.5) / total for name, n in self._seen.items()}
+        names = list(overall)
+        base = np.array([overall[name] for name in names])
+        weights = np.zeros(self.labels)
+        seen = np.zeros((self.labels, len(names)))
+        for region, contents in self._contents.items():
+            distribution = self.label_distribution(region)
+            weights += contents.stops * distribution
+            seen += np.outer(distribution, [contents.seen.get(name, 0) for name in names])
+        strength = self.settings.segmentation.label_rate_strength
+        by_label = (seen + strength * base) / (weights[:, None] + strength)
+        return ContentRates(overall, {name: by_label[:, i] for i, name in enumerate(names)})
 
     # -- the window ----------------------------------------------------------------------
     def _decode(self, node: int) -> None:
@@ -162,7 +177,7 @@ class Regions:
         window = [WindowStop(n, self.evidence[n], self._near[n], self.closures[n])
                   for n in range(first, node + 1)]
         before = Before(self.region.__getitem__, self._fixed_contents, self._stack, self._run)
-        decoder = Decoder(self.prior, self.settings.segmentation, self._base_rate)
+        decoder = Decoder(self.prior, self.settings.segmentation, self._content_rates())
         self._apply(first, decoder.decode(window, before), len(self.evidence))
 
     def _apply(self, first: int, steps: Sequence[Step], observations: int) -> None:

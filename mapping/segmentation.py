@@ -7,8 +7,12 @@ The path model. Stop by stop the robot stays in the area it is in, with probabil
 into a new area. The areas it can return to are the one below the current area on the
 path's stack (a room is left through the door it was entered by) and any area holding
 a stop the new stop is at: near by odometry, or joined by the loop closures the
-particles accepted. Entering a new area pushes it on the stack, returning pops back to
-the area returned to (or pushes it, when it is not on the stack).
+particles accepted. A return is expected where the area is: a return to an area none
+of whose stops is near the new stop (by the place term below) or joined to it keeps
+only ``unplaced_return`` of its share, which goes to a new area (a stop along a
+corridor, away from the door of the room it would return to, is more likely a new room
+than that room again). Entering a new area pushes it on the stack, returning pops back
+to the area returned to (or pushes it, when it is not on the stack).
 
 What a stop says (each term a log likelihood ratio against "the stop is in an area of
 its own", so a new area's first stop scores 0 but for its label term):
@@ -20,10 +24,16 @@ its own", so a new area's first stop scores 0 but for its label term):
   m is the area's. A new area's labels exclude the label of the area left,
   m_new ∝ 1 - m_left (two areas next to each other are of different kinds);
 * content: the concepts the stop saw or did not see, under a Beta-Bernoulli model of
-  the area's stops (per concept, pseudo-count ``content_strength`` towards the map's
-  overall rate of stops that saw it), weighted by ``content_weight``: the stops of one
-  room see the same furniture. It counts the same objects the label term does, hence
-  the weight below one;
+  the area's stops, per concept of the map, against the map's overall rate of stops
+  that saw it, weighted by ``content_weight``: the stops of one room see the same
+  furniture. The model's prior mean is the rate at the stops of areas of the area's
+  label (``ContentRates``: the map's regions weighed by their label distributions),
+  with ``content_strength`` pseudo-stops, so a short visit is already read against
+  what stops of its kind see: a corridor stop that sees nothing or a sign is unlike an
+  office's stops, a table unlike a corridor's, also in a new area (read with its label
+  prior). A stop that saw nothing may have been blind (``blind_rate``): its probability
+  is b + (1 - b) Π (1 - p), so one blind stop in a room costs little. It counts the
+  same objects the label term does, hence the weight below one;
 * place: an earlier stop of the area is near the stop, a 2-D Gaussian kernel of the
   odometry offset with the spread of stops at one place and an error growing with the
   path length walked in between, log(1 + π A Σ N(offset)) (π ``revisit_prior``, A
@@ -69,18 +79,38 @@ class SegmentationSettings:
     proximity_area: float = 20.0
     revisit_prior: float = 0.3
     closure_strength: float = 50.0
+    label_rate_strength: float = 5.0
+    blind_rate: float = 0.05
+    unplaced_return: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("change_probability", "return_share"):
+        for name in ("change_probability", "return_share", "blind_rate", "unplaced_return"):
             if not 0.0 < getattr(self, name) < 1.0:
                 raise MapInputError(f"{name} must be in (0, 1), got {getattr(self, name)}")
         if self.lag < 1:
             raise MapInputError(f"lag must be at least 1, got {self.lag}")
         for name in ("label_weight", "content_weight", "content_strength", "stop_spread",
                      "odometry_error",
-                     "proximity_path", "proximity_area", "revisit_prior", "closure_strength"):
+                     "proximity_path", "proximity_area", "revisit_prior", "closure_strength",
+                     "label_rate_strength"):
             if getattr(self, name) < 0.0:
                 raise MapInputError(f"{name} must not be negative, got {getattr(self, name)}")
+
+
+@dataclass(frozen=True)
+class ContentRates:
+    """How often the map's stops see each concept: over all stops (``overall``, the
+    reference "some other area") and per label (``by_label``, each region's stops counted
+    by its label distribution): the expected content of an area of a given label."""
+
+    overall: Mapping[str, float]
+    by_label: Mapping[str, np.ndarray]
+
+    def given(self, name: str, labels: np.ndarray) -> float:
+        """The rate of ``name`` at the stops of an area with label distribution
+        ``labels``."""
+        rates = self.by_label.get(name)
+        return self.overall[name] if rates is None else float(labels @ rates)
 
 
 @dataclass(frozen=True)
@@ -134,13 +164,12 @@ class Decoder:
     """The window search of the module docstring, for one window."""
 
     def __init__(self, prior: LabelPrior, settings: SegmentationSettings,
-                 base_rate: Callable[[str], float]) -> None:
+                 rates: ContentRates) -> None:
         self.prior = prior
         self.settings = settings
-        self.base_rate = base_rate
+        self.rates = rates
         self._labels = len(prior.labels)
         self._distributions: dict[Contents, np.ndarray] = {}
-        self._rates: dict[str, float] = {}
         self.score = math.nan
         """The log score of the best path of the last ``decode`` (module docstring)."""
 
@@ -151,7 +180,6 @@ class Decoder:
         start = _Path({}, before.stack, before.run, (), 0.0, 0, {})
         self._search(window, 0, start, before, best)
         self._distributions.clear()
-        self._rates.clear()
         self.score = best[0].score
         return list(best[0].steps)
 
@@ -178,15 +206,28 @@ class Decoder:
         options = [self._enter(stop, path, current, math.log1p(-s.change_probability),
                                True, window, before, last)]
         returns = self._returns(stop, path, window, before)
-        for group in returns:
+        factors = [1.0 if self._placed(stop, path, group, window, before) else
+                   s.unplaced_return for group in returns]
+        for group, factor in zip(returns, factors, strict=True):
             options.append(self._enter(
                 stop, path, group,
-                math.log(s.change_probability * s.return_share / len(returns)),
+                math.log(s.change_probability * s.return_share * factor / len(returns)),
                 False, window, before, last))
-        new_share = 1.0 - s.return_share if returns else 1.0
+        # the share unplaced returns give up goes to a new area
+        new_share = 1.0 - s.return_share * sum(factors) / len(returns) if returns else 1.0
         options.append(self._new(stop, path, math.log(s.change_probability * new_share),
                                  before, last))
         return options
+
+    def _placed(self, stop: WindowStop, path: _Path, group: int,
+                window: Sequence[WindowStop], before: Before) -> bool:
+        """Whether an earlier stop of ``group`` is near ``stop`` or joined to it by a
+        closure: where a return to it is expected (module docstring)."""
+        place = sum(w for node, w in stop.near
+                    if self._group_on_path(node, path, window, before) == group)
+        return math.log1p(place) > RETURN_THRESHOLD or any(
+            self._group_on_path(node, path, window, before) == group
+            for node, _ in stop.closures)
 
     def _returns(self, stop: WindowStop, path: _Path, window: Sequence[WindowStop],
                  before: Before) -> list[int]:
@@ -236,6 +277,9 @@ class Decoder:
             excluded /= excluded.sum()
             score += self.settings.label_weight * math.log(
                 self._labels * float(excluded @ stop.evidence.likelihood))
+            if self.settings.content_weight:
+                score += self.settings.content_weight * self._content(
+                    stop.evidence, Contents(self._labels), excluded)
             priors = {**priors, group: excluded}
         stack = (*path.stack, group)
         steps = (*path.steps, Step(group, stack))
@@ -256,25 +300,31 @@ class Decoder:
         label = self._distribution(reading, path.priors.get(group))
         score = s.label_weight * math.log(max(self._labels * float(label @ evidence.likelihood),
                                               1e-300))
-        if s.content_weight and contents.stops:
-            score += s.content_weight * self._content(evidence, contents)
+        if s.content_weight:
+            score += s.content_weight * self._content(evidence, contents, label)
         place = sum(w for node, w in stop.near
                     if self._group_on_path(node, path, window, before) == group)
         mass = sum(m for node, m in stop.closures
                    if self._group_on_path(node, path, window, before) == group)
         return score + math.log1p(place) + math.log1p(s.closure_strength * mass)
 
-    def _content(self, evidence: StopEvidence, contents: Contents) -> float:
+    def _content(self, evidence: StopEvidence, contents: Contents, label: np.ndarray
+                 ) -> float:
         a = self.settings.content_strength
         seen = evidence.sighting.counts
         total = 0.0
-        for name in {*contents.seen, *seen}:
-            q = self._rates.get(name)
-            if q is None:
-                q = self._rates[name] = self.base_rate(name)
-            p = (contents.seen.get(name, 0) + a * q) / (contents.stops + a)
+        for name, q in self.rates.overall.items():
+            expected = self.rates.given(name, label)
+            p = (contents.seen.get(name, 0) + a * expected) / (contents.stops + a)
             total += math.log(p / q) if name in seen else math.log((1.0 - p) / (1.0 - q))
-        return total
+        if seen:
+            return total
+        # a stop that saw nothing may have been blind: P(nothing | area) is
+        # b + (1 - b) * prod(1 - p), against the same for the map's rates
+        b = self.settings.blind_rate
+        reference = sum(math.log1p(-q) for q in self.rates.overall.values())
+        return (math.log(b + (1.0 - b) * math.exp(total + reference))
+                - math.log(b + (1.0 - b) * math.exp(reference)))
 
     def _distribution(self, contents: Contents, prior: np.ndarray | None = None
                       ) -> np.ndarray:

@@ -22,7 +22,8 @@ import numpy as np
 
 from mapping.errors import MapInputError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
-from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
+from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE
+from mapping.robot_motion import OdometryNoise, facing_poses, noisy_motion, pose_tuple
 
 LABELS = ("Office", "Classroom", "Hallway")
 
@@ -99,6 +100,10 @@ class SimulationSettings:
         if label == self.corridor:
             return {name: 1 for name in HALLWAY_OBJECTS if rng.random() < 0.5}
         return dict(FURNITURE[label])
+
+    def odometry_noise(self) -> OdometryNoise:
+        return OdometryNoise(self.odometry_sigma_floor, self.odometry_sigma_per_metre,
+                             self.heading_drift_per_metre)
 
 
 @dataclass(frozen=True)
@@ -180,45 +185,22 @@ def _frames(
     places: tuple[Place, ...], route: list[int], settings: SimulationSettings,
     rng: np.random.Generator, render_frame: Renderer | None,
 ) -> Iterator[Frame]:
-    true_poses = _true_poses([places[i].position for i in route])
+    true_poses = facing_poses([places[i].position for i in route])
     odometry = true_poses[0]
+    noise = settings.odometry_noise()
     visits: dict[int, list[int]] = {}
     for t, place_id in enumerate(route):
         place = places[place_id]
         if t > 0:
-            odometry = odometry.compose(_noisy_motion(true_poses[t - 1].between(true_poses[t]),
-                                                      settings, rng))
+            odometry = odometry.compose(noisy_motion(true_poses[t - 1].between(true_poses[t]),
+                                                     noise, rng))
         objects = _detect(place.objects, settings, rng)
         relative = _matches(t, place, true_poses, visits, places, route, settings, rng)
         visits.setdefault(place_id, []).append(t)
-        true_pose = _tuple(true_poses[t])
+        true_pose = pose_tuple(true_poses[t])
         truth = FrameTruth(place.region, place.label, place.id, true_pose)
         image = render_frame(place, true_pose, objects) if render_frame else None
-        yield Frame(t, float(t), _tuple(odometry), objects, relative, image, truth)
-
-
-def _true_poses(positions: list[tuple[float, float]]) -> list[gtsam.Pose2]:
-    """The robot faces the way it came from the previous stop."""
-    poses = []
-    heading = 0.0
-    for t, (x, y) in enumerate(positions):
-        if t > 0:
-            dx, dy = x - positions[t - 1][0], y - positions[t - 1][1]
-            if np.hypot(dx, dy) > 1e-9:
-                heading = float(np.arctan2(dy, dx))
-        poses.append(gtsam.Pose2(x, y, heading))
-    return poses
-
-
-def _noisy_motion(
-    motion: gtsam.Pose2, settings: SimulationSettings, rng: np.random.Generator
-) -> gtsam.Pose2:
-    length = float(np.hypot(motion.x(), motion.y()))
-    sigmas = odometry_sigmas(settings.odometry_sigma_floor, settings.odometry_sigma_per_metre,
-                             length)
-    dx, dy, dtheta = rng.normal(0.0, sigmas)
-    drift = settings.heading_drift_per_metre * length
-    return motion.compose(gtsam.Pose2(dx, dy, dtheta + drift))
+        yield Frame(t, float(t), pose_tuple(odometry), objects, relative, image, truth)
 
 
 def _detect(
@@ -242,7 +224,7 @@ def _matches(
         if earlier == earlier_visits[-1] or rng.random() < settings.match_rate:
             relative = true_poses[earlier].between(true_poses[t])
             noise = gtsam.Pose2(*rng.normal(0.0, MEASUREMENT_SIGMAS))
-            found.append(RelativeMeasurement(earlier, _tuple(relative.compose(noise)),
+            found.append(RelativeMeasurement(earlier, pose_tuple(relative.compose(noise)),
                                              MEASUREMENT_SIGMAS))
     look_alikes = [s for s in range(t - 1)
                    if places[route[s]].label == place.label and route[s] != place.id]
@@ -251,7 +233,3 @@ def _matches(
         fake = (float(rng.normal(0, 0.5)), float(rng.normal(0, 0.5)), float(rng.normal(0, 0.3)))
         found.append(RelativeMeasurement(wrong, fake, MEASUREMENT_SIGMAS))
     return tuple(sorted(found, key=lambda m: m.target))
-
-
-def _tuple(pose: gtsam.Pose2) -> Pose:
-    return (float(pose.x()), float(pose.y()), float(pose.theta()))

@@ -17,14 +17,8 @@ import numpy as np
 
 from mapping.errors import MapInputError
 from mapping.frame import Frame, FrameTruth, Pose, RelativeMeasurement
-from mapping.simulator import (
-    MEASUREMENT_SIGMAS,
-    Place,
-    SimulationSettings,
-    _noisy_motion,
-    _true_poses,
-    _tuple,
-)
+from mapping.robot_motion import OdometryNoise, facing_poses, noisy_motion, pose_tuple
+from mapping.simulator import MEASUREMENT_SIGMAS, Place, SimulationSettings
 
 ODOMETRY_DEFAULTS = SimulationSettings()
 
@@ -52,11 +46,9 @@ class SensingModel:
         if self.match_radius < 0 or self.stop_jitter < 0:
             raise MapInputError("match_radius and stop_jitter must not be negative")
 
-    def odometry(self) -> SimulationSettings:
-        """The odometry noise as the ring simulator's settings carry it."""
-        return SimulationSettings(odometry_sigma_floor=self.odometry_sigma_floor,
-                                  odometry_sigma_per_metre=self.odometry_sigma_per_metre,
-                                  heading_drift_per_metre=self.heading_drift)
+    def odometry(self) -> OdometryNoise:
+        return OdometryNoise(self.odometry_sigma_floor, self.odometry_sigma_per_metre,
+                             self.heading_drift)
 
 
 def sense(places: Sequence[Place], route: Sequence[int], model: SensingModel,
@@ -67,7 +59,7 @@ def sense(places: Sequence[Place], route: Sequence[int], model: SensingModel,
         if route[t] == route[t - 1]:
             raise MapInputError(f"route stops at place {route[t]} twice in a row (stop {t})")
     points = [np.add(places[p].position, rng.normal(0.0, model.stop_jitter, 2)) for p in route]
-    true_poses = _true_poses([(float(x), float(y)) for x, y in points])
+    true_poses = facing_poses([(float(x), float(y)) for x, y in points])
     odometry_noise = model.odometry()
     odometry = true_poses[0]
     visits: dict[int, list[int]] = {}
@@ -76,13 +68,13 @@ def sense(places: Sequence[Place], route: Sequence[int], model: SensingModel,
         place = places[place_id]
         if t > 0:
             motion = true_poses[t - 1].between(true_poses[t])
-            odometry = odometry.compose(_noisy_motion(motion, odometry_noise, rng))
+            odometry = odometry.compose(noisy_motion(motion, odometry_noise, rng))
         objects = detect(place.objects, model, concepts, rng)
         relative = (*_revisits(t, visits.get(place_id, []), true_poses, model, rng),
                     *_false_match(t, route, places, model, rng))
         visits.setdefault(place_id, []).append(t)
-        truth = FrameTruth(place.region, place.label, place.id, _tuple(true_poses[t]))
-        frames.append(Frame(t, float(t), _tuple(odometry), objects,
+        truth = FrameTruth(place.region, place.label, place.id, pose_tuple(true_poses[t]))
+        frames.append(Frame(t, float(t), pose_tuple(odometry), objects,
                             tuple(sorted(relative, key=lambda m: m.target)), None, truth))
     return tuple(frames)
 
@@ -108,7 +100,7 @@ def _revisits(t: int, earlier: Sequence[int], true_poses: Sequence[gtsam.Pose2],
         close = float(np.hypot(relative.x(), relative.y())) <= model.match_radius
         if t - s >= 2 and close and rng.random() < model.match_rate:
             noise = gtsam.Pose2(*rng.normal(0.0, MEASUREMENT_SIGMAS))
-            found.append(RelativeMeasurement(s, _tuple(relative.compose(noise)),
+            found.append(RelativeMeasurement(s, pose_tuple(relative.compose(noise)),
                                              MEASUREMENT_SIGMAS))
     return found
 

@@ -15,6 +15,7 @@ from mapping.label_prior import LabelPrior
 from mapping.segmentation import (
     RETURN_THRESHOLD,
     Before,
+    ContentRates,
     Decoder,
     SegmentationSettings,
     WindowStop,
@@ -34,8 +35,12 @@ def evidence(objects: dict[str, int]) -> StopEvidence:
     return StopEvidence.read(Sighting.of_counts(objects), PRIOR)
 
 
-def rate(name: str) -> float:
-    return {"Door": 0.4, "Sign": 0.3, "Chair": 0.35}.get(name, 0.2)
+CONCEPTS = sorted({name for objects in SIGHTINGS for name in objects})
+OVERALL = {name: {"Door": 0.4, "Sign": 0.3, "Chair": 0.35}.get(name, 0.2)
+           for name in CONCEPTS}
+BY_LABEL = {name: np.linspace(0.05, 0.6, len(LABELS))[np.roll(np.arange(len(LABELS)), i)]
+            for i, name in enumerate(CONCEPTS)}
+RATES = ContentRates(OVERALL, BY_LABEL)
 
 
 # -- the oracle: the path model's score, written out from its definition --------------
@@ -60,16 +65,25 @@ def label_reading(stops: list[StopEvidence], prior: np.ndarray | None = None) ->
     return product / product.sum()
 
 
-def content(stop: StopEvidence, area: list[StopEvidence]) -> float:
-    a, n = SETTINGS.content_strength, len(area)
-    names = {name for e in area for name in e.sighting.counts} | set(stop.sighting.counts)
-    total = 0.0
-    for name in names:
-        q = rate(name)
-        p = (sum(name in e.sighting.counts for e in area) + a * q) / (n + a)
-        total += math.log(p / q) if name in stop.sighting.counts else \
-            math.log((1 - p) / (1 - q))
-    return total
+def content(stop: StopEvidence, area: list[StopEvidence], labels: np.ndarray) -> float:
+    """Per concept of the map, Beta-Bernoulli with the area's label's rate as prior mean,
+    against the map's rate; a stop that saw nothing may have been blind."""
+    a, n, b = SETTINGS.content_strength, len(area), SETTINGS.blind_rate
+    in_area = 0.0
+    reference = 0.0
+    for name in CONCEPTS:
+        q = OVERALL[name]
+        p = (sum(name in e.sighting.counts for e in area) + a * float(labels @ BY_LABEL[name])
+             ) / (n + a)
+        if name in stop.sighting.counts:
+            in_area += math.log(p)
+            reference += math.log(q)
+        else:
+            in_area += math.log(1 - p)
+            reference += math.log(1 - q)
+    if stop.sighting:
+        return in_area - reference
+    return math.log(b + (1 - b) * math.exp(in_area)) - math.log(b + (1 - b) * math.exp(reference))
 
 
 def oracle_score(path: list[int], window: list[WindowStop], before_groups: dict[int, list[int]],
@@ -101,15 +115,20 @@ def oracle_score(path: list[int], window: list[WindowStop], before_groups: dict[
             returns += [g for g in (group_of[node] for node, _ in stop.closures)
                         if g not in returns]
             returns = list(dict.fromkeys(g for g in returns if g != current))
+            closed = {group_of[node] for node, _ in stop.closures}
+            factor = {g: 1.0 if math.log1p(place.get(g, 0.0)) > RETURN_THRESHOLD
+                      or g in closed else s.unplaced_return for g in returns}
             if group == current:
                 kind, transition = "continue", math.log(1 - s.change_probability)
             elif group in returns:
                 kind = "return"
-                transition = math.log(s.change_probability * s.return_share / len(returns))
+                transition = math.log(s.change_probability * s.return_share * factor[group]
+                                      / len(returns))
             elif group == -(new_count + 1):
                 kind = "new"
                 new_count += 1
-                share = 1 - s.return_share if returns else 1.0
+                share = 1 - s.return_share * sum(factor.values()) / len(returns) \
+                    if returns else 1.0
                 transition = math.log(s.change_probability * share)
             else:
                 return None
@@ -122,6 +141,7 @@ def oracle_score(path: list[int], window: list[WindowStop], before_groups: dict[
                 excluded /= excluded.sum()
                 priors[group] = excluded
                 score += s.label_weight * math.log(len(LABELS) * float(excluded @ e.likelihood))
+                score += s.content_weight * content(e, [], excluded)
             stack = (*stack, group)
             groups[group] = []
             run = []
@@ -130,7 +150,7 @@ def oracle_score(path: list[int], window: list[WindowStop], before_groups: dict[
             reading = label_reading([stops[n] for n in run] if kind == "continue" and run
                                     else members, priors.get(group))
             score += s.label_weight * math.log(len(LABELS) * float(reading @ e.likelihood))
-            score += s.content_weight * content(e, members)
+            score += s.content_weight * content(e, members, reading)
             score += math.log1p(sum(w for node, w in stop.near if group_of[node] == group))
             score += math.log1p(s.closure_strength * sum(
                 m for node, m in stop.closures if group_of[node] == group))
@@ -194,7 +214,7 @@ def test_the_decoder_finds_the_best_path_of_the_window(seed: int) -> None:
     group_of = {n: g for g, members in before_groups.items() for n in members}
     before = Before(group_of.__getitem__, contents, stack, run_contents)
 
-    decoder = Decoder(PRIOR, SETTINGS, rate)
+    decoder = Decoder(PRIOR, SETTINGS, RATES)
     steps = decoder.decode(window, before)
     found = [step.group for step in steps]
 

@@ -33,9 +33,15 @@ from mapping.topological_map import TopologicalMap
 
 TUNING_SEEDS = (0, 1, 2, 3, 4, 5)
 HELD_OUT_SEEDS = (1000, 1001, 1002)
+FRESH_SEEDS = (2000, 2001, 2002)
+"""Held out like ``HELD_OUT_SEEDS`` and, unlike them, never looked at while the map was
+changed: the first run that printed them is the one docs/benchmarks.md reports."""
 PARTICLES = 20
 SAMPLE = "sample tour"
 REVISITS_MATCHED = 1.0
+FILTER_SEEDS = (0, 1, 2)
+"""The full filter against the baseline is run with these filter seeds, both, and
+averaged: one seed's chance closures would decide a comparison of a few tours."""
 
 
 @dataclass(frozen=True)
@@ -69,23 +75,29 @@ def credal_prior() -> tuple[tuple[str, ...], PriorSource]:
 
 
 def mapped(tour: Tour, labels: Sequence[str], prior_of: PriorSource,
-           semantic: bool = True) -> TopologicalMap:
-    """The map of the tour; ``semantic=False``: the spatial-only baseline (no semantic
-    loop-closure proposals)."""
+           semantic: bool = True, seed: int = 0) -> TopologicalMap:
+    """The map of the tour (filter seed ``seed``); ``semantic=False``: the spatial-only
+    baseline (no semantic loop-closure proposals)."""
     settings = FilterSettings(particles=PARTICLES)
     if not semantic:
-        settings = replace(settings, semantic_weight=0.0)
-    topological_map = TopologicalMap(labels, prior_of, seed=0, settings=settings)
+        settings = replace(settings, semantic_proposals=0)
+    topological_map = TopologicalMap(labels, prior_of, seed=seed, settings=settings)
     for frame in tour.frames:
         topological_map.observe_frame(frame)
     return topological_map
+
+
+GROUPS = ("tuning seeds", "held-out seeds", "fresh seeds", "held-out family",
+          "held-out family, fresh", SAMPLE)
 
 
 def group_of(family: str, seed: int) -> str:
     if family == SAMPLE:
         return SAMPLE
     if family == HELD_OUT_FAMILY:
-        return "held-out family"
+        return "held-out family, fresh" if seed in FRESH_SEEDS else "held-out family"
+    if seed in FRESH_SEEDS:
+        return "fresh seeds"
     return "tuning seeds" if seed in TUNING_SEEDS else "held-out seeds"
 
 
@@ -94,7 +106,7 @@ def tours(matched: bool) -> list[tuple[str, int, Callable[[], Tour]]]:
     jobs: list[tuple[str, int, Callable[[], Tour]]] = []
     for name, family in FAMILIES.items():
         sensing = replace(family.sensing, match_rate=REVISITS_MATCHED) if matched else None
-        for seed in (*TUNING_SEEDS, *HELD_OUT_SEEDS):
+        for seed in (*TUNING_SEEDS, *HELD_OUT_SEEDS, *FRESH_SEEDS):
             jobs.append((name, seed, functools.partial(simulate, name, seed, sensing)))
     if not matched:
         jobs.append((SAMPLE, 0, functools.partial(simulate_tour, 0)))
@@ -102,15 +114,16 @@ def tours(matched: bool) -> list[tuple[str, int, Callable[[], Tour]]]:
 
 
 def run_all(matched: bool, semantic: bool, labels: Sequence[str], prior_of: PriorSource,
-            dump: Path | None) -> list[Run]:
+            dump: Path | None, seed: int = 0) -> list[Run]:
     jobs = tours(matched)
     runs = []
-    variant = ("" if semantic else "baseline-") + ("matched" if matched else "recorded")
+    variant = (("" if semantic else "baseline-") + ("matched" if matched else "recorded")
+               + (f"-seed{seed}" if seed else ""))
     progress = tqdm(jobs, file=sys.stderr, leave=False, unit="tour", desc=variant)
     for family, seed, make in progress:
         progress.set_postfix_str(f"{family} seed {seed}")
         tour = make()
-        topological_map = mapped(tour, labels, prior_of, semantic)
+        topological_map = mapped(tour, labels, prior_of, semantic, seed)
         rows = stop_rows(topological_map, tour)
         if dump is not None:
             write_rows(dump / f"{family.replace(' ', '_')}-{seed}-{variant}.csv", rows, labels)
@@ -122,7 +135,7 @@ def run_all(matched: bool, semantic: bool, labels: Sequence[str], prior_of: Prio
 
 COLUMNS = ("family", "seeds", "tours", "stops", "label", "worst", "Office", "Classroom",
            "Hallway", "ARI", "Jacc", "pairP", "pairR", "false", "mass", "reach", "regions")
-WIDTHS = (17, 15, 5, 5, 6, 6, 6, 9, 7, 6, 6, 6, 6, 5, 6, 6, 11)
+WIDTHS = (17, 22, 5, 5, 6, 6, 6, 9, 7, 6, 6, 6, 6, 5, 6, 6, 11)
 
 
 def summary_row(family: str, group: str, runs: Sequence[Run]) -> str:
@@ -155,22 +168,22 @@ def _line(cells: Sequence[str], widths: Sequence[int] = WIDTHS) -> str:
 def print_table(runs: Sequence[Run]) -> None:
     print(_line(COLUMNS))
     for family in (*FAMILIES, SAMPLE):
-        for group in ("tuning seeds", "held-out seeds", "held-out family", SAMPLE):
+        for group in GROUPS:
             chosen = [r for r in runs if r.family == family and r.group == group]
             if chosen:
                 print(summary_row(family, group, chosen))
-    for group in ("tuning seeds", "held-out seeds"):
+    for group in ("tuning seeds", "held-out seeds", "fresh seeds"):
         chosen = [r for r in runs if r.group == group]
         if chosen:
             print(summary_row("tuning families", group, chosen))
 
 
 def print_against_baseline(full: Sequence[Run], baseline: Sequence[Run]) -> None:
-    widths = (17, 15, 6, 6, 6, 6, 6, 6, 6, 6)
+    widths = (17, 22, 6, 6, 6, 6, 6, 6, 6, 6)
     print(_line(("family", "seeds", "mass", "base", "reach", "base", "pairR", "base",
                  "label", "base"), widths))
     for family in FAMILIES:
-        for group in ("tuning seeds", "held-out seeds", "held-out family"):
+        for group in GROUPS:
             pair = [[r for r in runs if r.family == family and r.group == group]
                     for runs in (full, baseline)]
             if not pair[0]:
@@ -212,9 +225,10 @@ def main(dump: Path | None = None) -> None:
     if dump is not None:
         dump.mkdir(parents=True, exist_ok=True)
     print(f"-- regions: {len(FAMILIES)} families x {len(TUNING_SEEDS)} tuning seeds "
-          f"{TUNING_SEEDS} + {len(HELD_OUT_SEEDS)} held-out seeds {HELD_OUT_SEEDS}; "
-          f"held-out family {HELD_OUT_FAMILY}; {PARTICLES} particles, credal prior of the "
-          "bundled ontology, recorded measurements as validator", flush=True)
+          f"{TUNING_SEEDS} + {len(HELD_OUT_SEEDS)} held-out seeds {HELD_OUT_SEEDS} + "
+          f"{len(FRESH_SEEDS)} fresh held-out seeds {FRESH_SEEDS}; held-out family "
+          f"{HELD_OUT_FAMILY} (fresh seeds apart); {PARTICLES} particles, credal prior of "
+          "the bundled ontology, recorded measurements as validator", flush=True)
     runs = run_all(False, True, labels, prior_of, dump)
     print_table(runs)
     print("-- the same buildings and routes with every revisit measured (match rate 1)",
@@ -222,8 +236,13 @@ def main(dump: Path | None = None) -> None:
     matched = run_all(True, True, labels, prior_of, dump)
     print_table(matched)
     print("-- every revisit measured: the full filter against the spatial-only baseline "
-          "(semantic_weight 0); pairR pooled, the others means", flush=True)
-    print_against_baseline(matched, run_all(True, False, labels, prior_of, dump))
+          f"(semantic_proposals 0), filter seeds {FILTER_SEEDS}; pairR pooled, the others "
+          "means", flush=True)
+    full = [*matched, *(run for seed in FILTER_SEEDS[1:]
+                        for run in run_all(True, True, labels, prior_of, dump, seed))]
+    baseline = [run for seed in FILTER_SEEDS
+                for run in run_all(True, False, labels, prior_of, dump, seed)]
+    print_against_baseline(full, baseline)
     print("-- failures by cause, all seeds (stops unless named; "
           "mapping.simulation.diagnosis)")
     print_failures(runs)

@@ -74,7 +74,13 @@ from mapping.geometry import error_vector, gaussian_log_density, pose2, relative
 from mapping.label_prior import LabelPrior
 from mapping.odometry import ODOMETRY_SIGMA_FLOOR, ODOMETRY_SIGMA_PER_METRE, odometry_sigmas
 from mapping.particle import MapState, Particle, PoseUpdate, distinct_states
-from mapping.proposals import Proposal, SemanticRatios, proposal_distribution
+from mapping.proposals import (
+    Proposal,
+    SemanticRatios,
+    semantic_distribution,
+    semantic_extras,
+    spatial_distribution,
+)
 from mapping.regions import Regions, RegionSettings
 from mapping.resampling import (
     effective_sample_size,
@@ -94,7 +100,7 @@ class FilterSettings:
 
     particles: int = 20
     proposals: int = 5
-    semantic_weight: float = 0.3
+    semantic_proposals: int = 1
     min_gap: int = 2
     odometry_sigma_floor: tuple[float, float, float] = ODOMETRY_SIGMA_FLOOR
     odometry_sigma_per_metre: tuple[float, float, float] = ODOMETRY_SIGMA_PER_METRE
@@ -107,9 +113,11 @@ class FilterSettings:
     regions: RegionSettings = field(default_factory=RegionSettings)
 
     def __post_init__(self) -> None:
-        if self.particles < 1 or self.proposals < 0 or self.min_gap < 1:
-            raise MapInputError("particles >= 1, proposals >= 0 and min_gap >= 1 are required")
-        for name in ("semantic_weight", "prior_same_place", "detection_rate",
+        if (self.particles < 1 or self.proposals < 0 or self.semantic_proposals < 0
+                or self.min_gap < 1):
+            raise MapInputError("particles >= 1, proposals >= 0, semantic_proposals >= 0 "
+                                "and min_gap >= 1 are required")
+        for name in ("prior_same_place", "detection_rate",
                      "false_match_rate"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise MapInputError(f"{name} must be in [0, 1], got {getattr(self, name)}")
@@ -146,6 +154,8 @@ class ParticleFilter:
         self.particles = [Particle(start) for _ in range(self.settings.particles)]
         self.frames: list[Frame] = []
         self.regions = Regions(label_prior, self.settings.regions)
+        self._semantic_rng: np.random.Generator | None = None
+        """The semantic extras' generator of the step (``_extras_generator``)."""
 
     @property
     def weights(self) -> np.ndarray:
@@ -169,6 +179,7 @@ class ParticleFilter:
             self._add_pose(state, frame)
         measurements: dict[int, RelativeMeasurement | None] = {}  # the validator's, per old node
         semantic = SemanticRatios(self.regions, evidence.likelihood)
+        self._semantic_rng = self._extras_generator()
         closures = [self._close_loops(p, frame, semantic, measurements)
                     for p in self.particles]
         weights = self.weights
@@ -179,6 +190,15 @@ class ParticleFilter:
         if resample:
             self._resample(weights)
         return info
+
+    def _extras_generator(self) -> np.random.Generator:
+        """A generator for the step's semantic extras, seeded from the main generator's
+        state at the step's start: it draws nothing from the main stream (the spatial
+        proposals and their closures are the spatial-only filter's) and needs no state
+        of its own in snapshots."""
+        state = self.rng.bit_generator.state["state"]
+        return np.random.default_rng([int(state["state"]) % 2**64, int(state["inc"]) % 2**64,
+                                      len(self.frames)])
 
     # -- one state: the part of a step that does not depend on chance ------------------
     def _add_pose(self, state: MapState, frame: Frame) -> None:
@@ -209,12 +229,34 @@ class ParticleFilter:
             return []
         state = particle.state
         proposal = state.derived(("proposal", node), lambda: Proposal(
-            proposal_distribution(state, node, semantic, candidates,
-                                  self.standard_normals, self.settings.semantic_weight)))
+            spatial_distribution(state, node, candidates, self.standard_normals)))
         chosen = proposal.draw(self.rng, min(self.settings.proposals, proposal.support))
         latest = state.derived(("latest visits", len(candidates)),
                                lambda: latest_visits(state.places(), len(candidates)))
         places = state.places()
+        extras = np.zeros(0, dtype=np.int64)
+        if self.settings.semantic_proposals and self._semantic_rng is not None:
+            semantic_proposal = state.derived(("semantic proposal", node), lambda: Proposal(
+                semantic_distribution(state, node, semantic, candidates,
+                                      self.standard_normals)))
+            extras = semantic_extras(semantic_proposal, chosen, places, self._semantic_rng,
+                                     self.settings.semantic_proposals)
+        accepted: list[int] = []
+        # the spatial proposals are judged first and with the main generator, as the
+        # spatial-only filter judges them; the semantic extras after, with their own
+        for drawn, rng in ((chosen, self.rng), (extras, self._semantic_rng)):
+            if len(drawn):
+                accepted += self._judge(particle, frame, semantic, measurements, drawn,
+                                        latest, places, rng)
+        return accepted
+
+    def _judge(self, particle: Particle, frame: Frame, semantic: SemanticRatios,
+               measurements: dict[int, RelativeMeasurement | None], chosen: np.ndarray,
+               latest: np.ndarray, places: np.ndarray, rng: np.random.Generator | None
+               ) -> list[int]:
+        """Validate the proposed places (each once: its latest visit first), gate the
+        measurements and decide each closure (module docstring, steps 2-3)."""
+        node = frame.index
         proposed: dict[int, list[int]] = {}  # per place, its proposed nodes
         for j in sorted(int(j) for j in chosen):
             proposed.setdefault(int(places[j]), []).append(j)
@@ -231,7 +273,8 @@ class ParticleFilter:
             log_density = self._gated_log_density(particle.state, old, node, measurement)
             if log_density is None:
                 continue
-            if self._decide(particle, log_density, float(semantic.of_node[old])):
+            if self._decide(particle, log_density, float(semantic.of_node[old]),
+                            rng or self.rng):
                 self._add_closure(particle, old, node, measurement)
                 accepted.append(old)
         return accepted
@@ -280,7 +323,8 @@ class ParticleFilter:
 
         return state.derived(("gate", old, node, measurement), compute)
 
-    def _decide(self, particle: Particle, log_density: float, semantic_ratio: float) -> bool:
+    def _decide(self, particle: Particle, log_density: float, semantic_ratio: float,
+                rng: np.random.Generator) -> bool:
         """Weigh "node is at the place of old" against "a different place" (the measured
         density and the semantic ratio of old's region); sample it."""
         s = self.settings
@@ -292,7 +336,7 @@ class ParticleFilter:
         )
         log_ratio = float(np.logaddexp(0.0, log_same - log_different))
         particle.log_weight += log_ratio
-        return bool(self.rng.random() < -math.expm1(-log_ratio))
+        return bool(rng.random() < -math.expm1(-log_ratio))
 
     def _add_closure(
         self, particle: Particle, old: int, node: int, measurement: RelativeMeasurement

@@ -80,7 +80,7 @@ def score_tour(
 ) -> TourScore:
     settings = settings or FilterSettings()
     if not semantic:
-        settings = replace(settings, semantic_weight=0.0)
+        settings = replace(settings, semantic_proposals=0)
     topological_map = TopologicalMap(labels, prior_of, seed=seed, settings=settings)
     start = time.perf_counter()
     for frame in frames:

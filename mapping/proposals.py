@@ -58,6 +58,10 @@ from mapping.particle import MapState
 from mapping.regions import Regions
 from ontology.errors import InternalError
 
+PLAUSIBLE = 0.5
+"""The semantic part proposes only candidates whose spatial kernel is at least this share
+of the largest: the labels choose among the places the poses allow, never far ones."""
+
 
 def spatial_kernel(
     state: MapState, new_node: int, candidates: np.ndarray, standard_normals: np.ndarray,
@@ -124,23 +128,43 @@ def _predictive_ratio(same: np.ndarray, other: float) -> np.ndarray:
     return np.maximum(same, 1e-12) / max(other, 1e-12)
 
 
-def proposal_distribution(
-    state: MapState,
-    new_node: int,
-    semantic: SemanticRatios,
-    candidates: np.ndarray,
-    standard_normals: np.ndarray,
-    semantic_weight: float,
+def spatial_distribution(
+    state: MapState, new_node: int, candidates: np.ndarray, standard_normals: np.ndarray,
 ) -> np.ndarray:
-    """Probability of proposing each candidate, ``(1 - β) S + β T`` (module docstring);
-    it sums to one."""
+    """S: the probability of proposing each candidate from the poses alone (module
+    docstring); it sums to one."""
     kernel = spatial_kernel(state, new_node, candidates, standard_normals)
-    spatial = kernel / kernel.sum()
-    if semantic_weight == 0.0:
-        return spatial
-    reweighted = kernel * semantic.of_node[candidates]
-    semantic_part = reweighted / reweighted.sum()
-    return (1.0 - semantic_weight) * spatial + semantic_weight * semantic_part
+    return kernel / kernel.sum()
+
+
+def semantic_distribution(
+    state: MapState, new_node: int, semantic: SemanticRatios, candidates: np.ndarray,
+    standard_normals: np.ndarray,
+) -> np.ndarray:
+    """T: the spatial kernel reweighted by the semantic ratios (module docstring); it
+    sums to one."""
+    kernel = spatial_kernel(state, new_node, candidates, standard_normals)
+    reweighted = np.where(kernel >= PLAUSIBLE * kernel.max(),
+                          kernel * semantic.of_node[candidates], 0.0)
+    return reweighted / reweighted.sum()
+
+
+def semantic_extras(proposal: Proposal, drawn: np.ndarray, places: np.ndarray,
+                    rng: np.random.Generator, count: int) -> np.ndarray:
+    """Up to ``count`` candidates drawn from the semantic ``proposal`` whose places
+    (``places``, per candidate) none of the spatial draws ``drawn`` is at, in the order
+    drawn: what the semantic part adds to the spatial proposals, never in their place."""
+    if count == 0:
+        return np.zeros(0, dtype=np.int64)
+    taken = set(places[drawn].tolist())
+    found: list[int] = []
+    for j in proposal.draw(rng, min(count + len(drawn), proposal.support)).tolist():
+        if places[j] not in taken:
+            found.append(j)
+            taken.add(int(places[j]))
+            if len(found) == count:
+                break
+    return np.array(found, dtype=np.int64)
 
 
 class Proposal:

@@ -34,8 +34,8 @@ from mapping.solver import PoseSolver
 from ontology.errors import InputError
 
 FORMAT = "credalmap.topological-map"
-VERSION = 3
-READABLE_VERSIONS = (3,)
+VERSION = 4
+READABLE_VERSIONS = (4,)
 
 
 class SnapshotError(MappingError, InputError):

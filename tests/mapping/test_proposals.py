@@ -1,5 +1,6 @@
-"""Loop-closure proposals: the defensive mixture of spatial and label-reweighted spatial
-proposals, by hand and on hard simulated tours against the spatial-only baseline."""
+"""Loop-closure proposals: the spatial proposals and the semantic extras beside them
+(label-reweighted spatial ones at other places), by hand and on hard simulated tours
+against the spatial-only baseline."""
 
 from __future__ import annotations
 
@@ -14,7 +15,15 @@ from mapping.filter import FilterSettings
 from mapping.label_prior import LabelPrior
 from mapping.metrics import score_tour, true_topology
 from mapping.particle import MapState
-from mapping.proposals import Proposal, SemanticRatios, proposal_distribution, spatial_kernel
+from mapping.proposals import (
+    PLAUSIBLE,
+    Proposal,
+    SemanticRatios,
+    semantic_distribution,
+    semantic_extras,
+    spatial_distribution,
+    spatial_kernel,
+)
 from mapping.sighting import Sighting
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
@@ -56,46 +65,77 @@ def test_the_proposal_by_hand(office_map) -> None:
     ratio = np.array([likelihood @ means[j] / (likelihood @ frequencies) for j in candidates])
     assert semantic_ratios.of_node[candidates] == pytest.approx(ratio)
     spatial = kernel / kernel.sum()
-    semantic = kernel * ratio / (kernel * ratio).sum()
-
-    beta = 0.3
-    labels = semantic_ratios
-    proposal = proposal_distribution(state, new_node, labels, candidates, normals, beta)
-    assert proposal == pytest.approx((1 - beta) * spatial + beta * semantic)
-    assert proposal.sum() == pytest.approx(1.0)
+    # the labels choose only among the candidates the poses allow
+    plausible = kernel >= PLAUSIBLE * kernel.max()
+    assert 0 < plausible.sum() < len(candidates)
+    semantic = np.where(plausible, kernel * ratio, 0.0)
+    semantic /= semantic.sum()
+    assert spatial_distribution(state, new_node, candidates, normals) == pytest.approx(spatial)
+    found = semantic_distribution(state, new_node, semantic_ratios, candidates, normals)
+    assert found == pytest.approx(semantic)
+    assert found.sum() == pytest.approx(1.0)
     # the office stops (2, 3) gain against the hallway stops at the same distances
     office_stops = np.isin(candidates, [2, 3])
     assert np.all(ratio[office_stops] > 1.0) and np.all(ratio[~office_stops] < 1.0)
-    assert proposal[office_stops].sum() > spatial[office_stops].sum()
-    # no candidate loses more than β of its spatial chance; β = 0 is the baseline
-    assert np.all(proposal >= (1 - beta) * spatial - 1e-12)
-    assert proposal_distribution(state, new_node, labels, candidates, normals, 0.0) == \
-        pytest.approx(spatial)
+    assert found[office_stops].sum() > spatial[office_stops].sum()
+
+
+def test_semantic_extras_are_at_places_the_spatial_draws_are_not() -> None:
+    places = np.array([0, 0, 1, 2, 2, 3, 4])
+    proposal = Proposal(np.array([0.3, 0.3, 0.1, 0.1, 0.1, 0.05, 0.05]))
+    sizes = set()
+    for seed in range(30):
+        drawn = np.array([0, 3])  # places 0 and 2
+        extras = semantic_extras(proposal, drawn, places, np.random.default_rng(seed), 2)
+        sizes.add(len(extras))
+        at = places[extras].tolist()
+        assert not set(at) & {0, 2} and len(set(at)) == len(at)
+    assert max(sizes) == 2
+    assert len(semantic_extras(proposal, np.array([0]), places,
+                               np.random.default_rng(0), 0)) == 0
+
+
+def test_the_extras_take_nothing_from_the_spatial_filter_s_random_stream() -> None:
+    """With a validator that measures nothing, no proposal can change a particle: the
+    full filter and the spatial-only one must then draw the very same numbers."""
+    tour = simulate_tour(1, DRIFT)
+
+    def final_state(semantic_proposals: int) -> dict:
+        topological_map = TopologicalMap(
+            tour.labels, table_prior, seed=3,
+            settings=replace(TWO_PROPOSALS, semantic_proposals=semantic_proposals),
+            validator=lambda frame, old: None)
+        for frame in tour.frames[:30]:
+            topological_map.observe_frame(frame)
+        return topological_map._filter.rng.bit_generator.state
+
+    assert final_state(2) == final_state(0)
 
 
 def test_proposals_hit_true_revisits_more_often_than_spatial_ones(monkeypatch) -> None:
     """On the states a drifting tour passes through, the chance that one draw of the
-    full proposal is a revisit the data can confirm is at least the spatial one's."""
-    hits: dict[str, list[float]] = {"full": [], "spatial": []}
-    real = filter_module.proposal_distribution
+    semantic proposal is a revisit the data can confirm is above the spatial one's."""
+    hits: dict[str, list[float]] = {"semantic": [], "spatial": []}
+    real = filter_module.semantic_distribution
     tour = simulate_tour(0, DRIFT)
     truth = true_topology(tour.frames)
 
-    def recording(state, new_node, node_labels, candidates, normals, semantic_weight):
+    def recording(state, new_node, node_labels, candidates, normals):
         confirmable = [m.target for m in tour.frames[new_node].relative
                        if truth[m.target] == truth[new_node]]
+        semantic = real(state, new_node, node_labels, candidates, normals)
         if confirmable:
-            for name, beta in (("full", semantic_weight), ("spatial", 0.0)):
-                p = real(state, new_node, node_labels, candidates, normals, beta)
-                hits[name].append(float(p[confirmable].sum()))
-        return real(state, new_node, node_labels, candidates, normals, semantic_weight)
+            hits["semantic"].append(float(semantic[confirmable].sum()))
+            spatial = spatial_distribution(state, new_node, candidates, normals)
+            hits["spatial"].append(float(spatial[confirmable].sum()))
+        return semantic
 
-    monkeypatch.setattr(filter_module, "proposal_distribution", recording)
+    monkeypatch.setattr(filter_module, "semantic_distribution", recording)
     topological_map = TopologicalMap(tour.labels, table_prior, seed=0, settings=TWO_PROPOSALS)
     for frame in tour.frames:
         topological_map.observe_frame(frame)
-    assert len(hits["full"]) > 50
-    assert fmean(hits["full"]) > 1.05 * fmean(hits["spatial"])
+    assert len(hits["semantic"]) > 50
+    assert fmean(hits["semantic"]) > 1.05 * fmean(hits["spatial"])
 
 
 @pytest.mark.slow
@@ -110,7 +150,7 @@ def test_the_full_filter_is_not_worse_than_the_baseline_on_a_drifting_tour() -> 
         return sum(score_tour(tour.frames, tour.labels, table_prior, settings,
                               seed=seed).mass_on_true_topology > 0.5 for seed in (0, 1, 2))
 
-    baseline = kept(replace(TWO_PROPOSALS, semantic_weight=0.0))
+    baseline = kept(replace(TWO_PROPOSALS, semantic_proposals=0))
     assert baseline >= 2  # the loops can be found from the poses alone
     assert kept(TWO_PROPOSALS) >= baseline
 

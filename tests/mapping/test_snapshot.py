@@ -17,7 +17,7 @@ from mapping.topological_map import TopologicalMap
 SMALL = SimulationSettings(width=12.0, height=6.0, rooms=("Office", "Classroom", "Room"))
 FAST = FilterSettings(particles=6)
 SPLIT = 30
-SEED = 5  # resamples (twice) before SPLIT
+SEED = 3  # resamples before SPLIT
 
 
 @pytest.fixture(scope="module")

@@ -1,9 +1,10 @@
 """Region labels and segmentation on tours of buildings the map was not made on.
 
-Every family of ``mapping.simulation`` on its tuning and held-out seeds (the held-out
-family apart) and the sample tour, with the sample map's settings: the measures of
-``mapping.region_metrics``, the same routes with every revisit measured, the full filter
-against the spatial-only baseline there, and failures by cause
+Every family of ``mapping.simulation`` on its tuning, held-out and fresh held-out seeds
+(the held-out family apart) and the sample tour, with the sample map's settings: the
+measures of ``mapping.region_metrics``, the same routes with every revisit measured, the
+full filter against the spatial-only baseline there (over ``FILTER_SEEDS``), and failures
+by cause
 (``mapping.simulation.diagnosis``; ``--dump DIR`` writes the stop rows). The columns:
 docs/benchmarks.md, "regions".
 """

@@ -15,19 +15,22 @@ posterior of "node n is the place of j" given the poses and the labels: agreeing
 another kind is tried less. The similarity is the one the closure is judged by, not a
 second, unrelated score.
 
-The proposal is the defensive mixture ``(1 - β) S + β T`` (β = ``semantic_weight``; β = 0
-is the baseline without semantic proposals). Each candidate keeps at least (1 - β) of its
-spatial probability whatever the labels say, so misleading labels (a missed cabinet, a
-look-alike room) cannot take the budget from the spatially likely closure, and the
-semantic part moves the rest only among candidates the poses allow.
+The semantic part comes beside the spatial one, never in its place: a particle draws
+its ``proposals`` from S exactly as the spatial-only filter does, then up to
+``semantic_proposals`` more from T at places none of its spatial draws is at
+(``semantic_extras``; ``mapping.filter`` judges them after the spatial ones, with a
+generator of their own). T only covers the candidates whose kernel is at least
+``PLAUSIBLE`` of the largest: the labels choose among the places the poses allow, so
+a same-label look-alike far along a corridor is not proposed. Misleading labels (a
+missed cabinet, a look-alike room) can thus waste an extra validation but never take
+the spatially likely closure's draw.
 
 Why not a semantic part of its own: proposing a region by label similarity alone, anywhere
-on the map, and a node inside it by the kernel, spends β of the
-budget far from the robot, mostly on small regions (a lone room stop takes a whole
-region's share), where all a validator can return is perceptual aliasing. On the states
-of the ``hard`` benchmark tours (0-5) the chance that a step's proposals include a revisit
-the data confirms was 0.54 with spatial proposals alone, 0.47 with that semantic part and
-is 0.57 with this mixture.
+on the map, and a node inside it by the kernel, spends the semantic budget far from the
+robot, mostly on small regions (a lone room stop takes a whole region's share), where all
+a validator can return is perceptual aliasing. Why not a mixture (1 - β) S + β T: it
+takes β of the draws from the spatial proposal, and on long corridors that cost the true
+topology the spatial proposals kept (docs/design.md §6.3).
 
 The filter's weights do not use these probabilities: a pair that is not proposed is the
 hypothesis "no loop here", whose likelihood ratio is 1, and a proposed pair's closure is

@@ -19,6 +19,7 @@ import contextlib
 import time
 from collections import Counter
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -35,6 +36,7 @@ from mapping.language import (
     understand,
     view_of_map,
 )
+from mapping.language.lexicon import concept_words
 from mapping.language.speaker import SessionResult, scripted_session, simulated_layout
 from mapping.simulation import simulate
 from mapping.simulator import Tour, simulate_tour
@@ -45,8 +47,11 @@ SEEDS = range(30)
 DRIFTS = (2.0, 4.0)
 MISNAMED_TOURS = (("sample ring", 0), ("sample ring", 1), ("sample ring", 2),
                   ("long_corridor", 0), ("twin_corridors", 0))
+HELD_OUT_TOURS = (("sample ring", 3), ("sample ring", 4), ("long_corridor", 1),
+                  ("twin_corridors", 1), ("identical_offices", 0), ("lobby_wings", 0),
+                  ("suites_open_plan", 0))
+"""Tours the description weighting was not tuned on (reported apart)."""
 STOPS = 60
-WORDS = {"Office": "office", "Classroom": "classroom", "Hallway": "corridor"}
 FIXED_WEIGHT = 5.0
 """For comparison: a description worth 5 pseudo-counts, spread by its grounding, whatever
 the map has seen."""
@@ -112,26 +117,39 @@ def _warm_speed() -> float:
 
 
 def misnamed_table() -> None:
-    """One wrong "this is the <other label>" said in each room of real maps."""
+    """One wrong "this is the <other label>" said in each room of real maps, on the
+    tours the weighting was tuned on and on held-out ones; and a right one in each room
+    the map labels wrong."""
     ontology = default_ontology()
     labels = tuple(region_labels(ontology))
 
     def prior_of(objects: Objects) -> dict[str, tuple[float, float]]:
         return dict(label_intervals(ontology, objects).intervals)
 
-    rows: dict[str, list[tuple[bool, bool]]] = {}
-    for family, seed in MISNAMED_TOURS:
-        tour = simulate_tour(seed) if family == "sample ring" else simulate(family, seed)
-        for stops, flipped in _misnamed(tour, labels, prior_of):
-            rows.setdefault(_bucket(stops), []).append(flipped)
-    print(f"{'stops with objects':<20}{'rooms':>7}{'flipped':>9}{'fixed 5':>9}")
-    for bucket in ("1", "2", "3-4", "5+"):
-        if bucket in rows:
-            weighed, fixed = np.mean(rows[bucket], axis=0)
-            print(f"{bucket:<20}{len(rows[bucket]):>7}{weighed:>9.2f}{fixed:>9.2f}")
+    for name, tours in (("tuning tours", MISNAMED_TOURS), ("held-out tours", HELD_OUT_TOURS)):
+        rows: dict[str, list[tuple[bool, ...]]] = {}
+        corrected: list[tuple[bool, ...]] = []
+        for family, seed in tours:
+            tour = simulate_tour(seed) if family == "sample ring" else simulate(family, seed)
+            misnamed, fixed = _misnamed(tour, labels, prior_of)
+            for stops, flipped in misnamed:
+                rows.setdefault(_bucket(stops), []).append(flipped)
+            corrected += fixed
+        print(f"{name}: {', '.join(f'{family} {seed}' for family, seed in tours)}")
+        print(f"{'stops with objects':<20}{'rooms':>7}{'flipped':>9}{'unpooled':>10}"
+              f"{'fixed 5':>9}")
+        for bucket in ("1", "2", "3-4", "5+"):
+            if bucket in rows:
+                weighed, unpooled, fixed_weight = np.mean(rows[bucket], axis=0)
+                print(f"{bucket:<20}{len(rows[bucket]):>7}{weighed:>9.2f}{unpooled:>10.2f}"
+                      f"{fixed_weight:>9.2f}")
+        right = np.sum(corrected, axis=0) if corrected else (0, 0)
+        print(f"rooms the map labels wrong: {len(corrected)}; right after one right "
+              f"description: {right[0]} (unpooled {right[1]})")
     print("(rooms the map labels right without language; one wrong description said "
-          "standing in each by a new speaker; flipped: the wrong label wins; fixed 5: the "
-          "same with a description worth 5 pseudo-counts whatever the map has seen)")
+          "standing in each by a new speaker; flipped: the wrong label wins; unpooled: "
+          "the same report weighed as if no stop had seen into the room; fixed 5: a "
+          "description worth 5 pseudo-counts whatever the map has seen)")
 
 
 def _bucket(stops: int) -> str:
@@ -140,7 +158,10 @@ def _bucket(stops: int) -> str:
 
 def _misnamed(tour: Tour, labels: tuple[str, ...],
               prior_of: Callable[[Objects], dict[str, tuple[float, float]]]
-              ) -> list[tuple[int, tuple[bool, bool]]]:
+              ) -> tuple[list[tuple[int, tuple[bool, ...]]], list[tuple[bool, ...]]]:
+    """Per room the map labels right: its stops that saw objects, and whether one wrong
+    description flips it (weighed, weighed unpooled, fixed weight); per room it labels
+    wrong: whether one right description puts it right (weighed, unpooled)."""
     topological_map = TopologicalMap(labels, prior_of, seed=0,
                                      settings=FilterSettings(particles=4))
     frames = tour.frames[:STOPS]
@@ -148,31 +169,49 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
         topological_map.observe_frame(frame)
     view = view_of_map(topological_map)
     poses = topological_map.poses()
-    outcomes = []
+    misnamed, corrected = [], []
     for summary in topological_map.regions():
         truth = Counter(truth.label for n in summary.nodes
                         if (truth := frames[n].truth) is not None).most_common(1)
-        if not truth or truth[0][0] == "Hallway" or summary.label != truth[0][0]:
+        if not truth or truth[0][0] == "Hallway":
+            continue
+        x, y, theta = (float(v) for v in poses[max(summary.nodes)])
+        standing = MapView(view.regions, (x, y, theta), summary.id)
+        unpooled = MapView(tuple(replace(r, views=0) for r in view.regions), (x, y, theta),
+                           summary.id)
+        if summary.label != truth[0][0]:
+            said = f"this is the {_word(truth[0][0])}"
+            corrected.append(tuple(
+                _label_with(topological_map, LanguageModel(labels).describe(said, seen),
+                            summary.id) == truth[0][0] for seen in (standing, unpooled)))
             continue
         wrong = next(label for label in labels if label not in (truth[0][0], "Hallway"))
-        last = max(summary.nodes)
-        x, y, theta = (float(v) for v in poses[last])
-        standing = MapView(view.regions, (x, y, theta), summary.id)
         model = LanguageModel(labels)
-        weighed = model.describe(f"this is the {WORDS[wrong]}", standing)
+        weighed = model.describe(f"this is the {_word(wrong)}", standing)
         [grounding] = model.groundings(standing).values()
         assert grounding.posterior is not None
         fixed = [LabelEvidence(region, wrong, FIXED_WEIGHT * p)
                  for region, p in grounding.posterior.items() if p > 0.0]
-        flipped = []
-        for evidence in (weighed, fixed):
-            topological_map.set_language_evidence(evidence)
-            after = topological_map.label_distribution(summary.id)
-            flipped.append(max(after, key=after.__getitem__) == wrong)
-        topological_map.set_language_evidence([])
+        alone = LanguageModel(labels).describe(f"this is the {_word(wrong)}", unpooled)
+        flipped = tuple(_label_with(topological_map, evidence, summary.id) == wrong
+                        for evidence in (weighed, alone, fixed))
         seen = sum(1 for n in summary.nodes if frames[n].objects)
-        outcomes.append((seen, (flipped[0], flipped[1])))
-    return outcomes
+        misnamed.append((seen, flipped))
+    return misnamed, corrected
+
+
+def _word(label: str) -> str:
+    """The label's own name as words ("MeetingRoom": "meeting room")."""
+    return " ".join(concept_words(label))
+
+
+def _label_with(topological_map: TopologicalMap, evidence: list[LabelEvidence],
+                region: int) -> str:
+    """The region's most probable label with ``evidence`` as the map's language."""
+    topological_map.set_language_evidence(evidence)
+    after = topological_map.label_distribution(region)
+    topological_map.set_language_evidence([])
+    return max(after, key=after.__getitem__)
 
 
 def main() -> None:

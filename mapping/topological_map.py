@@ -51,6 +51,8 @@ class RegionSummary:
     credal: dict[str, float]
     """The credal part of the region's Dirichlet: what its stops saw, without language
     (what language weighs its descriptions against)."""
+    views: int = 0
+    """How many of its stops saw something: the views its label distribution pools."""
 
     @property
     def label(self) -> str:
@@ -264,7 +266,8 @@ class TopologicalMap:
                              dict(regions.contents(region).largest),
                              self._named(regions.label_distribution(region)),
                              regions.sighting(region).query(),
-                             self._named(regions.credal(region)))
+                             self._named(regions.credal(region)),
+                             regions.contents(region).informative)
 
     def summary(self) -> MapSummary:
         """``regions()``, ``poses()``, ``loop_closures()`` and where moved regions went, at

@@ -2,9 +2,10 @@
 
 A view is all the language model reads of a map, so the views it was called with (kept
 by ``api.service.map_language``) are enough to rebuild its state without the map states they
-came from. Floats go through Python's shortest round-tripping repr, so a view read back
-is equal, bit for bit, to the one written. ``MapView`` validates itself on construction;
-anything else malformed raises ``ViewError`` naming the field.
+came from. Floats go through Python's shortest round-tripping repr, so a view read back is
+equal, bit for bit, to the one written; a region without ``views`` reads with none.
+``MapView`` validates itself on construction; anything else malformed raises ``ViewError``
+naming the field.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ def view_to_json(view: MapView) -> dict[str, Any]:
         "regions": [
             {"id": r.id, "position": list(r.position),
              "label_distribution": dict(r.label_distribution), "strength": r.strength,
-             "heading": r.heading}
+             "heading": r.heading, "views": r.views}
             for r in view.regions
         ],
         "pose": list(view.pose),
@@ -34,7 +35,8 @@ def view_from_json(item: dict[str, Any]) -> MapView:
             RegionView(int(r["id"]), (float(r["position"][0]), float(r["position"][1])),
                        {str(k): float(v) for k, v in r["label_distribution"].items()},
                        float(r["strength"]),
-                       None if r["heading"] is None else float(r["heading"]))
+                       None if r["heading"] is None else float(r["heading"]),
+                       _views(r.get("views", 0)))
             for r in item["regions"]
         )
         pose = tuple(float(v) for v in item["pose"])
@@ -44,3 +46,11 @@ def view_from_json(item: dict[str, Any]) -> MapView:
     if len(pose) != 3:
         raise ViewError(f"malformed map view: a pose is (x, y, theta), got {pose}")
     return MapView(regions, pose, current)
+
+
+def _views(value: Any) -> int:
+    """A region's views, a JSON whole number, else ``ViewError``."""
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ViewError(f"malformed map view: a region's views are a whole number, "
+                        f"got {value!r}")
+    return value

@@ -1,12 +1,14 @@
 """Label evidence: Dirichlet pseudo-counts that language adds to a region's label.
 
 Each labelled referent is one report by the speaker who named it. Its weight
-(``DESCRIPTION_WEIGHT`` pseudo-counts) goes to the regions the grounding posterior
-points at, each region's share scaled by how likely the report is informed there
-(``mapping.language.reliability``): a report the region's objects contradict, or one by
-a speaker whose other reports the map contradicts, counts for little. ``LabelEvidence``
-itself is the map's (``mapping.language_anchoring``): the map says what evidence it
-takes, and this package, which reads the map, makes it. Why: docs/design.md §7.5.
+(``DESCRIPTION_WEIGHT`` pseudo-counts) goes to the regions the grounding posterior points
+at, each region's share scaled by how likely the report is informed there
+(``mapping.language.reliability``) and divided by 1 + the views of the place the region's
+distribution pools (the report is one more view, pooled with equal weights as the stops
+are): a report the region's objects contradict, one by a speaker whose other reports the map
+contradicts, or one against several stops' objects, counts for little. ``LabelEvidence``
+itself is the map's (``mapping.language_anchoring``): the map says what evidence it takes,
+and this package, which reads the map, makes it. Why: docs/design.md §7.5.
 """
 
 from __future__ import annotations
@@ -41,10 +43,10 @@ class SpeakerReliability:
 
 def weigh(
     reports: Sequence[Report], region_ids: Sequence[int], labels: Sequence[str],
-    distributions: np.ndarray, prior: ReliabilityPrior, weight: float,
+    distributions: np.ndarray, views: np.ndarray, prior: ReliabilityPrior, weight: float,
 ) -> tuple[list[LabelEvidence], dict[str, SpeakerReliability]]:
     """The evidence of ``reports`` against the regions' own label ``distributions``
-    (n, K), and each speaker's reliability."""
+    (n, K), pooling ``views`` (n) views each, and each speaker's reliability."""
     column = {label: k for k, label in enumerate(labels)}
     by_speaker: dict[str, list[Report]] = {}
     for report in reports:
@@ -58,7 +60,8 @@ def weigh(
             len(labels), prior)
         speakers[speaker] = SpeakerReliability(speaker, overall, len(said))
         for report, a, reliability in zip(said, agreement, others, strict=True):
-            shares = report.posterior * informed_share(float(reliability), a, len(labels))
+            shares = (report.posterior * informed_share(float(reliability), a, len(labels))
+                      / (1.0 + views))
             items += spread(report.label, region_ids, shares, weight)
     return combined(items), speakers
 

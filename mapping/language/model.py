@@ -267,4 +267,4 @@ class LanguageModel:
             if posterior is not None and referent.label is not None:
                 reports.append(Report(referent.speaker, referent.label, posterior))
         return weigh(reports, view.ids, self.labels, view.distributions(self.labels),
-                     self.reliability, self.description_weight)
+                     view.views(), self.reliability, self.description_weight)

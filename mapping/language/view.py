@@ -1,8 +1,9 @@
 """The region view: all the language model needs to know about a map.
 
 A ``MapView`` gives each region an id, a position (the centroid of its places), a label
-distribution and the pseudo-counts it is worth (``strength``, by default the IDM
-strength of a vague credal prior), plus where the robot is; ``view_of_map`` makes one
+distribution, the pseudo-counts it is worth (``strength``, by default the IDM
+strength of a vague credal prior) and how many views of the place it pools (``views``:
+the stops that saw something), plus where the robot is; ``view_of_map`` makes one
 for ``mapping.TopologicalMap`` from its regions' object evidence, ``fuse`` adds language
 evidence to it (docs/design.md §7).
 """
@@ -39,6 +40,9 @@ class RegionView:
     """An orientation of the region (``view_of_map``: the circular mean of its nodes'
     headings), so that poses kept relative to the region turn when a loop closure turns
     it; None when unknown (poses then only move with it)."""
+    views: int = 0
+    """How many views of the place its label distribution pools (``view_of_map``: its
+    stops that saw something); a description is one more (docs/design.md §7.5)."""
 
 
 @dataclass(frozen=True)
@@ -91,6 +95,9 @@ class MapView:
     def strengths(self) -> np.ndarray:
         return np.array([region.strength for region in self.regions], dtype=float)
 
+    def views(self) -> np.ndarray:
+        return np.array([region.views for region in self.regions], dtype=float)
+
     def check_labels(self, labels: Sequence[str]) -> None:
         """Every region's distribution must be over ``labels`` with some mass on them."""
         known = set(labels)
@@ -114,6 +121,9 @@ def _check_region(region: RegionView) -> None:
     if not (math.isfinite(region.strength) and region.strength > 0):
         raise ViewError(f"region {region.id}: strength must be positive, "
                         f"got {region.strength}")
+    if isinstance(region.views, bool) or not isinstance(region.views, int) or region.views < 0:
+        raise ViewError(f"region {region.id}: views must be a non-negative whole number, "
+                        f"got {region.views!r}")
 
 
 def fuse(
@@ -140,9 +150,10 @@ def view_of_map(topological_map: TopologicalMap) -> MapView:
     """The view of a ``TopologicalMap``'s regions.
 
     A region's position is the mean of its nodes' estimated positions, its heading their
-    circular mean heading; its label distribution and strength are those of the credal
-    part of its Dirichlet (its objects, without language: the evidence descriptions are
-    weighed against); the robot is at the last node, in that node's region.
+    circular mean heading; its label distribution and strength are those of the credal part
+    of its Dirichlet (its objects, without language: the evidence descriptions are weighed
+    against), its views the stops that saw something; the robot is at the last node, in that
+    node's region.
     """
     poses = topological_map.poses()
     if len(poses) == 0:
@@ -156,7 +167,7 @@ def view_of_map(topological_map: TopologicalMap) -> MapView:
         strength = sum(summary.credal.values())
         distribution = {label: count / strength for label, count in summary.credal.items()}
         regions.append(RegionView(summary.id, (float(centroid[0]), float(centroid[1])),
-                                  distribution, strength, heading))
+                                  distribution, strength, heading, summary.views))
         if last in summary.nodes:
             current = summary.id
     if current is None:

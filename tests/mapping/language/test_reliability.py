@@ -1,12 +1,18 @@
 """Descriptions weighed against the map: speaker reliability (against an independent
-numerical integral), the informed share, and a wrong description on a real map."""
+numerical integral), the informed share, and a wrong description on real maps (the
+hand-written interval table's and the bundled ontology's credal classifier's)."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from credal.labels import label_intervals, region_labels
+from mapping.filter import FilterSettings
+from mapping.label_prior import Objects
 from mapping.language import (
     LanguageError,
     LanguageModel,
@@ -18,6 +24,7 @@ from mapping.language import (
 )
 from mapping.language.reliability import informed_share, posterior_means
 from mapping.topological_map import TopologicalMap
+from ontology import default_ontology
 from tests.support.simulated_maps import straight_walk
 
 LABELS = ("Office", "Classroom", "Hallway", "Room")
@@ -85,11 +92,63 @@ def test_one_wrong_description_does_not_flip_a_region_several_stops_support() ->
     labels = fuse(unseen, LABELS, fresh.describe("this is the classroom", unseen))[1]
     assert max(labels, key=labels.__getitem__) == "Classroom"
     # The contradicted description weighs less, and its speaker is trusted less.
-    weight = {e.label: e.weight for e in model.evidence if e.weight > 0.1}
-    unopposed = {e.label: e.weight for e in fresh.evidence if e.weight > 0.1}
-    assert weight["Classroom"] < 0.6 * unopposed["Classroom"]
+    weight = max(e.weight for e in model.evidence if e.label == "Classroom")
+    unopposed = max(e.weight for e in fresh.evidence if e.label == "Classroom")
+    assert weight < 0.6 * unopposed
     assert model.speakers["guide"].reliability < ReliabilityPrior().mean
     assert fresh.speakers["guide"].reliability == pytest.approx(ReliabilityPrior().mean)
+
+
+CLASSROOM = [{"Chair": 3, "Table": 1, "Board": 1, "Door": 1},
+             {"Chair": 2, "Board": 1, "Door": 1, "Monitor": 1},
+             {"Chair": 3, "Table": 1, "Board": 1, "Door": 1}, {"Chair": 2, "Table": 1, "Door": 1}]
+"""A classroom's four stops (a twin-corridor tour's): a board at three, a monitor at one,
+so the bundled ontology reads the room as a classroom only 0.56 to 0.44."""
+
+
+def credal_walk(stops: list[dict[str, int]]) -> TopologicalMap:
+    """A straight walk, 3 m a stop, labelled by the bundled ontology's credal classifier."""
+    ontology = default_ontology()
+
+    def prior_of(objects: Objects) -> dict[str, tuple[float, float]]:
+        return dict(label_intervals(ontology, objects).intervals)
+
+    topological_map = TopologicalMap(tuple(region_labels(ontology)), prior_of, seed=1,
+                                     settings=FilterSettings(particles=3))
+    for i, objects in enumerate(stops):
+        topological_map.observe((3.0 * i, 0.0, 0.0), objects)
+    return topological_map
+
+
+def test_one_wrong_description_does_not_flip_a_room_four_stops_saw_on_a_credal_map() -> None:
+    walk = credal_walk([HALLWAY, HALLWAY, *CLASSROOM])
+    room = walk.region_of_pose(walk.node_count - 1)
+    assert (room.nodes, room.views, room.label) == ((2, 3, 4, 5), 4, "Classroom")
+    assert room.label_distribution["Classroom"] < 0.6  # equivocal objects
+    view = view_of_map(walk)
+    labels = tuple(region_labels(default_ontology()))
+    evidence = LanguageModel(labels).describe("this is the office", view)
+    walk.set_language_evidence(evidence)
+    after = walk.region(room.id).label_distribution
+    assert max(after, key=after.__getitem__) == "Classroom"
+    assert after["Office"] > room.label_distribution["Office"]
+    # The same report weighed as if no stop had seen into the room does flip it: what
+    # keeps the label is the four views the report is pooled with.
+    unpooled = MapView(tuple(replace(r, views=0) for r in view.regions), view.pose,
+                       view.current_region)
+    flipped = fuse(unpooled, labels, LanguageModel(labels).describe("this is the office",
+                                                                    unpooled))[room.id]
+    assert max(flipped, key=flipped.__getitem__) == "Office"
+
+
+def test_one_description_decides_a_room_whose_stops_saw_nothing_on_a_credal_map() -> None:
+    walk = credal_walk([HALLWAY, HALLWAY, {}, {}, {}])
+    room = walk.region_of_pose(walk.node_count - 1)
+    assert (room.views, room.label) == (0, "unknown")
+    labels = tuple(region_labels(default_ontology()))
+    walk.set_language_evidence(LanguageModel(labels).describe("this is the office",
+                                                              view_of_map(walk)))
+    assert walk.region(room.id).label == "Office"
 
 
 def two_rooms(office_evidence: float) -> MapView:

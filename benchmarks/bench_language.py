@@ -36,7 +36,6 @@ from mapping.language import (
     understand,
     view_of_map,
 )
-from mapping.language.lexicon import concept_words
 from mapping.language.speaker import SessionResult, scripted_session, simulated_layout
 from mapping.simulation import simulate
 from mapping.simulator import Tour, simulate_tour
@@ -105,7 +104,7 @@ def _has_column(outcome: Outcome) -> bool:
 
 def _warm_speed() -> float:
     texts = [entry["text"] for entry in load("tuning")]
-    lexicon = Lexicon(("Office", "Classroom", "Hallway"))
+    lexicon = Lexicon(tuple(region_labels(default_ontology())))
     runs = []
     for _ in range(5):
         started = time.process_time()
@@ -201,8 +200,8 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
 
 
 def _word(label: str) -> str:
-    """The label's own name as words ("MeetingRoom": "meeting room")."""
-    return " ".join(concept_words(label))
+    """The first word the label's places file has for it."""
+    return Lexicon((label,)).words_for(label)[0]
 
 
 def _label_with(topological_map: TopologicalMap, evidence: list[LabelEvidence],

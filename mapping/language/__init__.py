@@ -19,6 +19,7 @@ from mapping.language.lexicon import (
     Reading,
     bundled_places,
     load_places,
+    places_for,
     read_places,
 )
 from mapping.language.model import DESCRIPTION_WEIGHT, Grounding, LanguageModel
@@ -37,6 +38,6 @@ __all__ = [
     "MapView", "NoiseModel", "Phrase", "PlaceWords", "PlacesFileError", "Predicate",
     "Question", "QuestionCosts", "QuestionError", "Reading", "RegionView", "Relation",
     "RelationParameters", "ReliabilityPrior", "SpeakerReliability", "Understood",
-    "ViewError", "bundled_places", "fuse", "load_places", "parse", "read_places",
-    "understand", "view_of_map",
+    "ViewError", "bundled_places", "fuse", "load_places", "parse", "places_for",
+    "read_places", "understand", "view_of_map",
 ]

@@ -1,13 +1,17 @@
 """From noun phrases to the ontology's place concepts, or to colloquial names.
 
-A ``PlaceWords`` table (a ``.places`` file beside the ontology: the bundled one is
-ontology/data/indoor.places) says which words and phrases name which place concept,
-which name a place of no concept ("kitchen" under an office ontology) and which a part
-of a place ("area"); every label's own name is a word for it too ("MeetingRoom" is
-"meeting room"). ``Lexicon.read`` finds the head of a phrase (its last word, before any
-room number: "classroom 101"; else the word before "of": "the office of the dean") and
-the longest entry ending there ("main lecture hall" is a lecture hall). The file format,
-the order of the rules and why: docs/design.md §7.2.
+A ``PlaceWords`` table (a ``.places`` file beside the ontology: the bundled ones are
+ontology/data/indoor.places and home.places) says which words and phrases name which
+place concept, which name a place of no concept ("kitchen" under an office ontology) and
+which a part of a place ("area"); every label's own name is a word for it too
+("MeetingRoom" is "meeting room"). Without a table of its own, a lexicon takes the
+bundled table that names the most of its labels (``places_for``): a map knows its labels,
+not the file its ontology came from.
+
+``Lexicon.read`` finds the head of a phrase (its last word, before any room number:
+"classroom 101"; else the word before "of": "the office of the dean") and the longest
+entry ending there ("main lecture hall" is a lecture hall). The file format, the order of
+the rules and why: docs/design.md §7.2.
 """
 
 from __future__ import annotations
@@ -26,7 +30,8 @@ NO_CONCEPT = "places"
 """The section of a places file listing words that name a place of no concept."""
 GENERIC = "generic"
 """The section listing words for a part of a place ("the kitchen area")."""
-BUNDLED_PLACES = "indoor.places"
+BUNDLED_PLACES = ("indoor.places", "home.places")
+"""The places files beside the bundled ontologies, the default ontology's first."""
 
 _IDENTIFIER = re.compile(r"^(\d+[a-z]?|[a-z]|[a-z]{1,2}\d+[a-z]?|\d+(\.\d+)+|[a-z]+-\d+"
                          r"|\d+-[a-z0-9]+|[ivx]+)$")
@@ -44,6 +49,15 @@ class PlaceWords:
 
     concepts: Mapping[tuple[str, ...], str | None]
     generic: frozenset[tuple[str, ...]]
+
+    def words_for(self, concept: str) -> tuple[str, ...]:
+        """The words and phrases that name ``concept``, in the file's order."""
+        return tuple(" ".join(key) for key, named in self.concepts.items() if named == concept)
+
+    def names(self, labels: Sequence[str]) -> int:
+        """How many of ``labels`` the table has words for."""
+        named = set(self.concepts.values())
+        return sum(label in named for label in labels)
 
 
 def read_places(text: str, origin: str = "<places>") -> PlaceWords:
@@ -95,10 +109,26 @@ def load_places(path: Path) -> PlaceWords:
 
 
 @cache
+def bundled_tables() -> tuple[PlaceWords, ...]:
+    """The places files of the bundled ontologies (``BUNDLED_PLACES``' order)."""
+    folder = resources.files("ontology.data")
+    return tuple(read_places(folder.joinpath(name).read_text("utf-8"), name)
+                 for name in BUNDLED_PLACES)
+
+
 def bundled_places() -> PlaceWords:
-    """The places file of the bundled ontology."""
-    text = resources.files("ontology.data").joinpath(BUNDLED_PLACES).read_text("utf-8")
-    return read_places(text, BUNDLED_PLACES)
+    """The places file of the default ontology."""
+    return bundled_tables()[0]
+
+
+def places_for(labels: Sequence[str]) -> PlaceWords:
+    """The bundled table naming the most of ``labels`` (the first on a tie); when none
+    names any, no place words but the default table's generic ones (the labels' own
+    names are the lexicon's words then)."""
+    best = max(bundled_tables(), key=lambda table: table.names(labels))
+    if best.names(labels) == 0:
+        return PlaceWords({}, bundled_places().generic)
+    return best
 
 
 @dataclass(frozen=True)
@@ -117,11 +147,19 @@ class Lexicon:
 
     def __init__(self, labels: Sequence[str], places: PlaceWords | None = None) -> None:
         self.labels = tuple(labels)
-        table = places if places is not None else bundled_places()
-        self._concepts = dict(table.concepts)
+        self.places = places if places is not None else places_for(self.labels)
+        self._concepts = dict(self.places.concepts)
         self._concepts.update({concept_words(label): label for label in self.labels})
-        self._generic = table.generic
+        self._generic = self.places.generic
         self._longest = max(len(key) for key in (*self._concepts, *self._generic))
+
+    def words_for(self, label: str) -> tuple[str, ...]:
+        """The words for ``label``: its table's, else its own name ("living room")."""
+        return self.places.words_for(label) or (" ".join(concept_words(label)),)
+
+    def examples(self, count: int = 2) -> str:
+        """Places to name, for messages: "'the office', 'the classroom'"."""
+        return ", ".join(f"'the {self.words_for(label)[0]}'" for label in self.labels[:count])
 
     def read(self, phrase: Phrase) -> Reading:
         """The label and name of ``phrase`` (module docstring); a phrase with no place

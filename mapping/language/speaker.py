@@ -4,8 +4,10 @@ For tests and benchmarks: ``simulated_layout`` makes a region per room of
 ``mapping.simulator``'s floor plan (and one for the hallway) with a noisy label
 distribution; the ``Speaker`` knows the truth, judges relations with crisp rules of its
 own (so tests do not check the model against itself) and names each room
-"<owner>'s <label word>"; in plain words ("Ana's office is to your left") or, drawn from a
-seed, as a guide speaks ("um, on the left is Ana's lab", "welcome to Bo's lecture hall")
+"<owner>'s <label word>", the words its labels' places file has for them
+(``Lexicon.words_for``); in plain words ("Ana's office is to your left", the file's first
+word) or, drawn from a seed, as a guide speaks ("um, on the left is Ana's lab", "welcome
+to Bo's lecture hall", any of the file's words)
 (docs/benchmarks.md, "language").
 """
 
@@ -16,6 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from mapping.language.lexicon import Lexicon, concept_words
 from mapping.language.model import Grounding, LanguageModel
 from mapping.language.questions import Question
 from mapping.language.sentences import Relation
@@ -25,15 +28,10 @@ from ontology.errors import InternalError
 
 HALLWAY_REGION = 0
 OWNERS = ("Ana", "Bo", "Chen", "Dara", "Eli", "Femi", "Gus", "Hana", "Ivo", "Jun")
-HEAD_WORDS = {"Office": "office", "Classroom": "classroom", "Room": "room",
-              "Hallway": "corridor"}
 _SIDES = {Relation.FRONT: 0.0, Relation.LEFT: np.pi / 2, Relation.BEHIND: np.pi,
           Relation.RIGHT: -np.pi / 2}
 _PHRASES = {Relation.FRONT: "in front of you", Relation.LEFT: "to your left",
             Relation.BEHIND: "behind you", Relation.RIGHT: "to your right"}
-GUIDE_WORDS = {"Office": ("office", "lab"), "Classroom": ("classroom", "lecture hall",
-                                                          "seminar room"),
-               "Room": ("room",), "Hallway": ("corridor", "hallway")}
 _GUIDE_SIDES = {Relation.FRONT: ("in front of you", "straight ahead", "up ahead"),
                 Relation.LEFT: ("to your left", "on the left", "on your left-hand side"),
                 Relation.BEHIND: ("behind you", "right behind us"),
@@ -98,8 +96,9 @@ class Speaker:
         self.layout = layout
         self.near_distance = near_distance
         self._guide = guide
-        self._words = {rid: HEAD_WORDS[label] if guide is None
-                       else str(guide.choice(GUIDE_WORDS[label]))
+        lexicon = Lexicon(layout.labels)
+        self._words = {rid: lexicon.words_for(label)[0] if guide is None
+                       else str(guide.choice(lexicon.words_for(label)))
                        for rid, label in layout.truth.items()}
         self._names = {self.name_of(rid).lower(): rid for rid in layout.rooms}
 
@@ -144,7 +143,8 @@ class Speaker:
             words = words.removeprefix(article)
         if words in self._names:
             return [self._names[words]]
-        return [rid for rid, label in self.layout.truth.items() if label.lower() == words]
+        return [rid for rid, label in self.layout.truth.items()
+                if " ".join(concept_words(label)) == words]
 
     def _bearing(self, region: int, pose: Pose) -> float:
         x, y = self.layout.positions[region]

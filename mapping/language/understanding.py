@@ -90,10 +90,10 @@ def _place(text: str, phrase: Phrase, lexicon: Lexicon, names: Collection[str],
     if may_be_new and phrase.key not in PRONOUNS:
         return reading
     if phrase.key in PRONOUNS:
-        reason = (f"{phrase.text!r} does not say which place: name it ('the kitchen', "
+        reason = (f"{phrase.text!r} does not say which place: name it ({lexicon.examples()}, "
                   "'room 204')")
     else:
-        reason = (f"{phrase.text!r} is not a place I know: name a room, hall or office "
-                  "('the kitchen', 'room 204'), or name this place first ('this room is "
-                  "called ...')")
+        reason = (f"{phrase.text!r} is not a place I know: name a place "
+                  f"({lexicon.examples()}, 'room 204'), or name this place first ('this room "
+                  "is called ...')")
     raise DescriptionError(text, phrase.column, reason, "not-a-place")

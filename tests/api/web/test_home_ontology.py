@@ -79,6 +79,9 @@ def test_the_service_on_the_home_ontology(tmp_path: Path) -> None:
         put = server.client.put("/ontology", content=HOME_PATH.read_bytes(),
                                 headers=server.auth())
         assert put.status_code == 200, put.text
+        page = server.client.get("/").text
+        assert 'value="P(Kitchen | region 0)"' in page
+        assert 'placeholder="the kitchen is down the hall"' in page
         created = server.client.post("/maps", json={"id": "home"}, headers=server.auth())
         assert created.status_code == 201, created.text
         tour = home_tour(tmp_path, seed=0)
@@ -104,3 +107,11 @@ def test_the_service_on_the_home_ontology(tmp_path: Path) -> None:
         refused = server.client.post("/maps/home/observations", headers=server.auth(),
                                      json={"odometry": [0, 0, 0], "objects": {"Office": 1}})
         assert refused.status_code == 400 and "Office" in refused.text
+        # the map's words are the home's: a lounge is a LivingRoom, a lab is no place
+        said = server.client.post("/maps/home/descriptions", headers=server.auth(),
+                                  json={"text": "this is the lounge"})
+        assert said.status_code == 201, said.text
+        assert [g["label"] for g in said.json()["groundings"]] == ["LivingRoom"]
+        lab = server.client.post("/maps/home/descriptions", headers=server.auth(),
+                                 json={"text": "this is the lab"})
+        assert lab.status_code == 400 and "'the kitchen', 'the bathroom'" in lab.text

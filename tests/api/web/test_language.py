@@ -62,7 +62,8 @@ def test_a_description_moves_the_region_toward_its_label(server: Server) -> None
     assert posted.status_code == 201, posted.text
     after = {r["id"]: r["labels"] for r in posted.json()["regions"]}
     assert after == labels_of(server, "described")
-    assert after[here]["Classroom"] > before[here]["Classroom"] + 0.05
+    # two stops saw into the room: the report is one of three views (docs/design.md §7.5)
+    assert after[here]["Classroom"] > before[here]["Classroom"] + 0.02
     others = set(after[here]) - {"Classroom"}
     assert others  # the map has other labels, and each of them loses mass
     for label in others:

@@ -418,6 +418,9 @@ def test_openapi_documents_the_resources(server: Server) -> None:
 def test_web_page_and_static_files_are_served(server: Server) -> None:
     page = server.client.get("/")
     assert page.status_code == 200 and "<svg id=\"map\"" in page.text
+    # the examples name the bundled ontology's first label
+    assert 'value="P(Office | region 0)"' in page.text
+    assert 'placeholder="the office is down the hall"' in page.text and "{{" not in page.text
     script = server.client.get("/static/app.js")
     assert script.status_code == 200 and "EventSource" in script.text
     assert server.client.get("/static/../store.py").status_code == 404

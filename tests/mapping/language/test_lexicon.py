@@ -7,8 +7,19 @@ from pathlib import Path
 
 import pytest
 
-from mapping.language import Lexicon, Phrase, PlacesFileError, load_places, read_places
-from ontology import DEFAULT_ONTOLOGY_PATH
+from credal.labels import region_labels
+from mapping.language import (
+    DescriptionError,
+    Lexicon,
+    Phrase,
+    PlacesFileError,
+    bundled_places,
+    load_places,
+    places_for,
+    read_places,
+    understand,
+)
+from ontology import DEFAULT_ONTOLOGY_PATH, default_ontology, parse
 
 INDOOR = ("Office", "Classroom", "Hallway")
 WITH_ROOM = ("Office", "Classroom", "Hallway", "Room")
@@ -101,3 +112,51 @@ def test_the_bundled_places_file_sits_beside_the_ontology(tmp_path: Path) -> Non
     assert places.concepts[("lab",)] == "Office"
     with pytest.raises(PlacesFileError, match="cannot be read"):
         load_places(tmp_path / "missing.places")
+
+
+HOME_PATH = DEFAULT_ONTOLOGY_PATH.with_name("home.cralc")
+
+
+def home_labels() -> tuple[str, ...]:
+    return tuple(region_labels(parse(HOME_PATH.read_text(encoding="utf-8"), str(HOME_PATH))))
+
+
+@pytest.mark.parametrize(("words", "label", "place"), [
+    ("lounge", "LivingRoom", True), ("sitting room", "LivingRoom", True),
+    ("en suite", "Bathroom", True), ("loo", "Bathroom", True),
+    ("guest room", "Bedroom", True), ("landing", "Hallway", True),
+    ("kitchenette", "Kitchen", True),
+    ("dining room", None, True),  # a place of no concept of the home ontology
+    ("lab", None, False), ("classroom", None, False),  # an office building's words
+])
+def test_the_home_ontology_s_labels_take_the_home_s_words(words: str, label: str | None,
+                                                          place: bool) -> None:
+    labels = home_labels()
+    assert labels == ("Kitchen", "Bathroom", "Bedroom", "LivingRoom", "Hallway")
+    assert read(words, labels)[::2] == (label, place)
+
+
+def test_each_bundled_ontology_s_labels_take_the_places_file_beside_it() -> None:
+    indoor = tuple(region_labels(default_ontology()))
+    assert places_for(indoor) is bundled_places()
+    assert places_for(home_labels()) == load_places(HOME_PATH.with_suffix(".places"))
+    # every word the home file has for a label is read as that label
+    lexicon = Lexicon(home_labels())
+    for label in home_labels():
+        for words in lexicon.words_for(label):
+            assert lexicon.read(Phrase(tuple(words.split()), 1, True)).label == label
+
+
+def test_labels_no_bundled_file_names_have_their_own_names_only() -> None:
+    lexicon = Lexicon(("Ward", "OperatingTheatre"))
+    assert lexicon.words_for("OperatingTheatre") == ("operating theatre",)
+    assert lexicon.read(Phrase(("operating", "theatre"), 1, True)).label == "OperatingTheatre"
+    assert lexicon.read(Phrase(("the", "ward", "area"), 1, True)).label == "Ward"
+    assert not lexicon.read(Phrase(("office",), 1, True)).place
+
+
+def test_a_refusal_names_the_ontology_s_places() -> None:
+    with pytest.raises(DescriptionError, match="'the kitchen', 'the bathroom'"):
+        understand("this is Maria", Lexicon(home_labels()), set())
+    with pytest.raises(DescriptionError, match="'the office', 'the classroom'"):
+        understand("this is Maria", Lexicon(INDOOR), set())

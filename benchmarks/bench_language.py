@@ -1,7 +1,7 @@
 """Language: guide sentences read, label accuracy without/with language, misnamed places.
 
 Table 1: the guide-sentence corpus (``benchmarks.guide_corpus``), per part (tuning,
-held-out, second held-out): parse rate and structure accuracy of the descriptions, the
+held-out, second and third held-out): parse rate and structure accuracy of the descriptions, the
 label of their place words, the refusal rate of what describes no place (chit-chat,
 idioms, other floors, questions, routes), and CPU time per sentence. Table 2: label
 accuracy on seeded layouts with a scripted person (``mapping.language.speaker``)
@@ -23,7 +23,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from benchmarks.guide_corpus import PARTS, Outcome, load, read_part
+from benchmarks.guide_corpus import LATER_PARTS, PARTS, Outcome, load, read_part
 from credal.labels import label_intervals, region_labels
 from mapping.filter import FilterSettings
 from mapping.label_prior import Objects
@@ -70,7 +70,7 @@ def mean(results: list[SessionResult], field: str) -> float:
 def corpus_table() -> None:
     print(f"{'corpus part':<12}{'sentences':>10}{'parse':>8}{'structure':>11}{'labels':>8}"
           f"{'refused':>9}{'columns':>9}{'us/sent':>9}")
-    for part in (*PARTS, "held_out_2"):
+    for part in (*PARTS, *LATER_PARTS):
         started = time.process_time()
         outcomes = read_part(part)
         per_sentence = (time.process_time() - started) / len(outcomes) * 1e6
@@ -86,7 +86,7 @@ def corpus_table() -> None:
               f"{per_sentence:>9.0f}")
     print("(parse, structure, labels: of the descriptions; refused: of the sentences that "
           "describe no place; columns: refusals whose column is inside the sentence)")
-    kinds = Counter(o.error.kind for part in (*PARTS, "held_out_2") for o in read_part(part)
+    kinds = Counter(o.error.kind for part in (*PARTS, *LATER_PARTS) for o in read_part(part)
                     if o.expected_refusal and o.error is not None)
     print("refusals by kind:", ", ".join(f"{k} {n}" for k, n in kinds.most_common()))
     print(f"speed: {_warm_speed():.0f} us CPU a sentence, warm (understand, median of 5)")

@@ -1,8 +1,10 @@
 """The guide-sentence corpus: sentences with the structure they must be read as.
 
-benchmarks/data/guide_sentences/ holds two JSON-lines files: ``tuning.jsonl`` (the
-sentences the grammar and lexicon were written against) and ``held_out.jsonl``
-(written first, before the grammar, and never used to tune it). Each line has the
+benchmarks/data/guide_sentences/ holds JSON-lines files: ``tuning.jsonl`` (the
+sentences the grammar and lexicon were written against), ``held_out.jsonl`` (written
+first, before the grammar, and never used to tune it) and the later parts
+(``LATER_PARTS``: ``held_out_2.jsonl``, whose misses the grammar was since mended for,
+and ``held_out_3.jsonl``, committed before those mends and first run after them). Each line has the
 sentence (``text``), its ``family``, optional ``context`` (sentences said before it,
 such as the naming of the Fishbowl) and either the expected structure (``kind``
 egocentric or allocentric, ``figure``, ``relations`` as [relation, landmark] pairs,
@@ -29,6 +31,7 @@ from mapping.language import (
 
 CORPUS = Path(__file__).parent / "data" / "guide_sentences"
 PARTS = ("tuning", "held_out")
+LATER_PARTS = ("held_out_2", "held_out_3")
 INDOOR_LABELS = ("Office", "Classroom", "Hallway")
 
 RELATION_NAMES = {

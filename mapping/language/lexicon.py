@@ -9,7 +9,7 @@ bundled table that names the most of its labels (``places_for``): a map knows it
 not the file its ontology came from.
 
 ``Lexicon.read`` finds the head of a phrase (its last word, before any room number:
-"classroom 101"; else the word before "of": "the office of the dean") and the longest
+"classroom 101"; else the word before "of" or "for": "the office of the dean") and the longest
 entry ending there ("main lecture hall" is a lecture hall). The file format, the order of
 the rules and why: docs/design.md §7.2.
 """
@@ -187,8 +187,9 @@ class Lexicon:
         ends = [len(words)]
         if len(words) > 1 and _IDENTIFIER.match(words[-1]):
             ends.append(len(words) - 1)
-        if "of" in words[1:]:
-            ends.append(words.index("of", 1))
+        for joint in ("of", "for"):
+            if joint in words[1:]:
+                ends.append(words.index(joint, 1))
         for end in ends:
             match = self._ending_at(words, end)
             if match is not None:

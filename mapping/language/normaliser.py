@@ -159,15 +159,19 @@ def _without_markers(words: list[Word], dropped: list[Word]) -> list[Word]:
 
 
 def _without_fillers(words: list[Word], dropped: list[Word]) -> list[Word]:
-    """Drop fillers anywhere, and "right"/"there" that only point at what follows."""
+    """Drop fillers anywhere (a participle only as a verb: ``_names_a_noun``), and
+    "right"/"there"/"over" that only point at what follows."""
     fillers, out, i = _table("fillers"), [], 0
     while i < len(words):
         end = _match_at(words, i, fillers)
+        if end == i + 1 and words[i].word in phrases.PARTICIPLES and _names_a_noun(words, i):
+            end = None
         following = words[i + 1].word if i + 1 < len(words) else None
         before = words[i - 1].word if i > 0 else None
-        pointing_only = (words[i].word in ("right", "there")
-                         and following in phrases.INTENSIFIER_TRIGGERS
-                         and not (words[i].word == "right" and before in _SIDE_OPENERS))
+        pointing_only = ((words[i].word in ("right", "there")
+                          and following in phrases.INTENSIFIER_TRIGGERS
+                          and not (words[i].word == "right" and before in _SIDE_OPENERS))
+                         or (words[i].word == "over" and following in phrases.OVER_BEFORE))
         if end is None and pointing_only:
             end = i + 1
         if end is None:
@@ -177,6 +181,17 @@ def _without_fillers(words: list[Word], dropped: list[Word]) -> list[Word]:
             dropped.extend(words[i:end])
             i = end
     return out
+
+
+def _names_a_noun(words: list[Word], i: int) -> bool:
+    """Whether the participle at ``i`` is part of a name ("the sitting room"): what
+    follows it, past other fillers, is a word that starts no location and no punctuation."""
+    fillers, j = _table("fillers"), i + 1
+    while j < len(words) and (end := _match_at(words, j, fillers)) is not None:
+        j = end
+    return (j < len(words) and words[j].word not in _PUNCTUATION
+            and words[j].word not in phrases.INTENSIFIER_TRIGGERS
+            and words[j].word not in ("right", "here", "there"))
 
 
 _SIDE_OPENERS = frozenset({"the", "your", "my", "our", "on", "to"})

@@ -1,12 +1,12 @@
 """The grammar of descriptions, over the tokens of the normalisation pass.
 
 ``parse`` normalises a sentence (``mapping.language.normaliser``: markers, fillers and
-adverbs dropped, phrases as single tokens) and reads the tokens with a small LALR
-grammar: egocentric forms ("this is NP", "we are in NP", "NP is here", "this room is
-called NP"), allocentric ones ("NP is REL...", "there is NP REL...", "you'll find NP
-REL...") with one or more relation phrases, inverted ones ("REL... is NP", "on your
-right, NP") and "the room REL... is NP". A sentence is read exactly or refused with
-the column where reading failed (``DescriptionError``), never guessed at. Every form:
+adverbs dropped, phrases as single tokens) and reads the tokens with a small LALR grammar:
+egocentric forms ("this is NP", "we are in NP", "NP is here", "this room is called NP"),
+allocentric ones ("NP is REL...", "there is NP REL...", "you'll find NP REL...") with one or
+more relation phrases (joined by "and" or not), inverted ones ("REL... is NP", "on your
+right, NP") and "the room REL... is NP". A sentence is read exactly or refused with the
+column where reading failed (``DescriptionError``), never guessed at. Every form:
 docs/design.md §7.1.
 """
 
@@ -36,7 +36,7 @@ find: FIND np _rels
 inverted: _rels (COP | THERE_IS | FIND | COMMA) np
 pointed: np _rels COP np
 
-_rels: rel+
+_rels: rel (AND? rel)*
 rel: REL_ROBOT                        -> robot
    | REL_LANDMARK landmark            -> landmark
    | REL_OPTIONAL (FROM landmark)?    -> optional

@@ -44,8 +44,18 @@ kitchen is ...", "welcome to the lab", "right behind you is ...")."""
 
 FILLERS = ("um|umm|uh|uhh|er|erm|hmm|basically|actually|really|just|also|currently|now"
            "|standing|sitting|located|situated|probably|then|still|immediately|directly"
-           "|you_know|i_think|i_believe|i_guess|pretty_much|more_or_less|quite")
+           "|you_know|i_think|i_believe|i_guess|pretty_much|more_or_less|quite"
+           "|right_now|just_now|at_the_moment")
 """Words dropped wherever they are: hesitations, adverbs, the verbs of "is located"."""
+
+PARTICIPLES = frozenset({"standing", "sitting", "located", "situated"})
+"""Fillers that are the verb of "is located next to ..." but a word of a place's name
+before a noun ("the sitting room", "the standing desks")."""
+
+OVER_BEFORE = frozenset({"on", "to", "by", "at", "near", "next", "beside", "behind", "in",
+                         "past", "beyond"})
+""""over" before one of these only points ("over on the left", "over by the lifts");
+before a path it is a relation ("over the hall"), before "there" a gesture."""
 
 INTENSIFIER_TRIGGERS = frozenset({
     "behind", "next", "in", "on", "at", "by", "beside", "across", "around", "round",

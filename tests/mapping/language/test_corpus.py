@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.guide_corpus import PARTS, RELATION_NAMES, load, read_part
+from benchmarks.guide_corpus import LATER_PARTS, PARTS, RELATION_NAMES, load, read_part
 
-ALL_PARTS = (*PARTS, "held_out_2")
+ALL_PARTS = (*PARTS, *LATER_PARTS)
 KINDS = {"egocentric", "allocentric", "refused"}
 REFUSALS = {"chit-chat", "idiom", "not-a-place", "floor", "pointing", "question", "route"}
 RELATIONS = set(RELATION_NAMES.values()) - {"here"}
@@ -15,7 +15,7 @@ RELATIONS = set(RELATION_NAMES.values()) - {"here"}
 @pytest.mark.parametrize("part", ALL_PARTS)
 def test_every_entry_is_well_formed(part: str) -> None:
     entries = load(part)
-    assert len(entries) >= 100
+    assert len(entries) >= (75 if part == "held_out_3" else 100)
     said = {(e["text"], tuple(e.get("context", ()))) for e in entries}
     assert len(said) == len(entries)
     for entry in entries:

@@ -44,6 +44,7 @@ def read(words: str, labels: tuple[str, ...] = INDOOR) -> tuple[str | None, str 
     ("Jun's office", "Office", "jun's office"),
     ("Dr. Chen's lab", "Office", "dr. chen's lab"),
     ("office of the dean", "Office", "office of the dean"),
+    ("Office for Research", "Office", "office for research"),
     ("Department of Physics office", "Office", "department of physics office"),
     # numbered rooms: a concept and a name, or a name alone
     ("classroom 101", "Classroom", "classroom 101"),

@@ -25,6 +25,8 @@ EGOCENTRIC = [
     ("this is the office of the dean", "office of the dean", 9),
     ("this is Dr. Chen's lab", "dr. chen's lab", 9),
     ("this is 204", "204", 9),
+    ("we're standing in the lobby right now", "lobby", 19),
+    ("we are sitting in the sitting room", "sitting room", 19),
 ]
 
 
@@ -94,6 +96,17 @@ ALLOCENTRIC = [
     ("the kitchen's just down the hall on the left", "kitchen",
      [(R.DOWN, [], None), (R.LEFT, [], None)]),
     ("the lab is the second door on the left", "lab", [(R.DOORS, [], 2), (R.LEFT, [], None)]),
+    ("the kitchen is down the hall and to the right", "kitchen",
+     [(R.DOWN, [], None), (R.RIGHT, [], None)]),
+    ("the lab is between the kitchen and the office and on the left", "lab",
+     [(R.BETWEEN, ["kitchen", "office"], None), (R.LEFT, [], None)]),
+    # "over" that only points, "right now", participles as verbs or in names
+    ("the office is over on the left", "office", [(R.LEFT, [], None)]),
+    ("the lounge is over by the lifts", "lounge", [(R.NEAR, ["lifts"], None)]),
+    ("the office is over the hall", "office", [(R.ACROSS, [], None)]),
+    ("the kitchen is located right next to the lifts", "kitchen",
+     [(R.NEXT, ["lifts"], None)]),
+    ("the sitting room is just behind you", "sitting room", [(R.BEHIND, [], None)]),
     ("the exit is the last door on the right", "exit", [(R.END, [], None), (R.RIGHT, [], None)]),
     # names holding grammar words
     ("the front desk is to your right", "front desk", [(R.RIGHT, [], None)]),
@@ -146,7 +159,7 @@ UNREADABLE = [
     ("the # room is here", 5, "unreadable"),
     ("the office is left the classroom", 15, "unreadable"),
     ("the kitchen is near", 20, "unreadable"),
-    ("the kitchen is near the lounge and the hall", 32, "unreadable"),
+    ("the kitchen is near the lounge and the hall", 36, "unreadable"),  # "and" joins relations
     ("we are the kitchen", 8, "unreadable"),
     ("this is the kitchen. The lab is next door.", 20, "unreadable"),
     ("the library is upstairs", 16, "floor"),

@@ -8,12 +8,13 @@ same distributions fused with the language evidence (``mapping.language.speaker`
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from mapping.language import LanguageModel, ViewError, view_of_map
-from mapping.language.speaker import scripted_session, simulated_layout
+from mapping.language import LanguageModel, Lexicon, ViewError, view_of_map
+from mapping.language.speaker import Layout, Speaker, scripted_session, simulated_layout
 from mapping.topological_map import TopologicalMap
 
 SEEDS = range(8)
@@ -113,3 +114,33 @@ def test_a_guide_speaking_as_guides_do_is_understood_the_same() -> None:
         assert guide.accuracy_with == plain.accuracy_with
         assert guide.true_region_with == pytest.approx(plain.true_region_with)
         assert guide.questions_asked == plain.questions_asked
+
+
+HOME_NAMES = {"Office": "Kitchen", "Classroom": "LivingRoom", "Hallway": "Hallway"}
+
+
+def home_layout(seed: int) -> Layout:
+    """The seed's floor with the home ontology's labels for its rooms and hallway."""
+    layout = simulated_layout(seed)
+    return replace(layout, labels=tuple(HOME_NAMES[label] for label in layout.labels),
+                   truth={rid: HOME_NAMES[label] for rid, label in layout.truth.items()},
+                   baseline={rid: {HOME_NAMES[k]: p for k, p in row.items()}
+                             for rid, row in layout.baseline.items()})
+
+
+def test_a_guide_in_a_home_speaks_of_its_places_in_the_home_s_words() -> None:
+    layout = home_layout(0)
+    home = Lexicon(layout.labels)
+    speaker = Speaker(layout, guide=np.random.default_rng(3))
+    for room in layout.rooms:
+        word = speaker.name_of(room).split("'s ", 1)[1]
+        assert word in home.words_for(layout.truth[room])
+    assert Speaker(layout).name_of(layout.rooms[0]).endswith(
+        ("'s kitchen", "'s living room"))
+    # and what the guide says of it labels the home's rooms as the office building's
+    for seed in range(3):
+        office, house = simulated_layout(seed), home_layout(seed)
+        plain = scripted_session(office, seed, questions=2, guide=True)
+        homely = scripted_session(house, seed, questions=2, guide=True)
+        assert homely.accuracy_with > homely.accuracy_without
+        assert homely.accuracy_with >= plain.accuracy_with - 0.15

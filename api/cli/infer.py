@@ -19,6 +19,8 @@ if TYPE_CHECKING:
     from credal.network import CredalNetwork, Result
 
 ENGINES = ("auto", "l2u", "exact")
+EXACT_SECONDS = 10.0
+"""Default CPU time of ``--engine exact`` before it gives up and says so."""
 
 
 class QueryError(InputError):
@@ -42,7 +44,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--engine",
         choices=ENGINES,
         default="auto",
-        help="l2u (loopy 2U), exact (vertex enumeration, small networks) or auto (default)",
+        help="l2u (loopy 2U), exact (credal variable elimination) or auto (default: exact "
+        "on small networks, l2u otherwise)",
+    )
+    parser.add_argument(
+        "--time-limit",
+        metavar="SECONDS",
+        type=float,
+        default=EXACT_SECONDS,
+        help=f"CPU time the exact engine may take for all variables (default {EXACT_SECONDS:g})",
     )
     parser.add_argument(
         "--query", metavar="VARS", help="comma-separated variable indices to report (default: all)"
@@ -54,15 +64,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from credal.inference import InferenceError, infer
+    from credal.inference import InferenceError, OutOfTime, infer
     from credal.network import NetworkError
     from credal.readwrite import FormatError, evidence, uai
 
+    if not args.time_limit > 0:
+        return _fail(f"--time-limit must be a positive number of seconds, not {args.time_limit:g}")
     try:
         network = uai.read(args.network)
         observed = evidence.read(args.evidence, network) if args.evidence else None
         wanted = _query(args.query, network, args.network)
-        result = infer(network, observed, engine=args.engine)
+        result = infer(network, observed, engine=args.engine, time_limit=args.time_limit,
+                       nodes=wanted)
+    except OutOfTime:
+        return _fail(
+            f"the exact engine ran out of its {args.time_limit:g} s (--time-limit) on "
+            f"{args.network}: raise it, or use --engine l2u (approximate on loopy networks)"
+        )
     except OSError as error:
         return _fail(f"cannot read {error.filename or args.network}: {error.strerror}")
     except (FormatError, InferenceError, NetworkError, QueryError) as error:

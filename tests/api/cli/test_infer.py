@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from api.cli import main
@@ -14,6 +15,7 @@ from credal.inference import infer
 from credal.network import CredalNetwork
 from credal.readwrite import evidence, uai
 from tests.support import ROOT
+from tests.support.credal_random import random_loopy, random_polytree
 
 
 def small_network() -> CredalNetwork:
@@ -128,3 +130,37 @@ def test_installed_command_line_prints_only_json(files: tuple[Path, Path]) -> No
     engine, expected = api_marginals(net, evid, "auto")
     assert (document["engine"], document["marginals"]) == (engine, expected)
     assert f"auto picked {engine}" in completed.stderr
+
+
+def test_exact_answers_networks_past_vertex_enumeration(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """30 nodes is past enumeration's 2^20 states; on a polytree L2U is exact (design.md
+    §3), so the two engines, which share no code, must agree."""
+    network = random_polytree(np.random.default_rng(12), 30, 3)
+    net = tmp_path / "tree.uai"
+    uai.write(network, net)
+    (tmp_path / "tree.uai.evid").write_text("2 29 1 7 0\n")
+    argv = ["infer", str(net), "--evidence", str(tmp_path / "tree.uai.evid"), "--json"]
+    assert main([*argv, "--engine", "exact", "--query", "0,3,12,20"]) == 0
+    exact = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--engine", "l2u", "--query", "0,3,12,20"]) == 0
+    l2u = json.loads(capsys.readouterr().out)
+    assert exact["engine"] == "exact" and set(exact["marginals"]) == {"0", "3", "12", "20"}
+    for variable, (lower, upper) in exact["marginals"].items():
+        assert l2u["marginals"][variable] == pytest.approx([lower, upper], abs=1e-7)
+
+
+@pytest.mark.parametrize(
+    ("limit", "words"),
+    [("0", "--time-limit must be a positive number"),
+     ("0.0001", "the exact engine ran out of its 0.0001 s (--time-limit)")],
+)
+def test_exact_engine_time_limit_is_said(
+    tmp_path: Path, limit: str, words: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    net = tmp_path / "loopy.uai"
+    uai.write(random_loopy(np.random.default_rng(3), 60, 3), net)
+    assert main(["infer", str(net), "--engine", "exact", "--time-limit", limit, "--json"]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == "" and words in captured.err

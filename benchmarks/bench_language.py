@@ -117,8 +117,7 @@ def _warm_speed() -> float:
 
 def misnamed_table() -> None:
     """One wrong "this is the <other label>" said in each room of real maps, on the
-    tours the weighting was tuned on and on held-out ones; and a right one in each room
-    the map labels wrong."""
+    tours the weighting was tuned on and on held-out ones; and a right one in each room."""
     ontology = default_ontology()
     labels = tuple(region_labels(ontology))
 
@@ -127,13 +126,13 @@ def misnamed_table() -> None:
 
     for name, tours in (("tuning tours", MISNAMED_TOURS), ("held-out tours", HELD_OUT_TOURS)):
         rows: dict[str, list[tuple[bool, ...]]] = {}
-        corrected: list[tuple[bool, ...]] = []
+        described: list[tuple[bool, ...]] = []
         for family, seed in tours:
             tour = simulate_tour(seed) if family == "sample ring" else simulate(family, seed)
-            misnamed, fixed = _misnamed(tour, labels, prior_of)
+            misnamed, said = _misnamed(tour, labels, prior_of)
             for stops, flipped in misnamed:
                 rows.setdefault(_bucket(stops), []).append(flipped)
-            corrected += fixed
+            described += said
         print(f"{name}: {', '.join(f'{family} {seed}' for family, seed in tours)}")
         print(f"{'stops with objects':<20}{'rooms':>7}{'flipped':>9}{'unpooled':>10}"
               f"{'fixed 5':>9}")
@@ -142,9 +141,9 @@ def misnamed_table() -> None:
                 weighed, unpooled, fixed_weight = np.mean(rows[bucket], axis=0)
                 print(f"{bucket:<20}{len(rows[bucket]):>7}{weighed:>9.2f}{unpooled:>10.2f}"
                       f"{fixed_weight:>9.2f}")
-        right = np.sum(corrected, axis=0) if corrected else (0, 0)
-        print(f"rooms the map labels wrong: {len(corrected)}; right after one right "
-              f"description: {right[0]} (unpooled {right[1]})")
+        without, pooled, alone = np.sum(described, axis=0)
+        print(f"rooms labelled right: {without} of {len(described)} without language, "
+              f"{pooled} with one right description in each ({alone} unpooled)")
     print("(rooms the map labels right without language; one wrong description said "
           "standing in each by a new speaker; flipped: the wrong label wins; unpooled: "
           "the same report weighed as if no stop had seen into the room; fixed 5: a "
@@ -159,8 +158,8 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
               prior_of: Callable[[Objects], dict[str, tuple[float, float]]]
               ) -> tuple[list[tuple[int, tuple[bool, ...]]], list[tuple[bool, ...]]]:
     """Per room the map labels right: its stops that saw objects, and whether one wrong
-    description flips it (weighed, weighed unpooled, fixed weight); per room it labels
-    wrong: whether one right description puts it right (weighed, unpooled)."""
+    description flips it (weighed, weighed unpooled, fixed weight); per room: whether it
+    is labelled right without language, with one right description (weighed, unpooled)."""
     topological_map = TopologicalMap(labels, prior_of, seed=0,
                                      settings=FilterSettings(particles=4))
     frames = tour.frames[:STOPS]
@@ -168,7 +167,7 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
         topological_map.observe_frame(frame)
     view = view_of_map(topological_map)
     poses = topological_map.poses()
-    misnamed, corrected = [], []
+    misnamed, described = [], []
     for summary in topological_map.regions():
         truth = Counter(truth.label for n in summary.nodes
                         if (truth := frames[n].truth) is not None).most_common(1)
@@ -178,11 +177,11 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
         standing = MapView(view.regions, (x, y, theta), summary.id)
         unpooled = MapView(tuple(replace(r, views=0) for r in view.regions), (x, y, theta),
                            summary.id)
+        said = f"this is the {_word(truth[0][0])}"
+        described.append((summary.label == truth[0][0], *(
+            _label_with(topological_map, LanguageModel(labels).describe(said, seen),
+                        summary.id) == truth[0][0] for seen in (standing, unpooled))))
         if summary.label != truth[0][0]:
-            said = f"this is the {_word(truth[0][0])}"
-            corrected.append(tuple(
-                _label_with(topological_map, LanguageModel(labels).describe(said, seen),
-                            summary.id) == truth[0][0] for seen in (standing, unpooled)))
             continue
         wrong = next(label for label in labels if label not in (truth[0][0], "Hallway"))
         model = LanguageModel(labels)
@@ -196,7 +195,7 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
                         for evidence in (weighed, alone, fixed))
         seen = sum(1 for n in summary.nodes if frames[n].objects)
         misnamed.append((seen, flipped))
-    return misnamed, corrected
+    return misnamed, described
 
 
 def _word(label: str) -> str:

@@ -19,7 +19,9 @@ from mapping.language import Lexicon
 from ontology.model import Ontology
 
 router = APIRouter(include_in_schema=False)
-INDEX = Path(__file__).resolve().parent.parent / "static" / "index.html"
+INDEX = Path(__file__).resolve().parent.parent / "page.html"
+"""The page with its example markers; kept out of ``/static`` so that it is only ever
+served filled in."""
 
 
 @router.get("/")

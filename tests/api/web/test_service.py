@@ -424,3 +424,4 @@ def test_web_page_and_static_files_are_served(server: Server) -> None:
     script = server.client.get("/static/app.js")
     assert script.status_code == 200 and "EventSource" in script.text
     assert server.client.get("/static/../store.py").status_code == 404
+    assert server.client.get("/static/index.html").status_code == 404  # only ever filled in

@@ -57,6 +57,7 @@ import numpy as np
 from mapping.errors import MapInputError
 from mapping.evidence import Contents, StopEvidence, segmentation_distribution
 from mapping.label_prior import LabelPrior
+from mapping.sighting import Sighting
 
 RETURN_THRESHOLD = 0.5
 """A place term (nats) above which an area becomes a return option for the stop."""
@@ -105,12 +106,6 @@ class ContentRates:
 
     overall: Mapping[str, float]
     by_label: Mapping[str, np.ndarray]
-
-    def given(self, name: str, labels: np.ndarray) -> float:
-        """The rate of ``name`` at the stops of an area with label distribution
-        ``labels``."""
-        rates = self.by_label.get(name)
-        return self.overall[name] if rates is None else float(labels @ rates)
 
 
 @dataclass(frozen=True)
@@ -170,6 +165,15 @@ class Decoder:
         self.rates = rates
         self._labels = len(prior.labels)
         self._distributions: dict[Contents, np.ndarray] = {}
+        self._names = list(rates.overall)
+        overall = np.array([rates.overall[name] for name in self._names])
+        self._log_rate, self._log_miss = np.log(overall), np.log1p(-overall)
+        self._by_label = np.array(
+            [rates.by_label.get(name, np.full(self._labels, rates.overall[name]))
+             for name in self._names]).reshape(len(self._names), self._labels)
+        """Per concept (row), its rate at the stops of areas of each label."""
+        self._seen_at: dict[Sighting, np.ndarray] = {}
+        self._counts: dict[Contents, np.ndarray] = {}
         self.score = math.nan
         """The log score of the best path of the last ``decode`` (module docstring)."""
 
@@ -311,18 +315,24 @@ class Decoder:
     def _content(self, evidence: StopEvidence, contents: Contents, label: np.ndarray
                  ) -> float:
         a = self.settings.content_strength
-        seen = evidence.sighting.counts
-        total = 0.0
-        for name, q in self.rates.overall.items():
-            expected = self.rates.given(name, label)
-            p = (contents.seen.get(name, 0) + a * expected) / (contents.stops + a)
-            total += math.log(p / q) if name in seen else math.log((1.0 - p) / (1.0 - q))
-        if seen:
+        seen = self._seen_at.get(evidence.sighting)
+        if seen is None:
+            counts = evidence.sighting.counts
+            seen = self._seen_at[evidence.sighting] = np.array(
+                [name in counts for name in self._names], dtype=bool)
+        counts_in_area = self._counts.get(contents)
+        if counts_in_area is None:
+            counts_in_area = self._counts[contents] = np.array(
+                [contents.seen.get(name, 0) for name in self._names], dtype=float)
+        p = (counts_in_area + a * (self._by_label @ label)) / (contents.stops + a)
+        total = float(np.where(seen, np.log(p) - self._log_rate,
+                               np.log1p(-p) - self._log_miss).sum())
+        if evidence.sighting:
             return total
         # a stop that saw nothing may have been blind: P(nothing | area) is
         # b + (1 - b) * prod(1 - p), against the same for the map's rates
         b = self.settings.blind_rate
-        reference = sum(math.log1p(-q) for q in self.rates.overall.values())
+        reference = float(self._log_miss.sum())
         return (math.log(b + (1.0 - b) * math.exp(total + reference))
                 - math.log(b + (1.0 - b) * math.exp(reference)))
 

@@ -15,7 +15,10 @@ measurement) is computed once per state; only the random choices are per particl
    its label likelihood a, relative to the empty sighting; a sighting the prior source
    refuses leaves the filter untouched;
 1. add node n with an odometry factor;
-2. propose up to ``proposals`` older nodes (``mapping.proposals``); each proposes its
+2. propose up to ``proposals`` older nodes from the poses, then up to
+   ``semantic_proposals`` more at other places by the labels (``mapping.proposals``;
+   judged after the spatial ones, with a generator of the step's own, so the spatial
+   proposals draw what the spatial-only filter draws); each proposes its
    place (the class of nodes the particle's closures join), and a place is validated
    once: the validator is asked about the place's latest visit, then, if that one
    does not match, about the proposed nodes of the place (each pair once per step,

@@ -32,9 +32,10 @@ nothing is unknown: uniform.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -128,6 +129,26 @@ class Contents:
                         _doubt(self, [(n, b) for n, b in other.doubt.items()]
                                + [(n, None) for n in other.seen if n not in other.doubt]))
 
+    def state(self) -> list[Any]:
+        """The contents as JSON types, its sums as they are (``of_state`` reads it): a sum
+        re-added in another order differs in its last bits."""
+        return [self.stops, self.informative, list(self.seen.items()),
+                list(self.largest.items()), _listed(self.log_likelihood),
+                _listed(self.log_point), [[name, list(b)] for name, b in self.doubt.items()]]
+
+    @classmethod
+    def of_state(cls, item: Sequence[Any], labels: int) -> Contents:
+        """The contents ``state`` saved (``MapInputError`` for anything malformed)."""
+        stops, informative, seen, largest, log_likelihood, log_point, doubt = item
+        return cls(labels, int(stops), int(informative), _counts(seen), _counts(largest),
+                   _sums(log_likelihood, labels), _sums(log_point, labels),
+                   {str(name): (float(b[0]), float(b[1])) for name, b in doubt})
+
+    def same_counts(self, other: Contents) -> bool:
+        """Whether both count the same stops and concepts (the sums aside)."""
+        return (self.stops, self.informative, self.seen, self.largest, self.doubt) == (
+            other.stops, other.informative, other.seen, other.largest, other.doubt)
+
     @cached_property
     def union_sighting(self) -> Sighting:
         """The stops' sightings as one place, every concept sure."""
@@ -154,6 +175,23 @@ def _doubt(contents: Contents, instances: Iterable[Instance]) -> dict[str, Likel
         elif name in doubt or name not in contents.seen:
             doubt[name] = max(doubt.get(name, bounds), bounds)
     return doubt
+
+
+def _listed(total: np.ndarray | None) -> list[float] | None:
+    return None if total is None else [float(v) for v in total]
+
+
+def _counts(pairs: Iterable[Sequence[Any]]) -> dict[str, int]:
+    return {str(name): int(count) for name, count in pairs}
+
+
+def _sums(values: Sequence[float] | None, labels: int) -> np.ndarray | None:
+    if values is None:
+        return None
+    array = np.array(values, dtype=float)
+    if array.shape != (labels,) or not np.all(np.isfinite(array)):
+        raise MapInputError(f"a sum of {labels} finite numbers expected, got {values!r}")
+    return array
 
 
 def _sum(total: np.ndarray | None, term: np.ndarray | None) -> np.ndarray | None:

@@ -325,7 +325,10 @@ class Regions:
     def state(self) -> dict[str, Any]:
         """What ``restore`` needs besides the frames and the prior cache, as JSON types:
         each stop's region, closures and (where some instance is doubtful) sighting, the
-        window's stacks, the fixed part's stack and run, the ids' history."""
+        window's stacks, the fixed part's stack and run, the ids' history, and the
+        regions' contents as they are: merges add a region's evidence up in another
+        order than its stops', and a sum re-added in stop order differs in its last bits
+        from the one every later step builds on."""
         return {
             "region": list(self.region),
             "closures": [[node, [[old, mass] for old, mass in closures]]
@@ -339,6 +342,9 @@ class Regions:
             "stacks": [list(stack) for stack in self.stacks[self._fixed:]],
             "next_id": self.next_id,
             "changes": [[c.observations, c.region, list(c.into), c.gone] for c in self.changes],
+            "contents": [[region, c.state()] for region, c in self._contents.items()],
+            "fixed_contents": [[region, c.state()] for region, c in self._fixed_contents.items()],
+            "run": None if self._run is None else self._run.state(),
         }
 
     def restore(self, document: Mapping[str, Any], odometry: Sequence[Sequence[float]],
@@ -396,6 +402,15 @@ class Regions:
         self._run = None
         for node in range(self._run_start, self._fixed):
             self._run = (self._run or Contents(self.labels)).plus(self.evidence[node])
+        self._contents = _saved(document["contents"], self._contents, self.labels, "region")
+        self._fixed_contents = _saved(document["fixed_contents"], self._fixed_contents,
+                                      self.labels, "fixed part of region")
+        if (document["run"] is None) != (self._run is None):
+            raise MapInputError("the run of fixed stops does not fit the stops")
+        if self._run is not None:
+            self._run = _saved([[self._run_start, document["run"]]],
+                               {self._run_start: self._run}, self.labels,
+                               "run from stop")[self._run_start]
         for observations, region, into, gone in document["changes"]:
             self._log(RegionChange(int(observations), int(region),
                                    tuple(int(r) for r in into), bool(gone)))
@@ -409,6 +424,26 @@ class Regions:
 
     def language(self, region: int) -> np.ndarray | None:
         return self._language.get(region)
+
+
+def _saved(items: Sequence[Sequence[Any]], derived: Mapping[int, Contents], labels: int,
+           what: str) -> dict[int, Contents]:
+    """The contents a snapshot saved, in its order, once each fits the one ``derived``
+    from the stops: the same counts, and sums equal but for the order of addition."""
+    saved = {int(region): Contents.of_state(item, labels) for region, item in items}
+    if saved.keys() != derived.keys():
+        raise MapInputError(f"contents saved for {sorted(saved)}, the stops make "
+                            f"{sorted(derived)}")
+    for region, contents in saved.items():
+        expected = derived[region]
+        if not contents.same_counts(expected) or not all(
+                (a is None and b is None) or (a is not None and b is not None
+                                              and np.allclose(a, b, rtol=1e-9, atol=1e-9))
+                for a, b in ((contents.log_likelihood, expected.log_likelihood),
+                             (contents.log_point, expected.log_point))):
+            raise MapInputError(f"the saved contents of {what} {region} do not add up to "
+                                "its stops'")
+    return saved
 
 
 def decided(distribution: np.ndarray) -> int | None:

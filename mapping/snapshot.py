@@ -2,14 +2,17 @@
 
 A snapshot is the whole filter state (labels, settings, the generator's state, the
 normal draws, the frames as ``mapping.frame_json`` records, the anchored language
-evidence, the prior cache, the regions' state, and per particle its weight, closures and
-update list), so that restoring it and feeding the later observations gives exactly the
-state a full replay gives. Anything malformed raises ``SnapshotError`` naming the field.
-Versions 1 and 2 are refused: they hold each particle's regions of the earlier region
-model, not the segmentation's state (the window, the stacks, the closure mass each stop
-had), which cannot be recovered from them; the service then rebuilds the map from its
-log, as it does for any snapshot it cannot use. What is stored and why: docs/design.md
-§6.13.
+evidence, the prior cache, the regions' state with their contents' sums as they are,
+the particles' map states, each once however many particles share it, with its closures
+and its update list a column per field, and per particle its weight and state), so that
+restoring it and feeding the later observations gives exactly the state a full replay
+gives. Restoring replays each state's updates into its pose solver (iSAM2 has no
+serialised form), the updates states share at their start once. Anything malformed
+raises ``SnapshotError`` naming the field. Other versions are refused (versions 1 and 2
+hold regions of an earlier region model; version 3 a region's evidence re-added in stop
+order, which differs in its last bits from the live sums): the service then rebuilds the
+map from its log, as it does for any snapshot it cannot use. What is stored and why:
+docs/design.md §6.13.
 """
 
 from __future__ import annotations
@@ -34,8 +37,8 @@ from mapping.solver import PoseSolver
 from ontology.errors import InputError
 
 FORMAT = "credalmap.topological-map"
-VERSION = 3
-READABLE_VERSIONS = (3,)
+VERSION = 4
+READABLE_VERSIONS = (4,)
 
 
 class SnapshotError(MappingError, InputError):
@@ -77,9 +80,17 @@ def dumps(state: FilterState) -> bytes:
                   for sighting, bounds in state.prior.items()],
         "regions": state.regions,
     }
+    shared: dict[int, int] = {}  # id of a particle's state -> its index in "states"
+    states: list[MapState] = []
+    for particle in state.particles:
+        if id(particle.state) not in shared:
+            shared[id(particle.state)] = len(states)
+            states.append(particle.state)
+    head["particles"] = [{"log_weight": p.log_weight, "state": shared[id(p.state)]}
+                         for p in state.particles]
     frames = ",".join(_encoded(_frame_json(frame)) for frame in state.frames)
-    particles = ",".join(_encoded(_particle_json(p)) for p in state.particles)
-    return (f'{_encoded(head)[:-1]},"frames":[{frames}],"particles":[{particles}]}}'
+    encoded_states = ",".join(_encoded(_state_json(s)) for s in states)
+    return (f'{_encoded(head)[:-1]},"frames":[{frames}],"states":[{encoded_states}]}}'
             ).encode()
 
 
@@ -106,11 +117,19 @@ def _sighting_json(sighting: Sighting) -> list[list[Any]]:
     return entries
 
 
-def _particle_json(particle: Particle) -> dict[str, Any]:
+def _state_json(state: MapState) -> dict[str, Any]:
+    """A map state: its loop closures and its pose updates a column each, the poses
+    flattened (three numbers per update; an update without an initial estimate has
+    zeros there and ``has_initial`` 0)."""
+    updates = state.pose_updates
     return {
-        "log_weight": particle.log_weight,
-        "loop_closures": [list(edge) for edge in particle.loop_closures],
-        "pose_updates": [asdict(update) for update in particle.pose_updates],
+        "loop_closures": [list(edge) for edge in state.loop_closures],
+        "first": [u.first for u in updates],
+        "second": [u.second for u in updates],
+        "measured": [v for u in updates for v in u.measured],
+        "sigmas": [v for u in updates for v in u.sigmas],
+        "has_initial": [int(u.initial is not None) for u in updates],
+        "initial": [v for u in updates for v in (u.initial or (0.0, 0.0, 0.0))],
     }
 
 
@@ -125,9 +144,8 @@ def loads(data: bytes) -> FilterState:
         raise SnapshotError(f"not a map snapshot: the 'format' field must be {FORMAT!r}")
     if document.get("version") not in READABLE_VERSIONS:
         raise SnapshotError(f"snapshot version {document.get('version')!r} is not supported "
-                            f"(this build reads version {VERSION}; earlier ones hold "
-                            "regions of another region model: rebuild the map from its "
-                            "observations)")
+                            f"(this build reads version {VERSION}; earlier ones lack state it "
+                            "restores exactly: rebuild the map from its observations)")
     field = "labels"
     try:
         labels = tuple(_strings(document["labels"]))
@@ -150,11 +168,21 @@ def loads(data: bytes) -> FilterState:
         for i, item in enumerate(document["prior"]):
             field = f"prior[{i}]"
             prior[_sighting(item["objects"])] = _floats(item["bounds"], (len(labels), 2))
-        particles: list[Particle] = []
-        states: dict[tuple[PoseUpdate, ...], tuple[dict[str, Any], MapState]] = {}
+        chains = []
+        for i, item in enumerate(document["states"]):
+            field = f"states[{i}]"
+            chains.append(_chain(item, len(frames)))
+        field = "states"
+        states = [MapState(solver, closures) for (_, _, closures), solver
+                  in zip(chains, _solvers([(u, k) for u, k, _ in chains]), strict=True)]
+        for i, map_state in enumerate(states):
+            if map_state.node_count != len(frames):
+                raise SnapshotError(f"snapshot field states[{i}]: the updates make "
+                                    f"{map_state.node_count} nodes, not {len(frames)}")
+        particles = []
         for i, item in enumerate(document["particles"]):
             field = f"particles[{i}]"
-            particles.append(_particle(item, len(frames), states))
+            particles.append(_particle(item, states))
         field = "regions"
         regions = document["regions"]
         if not isinstance(regions, dict):
@@ -229,46 +257,88 @@ def _anchored(item: dict[str, Any], node_count: int, label_count: int) -> Anchor
     return AnchoredEvidence(nodes, label, weight)
 
 
-def _particle(
-    item: dict[str, Any], node_count: int,
-    states: dict[tuple[PoseUpdate, ...], tuple[dict[str, Any], MapState]],
-) -> Particle:
-    """One particle. Particles stored with the same state (all but the weight equal)
-    share one ``MapState``, as they did, built once."""
+def _particle(item: dict[str, Any], states: Sequence[MapState]) -> Particle:
+    """One particle, in the state it shares with the particles that shared it."""
     log_weight = float(item["log_weight"])
     if not math.isfinite(log_weight):
         raise SnapshotError(f"log_weight must be finite, got {log_weight}")
-    updates = tuple(_update(u, node_count) for u in item["pose_updates"])
-    stored = {key: value for key, value in item.items() if key != "log_weight"}
-    if updates in states and states[updates][0] == stored:
-        return Particle(states[updates][1], log_weight)
-    loop_closures = [(_node(a, node_count), _node(b, node_count))
-                     for a, b in item["loop_closures"]]
-    state = MapState(PoseSolver.replayed(updates), loop_closures)
-    if state.node_count != node_count:
-        raise SnapshotError(f"the updates make {state.node_count} nodes, not {node_count}")
-    states.setdefault(updates, (stored, state))
-    return Particle(state, log_weight)
+    index = item["state"]
+    if not isinstance(index, int) or not 0 <= index < len(states):
+        raise SnapshotError(f"state {index!r} is not one of 0..{len(states) - 1}")
+    return Particle(states[index], log_weight)
 
 
-def _update(item: dict[str, Any], node_count: int) -> PoseUpdate:
-    second = item["second"]
-    initial = item["initial"]
-    return PoseUpdate(_node(item["first"], node_count),
-                      None if second is None else _node(second, node_count),
-                      _pose(item["measured"]), _pose(item["sigmas"]),
-                      None if initial is None else _pose(initial))
+Chain = tuple[tuple[PoseUpdate, ...], np.ndarray, list[tuple[int, int]]]
+"""A state's pose updates, the same as one row of numbers each (to compare chains
+fast), and its loop closures."""
+
+
+def _chain(item: dict[str, Any], node_count: int) -> Chain:
+    first, second, has_initial = item["first"], item["second"], item["has_initial"]
+    count = len(first)
+    if len(second) != count or len(has_initial) != count:
+        raise SnapshotError(f"{count} first nodes, {len(second)} second, "
+                            f"{len(has_initial)} initial flags")
+    measured, sigmas, initial = (_floats(item[name], (3 * count,)).reshape(count, 3)
+                                 for name in ("measured", "sigmas", "initial"))
+    updates = tuple(
+        PoseUpdate(_node(a, node_count), None if b is None else _node(b, node_count),
+                   (m[0], m[1], m[2]), (s[0], s[1], s[2]),
+                   (i[0], i[1], i[2]) if flag == 1 else None)
+        for a, b, flag, m, s, i in zip(first, second, has_initial, measured.tolist(),
+                                       sigmas.tolist(), initial.tolist(), strict=True))
+    if any(flag not in (0, 1) for flag in has_initial):
+        raise SnapshotError("has_initial must be 0 or 1")
+    rows = np.column_stack([np.array(first, dtype=float),
+                            np.array([-1 if b is None else b for b in second], dtype=float),
+                            np.array(has_initial, dtype=float), measured, sigmas, initial])
+    closures = [(_node(a, node_count), _node(b, node_count)) for a, b in item["loop_closures"]]
+    return updates, rows, closures
+
+
+def _solvers(chains: Sequence[tuple[tuple[PoseUpdate, ...], np.ndarray]]) -> list[PoseSolver]:
+    """Each chain's solver, as ``PoseSolver.replayed`` makes it, with the updates that
+    chains share at their start replayed once: a chain starts from the solver of the
+    earlier chain with which it shares the longest prefix, at the end of that prefix.
+    (Solvers are immutable, so one serves every chain that goes on from it.)"""
+    starts: list[tuple[int, int]] = []  # per chain: (earlier chain or -1, prefix length)
+    for i, (_, rows) in enumerate(chains):
+        best = (-1, 0)
+        for j in range(i):
+            shared = _common_prefix(rows, chains[j][1])
+            if shared > best[1]:
+                best = (j, shared)
+        j, shared = best
+        while j >= 0 and shared <= starts[j][1]:  # that prefix is the earlier chain's too
+            j = starts[j][0]
+        starts.append((j, shared if j >= 0 else 0))
+    kept: dict[tuple[int, int], PoseSolver | None] = {start: None for start in starts
+                                                       if start[0] >= 0}
+    solvers = []
+    for i, ((updates, _), (j, shared)) in enumerate(zip(chains, starts, strict=True)):
+        solver = PoseSolver.empty() if j < 0 else kept[(j, shared)]
+        assert solver is not None, "a chain starts from an earlier one's solver"
+        for k in range(shared, len(updates)):
+            if (i, k) in kept:
+                kept[(i, k)] = solver
+            solver = solver.after(updates[k])
+        if (i, len(updates)) in kept:
+            kept[(i, len(updates))] = solver
+        solvers.append(solver)
+    return solvers
+
+
+def _common_prefix(a: np.ndarray, b: np.ndarray) -> int:
+    """How many first rows ``a`` and ``b`` have in common."""
+    count = min(len(a), len(b))
+    differ = np.flatnonzero(np.any(a[:count] != b[:count], axis=1))
+    return int(differ[0]) if len(differ) else count
 
 
 def _node(value: Any, node_count: int) -> int:
     if not isinstance(value, int) or not 0 <= value < node_count:
         raise SnapshotError(f"node {value!r} is not one of 0..{node_count - 1}")
     return value
-
-
-def _pose(values: Sequence[float]) -> tuple[float, float, float]:
-    pose = _floats(values, (3,))
-    return (float(pose[0]), float(pose[1]), float(pose[2]))
 
 
 def _floats(values: Any, shape: tuple[int, ...]) -> np.ndarray:

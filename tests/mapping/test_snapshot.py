@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from mapping.filter import FilterSettings
@@ -53,6 +54,21 @@ def test_snapshot_then_replay_equals_a_full_replay(tour, halfway) -> None:
     assert restored.frames == full.frames  # images (paths and bytes) came back too
 
 
+def test_particles_share_the_states_they_shared(halfway, tour) -> None:
+    partial, _ = halfway
+    restored = TopologicalMap.restore(partial.snapshot(), tour.labels, table_prior)
+
+    def sharing(particles) -> list[int]:
+        first: dict[int, int] = {}
+        return [first.setdefault(id(p.state), i) for i, p in enumerate(particles)]
+
+    assert 1 < len(set(sharing(partial.particles))) < len(partial.particles)
+    assert sharing(restored.particles) == sharing(partial.particles)
+    for original, copy in zip(partial.particles, restored.particles, strict=True):
+        assert copy.pose_updates == original.pose_updates
+        assert np.array_equal(copy.state.poses(), original.state.poses())
+
+
 def test_the_format_is_versioned_json(halfway) -> None:
     document = json.loads(halfway[0].snapshot())
     assert document["format"] == "credalmap.topological-map"
@@ -71,8 +87,12 @@ def _tampered(data: bytes, change) -> bytes:
     (lambda d: d.update(version=VERSION + 1), "version"),
     (lambda d: d.update(format="something else"), "format"),
     (lambda d: d["particles"][2].update(log_weight="heavy"), r"particles\[2\]"),
-    (lambda d: d["particles"][0]["pose_updates"][3].update(first=10_000), r"particles\[0\]"),
-    (lambda d: d["particles"][1]["pose_updates"][4].update(initial=None), r"particles\[1\]"),
+    (lambda d: d["particles"][3].update(state=len(d["states"])), r"particles\[3\]"),
+    (lambda d: d["states"][0]["first"].__setitem__(3, 10_000), r"states\[0\]"),
+    (lambda d: d["states"][0]["has_initial"].__setitem__(4, 0), r"states"),
+    (lambda d: d["states"][0]["measured"].pop(), r"states\[0\]"),
+    (lambda d: d["regions"]["contents"][0][1][4].__setitem__(0, 1.0), "do not add up"),
+    (lambda d: d["regions"]["contents"].pop(), "contents saved for"),
     (lambda d: d["frames"][4].update(odometry=[0.0, "x", 1.0]), r"frames\[4\]"),
     (lambda d: d["settings"].update(particles=7), "particles"),
     (lambda d: d.pop("rng"), "rng"),
@@ -137,10 +157,11 @@ def test_the_priors_answers_travel_with_the_snapshot(tour, halfway) -> None:
     assert restored.snapshot() == full.snapshot()
 
 
-def test_snapshots_of_the_earlier_region_model_are_refused(tour, halfway) -> None:
-    """Versions 1 and 2 hold per-particle regions, not the segmentation's state: refused
-    with a SnapshotError, on which the service replays the map's log."""
-    for version in (1, 2):
+def test_snapshots_of_earlier_versions_are_refused(tour, halfway) -> None:
+    """Versions 1 and 2 hold per-particle regions, not the segmentation's state, and
+    version 3 no contents' sums: refused with a SnapshotError, on which the service
+    replays the map's log."""
+    for version in (1, 2, 3):
         document = json.loads(halfway[0].snapshot())
         document["version"] = version
         with pytest.raises(SnapshotError, match="rebuild the map"):

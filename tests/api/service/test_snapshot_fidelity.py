@@ -1,0 +1,67 @@
+"""A snapshot restores the map it was made of, bit for bit, on the service's own path.
+
+The sample tour walked twice over (the second lap's relative measurements to stops of the
+same lap, as a robot touring one floor again reports them) makes regions merge across
+laps, so a region's accumulated evidence is the union of contents summed in another
+order than its stops'; the snapshot must hold those sums, not re-derive them. Observations
+arrive as the HTTP bodies do (``ObservationIn`` -> ``payload_of``), into a real SQLite
+file; the restart restores the snapshot, whose digest is checked against the one recorded.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from api.sample import TOUR_PATH
+from api.service.services import Services
+from api.service.settings import Settings
+from api.service.snapshots import map_digest
+from api.web.bodies import payload_of
+from api.web.models import ObservationIn
+
+TOUR = json.loads(TOUR_PATH.read_text(encoding="utf-8"))["observations"]
+STOPS = 130
+"""Past the first lap far enough for regions of both laps to have merged."""
+
+
+def lap_stop(j: int) -> dict[str, Any]:
+    """Stop ``j`` of the sample tour walked again and again."""
+    lap, i = divmod(j, len(TOUR))
+    stop = {key: value for key, value in TOUR[i].items() if key != "label_text"}
+    stop["relative"] = [dict(m, target=m["target"] + lap * len(TOUR))
+                        for m in TOUR[i]["relative"]]
+    return stop
+
+
+def services(data: Path) -> Services:
+    return Services.open(Settings(data_dir=data, token="t" * 32, load_sample=False,
+                                  checkpoint_every=STOPS))
+
+
+@pytest.mark.slow
+def test_the_snapshot_of_a_map_walked_twice_restores_to_its_digest(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    opened = services(tmp_path)
+    opened.maps.create("m", private=False, seed=0)
+    for j in range(STOPS):
+        opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(j))), None)
+    live = opened.maps.get("m").ready()
+    assert len({r.id for r in live.regions()}) < live.region_map.next_id  # regions merged
+    before = map_digest(live)
+    opened.close()
+
+    with caplog.at_level(logging.INFO):
+        reopened = services(tmp_path)
+        try:
+            after = map_digest(reopened.maps.get("m").ready())
+            points = reopened.store.snapshot_points("m")
+        finally:
+            reopened.close()
+    assert "rejected" not in caplog.text
+    assert list(points) == [STOPS]  # restored from it, not dropped and replayed
+    assert after == before

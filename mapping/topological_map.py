@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -24,6 +25,7 @@ from credal.objects import ObjectEvidence
 from mapping import posterior, snapshot
 from mapping.closure_validation import LoopClosureValidator, measurement_in_data
 from mapping.errors import MapInputError
+from mapping.evidence import Contents
 from mapping.filter import FilterSettings, ParticleFilter, StepInfo
 from mapping.frame import Frame, Pose, RelativeMeasurement
 from mapping.label_prior import LabelPrior, PriorSource
@@ -104,6 +106,8 @@ class TopologicalMap:
         self._filter = ParticleFilter(LabelPrior(self.labels, prior_of), settings, validator,
                                       seed)
         self._language: tuple[AnchoredEvidence, ...] = ()
+        self._summaries: dict[int, _KeptSummary] = {}
+        """Per region, its summary and what it was read from (``_summary``)."""
 
     # -- snapshots ---------------------------------------------------------------------
     def snapshot(self) -> bytes:
@@ -239,7 +243,11 @@ class TopologicalMap:
 
     def regions(self) -> list[RegionSummary]:
         """Every region that has stops, by id."""
-        return [self._summary(region) for region in self._filter.regions.ids]
+        ids = self._filter.regions.ids
+        summaries = [self._summary(region) for region in ids]
+        if len(self._summaries) > len(ids):
+            self._summaries = {region: self._summaries[region] for region in ids}
+        return summaries
 
     def region(self, region_id: int) -> RegionSummary:
         """The region ``region_id``; ``RegionGone`` when it has no stops any more,
@@ -259,12 +267,22 @@ class TopologicalMap:
         return [c for c in self._filter.regions.changes if c.observations > since]
 
     def _summary(self, region: int) -> RegionSummary:
+        """The region's summary, read anew only when its stops, its contents or its
+        language changed: a step changes a few regions, and the service reads every
+        region's summary after each step (``api.service.published``)."""
         regions = self._filter.regions
-        return RegionSummary(region, tuple(regions.nodes(region)),
-                             dict(regions.contents(region).largest),
-                             self._named(regions.label_distribution(region)),
-                             regions.sighting(region).query(),
-                             self._named(regions.credal(region)))
+        nodes, contents = tuple(regions.nodes(region)), regions.contents(region)
+        language = regions.language(region)
+        kept = self._summaries.get(region)
+        if kept is not None and kept.contents is contents and kept.summary.nodes == nodes \
+                and _same_counts(kept.language, language):
+            return kept.summary
+        summary = RegionSummary(region, nodes, dict(contents.largest),
+                                self._named(regions.label_distribution(region)),
+                                regions.sighting(region).query(),
+                                self._named(regions.credal(region)))
+        self._summaries[region] = _KeptSummary(summary, contents, language)
+        return summary
 
     def summary(self) -> MapSummary:
         """``regions()``, ``poses()``, ``loop_closures()`` and where moved regions went, at
@@ -329,7 +347,7 @@ class TopologicalMap:
                     for i, pose in enumerate(best.poses())
                 ],
                 "loop_closures": [list(edge) for edge in best.loop_closures],
-                "regions": [asdict(r) | {"nodes": list(r.nodes)} for r in summaries],
+                "regions": [_region_json(r) for r in summaries],
                 "topologies": [{"places": list(key), "probability": p}
                                for key, p in mass.items()],
                 "moved_regions": {str(r): list(regions.where(r)) for r in sorted(regions.moved)},
@@ -344,6 +362,32 @@ class TopologicalMap:
 
     def _named(self, distribution: np.ndarray) -> dict[str, float]:
         return {label: float(p) for label, p in zip(self.labels, distribution, strict=True)}
+
+
+def _region_json(region: RegionSummary) -> dict[str, Any]:
+    """``asdict(region)`` with lists for tuples, built directly: ``asdict`` deep-copies
+    field by field, a tenth of a second for a 1,000-node map's regions."""
+    evidence = region.evidence
+    return {"id": region.id, "nodes": list(region.nodes), "objects": dict(region.objects),
+            "label_distribution": dict(region.label_distribution),
+            "evidence": dict(evidence) if isinstance(evidence, Mapping)
+            else [asdict(item) for item in evidence],
+            "credal": dict(region.credal)}
+
+
+@dataclass(frozen=True)
+class _KeptSummary:
+    """A region's summary and the contents and language pseudo-counts it was read from
+    (``Contents`` are immutable, so one that is the same object reads the same)."""
+
+    summary: RegionSummary
+    contents: Contents
+    language: np.ndarray | None
+
+
+def _same_counts(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    return (a is None and b is None) or (a is not None and b is not None
+                                         and np.array_equal(a, b))
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:

@@ -37,9 +37,22 @@ class Restored:
 
 
 def map_digest(topological_map: TopologicalMap) -> str:
-    """SHA-256 of the map's JSON: what replay checkpoints and snapshots are checked by."""
-    text = json.dumps(topological_map.to_json(), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()
+    """SHA-256 of the map's JSON (``json.dumps(..., sort_keys=True)``): what replay
+    checkpoints and snapshots are checked by. The same text encoded an item of each list
+    at a time: one call of the C encoder holds the interpreter lock until it returns, and
+    the digest of a large map is taken while other threads answer readers."""
+    digest = hashlib.sha256()
+    document = topological_map.to_json()
+    for n, key in enumerate(sorted(document)):
+        value = document[key]
+        digest.update(f'{"{" if n == 0 else ", "}{json.dumps(key)}: '.encode())
+        if isinstance(value, list):
+            digest.update(("[" + ", ".join(json.dumps(item, sort_keys=True)
+                                           for item in value) + "]").encode())
+        else:
+            digest.update(json.dumps(value, sort_keys=True).encode())
+    digest.update(b"}" if document else b"{}")
+    return digest.hexdigest()
 
 
 def restored(store: Store, map_id: str, labels: tuple[str, ...], prior_of: PriorSource,

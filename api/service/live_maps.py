@@ -3,8 +3,9 @@
 ``MapRegistry`` applies an observation to the live map, commits it to the log, records
 it as acknowledged (``api.service.acknowledged``) and publishes the new state for
 readers (``api.service.published``) before the answer; if applying or committing fails
-the live map is dropped and rebuilt from the log. Every ``checkpoint_every`` observations
-it records a checkpoint digest and a snapshot, and a restart restores the newest
+the live map is dropped and rebuilt from the log. Every ``checkpoint_every`` observations,
+or less often on a large map (``snapshot_due``), it records a checkpoint digest and a
+snapshot, and a restart restores the newest
 snapshot that passes its checks (``api.service.snapshots``) and replays the rest;
 language events are replayed at the point they were made. Why: docs/design.md §8.2-8.4,
 §8.9-8.10.
@@ -52,6 +53,19 @@ from ontology.errors import InputError, InternalError
 
 log = logging.getLogger("credalmap.maps")
 
+SNAPSHOT_FRACTION = 20
+"""A map is snapshotted once its observations since the last snapshot reach the
+checkpoint interval and a ``1 / SNAPSHOT_FRACTION`` of its observations: a snapshot
+costs time in proportion to the map's size, a step does not, so a fixed interval would
+make a large map's ingestion pay mostly for snapshots; this bounds their share, and the
+replay after a restart to a twentieth of the map."""
+
+
+def snapshot_due(observations: int, last_snapshot: int, every: int) -> bool:
+    """Whether a map of ``observations`` whose newest snapshot holds ``last_snapshot``
+    is due for one (``SNAPSHOT_FRACTION``)."""
+    return observations - last_snapshot >= max(every, observations // SNAPSHOT_FRACTION)
+
 
 @dataclass
 class LiveMap:
@@ -72,6 +86,8 @@ class LiveMap:
     #: Observations logged after a gap in the log: not replayed, and the map takes no
     #: new ones (``api.service.damage``).
     stranded: int = 0
+    #: The observation count of the map's newest snapshot (``snapshot_due``).
+    snapshot_at: int = 0
 
     def ready(self) -> TopologicalMap:
         """The map, which exists once ``MapRegistry.get`` has replayed it."""
@@ -229,7 +245,8 @@ class MapRegistry:
             live.log_digest.add_row(row)
             self._acknowledge(live)
             view = self._publish(live)
-            if live.observations % self._settings.checkpoint_every == 0:
+            if snapshot_due(live.observations, live.snapshot_at,
+                            self._settings.checkpoint_every):
                 checkpoint = map_digest(live.ready())
                 self._store.put_checkpoint(map_id, seq, checkpoint)
                 self._put_snapshot(live, version, checkpoint)
@@ -392,6 +409,7 @@ class MapRegistry:
     def _put_snapshot(self, live: LiveMap, ontology_version: int, digest: str) -> None:
         """Snapshot the map just after an observation was committed. Only an accelerator of
         the next replay: a failure is logged, and the observation stays accepted."""
+        live.snapshot_at = live.observations  # a failed one is not tried again at once
         try:
             self._store.put_snapshot(live.record.id, MapSnapshot(
                 live.observations, ontology_version, digest, live.ready().snapshot(),
@@ -406,7 +424,8 @@ class MapRegistry:
         """Rebuild the map: from its newest valid snapshot, else from the empty map, then
         the observations and language events after that point, in their order, up to
         the first gap in the log; then publish it. A replay that had to go back further
-        than a snapshot's interval writes one at the end, for the next start."""
+        than a snapshot's interval (``snapshot_due``) writes one at the end, for the next
+        start."""
         map_id = live.record.id
         start = self._restore_snapshot(live)
         if start == 0:
@@ -447,7 +466,8 @@ class MapRegistry:
             self._replay_event(live, event)
         live.language_events = len(events)
         self._publish(live)
-        if replayed >= self._settings.checkpoint_every and not live.stranded:
+        if snapshot_due(live.observations, start, self._settings.checkpoint_every) \
+                and not live.stranded:
             version = self._store.ontology_version_of(map_id, live.observations - 1)
             if version is not None:
                 self._put_snapshot(live, version, map_digest(live.ready()))
@@ -476,7 +496,7 @@ class MapRegistry:
             live.language = restored_map.language
             live.ontology_version = restored_map.ontology_version
             live.log_digest = restored_map.log_digest
-            live.observations = observations
+            live.observations = live.snapshot_at = observations
             return observations
         return 0
 

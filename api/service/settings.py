@@ -36,7 +36,8 @@ class Settings:
     default_map: str = "sample"
     #: Load the bundled sample tour as map ``default_map`` when the store has no such map.
     load_sample: bool = True
-    #: Record a replay checkpoint (digest of the map state) every this many observations.
+    #: Record a replay checkpoint (digest of the map state) and a snapshot every this many
+    #: observations, or a twentieth of the map's (``api.service.live_maps.snapshot_due``).
     checkpoint_every: int = 25
 
     @property

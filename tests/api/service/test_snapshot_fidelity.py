@@ -19,6 +19,7 @@ import pytest
 
 from api.sample import TOUR_PATH
 from api.service.services import Services
+from api.service.live_maps import snapshot_due
 from api.service.settings import Settings
 from api.service.snapshots import map_digest
 from api.web.bodies import payload_of
@@ -65,3 +66,21 @@ def test_the_snapshot_of_a_map_walked_twice_restores_to_its_digest(
     assert "rejected" not in caplog.text
     assert list(points) == [STOPS]  # restored from it, not dropped and replayed
     assert after == before
+
+
+def test_a_large_map_is_snapshotted_every_twentieth_of_its_observations() -> None:
+    # checkpoint_every 25: small maps every 25 observations
+    assert [n for n in range(1, 200) if snapshot_due(n, 25 * ((n - 1) // 25), 25)] == [
+        25, 50, 75, 100, 125, 150, 175]
+    last, points = 0, []
+    for n in range(1, 2001):
+        if snapshot_due(n, last, 25):
+            last = n
+            points.append(n)
+    assert points[:20] == [25 * k for k in range(1, 21)]  # up to 500
+    gaps = [b - a for a, b in zip(points, points[1:], strict=False)]
+    # each the first count at which the gap reaches 25 and a twentieth of the map
+    assert all(max(25, b // 20) <= gap <= max(25, b // 20) + 1
+               for gap, b in zip(gaps, points[1:], strict=True))
+    assert gaps[-1] >= 95
+    assert points[-1] > 1900 and len(points) < 2000 // 25

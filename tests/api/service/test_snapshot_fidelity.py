@@ -18,8 +18,8 @@ from typing import Any
 import pytest
 
 from api.sample import TOUR_PATH
-from api.service.services import Services
 from api.service.live_maps import snapshot_due
+from api.service.services import Services
 from api.service.settings import Settings
 from api.service.snapshots import map_digest
 from api.web.bodies import payload_of

@@ -37,7 +37,7 @@ from api.service.settings import Settings
 from api.web.bodies import payload_of
 from api.web.models import ObservationIn
 from mapping.topological_map import TopologicalMap
-from tests.support.api_server import Server
+from tests.support.api_server import Server, cpu_seconds
 
 DURATION_S = 10.0
 WARM_UP_S = 3.0
@@ -298,6 +298,11 @@ class Ingestion:
     stops: int
     http_seconds: float
     map_seconds: float
+    server_cpu: float
+    """CPU seconds the server process spent on the posts (what the machine's other
+    programs do not change much)."""
+    map_cpu: float
+    """CPU seconds of this process's steps."""
 
     @property
     def ratio(self) -> float:
@@ -311,20 +316,28 @@ def compare_ingestion(server: Server, map_id: str, local: TopologicalMap,
     this process), ``INGEST_CHUNK`` at a time, alternating."""
     nodes = local.node_count
     payloads = [payload_of(ObservationIn.model_validate(stop)) for stop in stops]
-    http = steps = 0.0
+    http = steps = server_cpu = map_cpu = 0.0
     with httpx.Client(base_url=server.url, headers=server.auth(), timeout=120.0) as client:
         for chunk in range(0, len(stops), INGEST_CHUNK):
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), process_cpu(server)
             for stop in stops[chunk: chunk + INGEST_CHUNK]:
                 response = client.post(f"/maps/{map_id}/observations", json=stop)
                 if response.status_code != 201:
                     raise RuntimeError(f"{label}: {response.status_code} {response.text}")
             http += time.perf_counter() - start
-            start = time.perf_counter()
+            server_cpu += process_cpu(server) - cpu
+            start, cpu = time.perf_counter(), time.process_time()
             for payload in payloads[chunk: chunk + INGEST_CHUNK]:
                 observe_stored(local, payload, None)
             steps += time.perf_counter() - start
-    return Ingestion(label, nodes, len(stops), http, steps)
+            map_cpu += time.process_time() - cpu
+    return Ingestion(label, nodes, len(stops), http, steps, server_cpu, map_cpu)
+
+
+def process_cpu(server: Server) -> float:
+    """CPU seconds the server process has used so far."""
+    assert server.process is not None
+    return cpu_seconds(server.process.pid)
 
 
 def post_all(server: Server, map_id: str, stops: Iterator[dict[str, object]], count: int
@@ -358,23 +371,26 @@ class Restart:
     """From there to the first answer of ``GET /maps/{id}`` of the big map."""
     warm_ms: list[float]
     """Later ``GET /maps/{id}`` of it, one after the other."""
+    map_cpu: float
+    """CPU seconds the server spent from /health to that first answer (the map's
+    restore, and the other maps' warm-up beside it)."""
 
 
 def restart(server: Server, map_id: str) -> Restart:
     server.stop()
     start = time.perf_counter()
     server.start()
-    listening = time.perf_counter()
+    listening, cpu = time.perf_counter(), process_cpu(server)
     response = server.client.get(f"/maps/{map_id}")
     if response.status_code != 200:
         raise RuntimeError(f"after the restart: {response.status_code} {response.text}")
-    answered = time.perf_counter()
+    answered, map_cpu = time.perf_counter(), process_cpu(server) - cpu
     warm = []
     for _ in range(WARM_GETS):
         sent = time.perf_counter()
         server.client.get(f"/maps/{map_id}").raise_for_status()
         warm.append(1e3 * (time.perf_counter() - sent))
-    return Restart(listening - start, answered - listening, warm)
+    return Restart(listening - start, answered - listening, warm, map_cpu)
 
 
 def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, str]:
@@ -392,6 +408,8 @@ def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, 
     copy = tmp / "big-copy"
     shutil.copytree(server.data_dir, copy)
     server.start()
+    # Both sides start from the restored map: the server's restore is not an observation's.
+    server.client.get(f"/maps/{BIG_MAP}").raise_for_status()
     services, local = local_map(copy, BIG_MAP)
     try:
         more = [lap_stop(j) for j in range(BIG_NODES, BIG_NODES + INGEST_TIMED)]
@@ -453,13 +471,16 @@ def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: R
         print(f"  ingestion, {ingestion.label} (from {ingestion.nodes} nodes, "
               f"{ingestion.stops} stops): HTTP {http_rate:.1f}/s, the map in-process "
               f"{map_rate:.1f}/s, ratio {ingestion.ratio:.2f} (>= {TARGET_INGEST_RATIO}): "
-              f"{verdict(ingestion.ratio >= TARGET_INGEST_RATIO)}")
+              f"{verdict(ingestion.ratio >= TARGET_INGEST_RATIO)}; CPU per observation: "
+              f"the server {1e3 * ingestion.server_cpu / ingestion.stops:.1f} ms, the map's "
+              f"step {1e3 * ingestion.map_cpu / ingestion.stops:.1f} ms")
     print(f"  region queries, a new concept each time: {fresh.per_second:.0f}/s, "
           f"p50 {fresh.p50_ms:.0f} ms (>= {TARGET_NEW_QUERIES_PER_S:.0f}/s): "
           f"{verdict(fresh.per_second >= TARGET_NEW_QUERIES_PER_S)}")
     print(f"  {BIG_NODES}-observation map after a restart: the process answered /health "
           f"in {big.process_seconds:.1f} s, the map {big.map_seconds:.2f} s later "
-          f"(<= {TARGET_RESTART_S:.0f}): {verdict(big.map_seconds <= TARGET_RESTART_S)}")
+          f"(<= {TARGET_RESTART_S:.0f}): {verdict(big.map_seconds <= TARGET_RESTART_S)}; "
+          f"the server's CPU meanwhile {big.map_cpu:.2f} s")
     warm = statistics.median(big.warm_ms)
     print(f"  warm GET /maps/{BIG_MAP}: median {warm:.1f} ms, max {max(big.warm_ms):.1f} ms "
           f"(<= {TARGET_WARM_GET_MS:.0f}): {verdict(max(big.warm_ms) <= TARGET_WARM_GET_MS)}")

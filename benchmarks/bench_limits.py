@@ -33,7 +33,7 @@ from credal.objects import ObjectEvidence
 from ontology import default_ontology, parse_concept
 from ontology.printer import format_concept
 from ontology.syntax import And, Concept, ConceptName, Exists, Forall, Not, Or
-from tests.support.api_server import Server
+from tests.support.api_server import Server, cpu_seconds
 
 BUDGET = Limits().max_grounding_nodes
 LABELS = ("Chair", "Table", "Monitor", "Cabinet", "Door", "Board", "Sign", "Printer",
@@ -152,11 +152,6 @@ HOSTILE_QUERIES = [
 ]
 DISTINCT_DETECTIONS = {"detections": [{"label": LABELS[k % 10], "likelihood": [1 + k / 1000, 5.0]}
                                       for k in range(1000)]}
-
-
-def cpu_seconds(pid: int) -> float:
-    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / 100.0  # utime + stime, clock ticks
 
 
 def hostile_table() -> None:

@@ -13,6 +13,7 @@ language events are replayed at the point they were made. Why: docs/design.md §
 
 from __future__ import annotations
 
+import gc
 import logging
 import sqlite3
 import threading
@@ -59,6 +60,20 @@ checkpoint interval and a ``1 / SNAPSHOT_FRACTION`` of its observations: a snaps
 costs time in proportion to the map's size, a step does not, so a fixed interval would
 make a large map's ingestion pay mostly for snapshots; this bounds their share, and the
 replay after a restart to a twentieth of the map."""
+
+
+def settle_heap(generation: int = 1) -> None:
+    """Collect the generations up to ``generation``, then move every object the collector
+    tracks to its permanent generation, out of later collections. The maps are
+    long-lived and large (at 1,000 nodes a full collection walks them for 60 ms of CPU,
+    100-300 ms on a busy machine, holding the interpreter lock: readers wait that long),
+    and the collector walks them all again each time the heap grew by a quarter. Called
+    once the maps are warm (after a full collection) and after each snapshot; an object
+    freed by its reference count is freed as ever, only cycles among the frozen stay
+    (the map's states avoid them, ``mapping.particle``) until ``Services.close``
+    unfreezes them. Why: docs/design.md §8.10."""
+    gc.collect(generation)
+    gc.freeze()
 
 
 def snapshot_due(observations: int, last_snapshot: int, every: int) -> bool:
@@ -210,6 +225,7 @@ class MapRegistry:
                 continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
+        settle_heap(generation=2)
 
     # -- observations --------------------------------------------------------------------
     def observe(self, map_id: str, payload: dict[str, Any], image: bytes | None) -> Accepted:
@@ -250,6 +266,7 @@ class MapRegistry:
                 checkpoint = map_digest(live.ready())
                 self._store.put_checkpoint(map_id, seq, checkpoint)
                 self._put_snapshot(live, version, checkpoint)
+                settle_heap()
         region = next((r.id for r in view.regions if seq in r.nodes), None)
         return Accepted(seq, seq + 1, region)
 

@@ -6,6 +6,7 @@ the CLI build the same object and no module keeps global state.
 
 from __future__ import annotations
 
+import gc
 import sys
 from dataclasses import dataclass, field
 
@@ -59,3 +60,4 @@ class Services:
     def close(self) -> None:
         self.acknowledgements.close()
         self.store.close()
+        gc.unfreeze()  # what the maps froze (``live_maps.settle_heap``) is collectable again

@@ -10,6 +10,7 @@ file; the restart restores the snapshot, whose digest is checked against the one
 
 from __future__ import annotations
 
+import gc
 import json
 import logging
 from pathlib import Path
@@ -84,3 +85,20 @@ def test_a_large_map_is_snapshotted_every_twentieth_of_its_observations() -> Non
                for gap, b in zip(gaps, points[1:], strict=True))
     assert gaps[-1] >= 95
     assert points[-1] > 1900 and len(points) < 2000 // 25
+
+
+def test_the_warm_maps_are_kept_out_of_later_collections(tmp_path: Path) -> None:
+    opened = services(tmp_path)
+    try:
+        opened.maps.create("m", private=False, seed=0)
+        opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(0))), None)
+        opened.maps.warm_up()
+        live = opened.maps.get("m").ready()
+        assert gc.get_freeze_count() > 0
+        # the map is among the frozen: in no generation a collection walks
+        assert gc.is_tracked(live)
+        assert not any(o is live for generation in range(3)
+                       for o in gc.get_objects(generation))
+    finally:
+        opened.close()
+    assert gc.get_freeze_count() == 0

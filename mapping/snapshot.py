@@ -306,16 +306,16 @@ def _solvers(chains: Sequence[tuple[tuple[PoseUpdate, ...], np.ndarray]]) -> lis
         best = (-1, 0)
         for j in range(i):
             shared = _common_prefix(rows, chains[j][1])
-            if shared > best[1]:
+            if shared > best[1]:  # ties go to the earliest chain, which replayed them
                 best = (j, shared)
-        j, shared = best
-        while j >= 0 and shared <= starts[j][1]:  # that prefix is the earlier chain's too
-            j = starts[j][0]
-        starts.append((j, shared if j >= 0 else 0))
+        starts.append(best)
     kept: dict[tuple[int, int], PoseSolver | None] = {start: None for start in starts
                                                        if start[0] >= 0}
     solvers = []
     for i, ((updates, _), (j, shared)) in enumerate(zip(chains, starts, strict=True)):
+        # Chain j replayed its updates from starts[j][1] on, and shared exceeds that: were
+        # the prefix no longer than it, chain j's own earlier chain would share it too,
+        # and, earlier, would have been chosen.
         solver = PoseSolver.empty() if j < 0 else kept[(j, shared)]
         assert solver is not None, "a chain starts from an earlier one's solver"
         for k in range(shared, len(updates)):

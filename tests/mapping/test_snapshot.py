@@ -11,7 +11,8 @@ import pytest
 from mapping.filter import FilterSettings
 from mapping.language import LabelEvidence
 from mapping.simulator import SimulationSettings, simulate_tour
-from mapping.snapshot import VERSION, SnapshotError
+from mapping.snapshot import VERSION, SnapshotError, _chain, _solvers, _state_json
+from mapping.solver import PoseSolver
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
 
@@ -166,3 +167,20 @@ def test_snapshots_of_earlier_versions_are_refused(tour, halfway) -> None:
         document["version"] = version
         with pytest.raises(SnapshotError, match="rebuild the map"):
             TopologicalMap.restore(json.dumps(document).encode(), tour.labels, table_prior)
+
+
+def test_chains_that_share_prefixes_replay_as_each_alone(halfway) -> None:
+    """A chain equal to an earlier one, a prefix of one, and one that goes on from a
+    prefix: each solver as ``PoseSolver.replayed`` makes it from its chain alone."""
+    state = halfway[0].particles[0].state
+    full = _chain(_state_json(state), state.node_count)
+    updates = full[0]
+    chains = [updates[:30], updates, updates[:30], updates[:12], updates]
+    rows = [full[1][: len(chain)] for chain in chains]
+    solvers = _solvers(list(zip(chains, rows, strict=True)))
+    for chain, solver in zip(chains, solvers, strict=True):
+        alone = PoseSolver.replayed(chain)
+        assert solver.updates == chain
+        assert np.array_equal(solver.gaussian.poses(), alone.gaussian.poses())
+        assert np.array_equal(solver.gaussian.marginals, alone.gaussian.marginals)
+    assert solvers[1] is solvers[4]  # an equal chain is not replayed again

@@ -275,7 +275,7 @@ class TopologicalMap:
         language = regions.language(region)
         kept = self._summaries.get(region)
         if kept is not None and kept.contents is contents and kept.summary.nodes == nodes \
-                and _same_counts(kept.language, language):
+                and _same_language(kept.language, language):
             return kept.summary
         summary = RegionSummary(region, nodes, dict(contents.largest),
                                 self._named(regions.label_distribution(region)),
@@ -385,7 +385,7 @@ class _KeptSummary:
     language: np.ndarray | None
 
 
-def _same_counts(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+def _same_language(a: np.ndarray | None, b: np.ndarray | None) -> bool:
     return (a is None and b is None) or (a is not None and b is not None
                                          and np.array_equal(a, b))
 

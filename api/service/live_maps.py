@@ -263,9 +263,7 @@ class MapRegistry:
             view = self._publish(live)
             if snapshot_due(live.observations, live.snapshot_at,
                             self._settings.checkpoint_every):
-                checkpoint = map_digest(live.ready())
-                self._store.put_checkpoint(map_id, seq, checkpoint)
-                self._put_snapshot(live, version, checkpoint)
+                self._put_snapshot(live, version, map_digest(live.ready()), checkpoint=True)
                 settle_heap()
         region = next((r.id for r in view.regions if seq in r.nodes), None)
         return Accepted(seq, seq + 1, region)
@@ -423,14 +421,17 @@ class MapRegistry:
             language.describe(live.topological_map, payload["label_text"],
                               live.observations + 1, source="observation")
 
-    def _put_snapshot(self, live: LiveMap, ontology_version: int, digest: str) -> None:
-        """Snapshot the map just after an observation was committed. Only an accelerator of
-        the next replay: a failure is logged, and the observation stays accepted."""
+    def _put_snapshot(self, live: LiveMap, ontology_version: int, digest: str,
+                      checkpoint: bool = False) -> None:
+        """Snapshot the map just after an observation was committed (with ``checkpoint``,
+        its digest recorded as the replay checkpoint too). Only an accelerator and a check
+        of the next replay: a failure is logged, and the observation stays accepted."""
         live.snapshot_at = live.observations  # a failed one is not tried again at once
         try:
             self._store.put_snapshot(live.record.id, MapSnapshot(
                 live.observations, ontology_version, digest, live.ready().snapshot(),
-                live.said().state(), live.observations - 1, live.log_digest.hexdigest()))
+                live.said().state(), live.observations - 1, live.log_digest.hexdigest()),
+                checkpoint=checkpoint)
         except sqlite3.IntegrityError:
             pass  # the map was deleted meanwhile: nothing to accelerate
         except Exception:

@@ -437,16 +437,6 @@ class Store:
         return [LanguageEvent(r["after"], r["kind"], json.loads(r["payload"])) for r in rows]
 
     # -- checkpoints ------------------------------------------------------------
-    def put_checkpoint(self, map_id: str, seq: int, digest: str) -> None:
-        """Remember what the map looked like after observation ``seq`` (a digest of its
-        JSON), so the next replay can prove it rebuilt the same state."""
-        with self.transaction() as db:
-            db.execute(
-                "INSERT INTO checkpoints (map_id, seq, digest) VALUES (?, ?, ?) "
-                "ON CONFLICT(map_id) DO UPDATE SET seq = excluded.seq, digest = excluded.digest",
-                (map_id, seq, digest),
-            )
-
     def checkpoint(self, map_id: str) -> tuple[int, str] | None:
         with self._read() as db:
             row = db.execute(
@@ -455,9 +445,19 @@ class Store:
         return (row["seq"], row["digest"]) if row else None
 
     # -- snapshots ----------------------------------------------------------------
-    def put_snapshot(self, map_id: str, snapshot: MapSnapshot) -> None:
-        """Keep ``snapshot`` and drop all but the newest ``SNAPSHOTS_KEPT`` of the map."""
+    def put_snapshot(self, map_id: str, snapshot: MapSnapshot, checkpoint: bool = False
+                     ) -> None:
+        """Keep ``snapshot`` and drop all but the newest ``SNAPSHOTS_KEPT`` of the map; with
+        ``checkpoint``, also remember its digest as what the map looked like after its last
+        observation, so the next replay can prove it rebuilt the same state (one
+        transaction, one fsync)."""
         with self.transaction() as db:
+            if checkpoint:
+                db.execute(
+                    "INSERT INTO checkpoints (map_id, seq, digest) VALUES (?, ?, ?) ON "
+                    "CONFLICT(map_id) DO UPDATE SET seq = excluded.seq, digest = excluded.digest",
+                    (map_id, snapshot.last_seq, snapshot.digest),
+                )
             db.execute(
                 "INSERT OR REPLACE INTO snapshots (map_id, observations, ontology_version, "
                 "digest, map, language, created, last_seq, log_digest) "

@@ -102,3 +102,20 @@ def test_the_warm_maps_are_kept_out_of_later_collections(tmp_path: Path) -> None
     finally:
         opened.close()
     assert gc.get_freeze_count() == 0
+
+
+def test_the_checkpoint_is_recorded_with_its_snapshot(tmp_path: Path) -> None:
+    opened = Services.open(Settings(data_dir=tmp_path, token="t" * 32, load_sample=False,
+                                    checkpoint_every=4))
+    try:
+        opened.maps.create("m", private=False, seed=0)
+        for j in range(9):
+            opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(j))),
+                                None)
+            if j == 7:
+                digest = map_digest(opened.maps.get("m").ready())
+        snapshot = opened.store.snapshot("m", 8)
+        assert snapshot is not None and snapshot.digest == digest
+        assert opened.store.checkpoint("m") == (7, digest)  # after observation 7, the 8th
+    finally:
+        opened.close()

@@ -1,7 +1,7 @@
 """Language: guide sentences read, label accuracy without/with language, misnamed places.
 
 Table 1: the guide-sentence corpus (``benchmarks.guide_corpus``), per part (tuning,
-held-out, second held-out): parse rate and structure accuracy of the descriptions, the
+held-out, second and third held-out): parse rate and structure accuracy of the descriptions, the
 label of their place words, the refusal rate of what describes no place (chit-chat,
 idioms, other floors, questions, routes), and CPU time per sentence. Table 2: label
 accuracy on seeded layouts with a scripted person (``mapping.language.speaker``)
@@ -19,10 +19,11 @@ import contextlib
 import time
 from collections import Counter
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
-from benchmarks.guide_corpus import PARTS, Outcome, load, read_part
+from benchmarks.guide_corpus import LATER_PARTS, PARTS, Outcome, load, read_part
 from credal.labels import label_intervals, region_labels
 from mapping.filter import FilterSettings
 from mapping.label_prior import Objects
@@ -45,8 +46,11 @@ SEEDS = range(30)
 DRIFTS = (2.0, 4.0)
 MISNAMED_TOURS = (("sample ring", 0), ("sample ring", 1), ("sample ring", 2),
                   ("long_corridor", 0), ("twin_corridors", 0))
+HELD_OUT_TOURS = (("sample ring", 3), ("sample ring", 4), ("long_corridor", 1),
+                  ("twin_corridors", 1), ("identical_offices", 0), ("lobby_wings", 0),
+                  ("suites_open_plan", 0))
+"""Tours the description weighting was not tuned on (reported apart)."""
 STOPS = 60
-WORDS = {"Office": "office", "Classroom": "classroom", "Hallway": "corridor"}
 FIXED_WEIGHT = 5.0
 """For comparison: a description worth 5 pseudo-counts, spread by its grounding, whatever
 the map has seen."""
@@ -66,7 +70,7 @@ def mean(results: list[SessionResult], field: str) -> float:
 def corpus_table() -> None:
     print(f"{'corpus part':<12}{'sentences':>10}{'parse':>8}{'structure':>11}{'labels':>8}"
           f"{'refused':>9}{'columns':>9}{'us/sent':>9}")
-    for part in (*PARTS, "held_out_2"):
+    for part in (*PARTS, *LATER_PARTS):
         started = time.process_time()
         outcomes = read_part(part)
         per_sentence = (time.process_time() - started) / len(outcomes) * 1e6
@@ -82,7 +86,7 @@ def corpus_table() -> None:
               f"{per_sentence:>9.0f}")
     print("(parse, structure, labels: of the descriptions; refused: of the sentences that "
           "describe no place; columns: refusals whose column is inside the sentence)")
-    kinds = Counter(o.error.kind for part in (*PARTS, "held_out_2") for o in read_part(part)
+    kinds = Counter(o.error.kind for part in (*PARTS, *LATER_PARTS) for o in read_part(part)
                     if o.expected_refusal and o.error is not None)
     print("refusals by kind:", ", ".join(f"{k} {n}" for k, n in kinds.most_common()))
     print(f"speed: {_warm_speed():.0f} us CPU a sentence, warm (understand, median of 5)")
@@ -100,7 +104,7 @@ def _has_column(outcome: Outcome) -> bool:
 
 def _warm_speed() -> float:
     texts = [entry["text"] for entry in load("tuning")]
-    lexicon = Lexicon(("Office", "Classroom", "Hallway"))
+    lexicon = Lexicon(tuple(region_labels(default_ontology())))
     runs = []
     for _ in range(5):
         started = time.process_time()
@@ -112,26 +116,38 @@ def _warm_speed() -> float:
 
 
 def misnamed_table() -> None:
-    """One wrong "this is the <other label>" said in each room of real maps."""
+    """One wrong "this is the <other label>" said in each room of real maps, on the
+    tours the weighting was tuned on and on held-out ones; and a right one in each room."""
     ontology = default_ontology()
     labels = tuple(region_labels(ontology))
 
     def prior_of(objects: Objects) -> dict[str, tuple[float, float]]:
         return dict(label_intervals(ontology, objects).intervals)
 
-    rows: dict[str, list[tuple[bool, bool]]] = {}
-    for family, seed in MISNAMED_TOURS:
-        tour = simulate_tour(seed) if family == "sample ring" else simulate(family, seed)
-        for stops, flipped in _misnamed(tour, labels, prior_of):
-            rows.setdefault(_bucket(stops), []).append(flipped)
-    print(f"{'stops with objects':<20}{'rooms':>7}{'flipped':>9}{'fixed 5':>9}")
-    for bucket in ("1", "2", "3-4", "5+"):
-        if bucket in rows:
-            weighed, fixed = np.mean(rows[bucket], axis=0)
-            print(f"{bucket:<20}{len(rows[bucket]):>7}{weighed:>9.2f}{fixed:>9.2f}")
+    for name, tours in (("tuning tours", MISNAMED_TOURS), ("held-out tours", HELD_OUT_TOURS)):
+        rows: dict[str, list[tuple[bool, ...]]] = {}
+        described: list[tuple[bool, ...]] = []
+        for family, seed in tours:
+            tour = simulate_tour(seed) if family == "sample ring" else simulate(family, seed)
+            misnamed, said = _misnamed(tour, labels, prior_of)
+            for stops, flipped in misnamed:
+                rows.setdefault(_bucket(stops), []).append(flipped)
+            described += said
+        print(f"{name}: {', '.join(f'{family} {seed}' for family, seed in tours)}")
+        print(f"{'stops with objects':<20}{'rooms':>7}{'flipped':>9}{'unpooled':>10}"
+              f"{'fixed 5':>9}")
+        for bucket in ("1", "2", "3-4", "5+"):
+            if bucket in rows:
+                weighed, unpooled, fixed_weight = np.mean(rows[bucket], axis=0)
+                print(f"{bucket:<20}{len(rows[bucket]):>7}{weighed:>9.2f}{unpooled:>10.2f}"
+                      f"{fixed_weight:>9.2f}")
+        without, pooled, alone = np.sum(described, axis=0)
+        print(f"rooms labelled right: {without} of {len(described)} without language, "
+              f"{pooled} with one right description in each ({alone} unpooled)")
     print("(rooms the map labels right without language; one wrong description said "
-          "standing in each by a new speaker; flipped: the wrong label wins; fixed 5: the "
-          "same with a description worth 5 pseudo-counts whatever the map has seen)")
+          "standing in each by a new speaker; flipped: the wrong label wins; unpooled: "
+          "the same report weighed as if no stop had seen into the room; fixed 5: a "
+          "description worth 5 pseudo-counts whatever the map has seen)")
 
 
 def _bucket(stops: int) -> str:
@@ -140,7 +156,10 @@ def _bucket(stops: int) -> str:
 
 def _misnamed(tour: Tour, labels: tuple[str, ...],
               prior_of: Callable[[Objects], dict[str, tuple[float, float]]]
-              ) -> list[tuple[int, tuple[bool, bool]]]:
+              ) -> tuple[list[tuple[int, tuple[bool, ...]]], list[tuple[bool, ...]]]:
+    """Per room the map labels right: its stops that saw objects, and whether one wrong
+    description flips it (weighed, weighed unpooled, fixed weight); per room: whether it
+    is labelled right without language, with one right description (weighed, unpooled)."""
     topological_map = TopologicalMap(labels, prior_of, seed=0,
                                      settings=FilterSettings(particles=4))
     frames = tour.frames[:STOPS]
@@ -148,31 +167,49 @@ def _misnamed(tour: Tour, labels: tuple[str, ...],
         topological_map.observe_frame(frame)
     view = view_of_map(topological_map)
     poses = topological_map.poses()
-    outcomes = []
+    misnamed, described = [], []
     for summary in topological_map.regions():
         truth = Counter(truth.label for n in summary.nodes
                         if (truth := frames[n].truth) is not None).most_common(1)
-        if not truth or truth[0][0] == "Hallway" or summary.label != truth[0][0]:
+        if not truth or truth[0][0] == "Hallway":
+            continue
+        x, y, theta = (float(v) for v in poses[max(summary.nodes)])
+        standing = MapView(view.regions, (x, y, theta), summary.id)
+        unpooled = MapView(tuple(replace(r, views=0) for r in view.regions), (x, y, theta),
+                           summary.id)
+        said = f"this is the {_word(truth[0][0])}"
+        described.append((summary.label == truth[0][0], *(
+            _label_with(topological_map, LanguageModel(labels).describe(said, seen),
+                        summary.id) == truth[0][0] for seen in (standing, unpooled))))
+        if summary.label != truth[0][0]:
             continue
         wrong = next(label for label in labels if label not in (truth[0][0], "Hallway"))
-        last = max(summary.nodes)
-        x, y, theta = (float(v) for v in poses[last])
-        standing = MapView(view.regions, (x, y, theta), summary.id)
         model = LanguageModel(labels)
-        weighed = model.describe(f"this is the {WORDS[wrong]}", standing)
+        weighed = model.describe(f"this is the {_word(wrong)}", standing)
         [grounding] = model.groundings(standing).values()
         assert grounding.posterior is not None
         fixed = [LabelEvidence(region, wrong, FIXED_WEIGHT * p)
                  for region, p in grounding.posterior.items() if p > 0.0]
-        flipped = []
-        for evidence in (weighed, fixed):
-            topological_map.set_language_evidence(evidence)
-            after = topological_map.label_distribution(summary.id)
-            flipped.append(max(after, key=after.__getitem__) == wrong)
-        topological_map.set_language_evidence([])
+        alone = LanguageModel(labels).describe(f"this is the {_word(wrong)}", unpooled)
+        flipped = tuple(_label_with(topological_map, evidence, summary.id) == wrong
+                        for evidence in (weighed, alone, fixed))
         seen = sum(1 for n in summary.nodes if frames[n].objects)
-        outcomes.append((seen, (flipped[0], flipped[1])))
-    return outcomes
+        misnamed.append((seen, flipped))
+    return misnamed, described
+
+
+def _word(label: str) -> str:
+    """The first word the label's places file has for it."""
+    return Lexicon((label,)).words_for(label)[0]
+
+
+def _label_with(topological_map: TopologicalMap, evidence: list[LabelEvidence],
+                region: int) -> str:
+    """The region's most probable label with ``evidence`` as the map's language."""
+    topological_map.set_language_evidence(evidence)
+    after = topological_map.label_distribution(region)
+    topological_map.set_language_evidence([])
+    return max(after, key=after.__getitem__)
 
 
 def main() -> None:

@@ -53,6 +53,8 @@ class RegionSummary:
     credal: dict[str, float]
     """The credal part of the region's Dirichlet: what its stops saw, without language
     (what language weighs its descriptions against)."""
+    views: int = 0
+    """How many of its stops saw something: the views its label distribution pools."""
 
     @property
     def label(self) -> str:
@@ -280,7 +282,7 @@ class TopologicalMap:
         summary = RegionSummary(region, nodes, dict(contents.largest),
                                 self._named(regions.label_distribution(region)),
                                 regions.sighting(region).query(),
-                                self._named(regions.credal(region)))
+                                self._named(regions.credal(region)), contents.informative)
         self._summaries[region] = _KeptSummary(summary, contents, language)
         return summary
 
@@ -372,7 +374,7 @@ def _region_json(region: RegionSummary) -> dict[str, Any]:
             "label_distribution": dict(region.label_distribution),
             "evidence": dict(evidence) if isinstance(evidence, Mapping)
             else [asdict(item) for item in evidence],
-            "credal": dict(region.credal)}
+            "credal": dict(region.credal), "views": region.views}
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
@@ -184,3 +184,11 @@ def test_chains_that_share_prefixes_replay_as_each_alone(halfway) -> None:
         assert np.array_equal(solver.gaussian.poses(), alone.gaussian.poses())
         assert np.array_equal(solver.gaussian.marginals, alone.gaussian.marginals)
     assert solvers[1] is solvers[4]  # an equal chain is not replayed again
+
+
+def test_the_maps_json_has_every_field_of_its_region_summaries(halfway) -> None:
+    """``to_json`` (what the service's digests hash) builds each region's JSON by hand:
+    it must hold what ``asdict`` gives, field for field."""
+    partial, _ = halfway
+    regions = json.loads(json.dumps(partial.to_json()["regions"]))
+    assert regions == json.loads(json.dumps([asdict(r) for r in partial.regions()]))

@@ -3,8 +3,9 @@
 ``MapRegistry`` applies an observation to the live map, commits it to the log, records
 it as acknowledged (``api.service.acknowledged``) and publishes the new state for
 readers (``api.service.published``) before the answer; if applying or committing fails
-the live map is dropped and rebuilt from the log. Every ``checkpoint_every`` observations
-it records a checkpoint digest and a snapshot, and a restart restores the newest
+the live map is dropped and rebuilt from the log. Every ``checkpoint_every`` observations,
+or less often on a large map (``snapshot_due``), it records a checkpoint digest and a
+snapshot, and a restart restores the newest
 snapshot that passes its checks (``api.service.snapshots``) and replays the rest;
 language events are replayed at the point they were made. Why: docs/design.md §8.2-8.4,
 §8.9-8.10.
@@ -12,6 +13,7 @@ language events are replayed at the point they were made. Why: docs/design.md §
 
 from __future__ import annotations
 
+import gc
 import logging
 import sqlite3
 import threading
@@ -52,6 +54,33 @@ from ontology.errors import InputError, InternalError
 
 log = logging.getLogger("credalmap.maps")
 
+SNAPSHOT_FRACTION = 20
+"""A map is snapshotted once its observations since the last snapshot reach the
+checkpoint interval and a ``1 / SNAPSHOT_FRACTION`` of its observations: a snapshot
+costs time in proportion to the map's size, a step does not, so a fixed interval would
+make a large map's ingestion pay mostly for snapshots; this bounds their share, and the
+replay after a restart to a twentieth of the map."""
+
+
+def settle_heap(generation: int = 1) -> None:
+    """Collect the generations up to ``generation``, then move every object the collector
+    tracks to its permanent generation, out of later collections. The maps are
+    long-lived and large (at 1,000 nodes a full collection walks them for 60 ms of CPU,
+    100-300 ms on a busy machine, holding the interpreter lock: readers wait that long),
+    and the collector walks them all again each time the heap grew by a quarter. Called
+    once the maps are warm (after a full collection) and after each snapshot; an object
+    freed by its reference count is freed as ever, only cycles among the frozen stay
+    (the map's states avoid them, ``mapping.particle``) until ``Services.close``
+    unfreezes them. Why: docs/design.md §8.10."""
+    gc.collect(generation)
+    gc.freeze()
+
+
+def snapshot_due(observations: int, last_snapshot: int, every: int) -> bool:
+    """Whether a map of ``observations`` whose newest snapshot holds ``last_snapshot``
+    is due for one (``SNAPSHOT_FRACTION``)."""
+    return observations - last_snapshot >= max(every, observations // SNAPSHOT_FRACTION)
+
 
 @dataclass
 class LiveMap:
@@ -72,6 +101,8 @@ class LiveMap:
     #: Observations logged after a gap in the log: not replayed, and the map takes no
     #: new ones (``api.service.damage``).
     stranded: int = 0
+    #: The observation count of the map's newest snapshot (``snapshot_due``).
+    snapshot_at: int = 0
 
     def ready(self) -> TopologicalMap:
         """The map, which exists once ``MapRegistry.get`` has replayed it."""
@@ -194,6 +225,7 @@ class MapRegistry:
                 continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
+        settle_heap(generation=2)
 
     # -- observations --------------------------------------------------------------------
     def observe(self, map_id: str, payload: dict[str, Any], image: bytes | None) -> Accepted:
@@ -229,10 +261,10 @@ class MapRegistry:
             live.log_digest.add_row(row)
             self._acknowledge(live)
             view = self._publish(live)
-            if live.observations % self._settings.checkpoint_every == 0:
-                checkpoint = map_digest(live.ready())
-                self._store.put_checkpoint(map_id, seq, checkpoint)
-                self._put_snapshot(live, version, checkpoint)
+            if snapshot_due(live.observations, live.snapshot_at,
+                            self._settings.checkpoint_every):
+                self._put_snapshot(live, version, map_digest(live.ready()), checkpoint=True)
+                settle_heap()
         region = next((r.id for r in view.regions if seq in r.nodes), None)
         return Accepted(seq, seq + 1, region)
 
@@ -389,13 +421,17 @@ class MapRegistry:
             language.describe(live.topological_map, payload["label_text"],
                               live.observations + 1, source="observation")
 
-    def _put_snapshot(self, live: LiveMap, ontology_version: int, digest: str) -> None:
-        """Snapshot the map just after an observation was committed. Only an accelerator of
-        the next replay: a failure is logged, and the observation stays accepted."""
+    def _put_snapshot(self, live: LiveMap, ontology_version: int, digest: str,
+                      checkpoint: bool = False) -> None:
+        """Snapshot the map just after an observation was committed (with ``checkpoint``,
+        its digest recorded as the replay checkpoint too). Only an accelerator and a check
+        of the next replay: a failure is logged, and the observation stays accepted."""
+        live.snapshot_at = live.observations  # a failed one is not tried again at once
         try:
             self._store.put_snapshot(live.record.id, MapSnapshot(
                 live.observations, ontology_version, digest, live.ready().snapshot(),
-                live.said().state(), live.observations - 1, live.log_digest.hexdigest()))
+                live.said().state(), live.observations - 1, live.log_digest.hexdigest()),
+                checkpoint=checkpoint)
         except sqlite3.IntegrityError:
             pass  # the map was deleted meanwhile: nothing to accelerate
         except Exception:
@@ -406,7 +442,8 @@ class MapRegistry:
         """Rebuild the map: from its newest valid snapshot, else from the empty map, then
         the observations and language events after that point, in their order, up to
         the first gap in the log; then publish it. A replay that had to go back further
-        than a snapshot's interval writes one at the end, for the next start."""
+        than a snapshot's interval (``snapshot_due``) writes one at the end, for the next
+        start."""
         map_id = live.record.id
         start = self._restore_snapshot(live)
         if start == 0:
@@ -447,7 +484,8 @@ class MapRegistry:
             self._replay_event(live, event)
         live.language_events = len(events)
         self._publish(live)
-        if replayed >= self._settings.checkpoint_every and not live.stranded:
+        if snapshot_due(live.observations, start, self._settings.checkpoint_every) \
+                and not live.stranded:
             version = self._store.ontology_version_of(map_id, live.observations - 1)
             if version is not None:
                 self._put_snapshot(live, version, map_digest(live.ready()))
@@ -476,7 +514,7 @@ class MapRegistry:
             live.language = restored_map.language
             live.ontology_version = restored_map.ontology_version
             live.log_digest = restored_map.log_digest
-            live.observations = observations
+            live.observations = live.snapshot_at = observations
             return observations
         return 0
 

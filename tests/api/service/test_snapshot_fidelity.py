@@ -1,0 +1,121 @@
+"""A snapshot restores the map it was made of, bit for bit, on the service's own path.
+
+The sample tour walked twice over (the second lap's relative measurements to stops of the
+same lap, as a robot touring one floor again reports them) makes regions merge across
+laps, so a region's accumulated evidence is the union of contents summed in another
+order than its stops'; the snapshot must hold those sums, not re-derive them. Observations
+arrive as the HTTP bodies do (``ObservationIn`` -> ``payload_of``), into a real SQLite
+file; the restart restores the snapshot, whose digest is checked against the one recorded.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from api.sample import TOUR_PATH
+from api.service.live_maps import snapshot_due
+from api.service.services import Services
+from api.service.settings import Settings
+from api.service.snapshots import map_digest
+from api.web.bodies import payload_of
+from api.web.models import ObservationIn
+
+TOUR = json.loads(TOUR_PATH.read_text(encoding="utf-8"))["observations"]
+STOPS = 130
+"""Past the first lap far enough for regions of both laps to have merged."""
+
+
+def lap_stop(j: int) -> dict[str, Any]:
+    """Stop ``j`` of the sample tour walked again and again."""
+    lap, i = divmod(j, len(TOUR))
+    stop = {key: value for key, value in TOUR[i].items() if key != "label_text"}
+    stop["relative"] = [dict(m, target=m["target"] + lap * len(TOUR))
+                        for m in TOUR[i]["relative"]]
+    return stop
+
+
+def services(data: Path) -> Services:
+    return Services.open(Settings(data_dir=data, token="t" * 32, load_sample=False,
+                                  checkpoint_every=STOPS))
+
+
+@pytest.mark.slow
+def test_the_snapshot_of_a_map_walked_twice_restores_to_its_digest(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    opened = services(tmp_path)
+    opened.maps.create("m", private=False, seed=0)
+    for j in range(STOPS):
+        opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(j))), None)
+    live = opened.maps.get("m").ready()
+    assert len({r.id for r in live.regions()}) < live.region_map.next_id  # regions merged
+    before = map_digest(live)
+    opened.close()
+
+    with caplog.at_level(logging.INFO):
+        reopened = services(tmp_path)
+        try:
+            after = map_digest(reopened.maps.get("m").ready())
+            points = reopened.store.snapshot_points("m")
+        finally:
+            reopened.close()
+    assert "rejected" not in caplog.text
+    assert list(points) == [STOPS]  # restored from it, not dropped and replayed
+    assert after == before
+
+
+def test_a_large_map_is_snapshotted_every_twentieth_of_its_observations() -> None:
+    # checkpoint_every 25: small maps every 25 observations
+    assert [n for n in range(1, 200) if snapshot_due(n, 25 * ((n - 1) // 25), 25)] == [
+        25, 50, 75, 100, 125, 150, 175]
+    last, points = 0, []
+    for n in range(1, 2001):
+        if snapshot_due(n, last, 25):
+            last = n
+            points.append(n)
+    assert points[:20] == [25 * k for k in range(1, 21)]  # up to 500
+    gaps = [b - a for a, b in zip(points, points[1:], strict=False)]
+    # each the first count at which the gap reaches 25 and a twentieth of the map
+    assert all(max(25, b // 20) <= gap <= max(25, b // 20) + 1
+               for gap, b in zip(gaps, points[1:], strict=True))
+    assert gaps[-1] >= 95
+    assert points[-1] > 1900 and len(points) < 2000 // 25
+
+
+def test_the_warm_maps_are_kept_out_of_later_collections(tmp_path: Path) -> None:
+    opened = services(tmp_path)
+    try:
+        opened.maps.create("m", private=False, seed=0)
+        opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(0))), None)
+        opened.maps.warm_up()
+        live = opened.maps.get("m").ready()
+        assert gc.get_freeze_count() > 0
+        # the map is among the frozen: in no generation a collection walks
+        assert gc.is_tracked(live)
+        assert not any(o is live for generation in range(3)
+                       for o in gc.get_objects(generation))
+    finally:
+        opened.close()
+    assert gc.get_freeze_count() == 0
+
+
+def test_the_checkpoint_is_recorded_with_its_snapshot(tmp_path: Path) -> None:
+    opened = Services.open(Settings(data_dir=tmp_path, token="t" * 32, load_sample=False,
+                                    checkpoint_every=4))
+    try:
+        opened.maps.create("m", private=False, seed=0)
+        for j in range(9):
+            opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(j))),
+                                None)
+            if j == 7:
+                digest = map_digest(opened.maps.get("m").ready())
+        snapshot = opened.store.snapshot("m", 8)
+        assert snapshot is not None and snapshot.digest == digest
+        assert opened.store.checkpoint("m") == (7, digest)  # after observation 7, the 8th
+    finally:
+        opened.close()

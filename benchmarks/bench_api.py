@@ -7,12 +7,14 @@ same map, ``DURATION_S`` each after a ``WARM_UP_S`` warm-up; region queries with
 concept expression each time. Then ingestion against the map itself: observations per
 second over HTTP beside the same map's in-process step rate, in alternating chunks of the
 same stops, on the sample map and on a map of ``BIG_NODES`` nodes; that map back after a
-restart (from its snapshot), and a warm ``GET`` of it. The cases and why:
+restart (from its snapshot), and a warm ``GET`` of it. ``--new-queries`` runs the
+region queries alone, with the server's CPU per query. The cases and why:
 docs/benchmarks.md, "api".
 """
 
 from __future__ import annotations
 
+import argparse
 import asyncio
 import dataclasses
 import itertools
@@ -21,6 +23,7 @@ import os
 import shutil
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -435,6 +438,12 @@ def verdict(met: bool) -> str:
     return "met" if met else "NOT met"
 
 
+def print_new_queries_target(fresh: Result) -> None:
+    print(f"  region queries, a new concept each time: {fresh.per_second:.0f}/s, "
+          f"p50 {fresh.p50_ms:.0f} ms (>= {TARGET_NEW_QUERIES_PER_S:.0f}/s): "
+          f"{verdict(fresh.per_second >= TARGET_NEW_QUERIES_PER_S)}")
+
+
 def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: Restart
                   ) -> None:
     cached = next(r for r in results if r.case == QUERY)
@@ -454,9 +463,7 @@ def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: R
               f"{ingestion.stops} stops): HTTP {http_rate:.1f}/s, the map in-process "
               f"{map_rate:.1f}/s, ratio {ingestion.ratio:.2f} (>= {TARGET_INGEST_RATIO}): "
               f"{verdict(ingestion.ratio >= TARGET_INGEST_RATIO)}")
-    print(f"  region queries, a new concept each time: {fresh.per_second:.0f}/s, "
-          f"p50 {fresh.p50_ms:.0f} ms (>= {TARGET_NEW_QUERIES_PER_S:.0f}/s): "
-          f"{verdict(fresh.per_second >= TARGET_NEW_QUERIES_PER_S)}")
+    print_new_queries_target(fresh)
     print(f"  {BIG_NODES}-observation map after a restart: the process answered /health "
           f"in {big.process_seconds:.1f} s, the map {big.map_seconds:.2f} s later "
           f"(<= {TARGET_RESTART_S:.0f}): {verdict(big.map_seconds <= TARGET_RESTART_S)}")
@@ -465,12 +472,51 @@ def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: R
           f"(<= {TARGET_WARM_GET_MS:.0f}): {verdict(max(big.warm_ms) <= TARGET_WARM_GET_MS)}")
 
 
-def main() -> None:
+def server_cpu_seconds(server: Server) -> float | None:
+    """CPU seconds the server process has used (user + system), where ``/proc`` says."""
+    assert server.process is not None
+    try:
+        fields = Path(f"/proc/{server.process.pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def new_queries_only(run: Callable[..., list[Result]]) -> None:
+    """The region queries with a new concept each time, alone on a fresh server, with the
+    server's CPU per query."""
+    with tempfile.TemporaryDirectory(prefix="credalmap-bench-") as name:
+        server = Server(Path(name) / "data", sample=True).start()
+        try:
+            regions = [r["id"] for r in server.client.get("/maps/sample/regions").json()]
+            paths = fresh_queries(regions, 20_000)
+            warm_up(server, NEW_QUERIES, 0, paths)
+            before = server_cpu_seconds(server)
+            [result] = run(server, (NEW_QUERIES,), 0, paths[:-1])
+            after = server_cpu_seconds(server)
+        finally:
+            server.close()
+    result = dataclasses.replace(result, load_average=os.getloadavg()[0])
+    print_table([result])
+    if before is not None and after is not None:
+        print(f"the server's CPU per query: {1e3 * (after - before) / result.requests:.2f} ms")
+    print_new_queries_target(result)
+
+
+def main(argv: Sequence[str] = ()) -> None:
+    """Run the benchmark; ``argv`` are its options (``python -m benchmarks`` passes none)."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--new-queries", action="store_true",
+                        help="only the region queries with a new concept each time")
+    args = parser.parse_args(argv)
     generator = "wrk" if shutil.which("wrk") else "python (httpx asyncio)"
     run = run_wrk if generator == "wrk" else run_python
     print(f"load generator: {generator}; {DURATION_S:.0f} s per case; "
           f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores",
           flush=True)
+    if args.new_queries:
+        new_queries_only(run)
+        return
     with tempfile.TemporaryDirectory(prefix="credalmap-bench-") as name:
         tmp = Path(name)
         server = Server(tmp / "data", sample=True).start()
@@ -490,3 +536,7 @@ def main() -> None:
     if replay_lines:
         print("the restart's log said:", *replay_lines, sep="\n  ")
     print_targets(results, ingestions, big)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -26,12 +26,13 @@ from credal.grounding import (
     UnknownObjectError,
 )
 from credal.grounding.domain import unlifted
+from credal.grounding.extension import Extension
 from credal.grounding.options import place_root_of
 from credal.grounding.template import Fixed, Grounding
 from credal.inference import L2U, InferenceError, OutOfTime
 from credal.inference.elimination import Bracket, Elimination
 from credal.inference.elimination.budget import now
-from credal.network import CredalNetwork
+from credal.network import CredalNetwork, Result
 from ontology.model import Ontology
 from ontology.syntax import And, Concept, ConceptDeclaration, ConceptName, Definition
 
@@ -52,6 +53,8 @@ EXACT_SHARE = 0.7
 has the rest."""
 SOLVED_KEPT = 100_000
 """At most this many solved parts of exact problems are kept for later calls."""
+EXTENSIONS_KEPT = 4096
+"""Query concepts' extensions kept per classifier (each a few dozen nodes)."""
 SEARCH = "search"
 """The source of an inner bracket: a search over vertices, after exact ran out of time."""
 
@@ -122,6 +125,8 @@ class Classifier:
         ] = OrderedDict()
         self._engines: dict[tuple[object, ...], L2U] = {}  # per shape of the classes
         self._solved: dict[tuple[object, ...], tuple[float, float]] = {}  # exact parts
+        self._base_results: OrderedDict[tuple[EvidenceClass, ...], Result] = OrderedDict()
+        self._extensions: OrderedDict[tuple[object, ...], Extension] = OrderedDict()
 
     def classify(
         self, objects: Objects, engine: str = "l2u", seconds: float | None = None
@@ -218,9 +223,81 @@ class Classifier:
                 continue  # too wide even for one vertex: L2U's interval is all there is
         return out
 
-    def _l2u(self, classes: tuple[EvidenceClass, ...], network: CredalNetwork) -> L2U:
-        """L2U for a grounding: the engine compiled for its shape, with its edge counts."""
-        shape = tuple(c.shape for c in classes)
+    def concepts(self, objects: Objects, concepts: Mapping[str, Concept]) -> Classification:
+        """L2U's bounds of P(concept(x) | objects) for each named concept expression: a
+        place concept name read off ``classify``, any other expression grounded over the
+        place's compiled grounding (``credal.grounding.extension``), only its own nodes
+        new and inferred in one forward pass from the place's fixed point."""
+        classes = self.grounder.classes(objects)
+        vocabulary = self.grounder.vocabulary
+        direct = {key: c.name for key, c in concepts.items()
+                  if isinstance(c, ConceptName) and c.name in vocabulary.place_concepts}
+        runs: list[Classification] = []
+        intervals: dict[str, tuple[float, float]] = {}
+        if direct:
+            run = self.classify(objects)
+            intervals |= {key: run.intervals[name] for key, name in direct.items()}
+            runs.append(run)
+        queried = {key: c for key, c in concepts.items() if key not in direct}
+        if queried:
+            result = self._base_result(classes)
+            root = ConceptName(vocabulary.place_root)
+            for key, concept in queried.items():
+                extension = self._extension(classes, And((root, concept)))
+                if isinstance(extension.target, Fixed):
+                    intervals[key] = extension.target.interval
+                    continue
+                network = extension.network(result.__getitem__, classes)
+                intervals[key] = L2U(network).query()[extension.target]
+            runs.append(Classification({}, "l2u", result.converged, result.sweeps,
+                                       float(result.change)))
+        return Classification(
+            intervals={key: intervals[key] for key in concepts},
+            engine="l2u",
+            converged=all(run.converged for run in runs),
+            sweeps=max((run.sweeps for run in runs), default=0),
+            change=max((run.change for run in runs), default=0.0),
+            sources=dict.fromkeys(concepts, "l2u"),
+        )
+
+    def _base_result(self, classes: tuple[EvidenceClass, ...]) -> Result:
+        """L2U's bounds of every node of the place's query base for these classes (kept
+        for the most recent classes: a region is asked about again and again)."""
+        base = self.grounder.query_base(classes)
+        with self._lock:
+            result = self._base_results.get(classes)
+            if result is not None:
+                self._base_results.move_to_end(classes)
+        if result is None:
+            grounding = base.template.instantiate(classes)
+            result = self._l2u(classes, grounding.network, "query base").query(
+                grounding.evidence)
+            with self._lock:
+                self._base_results[classes] = result
+                while len(self._base_results) > self._remembered:
+                    self._base_results.popitem(last=False)
+        return result
+
+    def _extension(self, classes: tuple[EvidenceClass, ...], concept: Concept) -> Extension:
+        """What ``concept`` adds to the query base of this shape (kept for recent ones)."""
+        key = (tuple(c.shape for c in classes), concept)
+        with self._lock:
+            extension = self._extensions.get(key)
+            if extension is not None:
+                self._extensions.move_to_end(key)
+                return extension
+        extension = self.grounder.extension(classes, concept)
+        with self._lock:
+            self._extensions[key] = extension
+            while len(self._extensions) > EXTENSIONS_KEPT:
+                self._extensions.popitem(last=False)
+        return extension
+
+    def _l2u(self, classes: tuple[EvidenceClass, ...], network: CredalNetwork,
+             kind: str = "template") -> L2U:
+        """L2U for a grounding of one ``kind`` (a template, a query base): the engine
+        compiled for its shape, with its edge counts."""
+        shape = (kind, tuple(c.shape for c in classes))
         with self._lock:
             compiled = self._engines.get(shape)
         if compiled is None:
@@ -302,6 +379,8 @@ def classify_concepts(
     given names. A plain place concept name is read off the ontology's own classification;
     any other expression goes through ``with_query_concepts``."""
     options = options or GroundingOptions()
+    if engine == "l2u":
+        return classifier(ontology, options).concepts(objects, concepts)
     extended, read = _asking(ontology, concepts, options)
     result = classify(extended, objects, options, engine)
     return replace(result, intervals={key: result.intervals[read[key]] for key in concepts})
@@ -332,6 +411,10 @@ def classification_cost(
     compiles for ``objects`` (``credal.grounding.cost``), known before compiling anything;
     checks the labels as classification does."""
     options = options or GroundingOptions()
-    target = _asking(ontology, concepts, options)[0] if concepts else ontology
-    grounder = classifier(target, options).grounder
-    return grounder.cost(grounder.classes(objects, lift=engine == "l2u"))
+    grounder = classifier(ontology, options).grounder
+    vocabulary = grounder.vocabulary
+    root = ConceptName(vocabulary.place_root)
+    queries = [And((root, concept)) for concept in (concepts or {}).values()
+               if not (isinstance(concept, ConceptName)
+                       and concept.name in vocabulary.place_concepts)]
+    return grounder.cost(grounder.classes(objects, lift=engine == "l2u"), queries)

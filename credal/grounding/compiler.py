@@ -9,7 +9,8 @@ already knows into constants. The nodes, lifting and simplification: docs/design
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import copy
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from types import MappingProxyType
 
@@ -90,6 +91,13 @@ def compile_template(vocabulary: Vocabulary, shape: Shape, simplify: bool) -> Te
     return _Compiler(vocabulary, shape, simplify).template()
 
 
+def compile_place(vocabulary: Vocabulary, shape: Shape) -> tuple[_Compiler, dict[str, Value]]:
+    """The compiler (simplifying) after the place concepts and the evidence of this
+    ``shape``, unpruned, to be forked for query concepts; the place concepts' values."""
+    compiler = _Compiler(vocabulary, shape, True)
+    return compiler, compiler.compile_place()
+
+
 class _Compiler:
     def __init__(self, vocabulary: Vocabulary, shape: Shape, simplify: bool) -> None:
         self.ontology = vocabulary.ontology
@@ -156,8 +164,13 @@ class _Compiler:
             )
         table[node] = item
 
-    # -- entry point -----------------------------------------------------------
+    # -- entry points ----------------------------------------------------------
     def template(self) -> Template:
+        return _pruned(self.shape, self.nodes, self.compile_place(), self.hard, self.soft)
+
+    def compile_place(self) -> dict[str, Value]:
+        """Every place concept at the place and every observed pair: the value of each
+        place concept (the nodes are in ``nodes``, unpruned)."""
         queries = {
             concept: self.value(ConceptName(concept), self.place)
             for concept in self.vocabulary.place_concepts
@@ -165,7 +178,21 @@ class _Compiler:
         by_name = {i.name: i for i in (self.place, *self.objects)}
         for name, individual in [*self.observed_hard, *self.observed_soft]:
             self.value(ConceptName(name), by_name[individual])
-        return _pruned(self.shape, self.nodes, queries, self.hard, self.soft)
+        return queries
+
+    def fork(self) -> _Compiler:
+        """A compiler that goes on from this one's nodes and memo without changing them
+        (copies of the containers: a few microseconds per thousand nodes)."""
+        other = copy.copy(self)
+        other.nodes = list(self.nodes)
+        other.values = dict(self.values)
+        other.roles = dict(self.roles)
+        other.negated_roles = dict(self.negated_roles)
+        other.rules = dict(self.rules)
+        other.in_progress = []
+        other.hard = dict(self.hard)
+        other.soft = dict(self.soft)
+        return other
 
     # -- concepts --------------------------------------------------------------
     def value(self, concept: Concept, individual: Individual) -> Value:
@@ -339,12 +366,32 @@ def _pruned(
     """Keep the ancestors of query and evidence nodes that are connected to a query node
     (the rest is barren or independent of every query), renumbered parents-first."""
     query_nodes = [q for q in queries.values() if not isinstance(q, Fixed)]
-    needed = ancestors([*query_nodes, *hard, *soft], lambda i: (e.node for e in nodes[i].parents))
+    needed = needed_nodes(nodes, queries, hard, soft)
     component = _components(nodes, needed)
     wanted = {component[q] for q in query_nodes}
     kept = [i for i in sorted(needed) if component[i] in wanted]
+    return renumbered(shape, nodes, kept, queries, hard, soft)
+
+
+def needed_nodes(nodes: Sequence[NodeSpec], queries: Mapping[str, Value],
+                 hard: Mapping[int, int], soft: Mapping[int, int]) -> set[int]:
+    """The query and evidence nodes and their ancestors: every other node is barren."""
+    query_nodes = [q for q in queries.values() if not isinstance(q, Fixed)]
+    return ancestors([*query_nodes, *hard, *soft], lambda i: (e.node for e in nodes[i].parents))
+
+
+def renumbered(
+    shape: Shape,
+    nodes: Sequence[NodeSpec],
+    kept: Sequence[int],
+    queries: Mapping[str, Value],
+    hard: Mapping[int, int],
+    soft: Mapping[int, int],
+) -> Template:
+    """The template of the nodes ``kept`` (sorted, closed under parents), numbered in
+    that order; evidence on the others is dropped."""
     index = {old: new for new, old in enumerate(kept)}
-    renumbered = tuple(
+    specs = tuple(
         NodeSpec(
             nodes[i].name,
             nodes[i].kind,
@@ -355,7 +402,7 @@ def _pruned(
     )
     return Template(
         shape=shape,
-        nodes=renumbered,
+        nodes=specs,
         queries=MappingProxyType(
             {c: q if isinstance(q, Fixed) else index[q] for c, q in queries.items()}
         ),

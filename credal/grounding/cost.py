@@ -3,15 +3,18 @@
 ``compile_template`` builds nodes on demand, memoised by (concept expression,
 individual); its cost grows with the concept expressions reachable from the place
 concepts and the evidence, times the individuals they are evaluated at, and every
-restriction pairs an individual with each of its successors. ``grounding_cost`` walks
+restriction pairs an individual with each of its successors. ``GroundingBound`` walks
 the same expressions once per kind of individual (the place, an object) without
-building anything, and returns an upper bound of the nodes the compiler can create (the
+building anything, and gives an upper bound of the nodes the compiler can create (the
 pruned template has at most as many) and of the depth of its recursion, so that a
-caller can refuse an absurd grounding before paying for it (docs/design.md §2.11).
+caller can refuse an absurd grounding before paying for it (docs/design.md §2.11); a
+query concept's bound goes on from the place's walk, at the price of its own pairs.
 """
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from credal.grounding.errors import GroundingError
@@ -46,24 +49,36 @@ class GroundingCost:
                 "can be grounded")
 
 
-def grounding_cost(vocabulary: Vocabulary, shape: Shape) -> GroundingCost:
-    """Bounds for compiling ``vocabulary``'s ontology over evidence classes of ``shape``.
+class GroundingBound:
+    """The bounds of a place's grounding over evidence classes of one shape, and of that
+    grounding extended by query concepts at the place (``credal.grounding.extension``).
 
     The individuals of one kind get the same expressions in the worst case (every object
     may be asked every concept some restriction reaches), so each reachable pair
-    (expression, kind) counts once per individual of that kind."""
-    walk = _Walk(vocabulary, shape)
-    for concept in vocabulary.place_concepts:
-        walk.reach(ConceptName(concept), PLACE)
-    options = vocabulary.options
-    if options.observe_place_root:
-        walk.reach(ConceptName(vocabulary.place_root), PLACE)
-    for label, _, _ in shape:
-        if label is None:
-            continue
-        for observed in (label, *vocabulary.sets_false(label)):
-            walk.reach(ConceptName(observed), OBJECT)
-    return GroundingCost(walk.nodes, walk.deepest)
+    (expression, kind) counts once per individual of that kind. A query concept adds the
+    pairs it reaches that the place's grounding does not: the walk goes on from where the
+    place's ended, at the cost of the query's own pairs only."""
+
+    def __init__(self, vocabulary: Vocabulary, shape: Shape) -> None:
+        walk = _Walk(vocabulary, shape)
+        for concept in vocabulary.place_concepts:
+            walk.reach(ConceptName(concept), PLACE)
+        if vocabulary.options.observe_place_root:
+            walk.reach(ConceptName(vocabulary.place_root), PLACE)
+        for label, _, _ in shape:
+            if label is None:
+                continue
+            for observed in (label, *vocabulary.sets_false(label)):
+                walk.reach(ConceptName(observed), OBJECT)
+        self._walk = walk
+        self.cost = GroundingCost(walk.nodes, walk.deepest)
+
+    def with_queries(self, concepts: Iterable[Concept]) -> GroundingCost:
+        """Bounds of the grounding with each of ``concepts`` compiled at the place too."""
+        walk = self._walk.copy()
+        for concept in concepts:
+            walk.reach(concept, PLACE)
+        return GroundingCost(walk.nodes, walk.deepest)
 
 
 class _Walk:
@@ -82,6 +97,13 @@ class _Walk:
         self.roles: set[tuple[str, str]] = set()
         self.nodes = 0
         self.deepest = 0
+
+    def copy(self) -> _Walk:
+        """A walk that goes on from this one's state without changing it."""
+        other = copy.copy(self)
+        other.seen = dict(self.seen)
+        other.roles = set(self.roles)
+        return other
 
     def reach(self, concept: Concept, kind: str) -> None:
         """Count every pair reachable from (concept, kind), iteratively (a chain of

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from credal.grounding.compiler import compile_template
-from credal.grounding.cost import GroundingCost, grounding_cost
+from credal.grounding.cost import GroundingBound, GroundingCost
 from credal.grounding.domain import EvidenceClass, Objects, evidence_classes
 from credal.grounding.errors import GroundingError
+from credal.grounding.extension import Extension, QueryBase
 from credal.grounding.options import GroundingOptions, Vocabulary
 from credal.grounding.template import Grounding, Template
 from ontology.model import Ontology
+from ontology.syntax import Concept
 
 
 class Grounder:
@@ -22,7 +26,8 @@ class Grounder:
     def __init__(self, ontology: Ontology, options: GroundingOptions | None = None) -> None:
         self.vocabulary = Vocabulary.resolve(ontology, options or GroundingOptions())
         self._templates: dict[tuple[object, ...], Template] = {}
-        self._costs: dict[tuple[object, ...], GroundingCost] = {}
+        self._bounds: dict[tuple[object, ...], GroundingBound] = {}
+        self._bases: dict[tuple[object, ...], QueryBase] = {}
 
     @property
     def ontology(self) -> Ontology:
@@ -38,13 +43,39 @@ class Grounder:
             objects, self.vocabulary.labels, self.options.anonymous_objects, lift
         )
 
-    def cost(self, classes: tuple[EvidenceClass, ...]) -> GroundingCost:
+    def cost(self, classes: tuple[EvidenceClass, ...], queries: Sequence[Concept] = ()
+             ) -> GroundingCost:
         """Bounds of what compiling the template for classes of this shape costs
-        (``credal.grounding.cost``), without compiling it."""
+        (``credal.grounding.cost``), with ``queries`` compiled at the place too
+        (``extension``), without compiling anything."""
         shape = tuple(c.shape for c in classes)
-        if shape not in self._costs:
-            self._costs[shape] = grounding_cost(self.vocabulary, shape)
-        return self._costs[shape]
+        bound = self._bounds.get(shape)
+        if bound is None:
+            bound = self._bounds.setdefault(shape, GroundingBound(self.vocabulary, shape))
+        return bound.with_queries(queries) if queries else bound.cost
+
+    def query_base(self, classes: tuple[EvidenceClass, ...]) -> QueryBase:
+        """The place's grounding for classes of this shape, for query concepts to extend
+        (compiled on first use; ``GroundingError`` when too deep, as ``template``)."""
+        shape = tuple(c.shape for c in classes)
+        base = self._bases.get(shape)
+        if base is None:
+            self._refuse_too_deep(self.cost(classes))
+            base = self._bases.setdefault(shape, QueryBase(self.vocabulary, shape))
+        return base
+
+    def extension(self, classes: tuple[EvidenceClass, ...], concept: Concept) -> Extension:
+        """The nodes ``concept`` at the place adds to ``query_base(classes)``;
+        ``GroundingError`` when the compiler could not follow it."""
+        base = self.query_base(classes)
+        self._refuse_too_deep(self.cost(classes, (concept,)))
+        return base.extend(concept)
+
+    @staticmethod
+    def _refuse_too_deep(cost: GroundingCost) -> None:
+        too_deep = cost.too_deep()
+        if too_deep is not None:
+            raise GroundingError(too_deep)
 
     def template(
         self, classes: tuple[EvidenceClass, ...], *, simplify: bool = True
@@ -55,9 +86,7 @@ class Grounder:
         shape = tuple(c.shape for c in classes)
         key = (shape, simplify)
         if key not in self._templates:
-            too_deep = self.cost(classes).too_deep()
-            if too_deep is not None:
-                raise GroundingError(too_deep)
+            self._refuse_too_deep(self.cost(classes))
             self._templates[key] = compile_template(self.vocabulary, shape, simplify)
         return self._templates[key]
 

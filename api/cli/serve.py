@@ -42,6 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import dataclasses
+    import gc
     import logging
     import sqlite3
 
@@ -72,6 +73,10 @@ def run(args: argparse.Namespace) -> int:
     except (OSError, sqlite3.Error) as error:  # data dir, token file or database unusable
         print(f"credalmap serve: {error}", file=sys.stderr)
         return 1
+    # What start-up built (imports, the ontology, the compiled kernels, the sample map)
+    # lives as long as the process: out of the collector's sight, the full collections
+    # that requests' garbage triggers no longer walk it (about a tenth of a new query's CPU).
+    gc.freeze()
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level,
                 access_log=args.access_log)
     return 0

@@ -10,7 +10,7 @@ meaning.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, TypeVar
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,31 @@ def _span() -> Span | None:
 def _name_spans() -> tuple[Span | None, ...]:
     """Positions of the names in a list (one per name, or empty when unknown)."""
     return field(default=(), compare=False, repr=False)
+
+
+_C = TypeVar("_C")
+
+
+def _hashed_once(cls: type[_C]) -> type[_C]:
+    """``cls`` hashing each instance once: the dataclass hash of a tree walks the whole
+    tree, and grounding looks every (sub-expression, individual) pair up in its memo and
+    its cost walk several times. The hash is not pickled: another process salts strings
+    anew."""
+    by_value = cls.__hash__
+
+    def __hash__(self: _C) -> int:  # noqa: N807 - the method it replaces
+        cached: int | None = self.__dict__.get("_hash")
+        if cached is None:
+            cached = by_value(self)
+            object.__setattr__(self, "_hash", cached)
+        return cached
+
+    def __getstate__(self: _C) -> dict[str, object]:  # noqa: N807 - pickle's hook
+        return {k: v for k, v in self.__dict__.items() if k != "_hash"}
+
+    cls.__hash__ = __hash__  # type: ignore[method-assign,assignment]
+    cls.__getstate__ = __getstate__  # type: ignore[assignment]
+    return cls
 
 
 # ---------------------------------------------------------------------------
@@ -68,6 +93,7 @@ class ConceptName(Concept):
     span: Span | None = _span()
 
 
+@_hashed_once
 @dataclass(frozen=True)
 class And(Concept):
     """Conjunction C1 ⊓ ... ⊓ Cn (n >= 2)."""
@@ -76,6 +102,7 @@ class And(Concept):
     span: Span | None = _span()
 
 
+@_hashed_once
 @dataclass(frozen=True)
 class Or(Concept):
     """Disjunction C1 ⊔ ... ⊔ Cn (n >= 2)."""
@@ -84,6 +111,7 @@ class Or(Concept):
     span: Span | None = _span()
 
 
+@_hashed_once
 @dataclass(frozen=True)
 class Not(Concept):
     """Negation ¬C."""
@@ -92,6 +120,7 @@ class Not(Concept):
     span: Span | None = _span()
 
 
+@_hashed_once
 @dataclass(frozen=True)
 class Exists(Concept):
     """Existential restriction ∃r.C: some r-successor is a C. ``role_span`` locates ``r``."""
@@ -102,6 +131,7 @@ class Exists(Concept):
     role_span: Span | None = _span()
 
 
+@_hashed_once
 @dataclass(frozen=True)
 class Forall(Concept):
     """Universal restriction ∀r.C: every r-successor is a C. ``role_span`` locates ``r``."""

@@ -16,6 +16,7 @@ from __future__ import annotations
 import copy
 from collections.abc import Iterable
 from dataclasses import dataclass
+from functools import lru_cache
 
 from credal.grounding.errors import GroundingError
 from credal.grounding.options import Vocabulary
@@ -30,6 +31,8 @@ PLACE, OBJECT = "place", "object"
 #: the interpreter stops at 1000 frames: a grounding of 300 levels fails, 128 leaves room
 #: for the caller's own stack (a web server's is about a hundred frames).
 MAX_GROUNDING_DEPTH = 128
+RECENT_QUERIES = 64
+"""Query bounds kept per place shape (``GroundingBound.with_queries``)."""
 
 
 @dataclass(frozen=True)
@@ -72,9 +75,14 @@ class GroundingBound:
                 walk.reach(ConceptName(observed), OBJECT)
         self._walk = walk
         self.cost = GroundingCost(walk.nodes, walk.deepest)
+        # The budget's check and the compiler's depth check ask about the same queries.
+        self._with_queries = lru_cache(maxsize=RECENT_QUERIES)(self._walked)
 
     def with_queries(self, concepts: Iterable[Concept]) -> GroundingCost:
         """Bounds of the grounding with each of ``concepts`` compiled at the place too."""
+        return self._with_queries(tuple(concepts))
+
+    def _walked(self, concepts: tuple[Concept, ...]) -> GroundingCost:
         walk = self._walk.copy()
         for concept in concepts:
             walk.reach(concept, PLACE)

@@ -164,7 +164,10 @@ def test_the_query_bound_is_never_below_what_base_and_extension_build(query, obj
     fork = compiler.fork()
     asked = And((ConceptName("Environment"), query))
     fork.value(asked, fork.place)
-    cost = classification_cost(ontology, objects, {"q": query}, options)
+    cost = grounder.cost(classes, (asked,))
     assert cost.nodes >= len(fork.nodes)
-    assert cost == grounder.cost(classes, (asked,))
     assert len(compiler.nodes) <= grounder.cost(classes).nodes <= cost.nodes
+    place_name = (isinstance(query, ConceptName)
+                  and query.name in grounder.vocabulary.place_concepts)
+    assert classification_cost(ontology, objects, {"q": query}, options) == (
+        grounder.cost(classes) if place_name else cost)  # a place name is read off its own

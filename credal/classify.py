@@ -5,14 +5,16 @@ reads the bounds of every place concept. A ``Classifier`` per (ontology, options
 a compiled template and L2U engine per evidence shape and the results of recent calls;
 the exact engine runs on the plain grounding (one individual per object) and keeps the
 parts it solves for later calls. ``classify_concepts`` asks about any concept
-expressions through a cached extension of the ontology. Why: docs/design.md §2.8-2.10.
+expressions: L2U grounds each over the place's compiled grounding, only its own nodes
+new (``credal.grounding.extension``); the exact engine through a cached extension of the
+ontology. Why: docs/design.md §2.8-2.10, §2.12.
 """
 
 from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
@@ -230,8 +232,7 @@ class Classifier:
         new and inferred in one forward pass from the place's fixed point."""
         classes = self.grounder.classes(objects)
         vocabulary = self.grounder.vocabulary
-        direct = {key: c.name for key, c in concepts.items()
-                  if isinstance(c, ConceptName) and c.name in vocabulary.place_concepts}
+        direct = _place_names(concepts, vocabulary.place_concepts)
         runs: list[Classification] = []
         intervals: dict[str, tuple[float, float]] = {}
         if direct:
@@ -377,7 +378,8 @@ def classify_concepts(
 ) -> Classification:
     """Bounds of P(concept(x) | objects) for each named concept expression, keyed by the
     given names. A plain place concept name is read off the ontology's own classification;
-    any other expression goes through ``with_query_concepts``."""
+    any other expression is grounded over the place's compiled grounding
+    (``Classifier.concepts``) for L2U, through ``with_query_concepts`` for the others."""
     options = options or GroundingOptions()
     if engine == "l2u":
         return classifier(ontology, options).concepts(objects, concepts)
@@ -391,9 +393,7 @@ def _asking(ontology: Ontology, concepts: Mapping[str, Concept], options: Ground
     """The ontology whose place concepts answer ``concepts``, and the place concept that
     answers each key."""
     root = place_root_of(ontology, options)
-    places = set(ontology.concepts_under(root))
-    direct = {key: c.name for key, c in concepts.items()
-              if isinstance(c, ConceptName) and c.name in places}
+    direct = _place_names(concepts, ontology.concepts_under(root))
     queried = {key: c for key, c in concepts.items() if key not in direct}
     extended, fresh = (with_query_concepts(ontology, queried, root)
                        if queried else (ontology, {}))
@@ -413,8 +413,15 @@ def classification_cost(
     options = options or GroundingOptions()
     grounder = classifier(ontology, options).grounder
     vocabulary = grounder.vocabulary
+    concepts = concepts or {}
+    direct = _place_names(concepts, vocabulary.place_concepts)
     root = ConceptName(vocabulary.place_root)
-    queries = [And((root, concept)) for concept in (concepts or {}).values()
-               if not (isinstance(concept, ConceptName)
-                       and concept.name in vocabulary.place_concepts)]
+    queries = [And((root, c)) for key, c in concepts.items() if key not in direct]
     return grounder.cost(grounder.classes(objects, lift=engine == "l2u"), queries)
+
+
+def _place_names(concepts: Mapping[str, Concept], places: Collection[str]) -> dict[str, str]:
+    """The keys of ``concepts`` that are plain place concept names, with the names: the
+    classification answers them as they are."""
+    return {key: c.name for key, c in concepts.items()
+            if isinstance(c, ConceptName) and c.name in places}

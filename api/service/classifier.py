@@ -1,10 +1,12 @@
 """Credal classification of object evidence under a given ontology version.
 
 ``credal.classify`` already keeps compiled groundings and recent results per ontology,
-and grounds arbitrary concept expressions as fresh definitions (``classify_concepts``);
-this layer adds what the service needs on top: the ontology of a version (observations
-replay with the version they were accepted under), refusals as 400s, and a lock (the
-credal classifier's caches are not safe to mutate from several threads).
+and grounds arbitrary concept expressions over them (``classify_concepts``); this layer
+adds what the service needs on top: the ontology of a version (observations replay with
+the version they were accepted under), refusals as 400s, and a lock (the credal
+classifier's caches are not safe to mutate from several threads). The lock costs no
+concurrency: what it guards is Python holding the interpreter lock (grounding a query's
+own nodes; the compiled inference under it takes microseconds).
 """
 
 from __future__ import annotations

@@ -14,6 +14,10 @@ from credal.grounding.template import Grounding, Template
 from ontology.model import Ontology
 from ontology.syntax import Concept
 
+BASES_KEPT = 256
+"""Query bases kept per grounder: each holds a compiler's whole state, and a client can
+ask about as many shapes of evidence as it likes (``objects`` queries)."""
+
 
 class Grounder:
     """Groundings of one ontology under one set of options.
@@ -62,6 +66,8 @@ class Grounder:
         if base is None:
             self._refuse_too_deep(self.cost(classes))
             base = self._bases.setdefault(shape, QueryBase(self.vocabulary, shape))
+            if len(self._bases) > BASES_KEPT:  # the oldest first: requests choose shapes
+                self._bases.pop(next(iter(self._bases)), None)
         return base
 
     def extension(self, classes: tuple[EvidenceClass, ...], concept: Concept) -> Extension:

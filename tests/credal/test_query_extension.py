@@ -171,3 +171,13 @@ def test_the_query_bound_is_never_below_what_base_and_extension_build(query, obj
                   and query.name in grounder.vocabulary.place_concepts)
     assert classification_cost(ontology, objects, {"q": query}, options) == (
         grounder.cost(classes) if place_name else cost)  # a place name is read off its own
+
+
+def test_query_bases_are_kept_for_a_bounded_number_of_shapes(monkeypatch) -> None:
+    monkeypatch.setattr("credal.grounding.grounder.BASES_KEPT", 2)
+    grounder = Grounder(parse(NESTED))
+    shapes = [{"Lamp": 1}, {"Desk": 1}, {"Board": 1}]
+    bases = [grounder.query_base(grounder.classes(objects)) for objects in shapes]
+    assert len(grounder._bases) == 2
+    assert grounder.query_base(grounder.classes(shapes[-1])) is bases[-1]
+    assert grounder.query_base(grounder.classes(shapes[0])) is not bases[0]  # compiled again

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+from dataclasses import asdict, replace
 
+import numpy as np
 import pytest
 
 from mapping.filter import FilterSettings
 from mapping.language import LabelEvidence
 from mapping.simulator import SimulationSettings, simulate_tour
-from mapping.snapshot import VERSION, SnapshotError
+from mapping.snapshot import VERSION, SnapshotError, _chain, _solvers, _state_json
+from mapping.solver import PoseSolver
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
 
@@ -53,6 +55,21 @@ def test_snapshot_then_replay_equals_a_full_replay(tour, halfway) -> None:
     assert restored.frames == full.frames  # images (paths and bytes) came back too
 
 
+def test_particles_share_the_states_they_shared(halfway, tour) -> None:
+    partial, _ = halfway
+    restored = TopologicalMap.restore(partial.snapshot(), tour.labels, table_prior)
+
+    def sharing(particles) -> list[int]:
+        first: dict[int, int] = {}
+        return [first.setdefault(id(p.state), i) for i, p in enumerate(particles)]
+
+    assert 1 < len(set(sharing(partial.particles))) < len(partial.particles)
+    assert sharing(restored.particles) == sharing(partial.particles)
+    for original, copy in zip(partial.particles, restored.particles, strict=True):
+        assert copy.pose_updates == original.pose_updates
+        assert np.array_equal(copy.state.poses(), original.state.poses())
+
+
 def test_the_format_is_versioned_json(halfway) -> None:
     document = json.loads(halfway[0].snapshot())
     assert document["format"] == "credalmap.topological-map"
@@ -71,8 +88,12 @@ def _tampered(data: bytes, change) -> bytes:
     (lambda d: d.update(version=VERSION + 1), "version"),
     (lambda d: d.update(format="something else"), "format"),
     (lambda d: d["particles"][2].update(log_weight="heavy"), r"particles\[2\]"),
-    (lambda d: d["particles"][0]["pose_updates"][3].update(first=10_000), r"particles\[0\]"),
-    (lambda d: d["particles"][1]["pose_updates"][4].update(initial=None), r"particles\[1\]"),
+    (lambda d: d["particles"][3].update(state=len(d["states"])), r"particles\[3\]"),
+    (lambda d: d["states"][0]["first"].__setitem__(3, 10_000), r"states\[0\]"),
+    (lambda d: d["states"][0]["has_initial"].__setitem__(4, 0), r"states"),
+    (lambda d: d["states"][0]["measured"].pop(), r"states\[0\]"),
+    (lambda d: d["regions"]["contents"][0][1][4].__setitem__(0, 1.0), "do not add up"),
+    (lambda d: d["regions"]["contents"].pop(), "contents saved for"),
     (lambda d: d["frames"][4].update(odometry=[0.0, "x", 1.0]), r"frames\[4\]"),
     (lambda d: d["settings"].update(particles=7), "particles"),
     (lambda d: d.pop("rng"), "rng"),
@@ -137,11 +158,37 @@ def test_the_priors_answers_travel_with_the_snapshot(tour, halfway) -> None:
     assert restored.snapshot() == full.snapshot()
 
 
-def test_snapshots_of_the_earlier_region_model_are_refused(tour, halfway) -> None:
-    """Versions 1 and 2 hold per-particle regions, not the segmentation's state: refused
-    with a SnapshotError, on which the service replays the map's log."""
-    for version in (1, 2):
+def test_snapshots_of_earlier_versions_are_refused(tour, halfway) -> None:
+    """Versions 1 and 2 hold per-particle regions, not the segmentation's state, and
+    version 3 no contents' sums: refused with a SnapshotError, on which the service
+    replays the map's log."""
+    for version in (1, 2, 3):
         document = json.loads(halfway[0].snapshot())
         document["version"] = version
         with pytest.raises(SnapshotError, match="rebuild the map"):
             TopologicalMap.restore(json.dumps(document).encode(), tour.labels, table_prior)
+
+
+def test_chains_that_share_prefixes_replay_as_each_alone(halfway) -> None:
+    """A chain equal to an earlier one, a prefix of one, and one that goes on from a
+    prefix: each solver as ``PoseSolver.replayed`` makes it from its chain alone."""
+    state = halfway[0].particles[0].state
+    full = _chain(_state_json(state), state.node_count)
+    updates = full[0]
+    chains = [updates[:30], updates, updates[:30], updates[:12], updates]
+    rows = [full[1][: len(chain)] for chain in chains]
+    solvers = _solvers(list(zip(chains, rows, strict=True)))
+    for chain, solver in zip(chains, solvers, strict=True):
+        alone = PoseSolver.replayed(chain)
+        assert solver.updates == chain
+        assert np.array_equal(solver.gaussian.poses(), alone.gaussian.poses())
+        assert np.array_equal(solver.gaussian.marginals, alone.gaussian.marginals)
+    assert solvers[1] is solvers[4]  # an equal chain is not replayed again
+
+
+def test_the_maps_json_has_every_field_of_its_region_summaries(halfway) -> None:
+    """``to_json`` (what the service's digests hash) builds each region's JSON by hand:
+    it must hold what ``asdict`` gives, field for field."""
+    partial, _ = halfway
+    regions = json.loads(json.dumps(partial.to_json()["regions"]))
+    assert regions == json.loads(json.dumps([asdict(r) for r in partial.regions()]))

@@ -37,9 +37,12 @@ class ConfirmParams:
     generated scenes, docs/design.md §4.2); ``margin``: the frame around the predicted
     outline that ECC may move into, as a fraction of the thumbnail; ``iterations``: of
     ECC; ``blur``: the Gaussian sigma (thumbnail pixels) both images get, so that ECC's
-    gradients reach a pose a pixel or two away."""
+    gradients reach a pose a pixel or two away; ``min_start_correlation``: the correlation
+    at the proposed pose below which ECC is not run (poses of confirmed instances start
+    above it, most chance poses below: it saves most of the alignments' time)."""
 
     min_correlation: float = 0.93
+    min_start_correlation: float = 0.25
     margin: float = 0.25
     iterations: int = 30
     blur: float = 1.0
@@ -94,6 +97,10 @@ def confirm(
     if params.blur > 0:
         reference = cv2.GaussianBlur(reference, (0, 0), params.blur)
         patch = cv2.GaussianBlur(patch, (0, 0), params.blur)
+    if _correlation(reference, patch[my : my + rows, mx : mx + cols]) < (
+        params.min_start_correlation
+    ):
+        return None
     warp: np.ndarray = _shift(mx, my).astype(np.float32)
     criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, params.iterations, 1e-4)
     try:
@@ -108,6 +115,13 @@ def confirm(
         @ np.linalg.inv(to_template)
     )
     return float(correlation), refined / refined[2, 2]
+
+
+def _correlation(a: np.ndarray, b: np.ndarray) -> float:
+    """Pearson correlation of two same-shape images (0 when either is flat)."""
+    x, y = a.ravel() - a.mean(), b.ravel() - b.mean()
+    norm = float(np.sqrt(np.dot(x, x) * np.dot(y, y)))
+    return float(np.dot(x, y)) / norm if norm > 0 else 0.0
 
 
 def _shift(dx: float, dy: float) -> np.ndarray:

@@ -18,6 +18,7 @@ import cv2
 import numpy as np
 
 from perception.confirmation import THUMBNAIL_SIDE, ConfirmParams, FramePyramid, confirm
+from perception.errors import TemplateLibraryError
 from perception.features import SiftParams, compute_features
 from perception.geometry import (
     ShapeBounds,
@@ -40,10 +41,11 @@ from perception.matching import (
 )
 
 FAST_FRAME_SIFT = SiftParams(
-    max_side=1600, contrast_threshold=0.015, sigma=1.2, detection_scale=0.5
+    max_side=1600, contrast_threshold=0.015, sigma=1.2, detection_scale=0.5, root=True
 )
 """Frame features of the default detector: keypoints on the half-size frame, SIFT's base
-blur 1.2, so the finest keypoints are 1.5 frame pixels (docs/design.md §4.2)."""
+blur 1.2, so the finest keypoints are 1.5 frame pixels; RootSIFT descriptors like the
+templates' (docs/design.md §4.2)."""
 
 @dataclass(frozen=True)
 class DetectorParams:
@@ -64,7 +66,10 @@ class DetectorParams:
       (``perception.confirmation``): poses of at least this many matches agreeing on a
       similarity within this fraction of the predicted size, at most so many per
       template and so many per frame (the strongest first); ``confirm_min_side``: the
-      smallest instance (frame pixels along the template's longer side) confirmed.
+      smallest instance (frame pixels along the template's longer side) confirmed;
+      ``confirm_singles``: poses of single matches proposed per texture-poor template,
+      confirmed only at the higher ``confirm_single_correlation`` (one match agrees with
+      nothing: chance poses align to 0.93-0.94 on generated empty scenes).
     """
 
     sift: SiftParams = FAST_FRAME_SIFT
@@ -74,7 +79,7 @@ class DetectorParams:
     hough: HoughParams = field(default_factory=HoughParams)
     neighbours: int = 4
     twin_radius: float = 3.0
-    min_inliers: int = 8
+    min_inliers: int = 7
     half_count: float = 15.0
     max_instances: int = 20
     similarity_tolerance: float = 0.15
@@ -86,11 +91,13 @@ class DetectorParams:
     confirm_tolerance: float = 0.04
     confirm_per_template: int = 3
     confirm_budget: int = 8
+    confirm_singles: int = 1
+    confirm_single_correlation: float = 0.95
     confirm_min_side: float = 1.5 * THUMBNAIL_SIDE
 
 
 ACCURATE = DetectorParams(
-    sift=SiftParams(max_side=1600, contrast_threshold=0.015, detection_scale=1.0),
+    sift=SiftParams(max_side=1600, contrast_threshold=0.015, detection_scale=1.0, root=True),
     min_inliers=10,
 )
 """Accuracy over speed: keypoints found on the doubled frame, as plain SIFT does, then
@@ -147,6 +154,13 @@ class Detector:
     def __init__(self, library: TemplateLibrary, params: DetectorParams | None = None) -> None:
         self.library = library
         self.params = params or DetectorParams()
+        if library.params.root != self.params.sift.root:
+            kinds = {True: "RootSIFT", False: "plain SIFT"}
+            raise TemplateLibraryError(
+                f"{library.folder}: the templates have {kinds[library.params.root]} "
+                f"descriptors, the frames {kinds[self.params.sift.root]}: they cannot be "
+                "matched (load the library and build the detector with the same `root`)"
+            )
         templates = library.templates
         sizes = [len(t.features) for t in templates]
         concept_numbers = {c: n for n, c in enumerate(library.concepts)}
@@ -171,7 +185,7 @@ class Detector:
     def detect(self, gray: np.ndarray) -> list[Detection]:
         """Detections in a 2-D uint8 frame, strongest first within each concept."""
         frame = compute_features(gray, self.params.sift)
-        frame_idx, library_idx = self._distinctive_matches(frame.descriptors)
+        frame_idx, library_idx, ratios = self._distinctive_matches(frame.descriptors)
         owners = self._template_of[library_idx]
         found: list[Detection] = []
         poses: list[_Pose] = []
@@ -189,14 +203,16 @@ class Detector:
             instances = self._instances(template, matches)
             found += instances
             if template.texture_poor:
-                poses += self._proposed_poses(template, matches, instances)
+                poses += self._proposed_poses(template, matches, ratios[mine], instances)
         found += self._confirmed(gray, poses, found)
         return self._without_duplicates(found)
 
-    def _distinctive_matches(self, descriptors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(frame index, library index) of the matches passing the ratio test against
-        the nearest *rival*: a library descriptor of another concept, or of the same
-        template but elsewhere in it. Descriptors of the same concept's other templates
+    def _distinctive_matches(
+        self, descriptors: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(frame index, library index, distance ratio) of the matches passing the ratio
+        test against the nearest *rival*: a library descriptor of another concept, or of
+        the same template but elsewhere in it. Descriptors of the same concept's other templates
         (maybe other views of the same object) and of the same template point at another
         pyramid level are no rivals, as Lowe (2004, section 7.1) compares against the
         closest neighbour "known to come from a different object". When none of the
@@ -204,7 +220,7 @@ class Detector:
         nearer than any rival, so the test only gets stricter."""
         k = min(self.params.neighbours, self._index.size)
         if k < 2 or len(descriptors) == 0:
-            return np.empty(0, np.intp), np.empty(0, np.intp)
+            return np.empty(0, np.intp), np.empty(0, np.intp), np.empty(0)
         neighbours, distances = self._index.nearest(descriptors, k)
         best, others = neighbours[:, :1], neighbours[:, 1:]
         apart = np.linalg.norm(self._points[others] - self._points[best], axis=2)
@@ -214,8 +230,9 @@ class Detector:
         )
         runner_up = np.where(rival.any(axis=1), rival.argmax(axis=1), k - 2) + 1
         second = distances[np.arange(len(distances)), runner_up]
-        keep = distances[:, 0] < self.params.matching.ratio * second
-        return np.flatnonzero(keep), neighbours[keep, 0]
+        ratio = distances[:, 0] / np.maximum(second, 1e-12)
+        keep = ratio < self.params.matching.ratio
+        return np.flatnonzero(keep), neighbours[keep, 0], ratio[keep]
 
     def _instances(self, template: Template, matches: MatchedKeypoints) -> list[Detection]:
         """Every instance of one template: verify each Hough pose cluster with RANSAC,
@@ -300,11 +317,18 @@ class Detector:
         return detection, inside
 
     def _proposed_poses(
-        self, template: Template, matches: MatchedKeypoints, instances: list[Detection]
+        self,
+        template: Template,
+        matches: MatchedKeypoints,
+        ratios: np.ndarray,
+        instances: list[Detection],
     ) -> list[_Pose]:
-        """Poses of a texture-poor template that a few matches agree on (Hough bins of
-        ``confirm_votes`` or more, a similarity within ``confirm_tolerance``) away from
-        the instances already found, strongest first."""
+        """Poses of a texture-poor template away from the instances already found:
+        first those a few matches agree on (Hough bins of ``confirm_votes`` or more, a
+        similarity within ``confirm_tolerance``), strongest first, then the poses of
+        single matches (a keypoint's position, scale and orientation are a similarity),
+        the ``confirm_singles`` most distinctive (lowest distance ratio) first: a plain
+        template's best match is most often right although no second one agrees."""
         params = self.params
         size = (template.features.width, template.features.height)
         outlines = [d.corners for d in instances]
@@ -322,19 +346,44 @@ class Detector:
             )
             if fit is None or fit[1].sum() < params.confirm_votes:
                 continue
-            homography = np.vstack([fit[0], [0.0, 0.0, 1.0]])
-            if implausibility(homography, template.corners, params.shape) is not None:
-                continue
-            outline, _ = project(homography, template.corners)
-            if _longer_side(outline, size) < params.confirm_min_side or any(
-                quad_iou(outline, o) >= params.duplicate_iou for o in outlines
-            ):
-                continue
-            outlines.append(outline)
-            agree = cluster[fit[1]]
-            seeds = (matches.template_points[agree], matches.frame_points[agree])
-            poses.append(_Pose(template, homography, seeds, matches.frame_points))
+            pose = self._new_pose(template, np.vstack([fit[0], [0.0, 0.0, 1.0]]),
+                                  matches, cluster[fit[1]], outlines)
+            if pose is not None:
+                poses.append(pose)
+        singles = 0
+        for match in np.argsort(ratios, kind="stable"):
+            if singles >= params.confirm_singles:
+                break
+            pose = self._new_pose(template, _keypoint_similarity(matches, int(match)),
+                                  matches, np.array([match]), outlines)
+            if pose is not None:
+                poses.append(pose)
+                singles += 1
         return poses
+
+    def _new_pose(
+        self,
+        template: Template,
+        homography: np.ndarray,
+        matches: MatchedKeypoints,
+        agree: np.ndarray,
+        outlines: list[np.ndarray],
+    ) -> _Pose | None:
+        """The pose of ``homography`` proposed by the matches ``agree``, or None when it
+        is implausible, too small to confirm, or overlaps one of ``outlines`` (to which
+        an accepted pose's outline is added)."""
+        params = self.params
+        size = (template.features.width, template.features.height)
+        if implausibility(homography, template.corners, params.shape) is not None:
+            return None
+        outline, _ = project(homography, template.corners)
+        if _longer_side(outline, size) < params.confirm_min_side or any(
+            quad_iou(outline, o) >= params.duplicate_iou for o in outlines
+        ):
+            return None
+        outlines.append(outline)
+        seeds = (matches.template_points[agree], matches.frame_points[agree])
+        return _Pose(template, homography, seeds, matches.frame_points)
 
     def _confirmed(
         self, gray: np.ndarray, poses: list[_Pose], found: list[Detection]
@@ -351,7 +400,9 @@ class Detector:
             size = (template.features.width, template.features.height)
             result = confirm(template.thumbnail, size, pyramid, pose.homography,
                              params.confirmation)
-            if result is None or result[0] < params.confirmation.min_correlation:
+            needed = (params.confirmation.min_correlation if pose.votes > 1
+                      else params.confirm_single_correlation)
+            if result is None or result[0] < needed:
                 continue
             correlation, homography = result
             if implausibility(homography, template.corners, params.shape) is not None:
@@ -416,6 +467,16 @@ def _similarity(
     if model is None or agree is None:
         return None
     return model, agree.ravel().astype(bool)
+
+
+def _keypoint_similarity(matches: MatchedKeypoints, index: int) -> np.ndarray:
+    """The similarity (3x3) from template to frame pixels that one match's keypoints
+    imply: their scale ratio, orientation difference and positions."""
+    scale = float(matches.frame_sizes[index] / matches.template_sizes[index])
+    turn = np.deg2rad(float(matches.frame_angles[index] - matches.template_angles[index]))
+    rotation = scale * np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+    offset = matches.frame_points[index] - rotation @ matches.template_points[index]
+    return np.array([[*rotation[0], offset[0]], [*rotation[1], offset[1]], [0.0, 0.0, 1.0]])
 
 
 def _longer_side(outline: np.ndarray, size: tuple[int, int]) -> float:

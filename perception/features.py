@@ -53,6 +53,7 @@ class SiftParams:
     max_features: int = 0
     detection_scale: float | None = None
     descriptor_blur: float = 1.0
+    root: bool = False
 
     def __post_init__(self) -> None:
         if self.detection_scale is not None and not 0.0 < self.detection_scale <= 1.0:
@@ -121,7 +122,7 @@ def compute_features(gray: np.ndarray, params: SiftParams) -> Features:
         points.append(_positions(keypoints, work.shape, gray.shape).astype(np.float32))
         sizes.append(_sizes(keypoints).astype(np.float32) / np.float32(scale))
         angles.append(np.array([kp.angle for kp in keypoints], np.float32))
-        descriptors.append(found.astype(np.float32))
+        descriptors.append(root_sift(found) if params.root else found.astype(np.float32))
     return Features(
         np.concatenate(points),
         np.concatenate(sizes),
@@ -130,6 +131,16 @@ def compute_features(gray: np.ndarray, params: SiftParams) -> Features:
         width,
         height,
     )
+
+
+def root_sift(descriptors: np.ndarray) -> np.ndarray:
+    """RootSIFT (Arandjelovic and Zisserman 2012): each descriptor L1-normalised, then
+    its square root taken, so that Euclidean distance between the results is the
+    Hellinger distance between the original histograms; a bin that dominates counts
+    less."""
+    values = np.asarray(descriptors, np.float32)
+    total = values.sum(axis=1, keepdims=True)
+    return np.sqrt(values / np.maximum(total, np.float32(1e-12)))
 
 
 def describe_on_own_grid(

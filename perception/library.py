@@ -39,7 +39,7 @@ detector's inlier test, and are found mostly by pixel confirmation
 (``perception.confirmation``), less often (docs/design.md §4.1)."""
 
 DEFAULT_TEMPLATE_PARAMS = SiftParams(
-    max_side=640, pyramid=(1.0, 0.7, 0.5, 0.35, 0.25), detection_scale=0.6
+    max_side=640, pyramid=(1.0, 0.7, 0.5, 0.35, 0.25), detection_scale=0.6, root=True
 )
 """Templates are described like the frames of the default detector, on their own grid
 without SIFT's doubled octave (``SiftParams.detection_scale``), at five scales: a

@@ -38,6 +38,7 @@ from perception.synthetic.photos import (
     HELD_OUT_GROUPS,
     TEMPLATE_GROUPS,
     TEXTURE_POOR_GROUPS,
+    UNSEEN_GROUPS,
     Crop,
 )
 from perception.synthetic.scenes import (
@@ -95,7 +96,13 @@ FRESH = replace(HELD_OUT, name="fresh", scene_seed=5_000_000, empty_seed=6_000_0
 """The held-out photographs on seeds no choice saw: the held-out scenes above showed
 the false detections the smallest confirmed size removes (docs/design.md §4.2)."""
 
-SPLITS = (TUNING, HELD_OUT, FRESH)
+UNSEEN = Split("unseen", UNSEEN_GROUPS, 7_000_000, 8_000_000, FRAMES)
+"""Regions of photos and a photo (``UNSEEN_GROUPS``) and seeds that no setting and no
+earlier measurement saw: the held-out and fresh scenes were looked at before the
+detector's later settings were chosen, so only these scenes say how it does on new
+objects."""
+
+SPLITS = (TUNING, HELD_OUT, FRESH, UNSEEN)
 
 
 def pin_to_one_core() -> str:

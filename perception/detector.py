@@ -157,9 +157,10 @@ class Detector:
         if library.params.root != self.params.sift.root:
             kinds = {True: "RootSIFT", False: "plain SIFT"}
             raise TemplateLibraryError(
-                f"{library.folder}: the templates have {kinds[library.params.root]} "
-                f"descriptors, the frames {kinds[self.params.sift.root]}: they cannot be "
-                "matched (load the library and build the detector with the same `root`)"
+                library.folder,
+                f"the templates have {kinds[library.params.root]} descriptors, the frames "
+                f"{kinds[self.params.sift.root]}: they cannot be matched (load the library "
+                "and build the detector with the same `root`)",
             )
         templates = library.templates
         sizes = [len(t.features) for t in templates]

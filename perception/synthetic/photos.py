@@ -39,6 +39,7 @@ _SKIMAGE_FILES = {
     "hubble_deep_field": "hubble_deep_field.jpg",
     "immunohistochemistry": "ihc.png",
     "logo": "logo.png",
+    "microaneurysms": "microaneurysms.png",
     "moon": "moon.png",
     "page": "page.png",
     "retina": "retina.jpg",
@@ -129,6 +130,25 @@ the detector's settings to measure it on objects it was not tuned on
 a gift box, a horse's silhouette and, texture-poor, a rocket on a plain sky (55
 keypoints) and a phantom of plain ellipses (43). The coffee and rocket photos are also
 distractors; a template set never uses them as both."""
+
+UNSEEN_GROUPS: tuple[tuple[Crop, ...], ...] = (
+    (Crop("grace_hopper", (0, 400, 512, 200)),),
+    (Crop("grace_hopper", (0, 0, 100, 400)),),
+    (
+        Crop("immunohistochemistry", (256, 0, 256, 256)),
+        Crop("immunohistochemistry", (0, 256, 256, 256)),
+    ),
+    (Crop("camera", (0, 300, 512, 212)),),
+    (Crop("retina", (500, 900, 400, 400)),),
+    (Crop("microaneurysms", (0, 0, 102, 102)),),
+    (Crop("flower", (0, 0, 150, 427)),),
+    (Crop("chelsea", (0, 0, 100, 300)),),
+)
+"""Concept slots no setting was chosen on and no figure was measured on before they
+were added: regions of photos that no other group uses (pixel-disjoint from every
+crop above: a uniform with medals, a flag, two other tissue sections, a tripod on
+grass, other retinal vessels, a cat's edge, dark leaves) and a photo no other group
+uses (a retina's microaneurysms), measured apart in ``benchmarks/bench_detect.py``."""
 
 DISTRACTOR_CROPS: tuple[Crop, ...] = (
     Crop("text", (0, 0, 224, 172)),

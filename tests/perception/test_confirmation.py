@@ -185,3 +185,75 @@ def test_instances_smaller_than_the_minimum_side_are_not_confirmed(
     assert side > DetectorParams().confirm_min_side  # found by default (test above)
     strict = Detector(library, replace(DetectorParams(), confirm_min_side=side * 1.1))
     assert not [d for d in strict.detect(frame) if d.concept == "Clock"]
+
+
+def test_a_pose_far_from_the_template_is_refused_before_alignment() -> None:
+    frame = _paste(_background(), PHOTO, TRUE_QUAD)
+    elsewhere = _homography(PHOTO, TRUE_QUAD - [150.0, 0.0])  # beside the template
+    assert confirm(thumbnail(PHOTO), (256, 256), FramePyramid(frame), elsewhere, PARAMS) is None
+    start = _start_off(PHOTO, TRUE_QUAD)  # close enough: aligned as before
+    assert confirm(thumbnail(PHOTO), (256, 256), FramePyramid(frame), start, PARAMS) is not None
+
+
+# -- single-match poses ---------------------------------------------------------------
+
+SINGLES_ONLY = replace(DetectorParams(), confirm_votes=10_000)
+"""No pose from agreeing matches: every confirmed pose is a single match's."""
+
+
+def test_one_match_gives_the_similarity_of_a_real_rotated_scaled_copy() -> None:
+    from perception.detector import _keypoint_similarity
+    from perception.features import SiftParams, compute_features
+    from perception.hough import MatchedKeypoints
+    from perception.matching import ExactIndex, MatchParams
+
+    params = SiftParams(root=True)
+    quad = _similarity(PHOTO, 0.7, 35.0, (320.0, 240.0))
+    frame = _paste(np.full((480, 640), 128, np.uint8), PHOTO, quad)
+    truth = _homography(PHOTO, quad)
+    template, seen = compute_features(PHOTO, params), compute_features(frame, params)
+    queries, indexed = ExactIndex(template.descriptors, MatchParams(ratio=0.7)).ratio_matches(
+        seen.descriptors)
+    matches = MatchedKeypoints(seen.points[queries], seen.sizes[queries], seen.angles[queries],
+                               template.points[indexed], template.sizes[indexed],
+                               template.angles[indexed])
+    moved, _ = project(truth, matches.template_points)
+    right = np.flatnonzero(np.linalg.norm(moved - matches.frame_points, axis=1) < 2)
+    assert len(right) > 20
+    centre = np.array([[127.5, 127.5]])
+    errors = [np.linalg.norm(project(_keypoint_similarity(matches, int(i)), centre)[0]
+                             - project(truth, centre)[0]) for i in right]
+    # the scale and orientation of one keypoint pair place the template's centre
+    # within a few percent of its 180-pixel size, as ECC needs
+    assert np.median(errors) < 0.05 * 180
+
+
+def test_a_texture_poor_template_is_found_from_a_single_match(
+    library: TemplateLibrary,
+) -> None:
+    frame, quad = _clock_scene(library)
+    (found,) = [d for d in Detector(library, SINGLES_ONLY).detect(frame) if d.concept == "Clock"]
+    assert found.inliers == 1 and found.correlation is not None
+    assert found.correlation >= DetectorParams().confirm_single_correlation
+    assert quad_iou(found.corners, quad) > 0.85
+    none = replace(SINGLES_ONLY, confirm_singles=0)
+    assert not [d for d in Detector(library, none).detect(frame) if d.concept == "Clock"]
+
+
+def test_single_matches_find_no_texture_poor_template_in_look_alikes(
+    library: TemplateLibrary,
+) -> None:
+    """Plain photos and plain objects (the dark helmet, the rocket on its sky, a blurred
+    copy of the clock's own wall) pasted where the clock would be: no Clock."""
+    detector = Detector(library, SINGLES_ONLY)
+    helmet = TEXTURE_POOR_GROUPS[1][0].image()
+    rocket = photo("rocket")[100:350, 300:550]
+    wall = cv2.GaussianBlur(CLOCK.image(), (0, 0), 12)
+    for name in ("balbianello-1", "balbianello-4", "grass", "brick", "moon"):
+        background = cv2.resize(photo(name), (640, 480), interpolation=cv2.INTER_AREA)
+        frames = [background] + [
+            _paste(background, plain, _similarity(plain, 0.9, 15.0, (320.0, 240.0)))
+            for plain in (helmet, rocket, wall)
+        ]
+        for number, frame in enumerate(frames):
+            assert not [d for d in detector.detect(frame) if d.concept == "Clock"], (name, number)

@@ -188,3 +188,18 @@ def test_pixel_limit_of_the_detector_is_configurable(library, tmp_path: Path) ->
     with pytest.raises(ImageTooLargeError):
         Detector(library, DetectorParams(max_pixels=960 * 720 - 1)).detect_file(path)
     assert Detector(library, DetectorParams(max_pixels=960 * 720)).detect_file(path) == []
+
+
+def test_templates_and_frames_with_different_descriptors_are_refused(tmp_path) -> None:
+    from dataclasses import replace
+
+    from perception.errors import TemplateLibraryError
+    from perception.library import DEFAULT_TEMPLATE_PARAMS
+
+    folder = make_template_set(["Chair"], seed=1).write(tmp_path / "lib")
+    plain = TemplateLibrary.load(folder, ["Chair"], params=replace(DEFAULT_TEMPLATE_PARAMS,
+                                                                    root=False))
+    with pytest.raises(TemplateLibraryError, match="RootSIFT"):
+        Detector(plain)
+    frames = replace(DetectorParams().sift, root=False)
+    assert Detector(plain, replace(DetectorParams(), sift=frames)).library is plain

@@ -91,3 +91,19 @@ def test_descriptors_on_the_own_grid_resemble_opencvs() -> None:
         np.linalg.norm(found, axis=1) * np.linalg.norm(reference, axis=1)
     )
     assert np.median(cosine) > 0.9
+
+
+def test_root_sift_is_the_hellinger_kernel_of_real_descriptors() -> None:
+    """Oracle: the Hellinger kernel sum_i sqrt(p_i q_i) of the L1-normalised SIFT
+    histograms p, q equals the dot product of their RootSIFT descriptors, and each
+    RootSIFT descriptor has unit length."""
+    image = photo("camera")[100:356, 100:356]
+    plain = compute_features(image, SiftParams(max_side=256))
+    rooted = compute_features(image, SiftParams(max_side=256, root=True))
+    assert len(plain) == len(rooted) > 50
+    np.testing.assert_array_equal(plain.points, rooted.points)
+    assert np.allclose(np.linalg.norm(rooted.descriptors, axis=1), 1.0, atol=1e-5)
+    p = plain.descriptors / plain.descriptors.sum(axis=1, keepdims=True)
+    kernel = np.sqrt(p[:40, None, :] * p[None, :40, :]).sum(axis=2)
+    assert np.allclose(rooted.descriptors[:40] @ rooted.descriptors[:40].T, kernel, atol=1e-5)
+    assert SiftParams(root=True).as_key() != SiftParams().as_key()

@@ -5,7 +5,8 @@ and seeds held out of tuning, and on the rendered sample tour.
 
 Tables: (1) precision, recall (all, textured and texture-poor templates), exact counts
 and CPU frames per second of the default detector and the accurate setting, on the
-tuning scenes, the held-out ones and the held-out photographs on fresh seeds apart;
+tuning scenes, the held-out ones, the held-out photographs on fresh seeds and the
+unseen photo regions (on seeds of their own) apart;
 (2) recall per template and (3) per concept; (4) speed and accuracy for 1, 5, 10, 20
 templates; (5) recall and precision by instance scale, perspective and occlusion,
 held-out scenes; (6) the speed/recall trade-off of other settings, tuning scenes;
@@ -375,9 +376,19 @@ TRADE_OFFS: tuple[tuple[str, DetectorParams, SiftParams], ...] = (
         DEFAULT_TEMPLATE_PARAMS,
     ),
     (
-        "default, min inliers 7",
-        replace(DetectorParams(), min_inliers=7),
+        "default without single-match poses",
+        replace(DetectorParams(), confirm_singles=0),
         DEFAULT_TEMPLATE_PARAMS,
+    ),
+    (
+        "default, min inliers 8",
+        replace(DetectorParams(), min_inliers=8),
+        DEFAULT_TEMPLATE_PARAMS,
+    ),
+    (
+        "default with plain SIFT descriptors (no RootSIFT)",
+        replace(DetectorParams(), sift=replace(FAST_FRAME_SIFT, root=False)),
+        replace(DEFAULT_TEMPLATE_PARAMS, root=False),
     ),
     ("keypoints at 1/2 size, sigma 1.6", _fast(sigma=1.6), DEFAULT_TEMPLATE_PARAMS),
     ("keypoints at 1/2 size, sigma 1.0", _fast(sigma=1.0), DEFAULT_TEMPLATE_PARAMS),

@@ -21,6 +21,7 @@ from perception.synthetic.photos import (
     DISTRACTOR_CROPS,
     HELD_OUT_GROUPS,
     TEXTURE_POOR_GROUPS,
+    UNSEEN_GROUPS,
     Crop,
     photo,
 )
@@ -218,6 +219,26 @@ def test_texture_poor_and_held_out_crops_are_disjoint_and_from_other_photos() ->
     tuning = {c.photo for c in catalogue} | {c.photo for g in TEXTURE_POOR_GROUPS for c in g}
     assert not held_out & tuning
     assert not (held_out | tuning) & set(BACKGROUNDS)
+
+
+def test_unseen_crops_are_inside_their_photos_and_disjoint_from_every_other_crop() -> None:
+    others = [c for group in CATALOGUE + TEXTURE_POOR_GROUPS + HELD_OUT_GROUPS for c in group]
+    others += list(DISTRACTOR_CROPS)
+    unseen = [c for group in UNSEEN_GROUPS for c in group]
+    for crop in unseen:
+        x, y, width, height = crop.box
+        rows, cols = photo(crop.photo).shape
+        assert min(x, y) >= 0 and x + width <= cols and y + height <= rows, crop
+        assert crop.image().std() > 5, crop  # a picture, not a blank margin
+    for i, a in enumerate(unseen):
+        for b in unseen[i + 1 :] + others:
+            if a.photo == b.photo:
+                assert _overlap_area(a, b) == 0, (a, b)
+    assert not {c.photo for c in unseen} & set(BACKGROUNDS)
+    templates = make_template_set([f"C{i}" for i in range(len(UNSEEN_GROUPS))], seed=1,
+                                  groups=UNSEEN_GROUPS)
+    template_photos = {t.crop.photo for t in templates.templates}
+    assert template_photos.isdisjoint(d.crop.photo for d in templates.distractors)
 
 
 @pytest.mark.parametrize("groups", [TEXTURE_POOR_GROUPS, HELD_OUT_GROUPS])

@@ -98,7 +98,7 @@ class DetectorParams:
 
 ACCURATE = DetectorParams(
     sift=SiftParams(max_side=1600, contrast_threshold=0.015, detection_scale=1.0, root=True),
-    min_inliers=10,
+    min_inliers=8,
 )
 """Accuracy over speed: keypoints found on the doubled frame, as plain SIFT does, then
 described on the frame's own grid like the templates; chance fits have more inliers

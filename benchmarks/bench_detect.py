@@ -5,7 +5,8 @@ and seeds held out of tuning, and on the rendered sample tour.
 
 Tables: (1) precision, recall (all, textured and texture-poor templates), exact counts
 and CPU frames per second of the default detector and the accurate setting, on the
-tuning scenes, the held-out ones and the held-out photographs on fresh seeds apart;
+tuning scenes, the held-out ones, the held-out photographs on fresh seeds and the
+unseen photo regions (on seeds of their own) apart;
 (2) recall per template and (3) per concept; (4) speed and accuracy for 1, 5, 10, 20
 templates; (5) recall and precision by instance scale, perspective and occlusion,
 held-out scenes; (6) the speed/recall trade-off of other settings, tuning scenes;
@@ -38,6 +39,7 @@ from perception.synthetic.photos import (
     HELD_OUT_GROUPS,
     TEMPLATE_GROUPS,
     TEXTURE_POOR_GROUPS,
+    UNSEEN_GROUPS,
     Crop,
 )
 from perception.synthetic.scenes import (
@@ -95,7 +97,13 @@ FRESH = replace(HELD_OUT, name="fresh", scene_seed=5_000_000, empty_seed=6_000_0
 """The held-out photographs on seeds no choice saw: the held-out scenes above showed
 the false detections the smallest confirmed size removes (docs/design.md §4.2)."""
 
-SPLITS = (TUNING, HELD_OUT, FRESH)
+UNSEEN = Split("unseen", UNSEEN_GROUPS, 7_000_000, 8_000_000, FRAMES)
+"""Regions of photos and a photo (``UNSEEN_GROUPS``) and seeds that no setting and no
+earlier measurement saw: the held-out and fresh scenes were looked at before the
+detector's later settings were chosen, so only these scenes say how it does on new
+objects."""
+
+SPLITS = (TUNING, HELD_OUT, FRESH, UNSEEN)
 
 
 def pin_to_one_core() -> str:
@@ -368,9 +376,19 @@ TRADE_OFFS: tuple[tuple[str, DetectorParams, SiftParams], ...] = (
         DEFAULT_TEMPLATE_PARAMS,
     ),
     (
-        "default, min inliers 7",
-        replace(DetectorParams(), min_inliers=7),
+        "default without single-match poses",
+        replace(DetectorParams(), confirm_singles=0),
         DEFAULT_TEMPLATE_PARAMS,
+    ),
+    (
+        "default, min inliers 8",
+        replace(DetectorParams(), min_inliers=8),
+        DEFAULT_TEMPLATE_PARAMS,
+    ),
+    (
+        "default with plain SIFT descriptors (no RootSIFT)",
+        replace(DetectorParams(), sift=replace(FAST_FRAME_SIFT, root=False)),
+        replace(DEFAULT_TEMPLATE_PARAMS, root=False),
     ),
     ("keypoints at 1/2 size, sigma 1.6", _fast(sigma=1.6), DEFAULT_TEMPLATE_PARAMS),
     ("keypoints at 1/2 size, sigma 1.0", _fast(sigma=1.0), DEFAULT_TEMPLATE_PARAMS),

@@ -6,7 +6,10 @@ service passes the credal classifier) and asked with ``Sighting.query()``. Groun
 inference are costly and a tour repeats the same few sightings, so answers are cached by
 sighting. The cache is part of a map's state: the first answer for a sighting is the one
 the map keeps using even if the source would answer differently later (a new ontology
-version), so snapshots store it (``answers``/``remember``).
+version), so snapshots store it (``answers``/``remember``). Only the filter's steps add to
+that cache: an answer first asked while the map is read (``reading``) is not kept, so
+reading a map never changes what it keeps, and a map read between its steps stays equal
+to one replayed from its log without the reads.
 
 The likelihood of a sighting is its credal point relative to the point of the empty
 sighting, normalised (docs/design.md §5.5): the classifier's answer for a place with
@@ -19,7 +22,8 @@ likelihood is uniform, and it says nothing.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -40,33 +44,59 @@ class LabelPrior:
         self.labels = tuple(labels)
         self._prior_of = prior_of
         self._answers: dict[Sighting, np.ndarray] = {}
+        self._read_answers: dict[Sighting, np.ndarray] = {}
+        self._reading = 0
         self._points: dict[Sighting, np.ndarray] = {}
         self._likelihoods: dict[Sighting, np.ndarray] = {}
+
+    @contextmanager
+    def reading(self) -> Iterator[None]:
+        """Answers first asked inside are the source's but not the map's (module
+        docstring); they are forgotten when the outermost read ends."""
+        self._reading += 1
+        try:
+            yield
+        finally:
+            self._reading -= 1
+            if not self._reading:
+                self._read_answers.clear()
+
+    def knows(self, sighting: Sighting) -> bool:
+        """Whether ``sighting`` has an answer of the map's own (asked by a step)."""
+        return sighting in self._answers
 
     def intervals(self, sighting: Sighting) -> np.ndarray:
         """(K, 2) array of [lower, upper] per label (a label the source does not answer
         is [0, 1])."""
-        if sighting not in self._answers:
-            self._answers[sighting] = label_bounds(self._prior_of(sighting.query()),
-                                                   self.labels)
-        return self._answers[sighting]
+        if sighting in self._answers:
+            return self._answers[sighting]
+        answers = self._read_answers if self._reading else self._answers
+        if sighting not in answers:
+            answers[sighting] = label_bounds(self._prior_of(sighting.query()), self.labels)
+        return answers[sighting]
 
     def point(self, sighting: Sighting) -> np.ndarray:
         """The distribution over labels inside the intervals, conditioned on "one of the
         labels" (``mapping.dirichlet``)."""
-        if sighting not in self._points:
-            lower, upper = conditioned(self.intervals(sighting))
-            self._points[sighting] = interval_point(lower, upper)
-        return self._points[sighting]
+        if sighting in self._points:
+            return self._points[sighting]
+        lower, upper = conditioned(self.intervals(sighting))
+        point = interval_point(lower, upper)
+        if self.knows(sighting):
+            self._points[sighting] = point
+        return point
 
     def likelihood(self, sighting: Sighting) -> np.ndarray:
         """The sighting's label likelihood relative to the empty sighting, normalised to
         sum to one (module docstring); uniform for the empty sighting."""
-        if sighting not in self._likelihoods:
-            ratio = (np.maximum(self.point(sighting), 1e-12)
-                     / np.maximum(self.point(EMPTY), 1e-12))
-            self._likelihoods[sighting] = ratio / ratio.sum()
-        return self._likelihoods[sighting]
+        if sighting in self._likelihoods:
+            return self._likelihoods[sighting]
+        ratio = (np.maximum(self.point(sighting), 1e-12)
+                 / np.maximum(self.point(EMPTY), 1e-12))
+        likelihood = ratio / ratio.sum()
+        if self.knows(sighting) and self.knows(EMPTY):
+            self._likelihoods[sighting] = likelihood
+        return likelihood
 
     def answers(self) -> dict[Sighting, np.ndarray]:
         """Every cached answer: sighting -> (K, 2) bounds."""

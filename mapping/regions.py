@@ -308,10 +308,13 @@ class Regions:
     def label_distribution(self, region: int) -> np.ndarray:
         """P(label | region): the evidence model's reading of its stops, with the
         language's pseudo-counts folded in (``dirichlet``)."""
-        if region not in self._distributions:
-            dirichlet = self.dirichlet(region)
-            self._distributions[region] = dirichlet / dirichlet.sum()
-        return self._distributions[region]
+        if region in self._distributions:
+            return self._distributions[region]
+        dirichlet = self.dirichlet(region)
+        distribution = dirichlet / dirichlet.sum()
+        if self.prior.knows(self.sighting(region)):  # not an answer asked by a read
+            self._distributions[region] = distribution
+        return distribution
 
     def dirichlet(self, region: int) -> np.ndarray:
         """The region's Dirichlet: its credal part plus the language's pseudo-counts."""

@@ -279,11 +279,14 @@ class TopologicalMap:
         if kept is not None and kept.contents is contents and kept.summary.nodes == nodes \
                 and _same_language(kept.language, language):
             return kept.summary
-        summary = RegionSummary(region, nodes, dict(contents.largest),
-                                self._named(regions.label_distribution(region)),
-                                regions.sighting(region).query(),
-                                self._named(regions.credal(region)), contents.informative)
-        self._summaries[region] = _KeptSummary(summary, contents, language)
+        sighting = regions.sighting(region)
+        with self._filter.label_prior.reading():  # a read adds nothing to the map's state
+            summary = RegionSummary(region, nodes, dict(contents.largest),
+                                    self._named(regions.label_distribution(region)),
+                                    sighting.query(), self._named(regions.credal(region)),
+                                    contents.informative)
+        if self._filter.label_prior.knows(sighting):
+            self._summaries[region] = _KeptSummary(summary, contents, language)
         return summary
 
     def summary(self) -> MapSummary:
@@ -302,7 +305,9 @@ class TopologicalMap:
     def dirichlet(self, region_id: int) -> dict[str, float]:
         """The region's Dirichlet parameters: its credal part plus its language part
         (``mapping.regions.Regions.dirichlet``); ``label_distribution`` is its mean."""
-        return self._named(self._filter.regions.dirichlet(self.region(region_id).id))
+        region = self.region(region_id).id
+        with self._filter.label_prior.reading():
+            return self._named(self._filter.regions.dirichlet(region))
 
     def pose_label_distribution(self, pose_index: int) -> dict[str, float]:
         return self.region_of_pose(pose_index).label_distribution

@@ -192,3 +192,20 @@ def test_the_maps_json_has_every_field_of_its_region_summaries(halfway) -> None:
     partial, _ = halfway
     regions = json.loads(json.dumps(partial.to_json()["regions"]))
     assert regions == json.loads(json.dumps([asdict(r) for r in partial.regions()]))
+
+
+
+def test_reading_a_map_changes_nothing_it_keeps() -> None:
+    """A step can leave a region it changed unread (on this tour, at stop 30); reading
+    it then, as the service does after every step, must not add the source's answer to
+    the map's own, or the map would differ from its replay once the source answers
+    differently (test above)."""
+    tour = simulate_tour(0, SMALL)
+    topological_map = TopologicalMap(tour.labels, table_prior, seed=2, settings=FAST)
+    for frame in tour.frames[:31]:
+        topological_map.observe_frame(frame)
+        before = topological_map.snapshot()
+        topological_map.to_json()
+        for region in topological_map.regions():
+            topological_map.dirichlet(region.id)
+        assert topological_map.snapshot() == before, frame.index

@@ -82,6 +82,15 @@ class RegionChange:
     gone: bool
 
 
+@dataclass(frozen=True, eq=False)
+class _ReadContents:
+    """What ``Regions._reading`` read of a region's ``contents``."""
+
+    contents: Contents
+    sighting: Sighting
+    credal: np.ndarray
+
+
 class Regions:
     """The regions of one map (module docstring)."""
 
@@ -116,6 +125,9 @@ class Regions:
         self._seen: dict[str, int] = {}
         self._language: dict[int, np.ndarray] = {}
         self._distributions: dict[int, np.ndarray] = {}
+        self._read: dict[int, _ReadContents] = {}
+        """Per region: its sighting and credal part, for the contents they were read from
+        (``_reading``)."""
 
     # -- input -------------------------------------------------------------------------
     def observe(self, evidence: StopEvidence, odometry: Sequence[float],
@@ -204,6 +216,7 @@ class Regions:
         if not members:
             self._members.pop(region, None)
             self._contents.pop(region, None)
+            self._read.pop(region, None)
             return
         self._members[region] = members
         contents = self._fixed_contents.get(region, Contents(self.labels))
@@ -287,7 +300,7 @@ class Regions:
     def sighting(self, region: int) -> Sighting:
         """The region's contents as its credal prior classifies them: the robust union,
         doubtful concepts soft (``mapping.evidence.robust_sighting``)."""
-        return robust_sighting(self._contents[region], self.settings.evidence)
+        return self._reading(region).sighting
 
     def label_distribution(self, region: int) -> np.ndarray:
         """P(label | region): the evidence model's reading of its stops, with the
@@ -306,13 +319,29 @@ class Regions:
     def credal(self, region: int) -> np.ndarray:
         """The credal part of the region's Dirichlet: the evidence model's label
         distribution times the strength of its credal prior (the imprecise Dirichlet
-        model's, ``mapping.dirichlet``) plus one per stop that saw something."""
+        model's, ``mapping.dirichlet``) plus one per stop that saw something. Read-only
+        (shared by later calls)."""
+        return self._reading(region).credal
+
+    def _reading(self, region: int) -> _ReadContents:
+        """The region's sighting and credal part, read anew only when its contents
+        changed: both are functions of the contents alone (the prior keeps its first
+        answer per sighting, ``mapping.label_prior``), a step changes the contents of a
+        few regions, and every region's are read after each step (its summary, the
+        language's view of the map)."""
         contents = self._contents[region]
+        kept = self._read.get(region)
+        if kept is not None and kept.contents is contents:
+            return kept
+        sighting = robust_sighting(contents, self.settings.evidence)
         distribution = label_distribution(contents, self.prior, self.settings.evidence)
-        strength = (contents.informative
-                    + credal_strength(self.sighting(region), self.prior)
+        strength = (contents.informative + credal_strength(sighting, self.prior)
                     if contents.informative else DEFAULT_STRENGTH)
-        return strength * distribution
+        credal = strength * distribution
+        credal.flags.writeable = False
+        kept = _ReadContents(contents, sighting, credal)
+        self._read[region] = kept
+        return kept
 
     def where(self, region: int) -> tuple[int, ...]:
         """The regions that now hold the stops of ``region``: itself while it has stops,

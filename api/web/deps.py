@@ -57,9 +57,16 @@ BEARER = HTTPBearer(
 Bearer = Annotated[HTTPAuthorizationCredentials | None, Security(BEARER)]
 
 
-def require_writer(request: Request, _: Bearer = None) -> None:
-    """Dependency of every write: 401 without a token, 403 with a wrong one. Routes
-    check it before reading their body (``api.web.routing.TokenFirstRoute``)."""
+async def require_writer(request: Request, _: Bearer = None) -> None:
+    """Dependency of every write (``check_writer``); a coroutine, so that FastAPI runs it
+    on the event loop rather than sending each write through a worker thread once more
+    for a comparison of two strings."""
+    check_writer(request)
+
+
+def check_writer(request: Request) -> None:
+    """401 without a token, 403 with a wrong one. Routes check it before reading their
+    body (``api.web.routing.TokenFirstRoute``)."""
     if bearer_token(request) is None:
         raise Unauthorized("this request changes data: send 'Authorization: Bearer <token>'")
     if not is_writer(request):

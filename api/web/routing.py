@@ -22,7 +22,7 @@ from starlette.routing import BaseRoute, Match
 from starlette.types import Scope
 
 from api.service.query import MAP_ID_PATTERN
-from api.web.deps import require_writer
+from api.web.deps import check_writer, require_writer
 
 
 class MapIdConvertor(Convertor[str]):
@@ -76,7 +76,7 @@ class TokenFirstRoute(APIRoute):
             return handler
 
         async def token_first(request: Request) -> Response:
-            require_writer(request)
+            check_writer(request)
             return await handler(request)
 
         return token_first

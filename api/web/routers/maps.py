@@ -121,13 +121,18 @@ async def _kept_json(kind: str, map_id: str, request: Request, services: Service
 @router.post("/{map_id:map_id}/observations", status_code=201, response_model=ObservationOut,
              dependencies=[Depends(require_writer)],
              responses={**errors(404), **WRITE_ERRORS, **JSON_BODY_ERRORS})
-def add_observation(map_id: MapId, body: ObservationIn, services: ServicesDep
-                    ) -> ObservationOut:
-    """Add one stop of the robot. It is committed to the store before this answers."""
-    services.classifier.check_budget(evidence_of(body), "this observation's objects")
-    accepted = services.maps.observe(map_id, payload_of(body), image=None)
-    return ObservationOut(map=map_id, pose=accepted.pose, observations=accepted.observations,
-                          region=accepted.region)
+async def add_observation(map_id: MapId, body: ObservationIn, services: ServicesDep
+                          ) -> ObservationOut:
+    """Add one stop of the robot. It is committed to the store before this answers.
+    (A coroutine that applies the stop in a worker thread: the answer is then checked
+    on the event loop, not in a second trip through the thread pool.)"""
+    def observe() -> ObservationOut:
+        services.classifier.check_budget(evidence_of(body), "this observation's objects")
+        accepted = services.maps.observe(map_id, payload_of(body), image=None)
+        return ObservationOut(map=map_id, pose=accepted.pose,
+                              observations=accepted.observations, region=accepted.region)
+
+    return await run_in_threadpool(observe)
 
 
 @router.post("/{map_id:map_id}/observations/image", status_code=201, response_model=ObservationOut,

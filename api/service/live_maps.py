@@ -243,10 +243,13 @@ class MapRegistry:
             version = self._knowledge.current.version
             if payload.get("label_text"):
                 live.said().check(payload["label_text"])
-            # Unknown labels are refused here, before the log or the map is touched.
-            self._classifier.classify(
-                {k: v for k, v in payload["objects"].items() if v > 0}, version
-            )
+            # Unknown labels (and objects over the grounding budget) are refused here,
+            # before the log or the map is touched: a check of the names and a bound, not
+            # a classification, which the map makes only for a sighting new to it (after
+            # a restart a classification is compiled anew, 5-10 ms for each object set).
+            self._classifier.check_budget(
+                {k: v for k, v in payload["objects"].items() if v > 0},
+                "this observation's objects")
             # Apply, then commit (a short transaction, so the store is not held while the
             # particles update). If either fails the live map is dropped, to be rebuilt
             # from the log, which holds exactly the observations that were answered 201.

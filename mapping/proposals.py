@@ -15,19 +15,22 @@ posterior of "node n is the place of j" given the poses and the labels: agreeing
 another kind is tried less. The similarity is the one the closure is judged by, not a
 second, unrelated score.
 
-The proposal is the defensive mixture ``(1 - β) S + β T`` (β = ``semantic_weight``; β = 0
-is the baseline without semantic proposals). Each candidate keeps at least (1 - β) of its
-spatial probability whatever the labels say, so misleading labels (a missed cabinet, a
-look-alike room) cannot take the budget from the spatially likely closure, and the
-semantic part moves the rest only among candidates the poses allow.
+The semantic part comes beside the spatial one, never in its place: a particle draws
+its ``proposals`` from S exactly as the spatial-only filter does, then up to
+``semantic_proposals`` more from T at places none of its spatial draws is at
+(``semantic_extras``; ``mapping.filter`` judges them after the spatial ones, with a
+generator of their own). T only covers the candidates whose kernel is at least
+``PLAUSIBLE`` of the largest: the labels choose among the places the poses allow, so
+a same-label look-alike far along a corridor is not proposed. Misleading labels (a
+missed cabinet, a look-alike room) can thus waste an extra validation but never take
+the spatially likely closure's draw.
 
 Why not a semantic part of its own: proposing a region by label similarity alone, anywhere
-on the map, and a node inside it by the kernel, spends β of the
-budget far from the robot, mostly on small regions (a lone room stop takes a whole
-region's share), where all a validator can return is perceptual aliasing. On the states
-of the ``hard`` benchmark tours (0-5) the chance that a step's proposals include a revisit
-the data confirms was 0.54 with spatial proposals alone, 0.47 with that semantic part and
-is 0.57 with this mixture.
+on the map, and a node inside it by the kernel, spends the semantic budget far from the
+robot, mostly on small regions (a lone room stop takes a whole region's share), where all
+a validator can return is perceptual aliasing. Why not a mixture (1 - β) S + β T: it
+takes β of the draws from the spatial proposal, and on long corridors that cost the true
+topology the spatial proposals kept (docs/design.md §6.3).
 
 The filter's weights do not use these probabilities: a pair that is not proposed is the
 hypothesis "no loop here", whose likelihood ratio is 1, and a proposed pair's closure is
@@ -57,6 +60,10 @@ from mapping.geometry import GAMMA, expected_spatial_kernel, relative_positions
 from mapping.particle import MapState
 from mapping.regions import Regions
 from ontology.errors import InternalError
+
+PLAUSIBLE = 0.5
+"""The semantic part proposes only candidates whose spatial kernel is at least this share
+of the largest: the labels choose among the places the poses allow, never far ones."""
 
 
 def spatial_kernel(
@@ -124,23 +131,43 @@ def _predictive_ratio(same: np.ndarray, other: float) -> np.ndarray:
     return np.maximum(same, 1e-12) / max(other, 1e-12)
 
 
-def proposal_distribution(
-    state: MapState,
-    new_node: int,
-    semantic: SemanticRatios,
-    candidates: np.ndarray,
-    standard_normals: np.ndarray,
-    semantic_weight: float,
+def spatial_distribution(
+    state: MapState, new_node: int, candidates: np.ndarray, standard_normals: np.ndarray,
 ) -> np.ndarray:
-    """Probability of proposing each candidate, ``(1 - β) S + β T`` (module docstring);
-    it sums to one."""
+    """S: the probability of proposing each candidate from the poses alone (module
+    docstring); it sums to one."""
     kernel = spatial_kernel(state, new_node, candidates, standard_normals)
-    spatial = kernel / kernel.sum()
-    if semantic_weight == 0.0:
-        return spatial
-    reweighted = kernel * semantic.of_node[candidates]
-    semantic_part = reweighted / reweighted.sum()
-    return (1.0 - semantic_weight) * spatial + semantic_weight * semantic_part
+    return kernel / kernel.sum()
+
+
+def semantic_distribution(
+    state: MapState, new_node: int, semantic: SemanticRatios, candidates: np.ndarray,
+    standard_normals: np.ndarray,
+) -> np.ndarray:
+    """T: the spatial kernel reweighted by the semantic ratios (module docstring); it
+    sums to one."""
+    kernel = spatial_kernel(state, new_node, candidates, standard_normals)
+    reweighted = np.where(kernel >= PLAUSIBLE * kernel.max(),
+                          kernel * semantic.of_node[candidates], 0.0)
+    return reweighted / reweighted.sum()
+
+
+def semantic_extras(proposal: Proposal, drawn: np.ndarray, places: np.ndarray,
+                    rng: np.random.Generator, count: int) -> np.ndarray:
+    """Up to ``count`` candidates drawn from the semantic ``proposal`` whose places
+    (``places``, per candidate) none of the spatial draws ``drawn`` is at, in the order
+    drawn: what the semantic part adds to the spatial proposals, never in their place."""
+    if count == 0:
+        return np.zeros(0, dtype=np.int64)
+    taken = set(places[drawn].tolist())
+    found: list[int] = []
+    for j in proposal.draw(rng, min(count + len(drawn), proposal.support)).tolist():
+        if places[j] not in taken:
+            found.append(j)
+            taken.add(int(places[j]))
+            if len(found) == count:
+                break
+    return np.array(found, dtype=np.int64)
 
 
 class Proposal:

@@ -37,8 +37,8 @@ from mapping.solver import PoseSolver
 from ontology.errors import InputError
 
 FORMAT = "credalmap.topological-map"
-VERSION = 4
-READABLE_VERSIONS = (4,)
+VERSION = 5
+READABLE_VERSIONS = (5,)
 
 
 class SnapshotError(MappingError, InputError):

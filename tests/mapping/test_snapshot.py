@@ -18,13 +18,13 @@ from mapping.topological_map import TopologicalMap
 
 SMALL = SimulationSettings(width=12.0, height=6.0, rooms=("Office", "Classroom", "Room"))
 FAST = FilterSettings(particles=6)
-SPLIT = 30
-SEED = 5  # resamples (twice) before SPLIT
+SPLIT = 24
+SEED = 1  # resamples before SPLIT, where some particles share a state and some not
 
 
 @pytest.fixture(scope="module")
 def tour():
-    tour = simulate_tour(5, SMALL)
+    tour = simulate_tour(1, SMALL)
     # images of both kinds travel in the snapshot
     frames = tuple(replace(f, image=f"frame{f.index}.png" if f.index % 2 else bytes([f.index]))
                    for f in tour.frames)

@@ -359,7 +359,8 @@ class Regions:
         credal = strength * distribution
         credal.flags.writeable = False
         kept = _ReadContents(contents, sighting, credal)
-        self._read[region] = kept
+        if self.prior.knows(sighting):  # not from an answer only a read asked for
+            self._read[region] = kept
         return kept
 
     def where(self, region: int) -> tuple[int, ...]:

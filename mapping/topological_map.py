@@ -279,8 +279,8 @@ class TopologicalMap:
         if kept is not None and kept.contents is contents and kept.summary.nodes == nodes \
                 and _same_language(kept.language, language):
             return kept.summary
-        sighting = regions.sighting(region)
         with self._filter.label_prior.reading():  # a read adds nothing to the map's state
+            sighting = regions.sighting(region)
             summary = RegionSummary(region, nodes, dict(contents.largest),
                                     self._named(regions.label_distribution(region)),
                                     sighting.query(), self._named(regions.credal(region)),

@@ -215,18 +215,16 @@ class MapRegistry:
 
     def warm_up(self) -> None:
         """Replay every map now (a background thread at start-up), so the first query after
-        a restart does not pay for it; the map written last first (``Store.
-        map_ids_by_last_write``), so that a request for it does not replay it beside
-        another map's replay."""
-        for map_id in self._store.map_ids_by_last_write():
+        a restart does not pay for it."""
+        for record in self._store.list_maps():
             try:
-                self.get(map_id)
+                self.get(record.id)
             except NotFound:
                 continue  # deleted meanwhile
             except Conflict:
                 continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
-                log.exception("map %r: replay failed", map_id)
+                log.exception("map %r: replay failed", record.id)
         settle_heap(generation=2)
 
     # -- observations --------------------------------------------------------------------

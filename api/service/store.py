@@ -354,17 +354,6 @@ class Store:
             rows = db.execute(f"SELECT {self._MAP_COLUMNS} FROM maps m ORDER BY m.id")
             return [self._map_record(r) for r in rows.fetchall()]
 
-    def map_ids_by_last_write(self) -> list[str]:
-        """Every map's id, the one whose newest observation was written last first (maps
-        with none after them, the newest first): a restarted service warms its maps in
-        this order, as the robot that wrote last is the likeliest to ask first."""
-        with self._read() as db:
-            rows = db.execute(
-                "SELECT m.id, (SELECT o.rowid FROM observations o WHERE o.map_id = m.id "
-                "ORDER BY o.seq DESC LIMIT 1) AS last FROM maps m "
-                "ORDER BY last IS NULL, last DESC, m.rowid DESC").fetchall()
-        return [r["id"] for r in rows]
-
     @staticmethod
     def _map_record(row: sqlite3.Row) -> MapRecord:
         return MapRecord(

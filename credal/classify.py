@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from typing import Generic, TypeVar
 
 from credal.grounding import (
     EvidenceClass,
@@ -110,6 +111,34 @@ class Classification:
         return out
 
 
+K = TypeVar("K")
+V = TypeVar("V")
+
+
+class _Recent(Generic[K, V]):
+    """The ``size`` most recently used values by key, shared by threads: a missing value
+    is computed outside the lock (two threads may both compute it; they get equal
+    values), so one slow computation does not hold up the others' hits."""
+
+    def __init__(self, size: int, lock: threading.Lock) -> None:
+        self._size = size
+        self._lock = lock
+        self._items: OrderedDict[K, V] = OrderedDict()
+
+    def get(self, key: K, compute: Callable[[], V]) -> V:
+        with self._lock:
+            value = self._items.get(key)
+            if value is not None:
+                self._items.move_to_end(key)
+                return value
+        value = compute()
+        with self._lock:
+            self._items[key] = value
+            while len(self._items) > self._size:
+                self._items.popitem(last=False)
+        return value
+
+
 class Classifier:
     """Classification of places for one ontology under one set of grounding options."""
 
@@ -120,15 +149,16 @@ class Classifier:
         remembered: int = 256,
     ) -> None:
         self.grounder = Grounder(ontology, options)
-        self._remembered = remembered
         self._lock = threading.Lock()  # the service classifies from several threads
-        self._recent: OrderedDict[
+        self._recent: _Recent[
             tuple[str, float | None, tuple[EvidenceClass, ...]], Classification
-        ] = OrderedDict()
+        ] = _Recent(remembered, self._lock)
         self._engines: dict[tuple[object, ...], L2U] = {}  # per shape of the classes
         self._solved: dict[tuple[object, ...], tuple[float, float]] = {}  # exact parts
-        self._base_results: OrderedDict[tuple[EvidenceClass, ...], Result] = OrderedDict()
-        self._extensions: OrderedDict[tuple[object, ...], Extension] = OrderedDict()
+        self._base_results: _Recent[tuple[EvidenceClass, ...], Result] = _Recent(
+            remembered, self._lock)
+        self._extensions: _Recent[tuple[object, ...], Extension] = _Recent(
+            EXTENSIONS_KEPT, self._lock)
 
     def classify(
         self, objects: Objects, engine: str = "l2u", seconds: float | None = None
@@ -139,17 +169,8 @@ class Classifier:
             raise InferenceError(
                 f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
         classes = self.grounder.classes(objects)
-        key = (engine, seconds, classes)
-        with self._lock:
-            result = self._recent.get(key)
-            if result is not None:
-                self._recent.move_to_end(key)
-        if result is None:
-            result = self._compute(classes, engine, seconds)
-            with self._lock:
-                self._recent[key] = result
-                while len(self._recent) > self._remembered:
-                    self._recent.popitem(last=False)
+        result = self._recent.get((engine, seconds, classes),
+                                  lambda: self._compute(classes, engine, seconds))
         return replace(result, intervals=dict(result.intervals), sources=dict(result.sources),
                        l2u=dict(result.l2u))
 
@@ -264,35 +285,17 @@ class Classifier:
     def _base_result(self, classes: tuple[EvidenceClass, ...]) -> Result:
         """L2U's bounds of every node of the place's query base for these classes (kept
         for the most recent classes: a region is asked about again and again)."""
-        base = self.grounder.query_base(classes)
-        with self._lock:
-            result = self._base_results.get(classes)
-            if result is not None:
-                self._base_results.move_to_end(classes)
-        if result is None:
-            grounding = base.template.instantiate(classes)
-            result = self._l2u(classes, grounding.network, "query base").query(
+        def compute() -> Result:
+            grounding = self.grounder.query_base(classes).template.instantiate(classes)
+            return self._l2u(classes, grounding.network, "query base").query(
                 grounding.evidence)
-            with self._lock:
-                self._base_results[classes] = result
-                while len(self._base_results) > self._remembered:
-                    self._base_results.popitem(last=False)
-        return result
+
+        return self._base_results.get(classes, compute)
 
     def _extension(self, classes: tuple[EvidenceClass, ...], concept: Concept) -> Extension:
         """What ``concept`` adds to the query base of this shape (kept for recent ones)."""
-        key = (tuple(c.shape for c in classes), concept)
-        with self._lock:
-            extension = self._extensions.get(key)
-            if extension is not None:
-                self._extensions.move_to_end(key)
-                return extension
-        extension = self.grounder.extension(classes, concept)
-        with self._lock:
-            self._extensions[key] = extension
-            while len(self._extensions) > EXTENSIONS_KEPT:
-                self._extensions.popitem(last=False)
-        return extension
+        return self._extensions.get((tuple(c.shape for c in classes), concept),
+                                    lambda: self.grounder.extension(classes, concept))
 
     def _l2u(self, classes: tuple[EvidenceClass, ...], network: CredalNetwork,
              kind: str = "template") -> L2U:

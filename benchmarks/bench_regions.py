@@ -40,7 +40,7 @@ changed: the first run that printed them is the one docs/benchmarks.md reports."
 PARTICLES = 20
 SAMPLE = "sample tour"
 REVISITS_MATCHED = 1.0
-FILTER_SEEDS = (0, 1, 2)
+FILTER_SEEDS = (0, 1, 2, 3, 4)
 """The full filter against the baseline is run with these filter seeds, both, and
 averaged: one seed's chance closures would decide a comparison of a few tours."""
 
@@ -53,6 +53,7 @@ class Run:
     stops: int
     score: RegionScore
     failures: Counter[str]
+    filter_seed: int = 0
 
 
 def credal_prior() -> tuple[tuple[str, ...], PriorSource]:
@@ -116,20 +117,22 @@ def tours(matched: bool) -> list[tuple[str, int, Callable[[], Tour]]]:
 
 def run_all(matched: bool, semantic: bool, labels: Sequence[str], prior_of: PriorSource,
             dump: Path | None, seed: int = 0) -> list[Run]:
+    """Every tour of a table mapped with filter seed ``seed``."""
     jobs = tours(matched)
     runs = []
     variant = (("" if semantic else "baseline-") + ("matched" if matched else "recorded")
                + (f"-seed{seed}" if seed else ""))
     progress = tqdm(jobs, file=sys.stderr, leave=False, unit="tour", desc=variant)
-    for family, seed, make in progress:
-        progress.set_postfix_str(f"{family} seed {seed}")
+    for family, tour_seed, make in progress:
+        progress.set_postfix_str(f"{family} seed {tour_seed}")
         tour = make()
         topological_map = mapped(tour, labels, prior_of, semantic, seed)
         rows = stop_rows(topological_map, tour)
         if dump is not None:
-            write_rows(dump / f"{family.replace(' ', '_')}-{seed}-{variant}.csv", rows, labels)
-        runs.append(Run(family, seed, group_of(family, seed), len(tour.frames),
-                        score_regions(topological_map, tour.frames), failures(rows)))
+            write_rows(dump / f"{family.replace(' ', '_')}-{tour_seed}-{variant}.csv", rows,
+                       labels)
+        runs.append(Run(family, tour_seed, group_of(family, tour_seed), len(tour.frames),
+                        score_regions(topological_map, tour.frames), failures(rows), seed))
     progress.close()
     return runs
 
@@ -180,18 +183,24 @@ def print_table(runs: Sequence[Run]) -> None:
 
 
 def print_against_baseline(full: Sequence[Run], baseline: Sequence[Run]) -> None:
-    widths = (17, 22, 6, 6, 6, 6, 6, 6, 6, 6)
-    print(_line(("family", "seeds", "mass", "base", "reach", "base", "pairR", "base",
-                 "label", "base"), widths))
+    """Means over the filter seeds; ``spread``: the lowest and highest of one filter
+    seed's mean (the run-to-run spread a comparison has to beat)."""
+    widths = (17, 22, 6, 6, 11, 11, 6, 6, 6, 6, 6, 6)
+    print(_line(("family", "seeds", "mass", "base", "spread", "base", "reach", "base",
+                 "pairR", "base", "label", "base"), widths))
     for family in FAMILIES:
         for group in GROUPS:
             pair = [[r for r in runs if r.family == family and r.group == group]
                     for runs in (full, baseline)]
             if not pair[0]:
                 continue
-            cells = [family, group]
-            for measure in ("mass_on_true_topology", "mass_on_reachable_topology", "recall",
-                            "label_accuracy"):
+            cells = [family, group, *(f"{_measure(runs, 'mass_on_true_topology'):.3f}"
+                                      for runs in pair)]
+            for runs in pair:
+                per_seed = [_measure([r for r in runs if r.filter_seed == seed],
+                                     "mass_on_true_topology") for seed in FILTER_SEEDS]
+                cells.append(f"{min(per_seed):.2f}-{max(per_seed):.2f}")
+            for measure in ("mass_on_reachable_topology", "recall", "label_accuracy"):
                 for runs in pair:
                     cells.append(f"{_measure(runs, measure):.3f}")
             print(_line(cells, widths))

@@ -185,9 +185,9 @@ def print_table(runs: Sequence[Run]) -> None:
 def print_against_baseline(full: Sequence[Run], baseline: Sequence[Run]) -> None:
     """Means over the filter seeds; ``spread``: the lowest and highest of one filter
     seed's mean (the run-to-run spread a comparison has to beat)."""
-    widths = (17, 22, 6, 6, 11, 11, 6, 6, 6, 6, 6, 6)
+    widths = (17, 22, 6, 6, 11, 11, 6, 6, 6, 6, 5, 5, 6, 6)
     print(_line(("family", "seeds", "mass", "base", "spread", "base", "reach", "base",
-                 "pairR", "base", "label", "base"), widths))
+                 "pairR", "base", "false", "base", "label", "base"), widths))
     for family in FAMILIES:
         for group in GROUPS:
             pair = [[r for r in runs if r.family == family and r.group == group]
@@ -200,10 +200,16 @@ def print_against_baseline(full: Sequence[Run], baseline: Sequence[Run]) -> None
                 per_seed = [_measure([r for r in runs if r.filter_seed == seed],
                                      "mass_on_true_topology") for seed in FILTER_SEEDS]
                 cells.append(f"{min(per_seed):.2f}-{max(per_seed):.2f}")
-            for measure in ("mass_on_reachable_topology", "recall", "label_accuracy"):
+            for measure in ("mass_on_reachable_topology", "recall", "false", "label_accuracy"):
                 for runs in pair:
-                    cells.append(f"{_measure(runs, measure):.3f}")
+                    cells.append(str(_false_pairs(runs)) if measure == "false"
+                                 else f"{_measure(runs, measure):.3f}")
             print(_line(cells, widths))
+
+
+def _false_pairs(runs: Sequence[Run]) -> int:
+    """Pairs of stops joined at different places, summed over the runs."""
+    return sum(r.score.pairs.joined - r.score.pairs.correct for r in runs)
 
 
 def _measure(runs: Sequence[Run], measure: str) -> float:
@@ -220,8 +226,7 @@ def print_failures(runs: Sequence[Run]) -> None:
     stops = {f: sum(r.stops for r in runs if r.family == f) for f in families}
     wrong = {f: sum(sum(s.by_label[k][1] - s.by_label[k][0] for k in s.by_label)
                     for s in (r.score for r in runs if r.family == f)) for f in families}
-    false_merges = {f: sum(r.score.pairs.joined - r.score.pairs.correct
-                           for r in runs if r.family == f) for f in families}
+    false_merges = {f: _false_pairs([r for r in runs if r.family == f]) for f in families}
     print(_line(("stops", *(str(stops[f]) for f in families)), widths))
     print(_line(("labelled wrong", *(str(wrong[f]) for f in families)), widths))
     for cause in FAILURES:
@@ -246,8 +251,8 @@ def main(dump: Path | None = None) -> None:
     matched = run_all(True, True, labels, prior_of, dump)
     print_table(matched)
     print("-- every revisit measured: the full filter against the spatial-only baseline "
-          f"(semantic_proposals 0), filter seeds {FILTER_SEEDS}; pairR pooled, the others "
-          "means", flush=True)
+          f"(semantic_proposals 0), filter seeds {FILTER_SEEDS}; pairR pooled, false "
+          "summed, the others means", flush=True)
     full = [*matched, *(run for seed in FILTER_SEEDS[1:]
                         for run in run_all(True, True, labels, prior_of, dump, seed))]
     baseline = [run for seed in FILTER_SEEDS

@@ -36,8 +36,8 @@ def relative_positions(
 
     ``poses_j`` is (m, 3) of (x, y, theta), ``covariances_j`` (m, 3, 3). Dropping the
     cross term overstates the relative uncertainty (poses along one trajectory are
-    positively correlated); for proposals that only errs towards trying more
-    candidates, which the measurement gate then sorts out. The first two rows of
+    positively correlated) and flattens the kernel as drift grows; what that costs and
+    why the cross term is not used: docs/design.md §6.3. The first two rows of
     J = [-Ad(z^{-1}), I] give the position block: with z = (R, t), z^{-1} has rotation
     R^T and translation t' = -R^T t, and Ad(z^{-1})[:2] = [R^T | (t'_y, -t'_x)].
     """

@@ -8,8 +8,9 @@ concept expression each time. Then ingestion against the map itself: observation
 second over HTTP beside the same map's in-process step rate, in alternating chunks of the
 same stops, on the sample map and on a map of ``BIG_NODES`` nodes; that map back after a
 restart (from its snapshot), and a warm ``GET`` of it. ``--new-queries`` runs the
-region queries alone, with the server's CPU per query. The cases and why:
-docs/benchmarks.md, "api".
+region queries alone, with the server's CPU per query; ``--restart`` the restart of the
+map of ``BIG_NODES`` nodes alone (built over HTTP on a fresh server, restarted
+``--restarts`` times). The cases and why: docs/benchmarks.md, "api".
 """
 
 from __future__ import annotations
@@ -396,14 +397,19 @@ def restart(server: Server, map_id: str) -> Restart:
     return Restart(listening - start, answered - listening, warm, map_cpu)
 
 
-def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, str]:
-    """Build the big map over HTTP, restart the server, compare ingestion on it; also
-    the seconds the build took and the restart's log lines."""
+def build_big_map(server: Server) -> float:
+    """Create the map of ``BIG_NODES`` nodes and post them; the seconds it took."""
     if server.client.post("/maps", json={"id": BIG_MAP}, headers=server.auth()
                           ).status_code != 201:
         raise RuntimeError(f"map {BIG_MAP!r} could not be created")
     stops = (lap_stop(j) for j in itertools.count())
-    built = post_all(server, BIG_MAP, stops, BIG_NODES)
+    return post_all(server, BIG_MAP, stops, BIG_NODES)
+
+
+def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, str]:
+    """Build the big map over HTTP, restart the server, compare ingestion on it; also
+    the seconds the build took and the restart's log lines."""
+    built = build_big_map(server)
     log_before = len(server.log)
     restarted = restart(server, BIG_MAP)
     restart_log = server.log[log_before:]
@@ -484,6 +490,10 @@ def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: R
               f"the server {1e3 * ingestion.server_cpu / ingestion.stops:.1f} ms, the map's "
               f"step {1e3 * ingestion.map_cpu / ingestion.stops:.1f} ms")
     print_new_queries_target(fresh)
+    print_restart_target(big)
+
+
+def print_restart_target(big: Restart) -> None:
     print(f"  {BIG_NODES}-observation map after a restart: the process answered /health "
           f"in {big.process_seconds:.1f} s, the map {big.map_seconds:.2f} s later "
           f"(<= {TARGET_RESTART_S:.0f}): {verdict(big.map_seconds <= TARGET_RESTART_S)}; "
@@ -491,6 +501,32 @@ def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: R
     warm = statistics.median(big.warm_ms)
     print(f"  warm GET /maps/{BIG_MAP}: median {warm:.1f} ms, max {max(big.warm_ms):.1f} ms "
           f"(<= {TARGET_WARM_GET_MS:.0f}): {verdict(max(big.warm_ms) <= TARGET_WARM_GET_MS)}")
+
+
+def print_restart_log(restart_log: str) -> None:
+    replay_lines = [ln for ln in restart_log.splitlines() if "snapshot" in ln or "replay" in ln]
+    if replay_lines:
+        print("the restart's log said:", *replay_lines, sep="\n  ")
+
+
+def restart_only(restarts: int) -> None:
+    """The map of ``BIG_NODES`` nodes built over HTTP on a fresh server, then restarted
+    ``restarts`` times, each from the same stored state."""
+    with tempfile.TemporaryDirectory(prefix="credalmap-bench-") as name:
+        server = Server(Path(name) / "data", sample=True).start()
+        try:
+            built = build_big_map(server)
+            print(f"built in {built:.0f} s ({BIG_NODES / built:.1f} observations/s on "
+                  "average)", flush=True)
+            for n in range(1, restarts + 1):
+                log_before = len(server.log)
+                big = restart(server, BIG_MAP)
+                print(f"restart {n} of {restarts}, load average "
+                      f"{os.getloadavg()[0]:.2f}:", flush=True)
+                print_restart_log(server.log[log_before:])
+                print_restart_target(big)
+        finally:
+            server.close()
 
 
 def new_queries_only(run: Callable[..., list[Result]]) -> None:
@@ -518,6 +554,10 @@ def main(argv: Sequence[str] = ()) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--new-queries", action="store_true",
                         help="only the region queries with a new concept each time")
+    parser.add_argument("--restart", action="store_true",
+                        help=f"only the restart of a {BIG_NODES}-observation map")
+    parser.add_argument("--restarts", type=int, default=3,
+                        help="how many restarts --restart times (default 3)")
     args = parser.parse_args(argv)
     generator = "wrk" if shutil.which("wrk") else "python (httpx asyncio)"
     run = run_wrk if generator == "wrk" else run_python
@@ -526,6 +566,9 @@ def main(argv: Sequence[str] = ()) -> None:
           flush=True)
     if args.new_queries:
         new_queries_only(run)
+        return
+    if args.restart:
+        restart_only(args.restarts)
         return
     with tempfile.TemporaryDirectory(prefix="credalmap-bench-") as name:
         tmp = Path(name)
@@ -542,9 +585,7 @@ def main(argv: Sequence[str] = ()) -> None:
         finally:
             server.close()
     print(f"built in {built:.0f} s ({BIG_NODES / built:.1f} observations/s on average)")
-    replay_lines = [ln for ln in restart_log.splitlines() if "snapshot" in ln or "replay" in ln]
-    if replay_lines:
-        print("the restart's log said:", *replay_lines, sep="\n  ")
+    print_restart_log(restart_log)
     print_targets(results, ingestions, big)
 
 

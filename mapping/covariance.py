@@ -105,6 +105,32 @@ class CovarianceColumns:
 
         return cls(node_count, solve)
 
+    @classmethod
+    def rebuilt(cls, factors: Sequence[tuple[tuple[int, ...], np.ndarray]]
+                ) -> CovarianceColumns:
+        """The columns of a state whose updates made ``factors`` (a prior on node 0, then
+        one factor per update: odometry to a new node, or a loop closure), built as the
+        updates built them: factorised at the same update, with the same links since,
+        so each column is the one the updates' columns give (a snapshot's restore,
+        ``mapping.snapshot``). Only a closure since that factorisation asks for columns."""
+        nodes, last, nodes_at_last, depth = 1, 0, 1, 0
+        for i, (keys, _) in enumerate(factors[1:], 1):
+            if keys[-1] == nodes:  # odometry to a new node (as ``PoseGaussian.after``)
+                nodes += 1
+                if depth + 1 >= MAX_COLUMN_UPDATES:
+                    last, nodes_at_last, depth = i, nodes, 0
+                    continue
+            depth += 1
+        columns = cls.factorised(factors[:last + 1], nodes_at_last)
+        for keys, jacobian in factors[last + 1:]:
+            a, b = keys
+            if b == columns.node_count:
+                _, transition, noise = odometry_link(jacobian)
+                columns = columns.after_new_node(a, b, transition, noise)
+            else:
+                columns = columns.after_closure(*closure_link(columns, a, b, jacobian))
+        return columns
+
     def column(self, node: int) -> np.ndarray:
         """(3 * node_count, 3): the covariance of every pose with ``node``'s (cached)."""
         cached = self._columns.get(node)
@@ -192,10 +218,7 @@ class ClosureUpdate:
                  rhs: np.ndarray, delta_ab: np.ndarray) -> None:
         """``columns`` and ``delta_ab`` (δ of a and b, stacked) describe the state before;
         ``jacobian`` is (3, 6), the blocks of a and b."""
-        self._gain = (columns.column_for_update(a) @ jacobian[:, :POSE_DIM].T
-                      + columns.column_for_update(b) @ jacobian[:, POSE_DIM:].T)  # K, (3n, 3)
-        rows = np.r_[rows_of(a), rows_of(b)]
-        self._inverse = np.linalg.inv(jacobian @ self._gain[rows] + np.eye(POSE_DIM))  # W
+        self._gain, self._inverse = closure_link(columns, a, b, jacobian)  # K, W
         self._correction = self._inverse @ (rhs - jacobian @ delta_ab)
         self.columns = columns.after_closure(self._gain, self._inverse)
 
@@ -218,6 +241,24 @@ class ClosureUpdate:
     def node_delta(self, node: int, before: np.ndarray) -> np.ndarray:
         """``node``'s δ after the factor, from the one before."""
         return before + self._gain[rows_of(node)] @ self._correction
+
+
+def odometry_link(jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A new node y's odometry factor on (x, y), whitened Jacobian [H_x, H_y]: H_y⁻¹,
+    the transition F = -H_y⁻¹ H_x and the noise covariance Q = H_y⁻¹ H_y⁻ᵀ."""
+    on_x, on_y = jacobian[:, :POSE_DIM], jacobian[:, POSE_DIM:]
+    on_y_inverse = np.linalg.inv(on_y)
+    return on_y_inverse, -on_y_inverse @ on_x, on_y_inverse @ on_y_inverse.T
+
+
+def closure_link(columns: CovarianceColumns, a: int, b: int, jacobian: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """A loop closure's gain K = Σ[:, ab] Hᵀ ((3n, 3)) and W = (H Σ_ab Hᵀ + I)⁻¹, from
+    the columns before it (``ClosureUpdate``)."""
+    gain = (columns.column_for_update(a) @ jacobian[:, :POSE_DIM].T
+            + columns.column_for_update(b) @ jacobian[:, POSE_DIM:].T)
+    rows = np.r_[rows_of(a), rows_of(b)]
+    return gain, np.linalg.inv(jacobian @ gain[rows] + np.eye(POSE_DIM))
 
 
 def rows_of(node: int) -> slice:

@@ -18,6 +18,7 @@ from mapping.covariance import (
     POSE_DIM,
     ClosureUpdate,
     CovarianceColumns,
+    odometry_link,
     rows_of,
 )
 from mapping.geometry import retract
@@ -57,6 +58,22 @@ class PoseGaussian:
     def empty(cls) -> PoseGaussian:
         return cls(np.zeros((0, POSE_DIM)), CovarianceColumns(0, _no_column), (),
                    np.zeros((0, POSE_DIM)), np.zeros((0, POSE_DIM, POSE_DIM)))
+
+    @classmethod
+    def restored(cls, point: np.ndarray, delta: np.ndarray, marginals: np.ndarray,
+                 factors: tuple[LinearFactor, ...]) -> PoseGaussian:
+        """The Gaussian ``before_closures`` gave these values (a snapshot's,
+        ``mapping.snapshot``), its covariance columns rebuilt from its factors."""
+        return cls(point, CovarianceColumns.rebuilt(factors), factors, delta, marginals)
+
+    def before_closures(self) -> PoseGaussian:
+        """The Gaussian this one's trailing loop closures were added to (itself when it
+        was not made by a closure): one whose δ and marginals are arrays, not formulas
+        over a parent's, so a snapshot stores them and re-adds the closures."""
+        gaussian = self
+        while gaussian._closure is not None:
+            gaussian = gaussian._closure[0]
+        return gaussian
 
     @property
     def node_count(self) -> int:
@@ -157,10 +174,7 @@ class PoseGaussian:
         assert y is not None and update.initial is not None
         point = np.vstack([self.point, update.initial])
         jacobian, rhs = self._linearised(update, point)
-        on_x, on_y = jacobian[:, :POSE_DIM], jacobian[:, POSE_DIM:]
-        on_y_inverse = np.linalg.inv(on_y)
-        transition = -on_y_inverse @ on_x
-        noise = on_y_inverse @ on_y_inverse.T
+        on_y_inverse, transition, noise = odometry_link(jacobian)
         delta = np.vstack([self.delta, transition @ self.delta[x] + on_y_inverse @ rhs])
         marginal = transition @ self.marginals[x] @ transition.T + noise
         factors = (*self.factors, ((x, y), jacobian))

@@ -18,27 +18,30 @@ docs/design.md §6.13.
 from __future__ import annotations
 
 import base64
+import hashlib
 import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, fields, is_dataclass
 from typing import Any
 
+import gtsam
 import numpy as np
 
 from mapping.errors import MappingError
 from mapping.filter import FilterSettings
 from mapping.frame import Frame
 from mapping.frame_json import frame_from_record, frame_to_record
+from mapping.gaussian import PoseGaussian, read_only
 from mapping.language_anchoring import AnchoredEvidence
 from mapping.particle import MapState, Particle, PoseUpdate
 from mapping.sighting import Instance, Sighting
-from mapping.solver import PoseSolver
+from mapping.solver import PoseSolver, isam_after, isam_parameters
 from ontology.errors import InputError
 
 FORMAT = "credalmap.topological-map"
-VERSION = 5
-READABLE_VERSIONS = (5,)
+VERSION = 6
+READABLE_VERSIONS = (6,)
 
 
 class SnapshotError(MappingError, InputError):
@@ -120,9 +123,10 @@ def _sighting_json(sighting: Sighting) -> list[list[Any]]:
 def _state_json(state: MapState) -> dict[str, Any]:
     """A map state: its loop closures and its pose updates a column each, the poses
     flattened (three numbers per update; an update without an initial estimate has
-    zeros there and ``has_initial`` 0)."""
+    zeros there and ``has_initial`` 0), and its Gaussian (``_gaussian_json``)."""
     updates = state.pose_updates
     return {
+        "gaussian": _gaussian_json(state.solver),
         "loop_closures": [list(edge) for edge in state.loop_closures],
         "first": [u.first for u in updates],
         "second": [u.second for u in updates],
@@ -131,6 +135,24 @@ def _state_json(state: MapState) -> dict[str, Any]:
         "has_initial": [int(u.initial is not None) for u in updates],
         "initial": [v for u in updates for v in (u.initial or (0.0, 0.0, 0.0))],
     }
+
+
+_GAUSSIAN_ARRAYS = ("point", "delta", "marginals", "jacobians")
+
+
+def _gaussian_json(solver: PoseSolver) -> dict[str, Any]:
+    """The state's Gaussian before its trailing loop closures (``before_closures``): its
+    point, δ, marginals and factors' Jacobians, each as little-endian float64 bytes in
+    base64 (bit for bit, and a tenth of the time decimal text takes), with their
+    SHA-256, and the solver's synced count. Restoring from it skips re-running the
+    updates through the Gaussian, which is most of a restore (docs/design.md §6.13)."""
+    gaussian = solver.gaussian.before_closures()
+    arrays = (gaussian.point, gaussian.delta, gaussian.marginals,
+              np.concatenate([jacobian.ravel() for _, jacobian in gaussian.factors]))
+    raw = [np.ascontiguousarray(a, dtype="<f8").tobytes() for a in arrays]
+    return {**{name: base64.b64encode(data).decode("ascii")
+               for name, data in zip(_GAUSSIAN_ARRAYS, raw, strict=True)},
+            "sha256": hashlib.sha256(b"".join(raw)).hexdigest(), "synced": solver.synced}
 
 
 # -- reading ---------------------------------------------------------------------------
@@ -168,13 +190,16 @@ def loads(data: bytes) -> FilterState:
         for i, item in enumerate(document["prior"]):
             field = f"prior[{i}]"
             prior[_sighting(item["objects"])] = _floats(item["bounds"], (len(labels), 2))
-        chains = []
+        chains, gaussians = [], []
         for i, item in enumerate(document["states"]):
             field = f"states[{i}]"
             chains.append(_chain(item, len(frames)))
+            field = f"states[{i}].gaussian"
+            gaussians.append(_stored_gaussian(item["gaussian"], chains[-1][0]))
         field = "states"
-        states = [MapState(solver, closures) for (_, _, closures), solver
-                  in zip(chains, _solvers([(u, k) for u, k, _ in chains]), strict=True)]
+        states = [_state(updates, closures, stored, isam) for (updates, _, closures), stored, isam
+                  in zip(chains, gaussians, _isams([(u, k) for u, k, _ in chains]),
+                         strict=True)]
         for i, map_state in enumerate(states):
             if map_state.node_count != len(frames):
                 raise SnapshotError(f"snapshot field states[{i}]: the updates make "
@@ -268,6 +293,19 @@ def _particle(item: dict[str, Any], states: Sequence[MapState]) -> Particle:
     return Particle(states[index], log_weight)
 
 
+def _state(updates: tuple[PoseUpdate, ...], closures: list[tuple[int, int]],
+           stored: tuple[PoseGaussian, int], isam: tuple[gtsam.ISAM2, int]) -> MapState:
+    """A state from its stored Gaussian, its trailing closures re-added as ``after``
+    adds them, and its replayed iSAM2 (which must hold as many updates as it did)."""
+    gaussian, synced = stored
+    if isam[1] != synced:
+        raise SnapshotError(f"the updates sync iSAM2 up to update {isam[1]}, the "
+                            f"snapshot says {synced}")
+    for update in updates[len(gaussian.factors):]:
+        gaussian = gaussian.after(update)
+    return MapState(PoseSolver(updates, gaussian, isam[0], synced), closures)
+
+
 Chain = tuple[tuple[PoseUpdate, ...], np.ndarray, list[tuple[int, int]]]
 """A state's pose updates, the same as one row of numbers each (to compare chains
 fast), and its loop closures."""
@@ -296,11 +334,13 @@ def _chain(item: dict[str, Any], node_count: int) -> Chain:
     return updates, rows, closures
 
 
-def _solvers(chains: Sequence[tuple[tuple[PoseUpdate, ...], np.ndarray]]) -> list[PoseSolver]:
-    """Each chain's solver, as ``PoseSolver.replayed`` makes it, with the updates that
-    chains share at their start replayed once: a chain starts from the solver of the
-    earlier chain with which it shares the longest prefix, at the end of that prefix.
-    (Solvers are immutable, so one serves every chain that goes on from it.)"""
+def _isams(chains: Sequence[tuple[tuple[PoseUpdate, ...], np.ndarray]]
+           ) -> list[tuple[gtsam.ISAM2, int]]:
+    """Each chain's iSAM2 and synced count, as ``PoseSolver.after`` leaves them (the
+    same batches, so the same iSAM2 bit for bit), with the updates that chains share at
+    their start replayed once: a chain starts from the iSAM2 of the earlier chain with
+    which it shares the longest prefix, at the end of that prefix. (An iSAM2 is never
+    changed once made, so one serves every chain that goes on from it.)"""
     starts: list[tuple[int, int]] = []  # per chain: (earlier chain or -1, prefix length)
     for i, (_, rows) in enumerate(chains):
         best = (-1, 0)
@@ -309,23 +349,54 @@ def _solvers(chains: Sequence[tuple[tuple[PoseUpdate, ...], np.ndarray]]) -> lis
             if shared > best[1]:  # ties go to the earliest chain, which replayed them
                 best = (j, shared)
         starts.append(best)
-    kept: dict[tuple[int, int], PoseSolver | None] = {start: None for start in starts
-                                                       if start[0] >= 0}
-    solvers = []
+    kept: dict[tuple[int, int], tuple[gtsam.ISAM2, int] | None] = {
+        start: None for start in starts if start[0] >= 0}
+    isams = []
     for i, ((updates, _), (j, shared)) in enumerate(zip(chains, starts, strict=True)):
         # Chain j replayed its updates from starts[j][1] on, and shared exceeds that: were
         # the prefix no longer than it, chain j's own earlier chain would share it too,
         # and, earlier, would have been chosen.
-        solver = PoseSolver.empty() if j < 0 else kept[(j, shared)]
-        assert solver is not None, "a chain starts from an earlier one's solver"
+        isam = (gtsam.ISAM2(isam_parameters()), 0) if j < 0 else kept[(j, shared)]
+        assert isam is not None, "a chain starts from an earlier one's iSAM2"
         for k in range(shared, len(updates)):
             if (i, k) in kept:
-                kept[(i, k)] = solver
-            solver = solver.after(updates[k])
+                kept[(i, k)] = isam
+            isam = isam_after(*isam, updates, k)
         if (i, len(updates)) in kept:
-            kept[(i, len(updates))] = solver
-        solvers.append(solver)
-    return solvers
+            kept[(i, len(updates))] = isam
+        isams.append(isam)
+    return isams
+
+
+def _stored_gaussian(item: dict[str, Any], updates: tuple[PoseUpdate, ...]
+                     ) -> tuple[PoseGaussian, int]:
+    """The Gaussian ``_gaussian_json`` stored for a state made by ``updates``, and the
+    state's synced count. Its arrays must have the shapes the updates give and the
+    SHA-256 stored with them: a damaged array is refused, not restored."""
+    new_nodes = [u.new_node for u in updates if u.new_node is not None]
+    if not updates or updates[0].second is not None or new_nodes != list(range(len(new_nodes))):
+        raise SnapshotError("the updates must start with a prior and add nodes 0, 1, 2, ...")
+    last_new = max(k for k, u in enumerate(updates) if u.new_node is not None)
+    nodes = len(new_nodes)
+    raw = [base64.b64decode(item[name], validate=True) for name in _GAUSSIAN_ARRAYS]
+    if hashlib.sha256(b"".join(raw)).hexdigest() != item["sha256"]:
+        raise SnapshotError("its arrays do not have the SHA-256 stored with them")
+    point, delta, marginals, jacobians = (np.frombuffer(data, dtype="<f8") for data in raw)
+    factor_sizes = [3 * 3] + [3 * 6] * last_new
+    if not np.all(np.isfinite(np.concatenate([point, delta, marginals, jacobians]))) or (
+            len(point), len(delta), len(marginals), len(jacobians)) != (
+            3 * nodes, 3 * nodes, 9 * nodes, sum(factor_sizes)):
+        raise SnapshotError(f"its arrays must be finite, for {nodes} nodes and "
+                            f"{last_new + 1} factors")
+    ends = np.cumsum(factor_sizes)
+    factors = tuple(((u.first,) if u.second is None else (u.first, u.second),
+                     read_only(jacobians[end - size:end].reshape(3, -1)))
+                    for u, size, end in zip(updates, factor_sizes, ends, strict=False))
+    synced = item["synced"]
+    if not isinstance(synced, int) or not 0 <= synced <= len(updates):
+        raise SnapshotError(f"synced {synced!r} is not one of 0..{len(updates)}")
+    return PoseGaussian.restored(point.reshape(nodes, 3), delta.reshape(nodes, 3),
+                                 marginals.reshape(nodes, 3, 3), factors), synced
 
 
 def _common_prefix(a: np.ndarray, b: np.ndarray) -> int:

@@ -9,7 +9,7 @@ for bit from its update list. Why, and what a refused sync does: docs/design.md 
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import gtsam
@@ -58,18 +58,44 @@ class PoseSolver:
         multiple of ``SYNC_EVERY``."""
         updates = (*self.updates, update)
         gaussian = self.gaussian.after(update)
-        node = update.new_node
-        if node is None or node % SYNC_EVERY != 0:
+        if not is_sync(update):
             return PoseSolver(updates, gaussian, self.isam, self.synced)
-        isam = gtsam.ISAM2(self.isam)
-        graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
-        for pending in updates[self.synced:]:
-            graph.add(pending.factor())
-            if pending.new_node is not None:
-                assert pending.initial is not None
-                values.insert(pending.new_node, pose2(pending.initial))
-        try:
-            isam.update(graph, values)
-        except RuntimeError:  # gtsam's ill-posed system (e.g. a 10 km jump in odometry)
+        isam = synced_copy(self.isam, updates[self.synced:])
+        if isam is None:
             return PoseSolver(updates, gaussian, self.isam, self.synced)
         return PoseSolver(updates, gaussian.synced(isam), isam, len(updates))
+
+
+def is_sync(update: PoseUpdate) -> bool:
+    """Whether the update adds a node whose index is a multiple of ``SYNC_EVERY``."""
+    node = update.new_node
+    return node is not None and node % SYNC_EVERY == 0
+
+
+def synced_copy(isam: gtsam.ISAM2, pending: Sequence[PoseUpdate]) -> gtsam.ISAM2 | None:
+    """A copy of ``isam`` given the ``pending`` updates in one batch (their factors and
+    their new nodes' initial estimates); None when gtsam refuses the system (ill-posed,
+    e.g. a 10 km jump in odometry)."""
+    copy = gtsam.ISAM2(isam)
+    graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
+    for update in pending:
+        graph.add(update.factor())
+        if update.new_node is not None:
+            assert update.initial is not None
+            values.insert(update.new_node, pose2(update.initial))
+    try:
+        copy.update(graph, values)
+    except RuntimeError:  # gtsam's only exception type
+        return None
+    return copy
+
+
+def isam_after(isam: gtsam.ISAM2, synced: int, updates: Sequence[PoseUpdate], index: int
+               ) -> tuple[gtsam.ISAM2, int]:
+    """The iSAM2 and its synced count once ``updates[index]`` follows, given those that
+    hold the first ``synced`` of ``updates``: what ``PoseSolver.after`` does to them, for
+    a solver whose Gaussian is restored, not replayed (``mapping.snapshot``)."""
+    if not is_sync(updates[index]):
+        return isam, synced
+    copy = synced_copy(isam, updates[synced:index + 1])
+    return (isam, synced) if copy is None else (copy, index + 1)

@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
+import base64
+import hashlib
 import json
 from dataclasses import asdict, replace
 
+import gtsam
 import numpy as np
 import pytest
 
+from mapping.covariance import MAX_COLUMN_UPDATES
 from mapping.filter import FilterSettings
 from mapping.language import LabelEvidence
+from mapping.particle import MapState, distinct_states
 from mapping.simulator import SimulationSettings, simulate_tour
-from mapping.snapshot import VERSION, SnapshotError, _chain, _solvers, _state_json
+from mapping.snapshot import VERSION, SnapshotError, _chain, _isams, _state_json
 from mapping.solver import PoseSolver
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
@@ -84,6 +89,16 @@ def _tampered(data: bytes, change) -> bytes:
     return json.dumps(document).encode()
 
 
+def _rehashed(gaussian: dict, name: str, change) -> None:
+    """The stored Gaussian with one array changed and its SHA-256 made to match: a
+    snapshot written wrongly rather than damaged."""
+    raw = {key: base64.b64decode(gaussian[key]) for key in ("point", "delta", "marginals",
+                                                           "jacobians")}
+    raw[name] = change(np.frombuffer(raw[name], dtype="<f8")).astype("<f8").tobytes()
+    gaussian.update({key: base64.b64encode(data).decode() for key, data in raw.items()})
+    gaussian["sha256"] = hashlib.sha256(b"".join(raw.values())).hexdigest()
+
+
 @pytest.mark.parametrize(("change", "message"), [
     (lambda d: d.update(version=VERSION + 1), "version"),
     (lambda d: d.update(format="something else"), "format"),
@@ -100,6 +115,15 @@ def _tampered(data: bytes, change) -> bytes:
     (lambda d: d["regions"].update(stack=[99]), "stacks name regions that hold no stop"),
     (lambda d: d["regions"].update(closures=[[5, [[9, 0.5]]]]), "stop 5: closures"),
     (lambda d: d["regions"]["region"].append(0), "regions for"),
+    (lambda d: d["states"][0]["gaussian"].update(sha256="0" * 64), "SHA-256"),
+    (lambda d: d["states"][0]["gaussian"].update(delta=d["states"][0]["gaussian"]["point"]),
+     "SHA-256"),
+    (lambda d: _rehashed(d["states"][0]["gaussian"], "marginals", lambda a: a[:-9]),
+     "for 24 nodes"),
+    (lambda d: _rehashed(d["states"][0]["gaussian"], "point", lambda a: a * np.nan),
+     "finite"),
+    (lambda d: d["states"][0]["gaussian"].update(synced=10_000), "synced"),
+    (lambda d: d["states"][0]["gaussian"].update(synced=0), "sync iSAM2 up to update"),
 ])
 def test_corrupt_or_foreign_snapshots_are_refused(tour, halfway, change, message) -> None:
     data = _tampered(halfway[0].snapshot(), change)
@@ -171,19 +195,20 @@ def test_snapshots_of_earlier_versions_are_refused(tour, halfway) -> None:
 
 def test_chains_that_share_prefixes_replay_as_each_alone(halfway) -> None:
     """A chain equal to an earlier one, a prefix of one, and one that goes on from a
-    prefix: each solver as ``PoseSolver.replayed`` makes it from its chain alone."""
+    prefix: each iSAM2 as ``PoseSolver.replayed`` makes it from its chain alone."""
     state = halfway[0].particles[0].state
     full = _chain(_state_json(state), state.node_count)
     updates = full[0]
     chains = [updates[:30], updates, updates[:30], updates[:12], updates]
     rows = [full[1][: len(chain)] for chain in chains]
-    solvers = _solvers(list(zip(chains, rows, strict=True)))
-    for chain, solver in zip(chains, solvers, strict=True):
+    isams = _isams(list(zip(chains, rows, strict=True)))
+    for chain, (isam, synced) in zip(chains, isams, strict=True):
         alone = PoseSolver.replayed(chain)
-        assert solver.updates == chain
-        assert np.array_equal(solver.gaussian.poses(), alone.gaussian.poses())
-        assert np.array_equal(solver.gaussian.marginals, alone.gaussian.marginals)
-    assert solvers[1] is solvers[4]  # an equal chain is not replayed again
+        assert synced == alone.synced
+        assert np.array_equal(isam.getDelta().vector(), alone.isam.getDelta().vector())
+        assert np.array_equal(gtsam.utilities.extractPose2(isam.getLinearizationPoint()),
+                              gtsam.utilities.extractPose2(alone.isam.getLinearizationPoint()))
+    assert isams[1] is isams[4]  # an equal chain is not replayed again
 
 
 def test_the_maps_json_has_every_field_of_its_region_summaries(halfway) -> None:
@@ -209,3 +234,46 @@ def test_reading_a_map_changes_nothing_it_keeps() -> None:
         for region in topological_map.regions():
             topological_map.dirichlet(region.id)
         assert topological_map.snapshot() == before, frame.index
+
+
+LAPPED = SimulationSettings(laps=5)
+LAPPED_SEED = 4
+
+
+@pytest.mark.slow
+def test_restores_at_points_of_a_lapped_tour_go_on_as_the_full_replay() -> None:
+    """A tour of five laps, loop closures on every lap: snapshots taken at points spread
+    over it (states whose covariance columns were factorised again and again, with loop
+    closures among the links since, iSAM2 synced up to different updates) restore to
+    maps that, fed the rest of the tour, end bit for bit where the full replay ends."""
+    tour = simulate_tour(LAPPED_SEED, LAPPED)
+    full = TopologicalMap(tour.labels, table_prior, seed=LAPPED_SEED, settings=FAST)
+    count = len(tour.frames)
+    points = {count // 2, 2 * count // 3, 5 * count // 6, count - 3}
+    snapshots = {}
+    for frame in tour.frames:
+        full.observe_frame(frame)
+        if full.node_count in points:
+            snapshots[full.node_count] = full.snapshot()
+    end = full.snapshot()
+    linked_closures = 0
+    for point, data in sorted(snapshots.items()):
+        restored = TopologicalMap.restore(data, tour.labels, table_prior)
+        for state in distinct_states(restored.particles):
+            assert len(state.pose_updates) > 2 * MAX_COLUMN_UPDATES
+            linked_closures += _closures_since_factorisation(state)
+        for frame in tour.frames[point:]:
+            restored.observe_frame(frame)
+        assert restored.snapshot() == end, f"restored at {point} of {count} frames"
+    assert linked_closures > 0
+    assert len(full.loop_closures()) >= 6
+
+
+def _closures_since_factorisation(state: MapState) -> int:
+    """The loop closures between a state's covariance columns (before its trailing
+    closures) and their factorisation: the links ``CovarianceColumns.rebuilt`` re-makes
+    by column walks."""
+    gaussian = state.gaussian.before_closures()
+    made = len(gaussian.factors)
+    linked = state.pose_updates[made - gaussian.columns.depth:made]
+    return sum(update.new_node is None for update in linked)

@@ -214,11 +214,11 @@ class MapRegistry:
         return live
 
     def warm_up(self) -> None:
-        """Replay every map now (a background thread at start-up), so the first query after
-        a restart does not pay for it."""
+        """Replay every map now (a background thread at start-up) and classify its
+        regions, so the first query after a restart does not pay for it."""
         for record in self._store.list_maps():
             try:
-                self.get(record.id)
+                self._classify_regions(self.get(record.id))
             except NotFound:
                 continue  # deleted meanwhile
             except Conflict:
@@ -226,6 +226,18 @@ class MapRegistry:
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
         settle_heap(generation=2)
+
+    def _classify_regions(self, live: LiveMap) -> None:
+        """Classify the objects of the map's published regions under the ontology in
+        force, as its first read does (``GET /maps/{id}``, ``/regions``): after a restart
+        each object set is classified anew, the first loading the inference kernels, and
+        doing it here, before the next map's replay, keeps that replay from running beside
+        the read. A region over the grounding budget is left to the read to refuse."""
+        for summary in live.view().regions:
+            try:
+                self._classifier.label_intervals(summary.evidence)
+            except BadRequest:
+                continue
 
     # -- observations --------------------------------------------------------------------
     def observe(self, map_id: str, payload: dict[str, Any], image: bytes | None) -> Accepted:

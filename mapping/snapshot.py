@@ -36,7 +36,7 @@ from mapping.gaussian import PoseGaussian, read_only
 from mapping.language_anchoring import AnchoredEvidence
 from mapping.particle import MapState, Particle, PoseUpdate
 from mapping.sighting import Instance, Sighting
-from mapping.solver import PoseSolver, isam_after, isam_parameters
+from mapping.solver import PoseSolver, is_sync, isam_after, isam_parameters, sync
 from ontology.errors import InputError
 
 FORMAT = "credalmap.topological-map"
@@ -339,8 +339,7 @@ def _isams(chains: Sequence[tuple[tuple[PoseUpdate, ...], np.ndarray]]
     """Each chain's iSAM2 and synced count, as ``PoseSolver.after`` leaves them (the
     same batches, so the same iSAM2 bit for bit), with the updates that chains share at
     their start replayed once: a chain starts from the iSAM2 of the earlier chain with
-    which it shares the longest prefix, at the end of that prefix. (An iSAM2 is never
-    changed once made, so one serves every chain that goes on from it.)"""
+    which it shares the longest prefix, at the end of that prefix."""
     starts: list[tuple[int, int]] = []  # per chain: (earlier chain or -1, prefix length)
     for i, (_, rows) in enumerate(chains):
         best = (-1, 0)
@@ -356,16 +355,40 @@ def _isams(chains: Sequence[tuple[tuple[PoseUpdate, ...], np.ndarray]]
         # Chain j replayed its updates from starts[j][1] on, and shared exceeds that: were
         # the prefix no longer than it, chain j's own earlier chain would share it too,
         # and, earlier, would have been chosen.
-        isam = (gtsam.ISAM2(isam_parameters()), 0) if j < 0 else kept[(j, shared)]
-        assert isam is not None, "a chain starts from an earlier one's iSAM2"
-        for k in range(shared, len(updates)):
-            if (i, k) in kept:
-                kept[(i, k)] = isam
-            isam = isam_after(*isam, updates, k)
-        if (i, len(updates)) in kept:
-            kept[(i, len(updates))] = isam
+        begin = (gtsam.ISAM2(isam_parameters()), 0) if j < 0 else kept[(j, shared)]
+        assert begin is not None, "a chain starts from an earlier one's iSAM2"
+        points = {k for c, k in kept if c == i}
+        try:
+            isam = _replayed_isam(updates, shared, begin, points, kept, i, in_place=True)
+        except RuntimeError:  # a batch gtsam refused, in place: again, a copy per batch
+            isam = _replayed_isam(updates, shared, begin, points, kept, i, in_place=False)
         isams.append(isam)
     return isams
+
+
+def _replayed_isam(updates: tuple[PoseUpdate, ...], start: int,
+                   begin: tuple[gtsam.ISAM2, int], points: set[int],
+                   kept: dict[tuple[int, int], tuple[gtsam.ISAM2, int] | None], chain: int,
+                   in_place: bool) -> tuple[gtsam.ISAM2, int]:
+    """The iSAM2 of ``updates`` from ``begin``, the one after the first ``start``,
+    keeping it at the ``points`` later chains go on from (in ``kept``, never changed
+    after). ``in_place``: one iSAM2 of its own takes every batch (half the time of a
+    copy per batch, and the same iSAM2: tested), RuntimeError if gtsam refuses one;
+    else each batch goes to a copy (``isam_after``), as the live solver's do."""
+    isam, synced = begin
+    if in_place and start < len(updates):
+        isam = gtsam.ISAM2(isam)  # begin is kept, or an earlier chain's
+    for k in range(start, len(updates)):
+        if k in points:
+            kept[(chain, k)] = (gtsam.ISAM2(isam), synced) if in_place else (isam, synced)
+        if not in_place:
+            isam, synced = isam_after(isam, synced, updates, k)
+        elif is_sync(updates[k]):
+            sync(isam, updates[synced:k + 1])
+            synced = k + 1
+    if len(updates) in points:
+        kept[(chain, len(updates))] = (isam, synced)
+    return isam, synced
 
 
 def _stored_gaussian(item: dict[str, Any], updates: tuple[PoseUpdate, ...]

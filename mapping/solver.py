@@ -72,20 +72,27 @@ def is_sync(update: PoseUpdate) -> bool:
     return node is not None and node % SYNC_EVERY == 0
 
 
-def synced_copy(isam: gtsam.ISAM2, pending: Sequence[PoseUpdate]) -> gtsam.ISAM2 | None:
-    """A copy of ``isam`` given the ``pending`` updates in one batch (their factors and
-    their new nodes' initial estimates); None when gtsam refuses the system (ill-posed,
-    e.g. a 10 km jump in odometry)."""
-    copy = gtsam.ISAM2(isam)
+def sync(isam: gtsam.ISAM2, pending: Sequence[PoseUpdate]) -> None:
+    """Give ``isam`` the ``pending`` updates in one batch, in place: their factors and
+    their new nodes' initial estimates. RuntimeError (gtsam's only exception type) when
+    gtsam refuses the system (ill-posed, e.g. a 10 km jump in odometry); ``isam`` may
+    then be half changed."""
     graph, values = gtsam.NonlinearFactorGraph(), gtsam.Values()
     for update in pending:
         graph.add(update.factor())
         if update.new_node is not None:
             assert update.initial is not None
             values.insert(update.new_node, pose2(update.initial))
+    isam.update(graph, values)
+
+
+def synced_copy(isam: gtsam.ISAM2, pending: Sequence[PoseUpdate]) -> gtsam.ISAM2 | None:
+    """A copy of ``isam`` given the ``pending`` updates (``sync``); None when gtsam
+    refuses them."""
+    copy = gtsam.ISAM2(isam)
     try:
-        copy.update(graph, values)
-    except RuntimeError:  # gtsam's only exception type
+        sync(copy, pending)
+    except RuntimeError:
         return None
     return copy
 

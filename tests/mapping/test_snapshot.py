@@ -17,9 +17,10 @@ from mapping.language import LabelEvidence
 from mapping.particle import MapState, distinct_states
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.snapshot import VERSION, SnapshotError, _chain, _isams, _state_json
-from mapping.solver import PoseSolver
+from mapping.solver import SYNC_EVERY, PoseSolver
 from mapping.table_prior import table_prior
 from mapping.topological_map import TopologicalMap
+from mapping.update import PoseUpdate
 
 SMALL = SimulationSettings(width=12.0, height=6.0, rooms=("Office", "Classroom", "Room"))
 FAST = FilterSettings(particles=6)
@@ -208,7 +209,29 @@ def test_chains_that_share_prefixes_replay_as_each_alone(halfway) -> None:
         assert np.array_equal(isam.getDelta().vector(), alone.isam.getDelta().vector())
         assert np.array_equal(gtsam.utilities.extractPose2(isam.getLinearizationPoint()),
                               gtsam.utilities.extractPose2(alone.isam.getLinearizationPoint()))
-    assert isams[1] is isams[4]  # an equal chain is not replayed again
+    assert isams[1][0] is isams[4][0]  # an equal chain is not replayed again
+
+
+def test_a_batch_isam2_refuses_is_skipped_as_the_live_solver_skips_it() -> None:
+    """The in-place replay meets a batch gtsam refuses (a 10 km odometry jump next to
+    millimetre noise) and replays the chain again a copy per batch: the iSAM2 the live
+    solver has, which skipped that batch and every later one (each holds the jump)."""
+    tiny = (1e-3, 1e-3, 1e-4)
+    updates = [PoseUpdate(0, None, (0.0, 0.0, 0.0), tiny, (0.0, 0.0, 0.0)),
+               PoseUpdate(0, 1, (1e4, 1e4, 0.0), (700.0, 700.0, 424.0), (1e4, 1e4, 0.0)),
+               PoseUpdate(1, 2, (-1e4, -1e4, 0.0), (700.0, 700.0, 424.0), (0.0, 0.0, 0.0))]
+    for node in range(3, 3 * SYNC_EVERY + 1):
+        updates.append(PoseUpdate(node - 1, node, (1.0, 0.0, 0.0), (0.05, 0.05, 0.02),
+                                  (node - 2.0, 0.0, 0.0)))
+    live = PoseSolver.replayed(updates)
+    prefix = PoseSolver.replayed(updates[:SYNC_EVERY + 1])
+    assert prefix.synced == 1  # the first batch was refused
+    chains = [tuple(updates[:SYNC_EVERY + 2]), tuple(updates)]
+    rows = [np.arange(len(chain), dtype=float)[:, None] for chain in chains]
+    (_, synced_prefix), (isam, synced) = _isams(list(zip(chains, rows, strict=True)))
+    assert synced_prefix == synced == live.synced == 1
+    assert isam.getFactorsUnsafe().size() == live.isam.getFactorsUnsafe().size() == 1
+    assert np.array_equal(isam.getDelta().vector(), live.isam.getDelta().vector())
 
 
 def test_the_maps_json_has_every_field_of_its_region_summaries(halfway) -> None:

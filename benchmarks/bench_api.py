@@ -406,6 +406,23 @@ def build_big_map(server: Server) -> float:
     return post_all(server, BIG_MAP, stops, BIG_NODES)
 
 
+def wait_until_warm(server: Server, quiet_cpu: float = 0.01, period: float = 0.2,
+                    limit: float = 30.0) -> None:
+    """Return once every map answers (each waits for its replay) and the server's CPU
+    stays under ``quiet_cpu`` seconds per ``period`` (the warm-up's last collection done),
+    or after ``limit`` seconds."""
+    for record in server.client.get("/maps", headers=server.auth()).json():
+        server.client.get(f"/maps/{record['id']}", headers=server.auth()).raise_for_status()
+    deadline = time.monotonic() + limit
+    cpu = process_cpu(server)
+    while time.monotonic() < deadline:
+        time.sleep(period)
+        now = process_cpu(server)
+        if now - cpu < quiet_cpu:
+            return
+        cpu = now
+
+
 def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, str]:
     """Build the big map over HTTP, restart the server, compare ingestion on it; also
     the seconds the build took and the restart's log lines."""
@@ -417,8 +434,9 @@ def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, 
     copy = tmp / "big-copy"
     shutil.copytree(server.data_dir, copy)
     server.start()
-    # Both sides start from the restored map: the server's restore is not an observation's.
-    server.client.get(f"/maps/{BIG_MAP}").raise_for_status()
+    # Both sides start from the restored map: the server's restore is not an observation's,
+    # nor is the warm-up of its other maps, which goes on after the big map answers.
+    wait_until_warm(server)
     services, local = local_map(copy, BIG_MAP)
     try:
         more = [lap_stop(j) for j in range(BIG_NODES, BIG_NODES + INGEST_TIMED)]

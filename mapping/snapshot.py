@@ -3,15 +3,16 @@
 A snapshot is the whole filter state (labels, settings, the generator's state, the
 normal draws, the frames as ``mapping.frame_json`` records, the anchored language
 evidence, the prior cache, the regions' state with their contents' sums as they are,
-the particles' map states, each once however many particles share it, with its closures
-and its update list a column per field, and per particle its weight and state), so that
-restoring it and feeding the later observations gives exactly the state a full replay
-gives. Restoring replays each state's updates into its pose solver (iSAM2 has no
-serialised form), the updates states share at their start once. Anything malformed
-raises ``SnapshotError`` naming the field. Other versions are refused (versions 1 and 2
-hold regions of an earlier region model; version 3 a region's evidence re-added in stop
-order, which differs in its last bits from the live sums): the service then rebuilds the
-map from its log, as it does for any snapshot it cannot use. What is stored and why:
+the particles' map states, each once however many particles share it, with its closures,
+its update list a column per field and its Gaussian as float64 bytes, and per particle
+its weight and state), so that restoring it and feeding the later observations gives
+exactly the state a full replay gives. Restoring rebuilds each state's covariance columns
+from its stored Gaussian and replays only iSAM2's batches (iSAM2 has no serialised form),
+the batches states share at their start once. Anything malformed raises ``SnapshotError``
+naming the field. Other versions are refused (versions 1 and 2 hold regions of an earlier
+region model; version 3 a region's evidence re-added in stop order, which differs in its
+last bits from the live sums; version 5 no Gaussian): the service then rebuilds the map
+from its log, as it does for any snapshot it cannot use. What is stored and why:
 docs/design.md §6.13.
 """
 

@@ -4,7 +4,9 @@ relinearises it every ``SYNC_EVERY`` nodes.
 Between syncs every update is one exact step of ``mapping.gaussian``; at a sync the
 state's iSAM2 is copied and given every update since in one batch, and the Gaussian takes
 its point and solution. A ``PoseSolver`` is immutable, and ``replayed`` rebuilds it bit
-for bit from its update list. Why, and what a refused sync does: docs/design.md §6.10.
+for bit from its update list; a snapshot's restore (``mapping.snapshot``) takes its
+Gaussian as stored and gives iSAM2 the same batches (``sync``, ``isam_after``). Why, and
+what a refused sync does: docs/design.md §6.10, §6.13.
 """
 
 from __future__ import annotations

@@ -9,8 +9,8 @@ second over HTTP beside the same map's in-process step rate, in alternating chun
 same stops, on the sample map and on a map of ``BIG_NODES`` nodes; that map back after a
 restart (from its snapshot), and a warm ``GET`` of it. ``--new-queries`` runs the
 region queries alone, with the server's CPU per query; ``--restart`` the restart of the
-map of ``BIG_NODES`` nodes alone (built over HTTP on a fresh server, restarted
-``--restarts`` times). The cases and why: docs/benchmarks.md, "api".
+map of ``BIG_NODES`` nodes alone (built over HTTP on a fresh server, restarted after
+kill -9 and after SIGTERM, ``--restarts`` times each). The cases and why: docs/benchmarks.md, "api".
 """
 
 from __future__ import annotations
@@ -380,8 +380,13 @@ class Restart:
     restore, and the other maps' warm-up beside it)."""
 
 
-def restart(server: Server, map_id: str) -> Restart:
-    server.stop()
+def restart(server: Server, map_id: str, crash: bool = False) -> Restart:
+    """Stop the server (with ``crash``, kill -9: no shutdown snapshot), start it, time
+    the map's first answer and then warm ones."""
+    if crash:
+        server.kill()
+    else:
+        server.stop()
     start = time.perf_counter()
     server.start()
     listening, cpu = time.perf_counter(), process_cpu(server)
@@ -529,17 +534,20 @@ def print_restart_log(restart_log: str) -> None:
 
 def restart_only(restarts: int) -> None:
     """The map of ``BIG_NODES`` nodes built over HTTP on a fresh server, then restarted
-    ``restarts`` times, each from the same stored state."""
+    ``restarts`` times after a kill -9 (its log's tail after the newest snapshot replayed,
+    from the same stored state each time), then ``restarts`` times after a SIGTERM (whose
+    shutdown snapshots the map at its log's end, so nothing is replayed)."""
     with tempfile.TemporaryDirectory(prefix="credalmap-bench-") as name:
         server = Server(Path(name) / "data", sample=True).start()
         try:
             built = build_big_map(server)
             print(f"built in {built:.0f} s ({BIG_NODES / built:.1f} observations/s on "
                   "average)", flush=True)
-            for n in range(1, restarts + 1):
+            for n, crash in enumerate([True] * restarts + [False] * restarts, 1):
                 log_before = len(server.log)
-                big = restart(server, BIG_MAP)
-                print(f"restart {n} of {restarts}, load average "
+                big = restart(server, BIG_MAP, crash=crash)
+                print(f"restart {n} of {2 * restarts}, after "
+                      f"{'kill -9' if crash else 'SIGTERM'}, load average "
                       f"{os.getloadavg()[0]:.2f}:", flush=True)
                 print_restart_log(server.log[log_before:])
                 print_restart_target(big)
@@ -574,8 +582,9 @@ def main(argv: Sequence[str] = ()) -> None:
                         help="only the region queries with a new concept each time")
     parser.add_argument("--restart", action="store_true",
                         help=f"only the restart of a {BIG_NODES}-observation map")
-    parser.add_argument("--restarts", type=int, default=3,
-                        help="how many restarts --restart times (default 3)")
+    parser.add_argument("--restarts", type=int, default=2,
+                        help="--restart: restarts after kill -9, then as many after SIGTERM "
+                             "(default 2)")
     args = parser.parse_args(argv)
     generator = "wrk" if shutil.which("wrk") else "python (httpx asyncio)"
     run = run_wrk if generator == "wrk" else run_python

@@ -227,6 +227,32 @@ class MapRegistry:
                 log.exception("map %r: replay failed", record.id)
         settle_heap(generation=2)
 
+    def snapshot_behind(self) -> None:
+        """At an orderly shutdown: snapshot each map in memory that took observations
+        since its newest snapshot, so the next start restores it with no log tail to
+        replay. Left as they are: a map being replayed or written to now, a damaged one,
+        and one with something said since its last observation (the snapshot would hold
+        it and the replay, which goes on from the snapshot's observation count, would add
+        it again). A crash leaves the tail, replayed as ever."""
+        with self._lock:
+            maps = list(self._live.values())
+        for live in maps:
+            if not live.lock.acquire(blocking=False):
+                continue
+            try:
+                if live.topological_map is None or live.stranded or \
+                        live.observations <= live.snapshot_at:
+                    continue
+                map_id = live.record.id
+                if any(event.after >= live.observations
+                       for event in self._store.language_events(map_id)):
+                    continue
+                version = self._store.ontology_version_of(map_id, live.observations - 1)
+                if version is not None:
+                    self._put_snapshot(live, version, map_digest(live.ready()))
+            finally:
+                live.lock.release()
+
     def _classify_regions(self, live: LiveMap) -> None:
         """Classify the objects of the map's published regions under the ontology in
         force, as its first read does (``GET /maps/{id}``, ``/regions``): after a restart

@@ -56,6 +56,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             watcher.cancel()
             if not warm_up.done():
                 await asyncio.wait([warm_up], timeout=5.0)
+            services.maps.snapshot_behind()
             services.close()
 
     app = FastAPIOffline(

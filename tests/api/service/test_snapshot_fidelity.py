@@ -119,3 +119,33 @@ def test_the_checkpoint_is_recorded_with_its_snapshot(tmp_path: Path) -> None:
         assert opened.store.checkpoint("m") == (7, digest)  # after observation 7, the 8th
     finally:
         opened.close()
+
+
+def test_an_orderly_shutdown_snapshots_the_maps_behind_their_log(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    """The next start restores such a map with no tail to replay, to the same digest; a
+    map with something said after its last observation is left to the log."""
+    opened = services(tmp_path)
+    for map_id in ("m", "said"):
+        opened.maps.create(map_id, private=False, seed=0)
+        for j in range(40):
+            opened.maps.observe(map_id, payload_of(ObservationIn.model_validate(lap_stop(j))),
+                                None)
+    opened.maps.describe("said", "the kitchen is down the hall")
+    before = map_digest(opened.maps.get("m").ready())
+    assert opened.store.snapshot_points("m") == []  # 40 < checkpoint_every
+    opened.maps.snapshot_behind()
+    assert opened.store.snapshot_points("m") == [40]
+    assert opened.store.snapshot_points("said") == []
+    opened.maps.snapshot_behind()  # nothing new: nothing written
+    opened.close()
+
+    with caplog.at_level(logging.INFO):
+        reopened = services(tmp_path)
+        try:
+            live = reopened.maps.get("m")
+            assert live.snapshot_at == live.observations == 40  # restored, nothing replayed
+            assert map_digest(live.ready()) == before
+        finally:
+            reopened.close()
+    assert "rejected" not in caplog.text

@@ -272,3 +272,29 @@ def test_a_restart_restores_the_snapshot_and_replays_only_what_followed(
     # one: said, and expected)
     for complaint in ("could not be replayed", "instead of question", "was not written"):
         assert complaint not in server.log
+
+
+def test_a_stopped_server_leaves_a_snapshot_at_the_end_of_each_log(server: Server) -> None:
+    """SIGTERM: the shutdown snapshots a map behind its log, and the restart restores it
+    with nothing to replay; kill -9 leaves the tail to the replay."""
+    client = server.client
+    assert client.post("/maps", json={"id": "tail"}, headers=server.auth()).status_code == 201
+    observe_stops(server, "tail", 0, SNAPSHOT_EVERY + 3)
+    before = map_state(server, "tail")
+
+    def snapshot_points() -> list[int]:
+        with sqlite3.connect(server.data_dir / "credalmap.sqlite3") as db:
+            return [n for (n,) in db.execute("SELECT observations FROM snapshots WHERE "
+                                             "map_id = 'tail' ORDER BY observations")]
+
+    server.stop()
+    assert snapshot_points() == [SNAPSHOT_EVERY, SNAPSHOT_EVERY + 3]
+    server.start()
+    assert map_state(server, "tail") == before
+    observe_stops(server, "tail", SNAPSHOT_EVERY + 3, 2)
+    after = map_state(server, "tail")
+    server.kill()
+    assert snapshot_points() == [SNAPSHOT_EVERY, SNAPSHOT_EVERY + 3]
+    server.start()
+    assert map_state(server, "tail") == after
+    assert "rejected" not in server.log

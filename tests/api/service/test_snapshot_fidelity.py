@@ -149,3 +149,42 @@ def test_an_orderly_shutdown_snapshots_the_maps_behind_their_log(
         finally:
             reopened.close()
     assert "rejected" not in caplog.text
+
+
+@pytest.mark.slow
+def test_restored_and_fed_the_same_observations_the_map_is_the_full_replays(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    """The sample tour walked again and again (loop closures on every lap): restored from
+    its snapshot after a crash (the log's tail after it replayed), then fed more stops,
+    the map is bit for bit the one a store without snapshots builds from all of them."""
+    def opened_with(data: Path, every: int) -> Services:
+        return Services.open(Settings(data_dir=data, token="t" * 32, load_sample=False,
+                                      checkpoint_every=every))
+
+    def observe(opened: Services, stops: range) -> None:
+        for j in stops:
+            opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(j))),
+                                None)
+
+    first = opened_with(tmp_path / "snapshots", 40)
+    first.maps.create("m", private=False, seed=0)
+    observe(first, range(100))
+    first.close()  # as a crash leaves it: snapshots at 40 and 80, 20 observations after
+    with caplog.at_level(logging.INFO):
+        restored = opened_with(tmp_path / "snapshots", 40)
+        assert restored.maps.get("m").snapshot_at == 80
+    observe(restored, range(100, STOPS))
+    full = opened_with(tmp_path / "log only", 10**6)
+    full.maps.create("m", private=False, seed=0)
+    observe(full, range(STOPS))
+    try:
+        ours, theirs = restored.maps.get("m").ready(), full.maps.get("m").ready()
+        assert len(theirs.loop_closures()) >= 10
+        assert map_digest(ours) == map_digest(theirs)
+        # Every number of the state the same (floats as their shortest repr); as text the
+        # two differ only where a frame read back from the log lists its objects sorted.
+        assert json.loads(ours.snapshot()) == json.loads(theirs.snapshot())
+    finally:
+        restored.close()
+        full.close()
+    assert "rejected" not in caplog.text

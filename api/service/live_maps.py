@@ -68,7 +68,9 @@ def settle_heap(generation: int = 1) -> None:
     long-lived and large (at 1,000 nodes a full collection walks them for 60 ms of CPU,
     100-300 ms on a busy machine, holding the interpreter lock: readers wait that long),
     and the collector walks them all again each time the heap grew by a quarter. Called
-    once the maps are warm (after a full collection) and after each snapshot; an object
+    once the maps are warm and after each snapshot, with the young generations only (after
+    the replays of a 1,000-node map and another, a full collection found nothing to free
+    and held the interpreter lock for 0.15 s, a read's wait right after a restart); an object
     freed by its reference count is freed as ever, only cycles among the frozen stay
     (the map's states avoid them, ``mapping.particle``) until ``Services.close``
     unfreezes them. Why: docs/design.md §8.10."""
@@ -225,7 +227,7 @@ class MapRegistry:
                 continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
-        settle_heap(generation=2)
+        settle_heap()
 
     def snapshot_behind(self) -> None:
         """At an orderly shutdown: snapshot each map in memory that took observations

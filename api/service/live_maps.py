@@ -217,7 +217,9 @@ class MapRegistry:
 
     def warm_up(self) -> None:
         """Replay every map now (a background thread at start-up) and classify its
-        regions, so the first query after a restart does not pay for it."""
+        regions, so the first query after a restart does not pay for it; the heap is
+        settled after each map, so the collections the next map's replay sets off do not
+        walk the maps warmed before it (while readers of those wait)."""
         for record in self._store.list_maps():
             try:
                 self._classify_regions(self.get(record.id))
@@ -227,7 +229,8 @@ class MapRegistry:
                 continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
-        settle_heap()
+            finally:
+                settle_heap()
 
     def snapshot_behind(self) -> None:
         """At an orderly shutdown: snapshot each map in memory that took observations

@@ -81,18 +81,10 @@ def confirm(
     the frame, starting from ``homography`` (template pixels to frame pixels): the
     aligned correlation and the refined homography, or None when ECC finds no
     alignment (it diverges or the images are flat)."""
-    width, height = template_size
     rows, cols = small.shape
-    to_template = _grid_map(cols, rows, width, height)
-    outline, _ = project(homography, image_corners(width, height))
-    scale = np.sqrt(abs(signed_area(outline)) / (width * height))
-    level, to_level = pyramid.level_for(scale * width / cols)
     mx, my = round(params.margin * cols), round(params.margin * rows)
-    patch_to_level = to_level @ homography @ to_template @ _shift(-mx, -my)
-    patch = cv2.warpPerspective(
-        level, patch_to_level, (cols + 2 * mx, rows + 2 * my),
-        flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_REPLICATE,
-    )
+    patch, patch_to_level, to_level = sample(pyramid, homography, template_size,
+                                             (rows, cols), (mx, my))
     reference: np.ndarray = small.astype(np.float32)
     if params.blur > 0:
         reference = cv2.GaussianBlur(reference, (0, 0), params.blur)
@@ -110,11 +102,38 @@ def confirm(
         )
     except cv2.error:  # OpenCV raises when the iteration diverges or an image is flat
         return None
+    to_template = _grid_map(cols, rows, *template_size)
     refined = (
         np.linalg.inv(to_level) @ patch_to_level @ warp.astype(np.float64)
         @ np.linalg.inv(to_template)
     )
     return float(correlation), refined / refined[2, 2]
+
+
+def sample(
+    pyramid: FramePyramid,
+    homography: np.ndarray,
+    template_size: tuple[int, int],
+    shape: tuple[int, int],
+    margin: tuple[int, int] = (0, 0),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The frame where ``homography`` (template pixels to frame pixels) puts a
+    ``template_size`` (width, height) template, sampled on the grid of its ``shape``
+    (rows, cols) thumbnail grown by ``margin`` (columns, rows) on each side, from the
+    pyramid level nearest that grid's resolution: the float32 patch, the map from
+    patch pixels to level pixels and from frame pixels to level pixels."""
+    width, height = template_size
+    rows, cols = shape
+    mx, my = margin
+    outline, _ = project(homography, image_corners(width, height))
+    scale = np.sqrt(abs(signed_area(outline)) / (width * height))
+    level, to_level = pyramid.level_for(scale * width / cols)
+    patch_to_level = to_level @ homography @ _grid_map(cols, rows, width, height) @ _shift(-mx, -my)
+    patch = cv2.warpPerspective(
+        level, patch_to_level, (cols + 2 * mx, rows + 2 * my),
+        flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP, borderMode=cv2.BORDER_REPLICATE,
+    )
+    return patch, patch_to_level, to_level
 
 
 def _correlation(a: np.ndarray, b: np.ndarray) -> float:

@@ -5,8 +5,9 @@ rival, Hough voting for each template's pose (``perception.hough``), a RANSAC ho
 per pose cluster with a minimum of inliers and a plausible outline
 (``perception.geometry``), one count per object. A texture-poor template, which rarely
 reaches the inliers, also has the poses of a few agreeing matches confirmed by its
-pixels (``perception.confirmation``). The steps, the settings and the confidence:
-docs/design.md §4.2-4.3.
+pixels (``perception.confirmation``); one still not found is searched for by
+correlation (``perception.plain_search``), confirmed the same way. The steps, the
+settings and the confidence: docs/design.md §4.2-4.3.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from perception.matching import (
     fit_homography,
     iterations_to_find,
 )
+from perception.plain_search import PlainTemplate, SearchParams, explained_by
 
 FAST_FRAME_SIFT = SiftParams(
     max_side=1600, contrast_threshold=0.015, sigma=1.2, detection_scale=0.5, root=True
@@ -69,7 +71,10 @@ class DetectorParams:
       smallest instance (frame pixels along the template's longer side) confirmed;
       ``confirm_singles``: poses of single matches proposed per texture-poor template,
       confirmed only at the higher ``confirm_single_correlation`` (one match agrees with
-      nothing: chance poses align to 0.93-0.94 on generated empty scenes).
+      nothing: chance poses align to 0.93-0.94 on generated empty scenes);
+    * ``search``: the correlation search for texture-poor templates that neither
+      keypoints nor confirmation found, and how its aligned poses are accepted
+      (``perception.plain_search``).
     """
 
     sift: SiftParams = FAST_FRAME_SIFT
@@ -94,6 +99,7 @@ class DetectorParams:
     confirm_singles: int = 1
     confirm_single_correlation: float = 0.95
     confirm_min_side: float = 1.5 * THUMBNAIL_SIDE
+    search: SearchParams = field(default_factory=SearchParams)
 
 
 ACCURATE = DetectorParams(
@@ -173,6 +179,11 @@ class Detector:
         self._index = DescriptorIndex(
             np.concatenate([t.features.descriptors for t in templates]), self.params.matching
         )
+        self._plain = {
+            t.path: PlainTemplate(t.thumbnail, (t.features.width, t.features.height),
+                                  self.params.search)
+            for t in templates if t.texture_poor
+        }
 
     @property
     def descriptor_count(self) -> int:
@@ -205,7 +216,10 @@ class Detector:
             found += instances
             if template.texture_poor:
                 poses += self._proposed_poses(template, matches, ratios[mine], instances)
-        found += self._confirmed(gray, poses, found)
+        if poses or self._plain:
+            pyramid = FramePyramid(gray)
+            found += self._confirmed(pyramid, poses, found)
+            found += self._searched(pyramid, found)
         return self._without_duplicates(found)
 
     def _distinctive_matches(
@@ -387,48 +401,32 @@ class Detector:
         return _Pose(template, homography, seeds, matches.frame_points)
 
     def _confirmed(
-        self, gray: np.ndarray, poses: list[_Pose], found: list[Detection]
+        self, pyramid: FramePyramid, poses: list[_Pose], found: list[Detection]
     ) -> list[Detection]:
         """Detections of the proposed poses the template's pixels confirm, at most
         ``confirm_budget`` tried, those of most votes first."""
         params = self.params
-        if not poses:
-            return []
-        pyramid = FramePyramid(gray)
         confirmed: list[Detection] = []
         for pose in sorted(poses, key=lambda p: -p.votes)[: params.confirm_budget]:
-            template = pose.template
-            size = (template.features.width, template.features.height)
-            result = confirm(template.thumbnail, size, pyramid, pose.homography,
-                             params.confirmation)
             needed = (params.confirmation.min_correlation if pose.votes > 1
                       else params.confirm_single_correlation)
-            if result is None or result[0] < needed:
+            aligned = self._aligned(pose.template, pyramid, pose.homography, needed,
+                                    found + confirmed)
+            if aligned is None:
                 continue
-            correlation, homography = result
-            if implausibility(homography, template.corners, params.shape) is not None:
-                continue
-            outline, _ = project(homography, template.corners)
-            if _longer_side(outline, size) < params.confirm_min_side:
-                continue
+            correlation, homography, outline = aligned
             # The alignment must still explain the matches that proposed it: a plain
             # template can otherwise slide onto a plain part of itself or of the frame.
             moved, _ = project(homography, pose.seeds[0])
             reach = params.similarity_tolerance * np.sqrt(abs(signed_area(outline)))
             if np.any(np.linalg.norm(moved - pose.seeds[1], axis=1) > reach):
                 continue
-            if any(
-                d.concept == template.concept
-                and quad_iou(d.corners, outline) >= params.duplicate_iou
-                for d in found + confirmed
-            ):
-                continue
             inside = int(points_in_convex_quad(pose.matched, outline).sum())
             ratio = pose.votes / max(inside, pose.votes)
             confirmed.append(
                 Detection(
-                    concept=template.concept,
-                    template=template.path,
+                    concept=pose.template.concept,
+                    template=pose.template.path,
                     corners=outline,
                     inliers=pose.votes,
                     inlier_ratio=ratio,
@@ -437,6 +435,73 @@ class Detector:
                 )
             )
         return confirmed
+
+    def _searched(self, pyramid: FramePyramid, found: list[Detection]) -> list[Detection]:
+        """Detections of the texture-poor templates not found yet, by correlation
+        search away from the outlines found, aligned and accepted as
+        ``perception.plain_search`` says. No match proposed them: the confidence is
+        that of a single match's pose."""
+        params = self.params
+        searched: list[Detection] = []
+        seen = {d.template for d in found}
+        for template in self.library.templates:
+            plain = self._plain.get(template.path)
+            if plain is None or template.path in seen:
+                continue
+            for homography in plain.poses(pyramid, [d.corners for d in found + searched]):
+                aligned = self._aligned(template, pyramid, homography,
+                                        params.search.min_alignment, found + searched)
+                if aligned is None:
+                    continue
+                _, refined, outline = aligned
+                size = (template.features.width, template.features.height)
+                explanation = explained_by(template.thumbnail, size, pyramid, refined,
+                                           params.search)
+                if not explanation.accepted(params.search):
+                    continue
+                searched.append(
+                    Detection(
+                        concept=template.concept,
+                        template=template.path,
+                        corners=outline,
+                        inliers=0,
+                        inlier_ratio=1.0,
+                        confidence=1.0 / (1.0 + params.half_count),
+                        correlation=explanation.correlation,
+                    )
+                )
+        return searched
+
+    def _aligned(
+        self,
+        template: Template,
+        pyramid: FramePyramid,
+        homography: np.ndarray,
+        needed: float,
+        found: list[Detection],
+    ) -> tuple[float, np.ndarray, np.ndarray] | None:
+        """The template's pixels aligned to the frame from ``homography``: (aligned
+        correlation, refined homography, outline), or None when the correlation is
+        below ``needed``, the outline implausible or smaller than ``confirm_min_side``,
+        or it is an object of ``found`` again."""
+        params = self.params
+        size = (template.features.width, template.features.height)
+        result = confirm(template.thumbnail, size, pyramid, homography, params.confirmation)
+        if result is None or result[0] < needed:
+            return None
+        correlation, refined = result
+        if implausibility(refined, template.corners, params.shape) is not None:
+            return None
+        outline, _ = project(refined, template.corners)
+        if _longer_side(outline, size) < params.confirm_min_side:
+            return None
+        if any(
+            d.concept == template.concept
+            and quad_iou(d.corners, outline) >= params.duplicate_iou
+            for d in found
+        ):
+            return None
+        return correlation, refined, outline
 
     def _without_duplicates(self, detections: list[Detection]) -> list[Detection]:
         """Keep one detection per object: two templates of a concept may both find it."""

@@ -5,8 +5,8 @@ and seeds held out of tuning, and on the rendered sample tour.
 
 Tables: (1) precision, recall (all, textured and texture-poor templates), exact counts
 and CPU frames per second of the default detector and the accurate setting, on the
-tuning scenes, the held-out ones, the held-out photographs on fresh seeds and the
-unseen photo regions (on seeds of their own) apart;
+tuning scenes, the held-out ones, the held-out photographs on fresh seeds, the
+unseen photo regions and the new pictures (each on seeds of their own) apart;
 (2) recall per template and (3) per concept; (4) speed and accuracy for 1, 5, 10, 20
 templates; (5) recall and precision by instance scale, perspective and occlusion,
 held-out scenes; (6) the speed/recall trade-off of other settings, tuning scenes;
@@ -33,10 +33,12 @@ from perception.detector import ACCURATE, FAST_FRAME_SIFT, Detection, Detector, 
 from perception.features import SiftParams
 from perception.geometry import image_corners, signed_area
 from perception.library import DEFAULT_TEMPLATE_PARAMS, TemplateLibrary
+from perception.plain_search import SearchParams
 from perception.synthetic.photos import (
     BACKGROUNDS,
     EXTRA_TEMPLATE_GROUPS,
     HELD_OUT_GROUPS,
+    NEW_PHOTO_GROUPS,
     TEMPLATE_GROUPS,
     TEXTURE_POOR_GROUPS,
     UNSEEN_GROUPS,
@@ -103,7 +105,12 @@ earlier measurement saw: the held-out and fresh scenes were looked at before the
 detector's later settings were chosen, so only these scenes say how it does on new
 objects."""
 
-SPLITS = (TUNING, HELD_OUT, FRESH, UNSEEN)
+NEW_PHOTOS = Split("new photos", NEW_PHOTO_GROUPS, 9_000_000, 10_000_000, FRAMES)
+"""Pictures (``NEW_PHOTO_GROUPS``) and seeds that nothing saw before the correlation
+search for texture-poor templates was chosen on the tuning scenes: the other three
+held-out splits had been looked at by then."""
+
+SPLITS = (TUNING, HELD_OUT, FRESH, UNSEEN, NEW_PHOTOS)
 
 
 def pin_to_one_core() -> str:
@@ -373,6 +380,11 @@ TRADE_OFFS: tuple[tuple[str, DetectorParams, SiftParams], ...] = (
     (
         "default without pixel confirmation",
         replace(DetectorParams(), confirm_budget=0),
+        DEFAULT_TEMPLATE_PARAMS,
+    ),
+    (
+        "default without correlation search",
+        replace(DetectorParams(), search=SearchParams(candidates=0)),
         DEFAULT_TEMPLATE_PARAMS,
     ),
     (

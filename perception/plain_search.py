@@ -3,9 +3,10 @@
 A plain template gives SIFT too few keypoints to match, but its pixels are still there,
 and they are mostly coarse shapes, which survive on a coarse pyramid level. Its
 thumbnail, shrunk to a few scales and turned to a few rotations, is correlated
-(normalised cross-correlation) with the level of the frame's pyramid where it is
-about ten pixels across; the best places, away from the regions detections already
-explain, are poses for the caller to align by the template's pixels
+(normalised cross-correlation) with the coarsest level of the frame's pyramid where it
+keeps a few pixels across; the best places, away from the regions detections already
+explain, are refined on the next finer level and are poses for the caller to align by
+the template's pixels
 (``perception.confirmation``). An aligned pose is accepted when the template explains
 the frame's pixels there (``explained_by``): closely on most of them (a part may be
 hidden), and far better than a smooth surface does, since a plain template correlates
@@ -20,6 +21,7 @@ import cv2
 import numpy as np
 
 from perception.confirmation import FramePyramid, sample
+from perception.geometry import points_in_convex_quad
 
 
 @dataclass(frozen=True)
@@ -107,7 +109,10 @@ class PlainTemplate:
             if peak is not None:
                 coarse.append(peak)
         refined = [self._refined(pyramid, peak) for peak in _apart(coarse, params.peaks, self)]
-        best = _apart(refined, params.candidates, self)
+        outside = [p for p in refined if p is not None
+                   and not any(points_in_convex_quad(np.array([[p.x, p.y]]), o)[0]
+                               for o in explained)]
+        best = _apart(outside, params.candidates, self)
         return [self._similarity((p.x, p.y), p.view.scale, p.view.turn) for p in best]
 
     def radius(self, scale: float) -> float:
@@ -118,31 +123,34 @@ class PlainTemplate:
         return _View(level, scale, turn, _turned(self.small, (self.width, self.height),
                                                  scale / 2.0**level, turn))
 
-    def _refined(self, pyramid: FramePyramid, peak: _Peak) -> _Peak:
-        """The best of the views next to ``peak``'s (its own, and half a step of
-        scale or of turn either way) near its place, on the next finer level."""
+    def _refined(self, pyramid: FramePyramid, peak: _Peak) -> _Peak | None:
+        """The best view next to ``peak``'s (its own, and half a step of scale or of
+        turn either way) near its place on the next finer level, where the template's
+        shapes are sharper; None when no view fits in the frame there."""
         params = self.params
-        level = max(peak.view.level - 1, 0)
-        factor = 2.0**level
         step_scale = (params.scales[1] / params.scales[0]) ** 0.5
         step_turn = np.pi / params.rotations
+        scale, turn = peak.view.scale, peak.view.turn
+        views = [(scale, turn), (scale / step_scale, turn), (scale * step_scale, turn),
+                 (scale, turn - step_turn), (scale, turn + step_turn)]
+        return self._best_view(pyramid, max(peak.view.level - 1, 0), peak, views)
+
+    def _best_view(self, pyramid: FramePyramid, level: int, peak: _Peak,
+                   views: list[tuple[float, float]]) -> _Peak | None:
+        """The best of the (scale, turn) ``views`` within ``params.reach`` pixels of
+        ``level`` around ``peak``'s place; None when none fits in the frame."""
         image = pyramid.levels[level]
-        best = peak
-        own, turned = peak.view.scale, peak.view.turn
-        for scale, turn in ((own, turned), (own / step_scale, turned), (own * step_scale, turned),
-                            (own, turned - step_turn), (own, turned + step_turn)):
+        factor = 2.0**level
+        reach = self.params.reach
+        best: _Peak | None = None
+        for scale, turn in views:
             view = self._view(level, scale, turn)
             rows, cols = view.image.shape
-            left = round(peak.x / factor - (cols - 1) / 2) - params.reach
-            top = round(peak.y / factor - (rows - 1) / 2) - params.reach
-            if left < 0 or top < 0:
-                continue
-            window = image[top : top + rows + 2 * params.reach,
-                           left : left + cols + 2 * params.reach]
-            if window.shape != (rows + 2 * params.reach, cols + 2 * params.reach):
-                continue
+            left = max(round(peak.x / factor - (cols - 1) / 2) - reach, 0)
+            top = max(round(peak.y / factor - (rows - 1) / 2) - reach, 0)
+            window = image[top : top + rows + 2 * reach, left : left + cols + 2 * reach]
             found = _best(window, view, None, (left, top))
-            if found is not None and found.score > best.score:
+            if found is not None and (best is None or found.score > best.score):
                 best = found
         return best
 

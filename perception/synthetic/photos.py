@@ -2,13 +2,15 @@
 
 scikit-image's bundled sample images (each use checks the file is in the wheel), the
 five Balbianello photographs in gtsam's ``Data`` folder and the sample images of
-scikit-learn (a dependency of pgmpy) and matplotlib, sorted into three disjoint roles
+scikit-learn (a dependency of pgmpy) and matplotlib (photos, and pictures stored as
+data: an elevation model, an MRI slice), sorted into three disjoint roles
 (template groups, distractor crops, backgrounds) so that no template can legitimately be
 seen in a background (docs/design.md §4.8).
 """
 
 from __future__ import annotations
 
+import gzip
 import importlib.util
 from dataclasses import dataclass
 from functools import cache
@@ -34,6 +36,7 @@ _SKIMAGE_FILES = {
     "clock": "clock_motion.png",
     "coffee": "coffee.png",
     "coins": "coins.png",
+    "colorwheel": "color.png",
     "grass": "grass.png",
     "gravel": "gravel.png",
     "hubble_deep_field": "hubble_deep_field.jpg",
@@ -58,6 +61,15 @@ _WHEEL_FILES = {
     "flower": ("sklearn", "datasets/images/flower.jpg"),
     "grace_hopper": ("matplotlib", "mpl-data/sample_data/grace_hopper.jpg"),
     "present": ("matplotlib", "mpl-data/sample_data/Minduka_Present_Blue_Pack.png"),
+    "matplotlib_logo": ("matplotlib", "mpl-data/sample_data/logo2.png"),
+}
+
+# Pictures stored as data in matplotlib's sample folder, decoded by ``_sample_array``:
+# an elevation model (the ``elevation`` array of an .npz) and a 256x256 MRI slice
+# (gzipped big-endian 16-bit samples).
+_SAMPLE_ARRAYS = {
+    "jacksboro_dem": "jacksboro_fault_dem.npz",
+    "mri_head": "s1045.ima.gz",
 }
 
 
@@ -150,6 +162,20 @@ crop above: a uniform with medals, a flag, two other tissue sections, a tripod o
 grass, other retinal vessels, a cat's edge, dark leaves) and a photo no other group
 uses (a retina's microaneurysms), measured apart in ``benchmarks/bench_detect.py``."""
 
+NEW_PHOTO_GROUPS: tuple[tuple[Crop, ...], ...] = (
+    (Crop("colorwheel", (0, 0, 370, 370)),),
+    (Crop("matplotlib_logo", (0, 0, 270, 130)),),
+    (Crop("matplotlib_logo", (270, 0, 272, 130)),),
+    (Crop("jacksboro_dem", (0, 0, 200, 172)), Crop("jacksboro_dem", (200, 172, 203, 172))),
+    (Crop("mri_head", (0, 0, 256, 256)),),
+    (Crop("jacksboro_dem", (200, 0, 203, 172)),),
+)
+"""Concept slots from pictures no other group uses and no setting or figure saw before
+the detector's correlation search was chosen (``benchmarks/bench_detect.py`` measures
+them once, apart): a colour wheel in grey and the two halves of matplotlib's logo
+(plain shapes), regions of an elevation model (branching valleys) and an MRI slice of a
+head."""
+
 DISTRACTOR_CROPS: tuple[Crop, ...] = (
     Crop("text", (0, 0, 224, 172)),
     Crop("text", (224, 0, 224, 172)),
@@ -175,7 +201,12 @@ BACKGROUNDS: tuple[str, ...] = (
 @cache
 def photo(name: str) -> np.ndarray:
     """A bundled photo as a 2-D uint8 grayscale array (read-only, shared)."""
-    image = _wheel_photo(*_WHEEL_FILES[name]) if name in _WHEEL_FILES else _skimage_photo(name)
+    if name in _WHEEL_FILES:
+        image = _wheel_photo(*_WHEEL_FILES[name])
+    elif name in _SAMPLE_ARRAYS:
+        image = _sample_array(_SAMPLE_ARRAYS[name])
+    else:
+        image = _skimage_photo(name)
     image.setflags(write=False)
     return image
 
@@ -194,14 +225,33 @@ def _skimage_photo(name: str) -> np.ndarray:
 
 def _wheel_photo(package: str, relative: str) -> np.ndarray:
     """A photo file inside an installed package, found without importing it."""
-    spec = importlib.util.find_spec(package)
-    if spec is None or not spec.submodule_search_locations:
-        raise PhotoUnavailableError(f"{package} is not installed")
-    path = Path(next(iter(spec.submodule_search_locations))) / relative
+    path = _package_folder(package) / relative
     image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
     if image is None:
         raise PhotoUnavailableError(f"{path} is missing from the {package} wheel")
     return image
+
+
+def _package_folder(package: str) -> Path:
+    """Where an installed package lives, found without importing it."""
+    spec = importlib.util.find_spec(package)
+    if spec is None or not spec.submodule_search_locations:
+        raise PhotoUnavailableError(f"{package} is not installed")
+    return Path(next(iter(spec.submodule_search_locations)))
+
+
+def _sample_array(filename: str) -> np.ndarray:
+    """A picture stored as numbers in matplotlib's sample data, stretched to uint8."""
+    path = _package_folder("matplotlib") / "mpl-data" / "sample_data" / filename
+    if not path.is_file():
+        raise PhotoUnavailableError(f"{path} is missing from the matplotlib wheel")
+    if filename.endswith(".npz"):
+        with np.load(path) as data:
+            values = data["elevation"].astype(np.float32)
+    else:
+        with gzip.open(path) as stream:
+            values = np.frombuffer(stream.read(), ">u2").reshape(256, 256).astype(np.float32)
+    return _gray(values)
 
 
 def _gray(image: np.ndarray) -> np.ndarray:

@@ -22,43 +22,12 @@ from perception.geometry import image_corners, project, quad_iou
 from perception.library import TemplateLibrary
 from perception.synthetic.photos import TEXTURE_POOR_GROUPS, photo
 from perception.synthetic.scenes import make_template_set
+from tests.support.pasting import background as _background
+from tests.support.pasting import homography as _homography
+from tests.support.pasting import paste as _paste
+from tests.support.pasting import similarity as _similarity
 
 PARAMS = ConfirmParams()
-
-
-def _background() -> np.ndarray:
-    return cv2.resize(photo("balbianello-3"), (640, 480), interpolation=cv2.INTER_AREA)
-
-
-def _homography(template: np.ndarray, quad: np.ndarray) -> np.ndarray:
-    height, width = template.shape
-    return cv2.getPerspectiveTransform(
-        image_corners(width, height).astype(np.float32), quad.astype(np.float32)
-    ).astype(np.float64)
-
-
-def _paste(frame: np.ndarray, template: np.ndarray, quad: np.ndarray) -> np.ndarray:
-    homography = _homography(template, quad)
-    size = (frame.shape[1], frame.shape[0])
-    # shrink first (area averaging), as a camera integrates light
-    scale = np.sqrt(cv2.contourArea(quad.astype(np.float32)) / template.size)
-    small = cv2.resize(template, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
-    homography = homography @ np.linalg.inv(
-        _homography(template, image_corners(small.shape[1], small.shape[0]))
-    )
-    warped = cv2.warpPerspective(small, homography, size, flags=cv2.INTER_LINEAR)
-    mask = cv2.warpPerspective(np.full_like(small, 255), homography, size) > 127
-    out = frame.copy()
-    out[mask] = warped[mask]
-    return out
-
-
-def _similarity(template: np.ndarray, scale: float, angle: float, centre) -> np.ndarray:
-    """A quad: the template scaled, rotated by ``angle`` degrees and centred."""
-    height, width = template.shape
-    corners = image_corners(width, height) - [(width - 1) / 2, (height - 1) / 2]
-    c, s = np.cos(np.radians(angle)), np.sin(np.radians(angle))
-    return corners @ (scale * np.array([[c, -s], [s, c]])).T + centre
 
 
 PHOTO = photo("camera")[40:296, 140:396].copy()  # a man with a camera, 256 x 256

@@ -20,6 +20,7 @@ from perception.synthetic.photos import (
     BACKGROUNDS,
     DISTRACTOR_CROPS,
     HELD_OUT_GROUPS,
+    NEW_PHOTO_GROUPS,
     TEXTURE_POOR_GROUPS,
     UNSEEN_GROUPS,
     Crop,
@@ -239,6 +240,26 @@ def test_unseen_crops_are_inside_their_photos_and_disjoint_from_every_other_crop
                                   groups=UNSEEN_GROUPS)
     template_photos = {t.crop.photo for t in templates.templates}
     assert template_photos.isdisjoint(d.crop.photo for d in templates.distractors)
+
+
+def test_new_pictures_are_decoded_and_used_by_no_other_group() -> None:
+    others = [c for group in CATALOGUE + TEXTURE_POOR_GROUPS + HELD_OUT_GROUPS + UNSEEN_GROUPS
+              for c in group] + list(DISTRACTOR_CROPS)
+    new = [c for group in NEW_PHOTO_GROUPS for c in group]
+    assert not {c.photo for c in new} & ({c.photo for c in others} | set(BACKGROUNDS))
+    for crop in new:
+        x, y, width, height = crop.box
+        image = photo(crop.photo)
+        assert image.dtype == np.uint8 and image.ndim == 2
+        assert min(x, y) >= 0 and x + width <= image.shape[1] and y + height <= image.shape[0]
+        assert crop.image().std() > 5, crop  # a picture, not a blank margin
+    for i, a in enumerate(new):
+        for b in new[i + 1 :]:
+            if a.photo == b.photo:
+                assert _overlap_area(a, b) == 0, (a, b)
+    # the MRI slice and the elevation model are data, decoded to their known sizes
+    assert photo("mri_head").shape == (256, 256)
+    assert photo("jacksboro_dem").shape == (344, 403)
 
 
 @pytest.mark.parametrize("groups", [TEXTURE_POOR_GROUPS, HELD_OUT_GROUPS])

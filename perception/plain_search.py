@@ -70,6 +70,8 @@ class _View:
 
 @dataclass(frozen=True)
 class _Peak:
+    """A view's best correlation and the place of its centre."""
+
     score: float
     x: float  # frame pixels
     y: float

@@ -25,6 +25,7 @@ from perception.library import TemplateLibrary
 from perception.likelihoods import EvidencePolicy, likelihood_interval, objects_from_image
 from perception.synthetic.photos import photo
 from perception.synthetic.scenes import make_template_set
+from tests.support.pasting import background, paste
 
 CONCEPTS = ("Chair", "Monitor", "Table")
 
@@ -45,20 +46,7 @@ def detector(library) -> Detector:
 
 
 def _background() -> np.ndarray:
-    return cv2.resize(photo("balbianello-2"), (960, 720), interpolation=cv2.INTER_CUBIC)
-
-
-def _paste(frame: np.ndarray, template: np.ndarray, quad: np.ndarray) -> np.ndarray:
-    height, width = template.shape
-    homography = cv2.getPerspectiveTransform(
-        image_corners(width, height).astype(np.float32), quad.astype(np.float32)
-    )
-    size = (frame.shape[1], frame.shape[0])
-    warped = cv2.warpPerspective(template, homography, size)
-    mask = cv2.warpPerspective(np.full_like(template, 255), homography, size) > 127
-    out = frame.copy()
-    out[mask] = warped[mask]
-    return out
+    return background("balbianello-2", (960, 720))
 
 
 def _quad(x: float, y: float, side: float, angle: float = 0.0) -> np.ndarray:
@@ -72,7 +60,7 @@ def test_a_pasted_template_is_found_where_it_was_put(template_set, detector) -> 
     height, width = chair.image.shape
     quad = np.array([[300, 200], [560, 230], [540, 470], [310, 450]], float)
     quad[:, 1] *= height / width  # keep roughly the template's aspect
-    frame = _paste(_background(), chair.image, quad)
+    frame = paste(_background(), chair.image, quad)
     (detection,) = detector.detect(frame)
     assert detection.concept == "Chair"
     assert quad_iou(detection.corners, quad) > 0.95
@@ -88,7 +76,7 @@ def test_objects_from_image_turns_detections_into_evidence(
 ) -> None:
     chair = next(t for t in template_set.templates if t.concept == "Chair").image
     height, width = chair.shape
-    frame = _paste(_background(), chair, image_corners(width, height) + [300, 200])
+    frame = paste(_background(), chair, image_corners(width, height) + [300, 200])
     path = tmp_path / "frame.png"
     cv2.imwrite(str(path), frame)
     (detection,) = Detector(library).detect_file(path)
@@ -104,7 +92,7 @@ def test_every_copy_of_an_object_is_counted(template_set, detector) -> None:
     quads = [_quad(180, 180, 200, 0.3), _quad(520, 200, 170, -1.2), _quad(780, 520, 220, 2.5)]
     frame = _background()
     for quad in quads:
-        frame = _paste(frame, square, quad)
+        frame = paste(frame, square, quad)
     # the library holds the unresized template, so the frame shows it squashed a little
     found = [d for d in detector.detect(frame) if d.concept == "Monitor"]
     assert len(found) == 3
@@ -140,7 +128,7 @@ def test_two_templates_of_one_concept_seeing_one_object_count_once(
     library = TemplateLibrary.load(folder, CONCEPTS)
     chair = cv2.imread(str(original), cv2.IMREAD_GRAYSCALE)
     height, width = chair.shape
-    frame = _paste(_background(), chair, image_corners(width, height) * 1.1 + [200, 150])
+    frame = paste(_background(), chair, image_corners(width, height) * 1.1 + [200, 150])
     found = Detector(library).detect(frame)
     assert [d.concept for d in found] == ["Chair"]
 

@@ -10,9 +10,9 @@ from perception.geometry import image_corners
 from perception.synthetic.photos import photo
 
 
-def background() -> np.ndarray:
-    """A real photo (a lake-side villa) at 640x480."""
-    return cv2.resize(photo("balbianello-3"), (640, 480), interpolation=cv2.INTER_AREA)
+def background(name: str = "balbianello-3", size: tuple[int, int] = (640, 480)) -> np.ndarray:
+    """A real photo (by default a lake-side villa) at ``size`` (width, height)."""
+    return cv2.resize(photo(name), size, interpolation=cv2.INTER_AREA)
 
 
 def homography(template: np.ndarray, quad: np.ndarray) -> np.ndarray:

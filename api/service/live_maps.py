@@ -68,7 +68,9 @@ def settle_heap(generation: int = 1) -> None:
     long-lived and large (at 1,000 nodes a full collection walks them for 60 ms of CPU,
     100-300 ms on a busy machine, holding the interpreter lock: readers wait that long),
     and the collector walks them all again each time the heap grew by a quarter. Called
-    once the maps are warm (after a full collection) and after each snapshot; an object
+    once the maps are warm and after each snapshot, with the young generations only (after
+    the replays of a 1,000-node map and another, a full collection found nothing to free
+    and held the interpreter lock for 0.15 s, a read's wait right after a restart); an object
     freed by its reference count is freed as ever, only cycles among the frozen stay
     (the map's states avoid them, ``mapping.particle``) until ``Services.close``
     unfreezes them. Why: docs/design.md §8.10."""
@@ -214,18 +216,59 @@ class MapRegistry:
         return live
 
     def warm_up(self) -> None:
-        """Replay every map now (a background thread at start-up), so the first query after
-        a restart does not pay for it."""
+        """Replay every map now (a background thread at start-up) and classify its
+        regions, so the first query after a restart does not pay for it; the heap is
+        settled after each map, so the collections the next map's replay sets off do not
+        walk the maps warmed before it (while readers of those wait)."""
         for record in self._store.list_maps():
             try:
-                self.get(record.id)
+                self._classify_regions(self.get(record.id))
             except NotFound:
                 continue  # deleted meanwhile
             except Conflict:
                 continue  # the ontology in force does not fit it: replayed once it does
             except Exception:  # one broken log must not keep the other maps cold
                 log.exception("map %r: replay failed", record.id)
-        settle_heap(generation=2)
+            finally:
+                settle_heap()
+
+    def snapshot_behind(self) -> None:
+        """At an orderly shutdown: snapshot each map in memory that took observations
+        since its newest snapshot, so the next start restores it with no log tail to
+        replay. Left as they are: a map being replayed or written to now, a damaged one,
+        and one with something said since its last observation (the snapshot would hold
+        it and the replay, which goes on from the snapshot's observation count, would add
+        it again). A crash leaves the tail, replayed as ever."""
+        with self._lock:
+            maps = list(self._live.values())
+        for live in maps:
+            if not live.lock.acquire(blocking=False):
+                continue
+            try:
+                if live.topological_map is None or live.stranded or \
+                        live.observations <= live.snapshot_at:
+                    continue
+                map_id = live.record.id
+                if any(event.after >= live.observations
+                       for event in self._store.language_events(map_id)):
+                    continue
+                version = self._store.ontology_version_of(map_id, live.observations - 1)
+                if version is not None:
+                    self._put_snapshot(live, version, map_digest(live.ready()))
+            finally:
+                live.lock.release()
+
+    def _classify_regions(self, live: LiveMap) -> None:
+        """Classify the objects of the map's published regions under the ontology in
+        force, as its first read does (``GET /maps/{id}``, ``/regions``): after a restart
+        each object set is classified anew, the first loading the inference kernels, and
+        doing it here, before the next map's replay, keeps that replay from running beside
+        the read. A region over the grounding budget is left to the read to refuse."""
+        for summary in live.view().regions:
+            try:
+                self._classifier.label_intervals(summary.evidence)
+            except BadRequest:
+                continue
 
     # -- observations --------------------------------------------------------------------
     def observe(self, map_id: str, payload: dict[str, Any], image: bytes | None) -> Accepted:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -14,9 +15,12 @@ from mapping.closure_validation import (
     ViewMatch,
     measurement_in_data,
 )
-from mapping.filter import FilterSettings
+from mapping.filter import FilterSettings, ParticleFilter
 from mapping.frame import Frame, RelativeMeasurement
+from mapping.geometry import gaussian_log_density
+from mapping.label_prior import LabelPrior
 from mapping.metrics import score_map, true_topology
+from mapping.particle import Particle
 from mapping.proposals import semantic_ratio
 from mapping.simulator import SimulationSettings, simulate_tour
 from mapping.table_prior import table_prior
@@ -134,6 +138,38 @@ def test_semantic_ratio_by_hand() -> None:
     # a node that prefers label 1: predictive (0.6 0.2 + 0.2 0.8) vs (0.5 0.2 + 0.25 0.8)
     assert semantic_ratio(np.array([0.2, 0.8, 0.0]), region, frequencies) == \
         pytest.approx((0.12 + 0.16) / (0.1 + 0.2))
+
+
+class _Draw:
+    """A generator stand-in whose uniform draw is ``value``."""
+
+    def __init__(self, value: float) -> None:
+        self.value = value
+
+    def random(self) -> float:
+        return self.value
+
+
+def test_the_closure_decision_by_hand() -> None:
+    # innovation e = (0.3, -0.4, 0.1), S = diag(0.25, 0.25, 0.04): Mahalanobis² 0.36 + 0.64
+    # + 0.25 = 1.25, det S = 0.0025, log N = -0.625 - 0.5 (3 log 2π + log 0.0025) = -0.38608
+    log_density, mahalanobis2 = gaussian_log_density(
+        np.array([0.3, -0.4, 0.1]), np.diag([0.25, 0.25, 0.04]))
+    assert (log_density, mahalanobis2) == (pytest.approx(-0.386083), pytest.approx(1.25))
+    # same: 0.2 · 0.8 · e^-0.38608 = 0.108754; different: 0.8 · 0.05 / (400 · 2π)
+    # = 1.591549e-5; r = 1 + 6833.229 = 6834.229, posterior 1 - 1/r = 0.9998537
+    prior = LabelPrior(("Office", "Hallway"), table_prior)
+    decide = ParticleFilter(prior, FilterSettings())._decide
+    particle = Particle()
+    assert decide(particle, log_density, 1.0, _Draw(0.99985)) is True  # type: ignore[arg-type]
+    assert particle.log_weight == pytest.approx(math.log(6834.229))
+    assert decide(Particle(), log_density, 1.0, _Draw(0.99986)) is False  # type: ignore[arg-type]
+    # a semantic ratio of 2 doubles "same", an area of 100 m² quadruples ρ:
+    # r = 1 + 2 · 6833.229 / 4 = 3417.615
+    particle = Particle()
+    ParticleFilter(prior, FilterSettings(outlier_area=100.0))._decide(
+        particle, log_density, 2.0, _Draw(0.0))  # type: ignore[arg-type]
+    assert particle.log_weight == pytest.approx(math.log(3417.615))
 
 
 @pytest.mark.parametrize(("odometry", "objects", "message"), [

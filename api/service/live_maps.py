@@ -28,7 +28,7 @@ from api.service.classifier import Classifier
 from api.service.errors import ApiError, BadRequest, Conflict, NotFound, no_such_map
 from api.service.knowledge import KnowledgeBase
 from api.service.map_language import MapLanguage, check_readable
-from api.service.observations import observe_stored
+from api.service.observations import map_objects_of, observe_stored
 from api.service.ontology_fit import map_misfit_error
 from api.service.published import PublishedMap, published
 from api.service.settings import Settings
@@ -228,8 +228,10 @@ class MapRegistry:
         settle_heap(generation=2)
 
     # -- observations --------------------------------------------------------------------
-    def observe(self, map_id: str, payload: dict[str, Any], image: bytes | None) -> Accepted:
-        """Apply and log one observation; nothing is written if it is refused."""
+    def observe(self, map_id: str, payload: dict[str, Any], image: bytes | None,
+                objects_named: str = "this observation's objects") -> Accepted:
+        """Apply and log one observation; nothing is written if it is refused.
+        ``objects_named`` names its objects in a refusal over the grounding budget."""
         live = self.get(map_id)
         with live.lock:
             if live.stranded:
@@ -247,9 +249,10 @@ class MapRegistry:
             # before the log or the map is touched: a check of the names and a bound, not
             # a classification, which the map makes only for a sighting new to it (after
             # a restart a classification is compiled anew, 5-10 ms for each object set).
+            objects = map_objects_of(payload)
             self._classifier.check_budget(
-                {k: v for k, v in payload["objects"].items() if v > 0},
-                "this observation's objects")
+                {k: v for k, v in objects.items() if v > 0} if isinstance(objects, dict)
+                else objects, objects_named)
             # Apply, then commit (a short transaction, so the store is not held while the
             # particles update). If either fails the live map is dropped, to be rebuilt
             # from the log, which holds exactly the observations that were answered 201.

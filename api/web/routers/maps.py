@@ -17,7 +17,7 @@ from api.service.errors import NotFound
 from api.service.limits import MAX_ANGLE, MAX_DISTANCE, MAX_TEXT
 from api.service.services import Services
 from api.service.store import MapRecord
-from api.web.bodies import evidence_of, payload_of
+from api.web.bodies import payload_of
 from api.web.deps import (
     MapId,
     ServicesDep,
@@ -127,7 +127,6 @@ async def add_observation(map_id: MapId, body: ObservationIn, services: Services
     (A coroutine that applies the stop in a worker thread: the answer is then checked
     on the event loop, not in a second trip through the thread pool.)"""
     def observe() -> ObservationOut:
-        services.classifier.check_budget(evidence_of(body), "this observation's objects")
         accepted = services.maps.observe(map_id, payload_of(body), image=None)
         return ObservationOut(map=map_id, pose=accepted.pose,
                               observations=accepted.observations, region=accepted.region)
@@ -156,8 +155,8 @@ def add_image_observation(
     detections = [Detection(label=d.label, likelihood=d.likelihood) for d in detected]
     body = ObservationIn(odometry=Pose2D(x=x, y=y, theta=theta), detections=detections,
                          label_text=label_text)
-    services.classifier.check_budget(evidence_of(body), "the objects detected in this image")
-    accepted = services.maps.observe(map_id, payload_of(body), image=data)
+    accepted = services.maps.observe(map_id, payload_of(body), image=data,
+                                     objects_named="the objects detected in this image")
     return ObservationOut(map=map_id, pose=accepted.pose, observations=accepted.observations,
                           region=accepted.region)
 

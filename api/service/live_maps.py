@@ -1,9 +1,10 @@
 """The maps the service serves: each one a ``TopologicalMap`` rebuilt from its log.
 
-``MapRegistry`` applies an observation to the live map, commits it to the log, records
-it as acknowledged (``api.service.acknowledged``) and publishes the new state for
-readers (``api.service.published``) before the answer; if applying or committing fails
-the live map is dropped and rebuilt from the log. Every ``checkpoint_every`` observations,
+``MapRegistry`` commits an observation to the log while it applies it to the live map
+(a row the map refuses is deleted again), records it as acknowledged
+(``api.service.acknowledged``) and publishes the new state for readers
+(``api.service.published``) before the answer; if applying or committing fails the live
+map is dropped and rebuilt from the log. Every ``checkpoint_every`` observations,
 or less often on a large map (``snapshot_due``), it records a checkpoint digest and a
 snapshot, and a restart restores the newest
 snapshot that passes its checks (``api.service.snapshots``) and replays the rest;
@@ -19,6 +20,7 @@ import sqlite3
 import threading
 import time
 from collections.abc import Callable, Iterator
+from concurrent.futures import Future
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -121,6 +123,10 @@ class LiveMap:
         if self.published is None:
             raise InternalError(f"map {self.record.id!r} was read before its replay")
         return self.published
+
+
+class RefusedByMap(BadRequest):
+    """The map's step refused an observation (its own checks, or the pose solver)."""
 
 
 @dataclass(frozen=True)
@@ -253,16 +259,15 @@ class MapRegistry:
             self._classifier.check_budget(
                 {k: v for k, v in objects.items() if v > 0} if isinstance(objects, dict)
                 else objects, objects_named)
-            # Apply, then commit (a short transaction, so the store is not held while the
-            # particles update). If either fails the live map is dropped, to be rebuilt
-            # from the log, which holds exactly the observations that were answered 201.
-            # A refusal from the filter itself (an ill-posed pose graph) comes after the
-            # particles moved, so it drops the live map too.
+            # Commit and apply at once (``_apply_logged``). If either fails the live map
+            # is dropped, to be rebuilt from the log, which holds exactly the
+            # observations that were answered 201. A refusal from the filter itself (an
+            # ill-posed pose graph) comes after the particles moved, so it drops the
+            # live map too.
             row = StoredObservation(seq, version, payload_text(payload), image,
                                     image_digest(image))
             with self._applying(map_id, live, refusals_changed_nothing=False):
-                self._apply(live, payload, image, version)
-                self._store.append_observation(map_id, row)
+                self._apply_logged(live, row, payload, image)
             live.observations = seq + 1
             live.log_digest.add_row(row)
             self._acknowledge(live)
@@ -273,6 +278,40 @@ class MapRegistry:
                 settle_heap()
         region = next((r.id for r in view.regions if seq in r.nodes), None)
         return Accepted(seq, seq + 1, region)
+
+    def _apply_logged(self, live: LiveMap, row: StoredObservation, payload: dict[str, Any],
+                      image: bytes | None) -> None:
+        """Log ``row`` and apply it to the map, the commit's sync overlapping the map's
+        step: the commit runs in the store's writer thread, and this returns once both
+        are done, so the observation is durable before it is answered. If the map
+        refuses it, the committed row is deleted again before the refusal is answered
+        (the compensating delete); a crash before that delete leaves it last in the log,
+        where the replay, refused by the map the same way (the map is deterministic),
+        drops it (``_replay``). A ``label_text`` is refused by the language after the
+        step, which a replay after a change of the grammar may not repeat, so such an
+        observation is committed only once the map took it. Why: docs/design.md §8.2."""
+        map_id = live.record.id
+        if payload.get("label_text"):
+            self._apply(live, payload, image, row.ontology_version)
+            self._store.append_observation(map_id, row)
+            return
+        logged = self._store.append_observation_started(map_id, row)
+        try:
+            self._apply(live, payload, image, row.ontology_version)
+        except BaseException:
+            self._withdraw(map_id, row.seq, logged)
+            raise
+        logged.result()
+
+    def _withdraw(self, map_id: str, seq: int, logged: Future[None]) -> None:
+        """Take back a logged observation the map refused (``_apply_logged``)."""
+        if logged.exception() is not None:
+            return  # it was never committed
+        try:
+            self._store.withdraw_observation(map_id, seq)
+        except Exception:  # noqa: BLE001 - the map's replay drops it (``_replay``)
+            log.exception("map %r: refused observation %d could not be taken back from the "
+                          "log; the map's replay drops it", map_id, seq)
 
     def _publish(self, live: LiveMap) -> PublishedMap:
         """Publish the map's state now (the caller holds its lock; the change is
@@ -408,7 +447,7 @@ class MapRegistry:
         try:
             observe_stored(live.topological_map, payload, image)
         except InputError as error:  # the map's own checks (e.g. a measurement target)
-            raise BadRequest(str(error)) from error
+            raise RefusedByMap(str(error)) from error
         except RuntimeError as error:
             if type(error) is not RuntimeError:  # InternalError, RecursionError: bugs
                 raise
@@ -417,7 +456,7 @@ class MapRegistry:
             log.warning("map %r: observation refused by the pose solver", live.record.id,
                         exc_info=True)
             first_line = next((ln for ln in str(error).splitlines() if ln.strip()), "")
-            raise BadRequest(f"the map cannot take this observation: the pose solver "
+            raise RefusedByMap(f"the map cannot take this observation: the pose solver "
                              f"failed ({first_line.strip()}); check the odometry and "
                              "relative measurements") from error
         language = live.said()
@@ -476,6 +515,12 @@ class MapRegistry:
                 self._replay_event(live, event)
             try:
                 self._apply(live, entry.payload, entry.image, entry.ontology_version)
+            except RefusedByMap:
+                if entry is entries[-1]:
+                    self._drop_refused(live, entry.seq)
+                    return
+                log.error("map %r: observation %d, taken when posted, is refused on replay "
+                          "(library versions changed?)", map_id, entry.seq, exc_info=True)
             except BadRequest:  # a logged label_text the grammar cannot read
                 log.warning("map %r: observation %d: its label_text was not taken on "
                             "replay", map_id, entry.seq, exc_info=True)
@@ -495,6 +540,18 @@ class MapRegistry:
             version = self._store.ontology_version_of(map_id, live.observations - 1)
             if version is not None:
                 self._put_snapshot(live, version, map_digest(live.ready()))
+
+    def _drop_refused(self, live: LiveMap, seq: int) -> None:
+        """The last observation of the log, which the map refuses: one it refused when it
+        was posted, whose compensating delete a crash prevented (``_apply_logged``), so
+        never answered with success. Delete it, replay the map without it, and record
+        the count acknowledged anew (the start-up check counted it)."""
+        log.warning("map %r: observation %d, last in the log, is refused by the map: it "
+                    "was refused when posted, and is deleted from the log", live.record.id,
+                    seq)
+        self._store.withdraw_observation(live.record.id, seq)
+        self._replay(live)
+        self._acknowledge(live)
 
     def _restore_snapshot(self, live: LiveMap) -> int:
         """Restore the newest snapshot that passes every check and return its observation

@@ -6,7 +6,10 @@ per map) only accelerate its replay, and each names the log prefix it summarises
 ``LogDigest``. Each write is one transaction committed (``synchronous=FULL``) before the
 service answers, on one connection shared by the worker threads behind a lock; reads
 use a second connection, so a read never waits for a commit's fsync (WAL readers see
-the last commit). Why: docs/design.md §8.2-8.4, §8.9.
+the last commit). An observation's commit may run in the store's writer thread while
+the map steps (``append_observation_started``; SQLite releases the interpreter lock
+while it syncs), with a compensating delete if the map refuses it
+(``withdraw_observation``). Why: docs/design.md §8.2-8.4, §8.9.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import json
 import sqlite3
 import threading
 from collections.abc import Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -239,6 +243,7 @@ class Store:
             self._create_schema()
         self._read_lock = threading.Lock()
         self._reader = self._connect(path)
+        self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="store commits")
 
     @staticmethod
     def _connect(path: Path) -> sqlite3.Connection:
@@ -271,6 +276,7 @@ class Store:
                              "seq = ?", (image_digest(row["image"]), row["map_id"], row["seq"]))
 
     def close(self) -> None:
+        self._writer.shutdown(wait=True)
         with self._lock, self._read_lock:
             self._reader.close()
             self._db.close()
@@ -377,6 +383,19 @@ class Store:
                 (map_id, observation.seq, observation.ontology_version, observation.text,
                  observation.image, observation.image_digest, now()),
             )
+
+    def append_observation_started(self, map_id: str, observation: StoredObservation
+                                   ) -> Future[None]:
+        """``append_observation`` in the store's writer thread, started now: the caller
+        steps the map meanwhile and waits for the future before it answers (its
+        exception is ``append_observation``'s)."""
+        return self._writer.submit(self.append_observation, map_id, observation)
+
+    def withdraw_observation(self, map_id: str, seq: int) -> None:
+        """Delete a committed observation the map then refused: the compensating delete
+        of ``append_observation_started``, committed before the refusal is answered."""
+        with self.transaction() as db:
+            db.execute("DELETE FROM observations WHERE map_id = ? AND seq = ?", (map_id, seq))
 
     def observations(self, map_id: str, after: int = -1, upto: int | None = None,
                      images: bool = True) -> list[StoredObservation]:

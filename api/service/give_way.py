@@ -21,7 +21,7 @@ import asyncio
 import sys
 import threading
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 
 SLICE_S = 0.004
 """How long the loop waits for the work at a time before it serves its readers."""
@@ -59,8 +59,9 @@ class GiveWay:
                 self._switch_interval = sys.getswitchinterval()
                 sys.setswitchinterval(min(SWITCH_INTERVAL_S, self._switch_interval))
         loop = self._loop
-        if first and loop is not None and not loop.is_closed():
-            loop.call_soon_threadsafe(self._pause)
+        if first and loop is not None:
+            with suppress(RuntimeError):  # the loop closed meanwhile: nothing to pause
+                loop.call_soon_threadsafe(self._pause)
         try:
             yield
         finally:

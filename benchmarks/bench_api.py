@@ -52,6 +52,8 @@ TOUR_END_X, TOUR_END_Y = TOUR[-1]["odometry"]["x"], TOUR[-1]["odometry"]["y"]
 STEP_M = 1.0
 TARGET_RPS, TARGET_P99_MS = 1000.0, 20.0
 TARGET_READER_P99_MS = 20.0
+TARGET_WRITER_SHARE = 0.5
+"""A writer beside the readers keeps at least this share of its rate alone."""
 TARGET_INGEST_RATIO = 0.8
 TARGET_NEW_QUERIES_PER_S = 200.0
 TARGET_RESTART_S, TARGET_WARM_GET_MS = 2.0, 50.0
@@ -97,6 +99,7 @@ NEW_QUERIES = Case("query, a new concept each time", "GET", "/query", 4, fresh=T
 INGEST = Case("POST /maps/sample/observations", "POST", "/maps/sample/observations", 1,
               writes=True)
 READERS = dataclasses.replace(QUERY, name="query, during ingestion")
+WRITER_BESIDE_READERS = dataclasses.replace(INGEST, name="ingestion, during queries")
 #: Each phase runs its cases at the same time; the last one queries while observations
 #: keep invalidating the cached answer (and hold the map's lock while they update it).
 PHASES = (
@@ -104,8 +107,7 @@ PHASES = (
     (QUERY,),
     (REGIONS,),
     (INGEST,),
-    (READERS,
-     dataclasses.replace(INGEST, name="ingestion, during queries")),
+    (READERS, WRITER_BESIDE_READERS),
     (NEW_QUERIES,),
 )
 
@@ -466,6 +468,8 @@ def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: R
                   ) -> None:
     cached = next(r for r in results if r.case == QUERY)
     readers = next(r for r in results if r.case == READERS)
+    alone = next(r for r in results if r.case == INGEST)
+    beside = next(r for r in results if r.case == WRITER_BESIDE_READERS)
     fresh = next(r for r in results if r.case.fresh)
     print("targets, measured in this run:")
     print(f"  cached query: {cached.per_second:.0f} req/s, p99 {cached.p99_ms:.1f} ms "
@@ -474,6 +478,10 @@ def print_targets(results: list[Result], ingestions: Sequence[Ingestion], big: R
     print(f"  readers' p99 with a writer on the same map: {readers.p99_ms:.1f} ms "
           f"(<= {TARGET_READER_P99_MS:.0f}): "
           f"{verdict(readers.p99_ms <= TARGET_READER_P99_MS)}")
+    share = beside.per_second / alone.per_second
+    print(f"  the writer beside them: {beside.per_second:.1f} observations/s, "
+          f"{share:.2f} of its {alone.per_second:.1f}/s alone, p99 {beside.p99_ms:.0f} ms "
+          f"(>= {TARGET_WRITER_SHARE}): {verdict(share >= TARGET_WRITER_SHARE)}")
     for ingestion in ingestions:
         http_rate = ingestion.stops / ingestion.http_seconds
         map_rate = ingestion.stops / ingestion.map_seconds

@@ -289,7 +289,7 @@ class MapRegistry:
         where the replay, refused by the map the same way (the map is deterministic),
         drops it (``_replay``). A ``label_text`` is refused by the language after the
         step, which a replay after a change of the grammar may not repeat, so such an
-        observation is committed only once the map took it. Why: docs/design.md §8.2."""
+        observation is committed only once the map took it. Why: docs/design.md §8.3."""
         map_id = live.record.id
         if payload.get("label_text"):
             self._apply(live, payload, image, row.ontology_version)

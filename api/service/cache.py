@@ -18,7 +18,6 @@ from typing import Any, Generic, TypeVar, cast
 
 import anyio.to_thread
 
-from api.service.give_way import GiveWay
 from api.service.live_maps import LiveMap
 from api.service.store import MapRecord
 
@@ -65,10 +64,8 @@ class AnswerCache:
     holds one type of value. A service has one (``Services.cache``), as it has one set of
     the maps and ontology the answers describe."""
 
-    def __init__(self, size: int = DEFAULT_SIZE, give_way: GiveWay | None = None) -> None:
-        """``give_way``: what a miss's computation runs under (``api.service.give_way``)."""
+    def __init__(self, size: int = DEFAULT_SIZE) -> None:
         self._size = size
-        self._give_way = give_way
         self._entries: OrderedDict[Hashable, Computed[Any]] = OrderedDict()
         self._lock = threading.Lock()
         #: Computations under way, by key (touched on the event loop only).
@@ -111,22 +108,13 @@ class AnswerCache:
         while value is None:
             pending = self._pending.get(key)
             if pending is None:
-                pending = asyncio.ensure_future(anyio.to_thread.run_sync(
-                    self._computed_giving_way, compute))
+                pending = asyncio.ensure_future(anyio.to_thread.run_sync(compute))
                 self._pending[key] = pending
                 pending.add_done_callback(partial(self._computed, key))
                 return cast(Value, (await asyncio.shield(pending)).value)
             await asyncio.wait([pending])
             value = self.get(key, record, ontology_version)
         return cast(Value, value)
-
-    def _computed_giving_way(self, compute: Callable[[], Computed[Value]]
-                             ) -> Computed[Value]:
-        """In the worker thread: ``compute``, the loop making room for it."""
-        if self._give_way is None:
-            return compute()
-        with self._give_way.working():
-            return compute()
 
     def _computed(self, key: Hashable, pending: asyncio.Future[Computed[Any]]) -> None:
         """On the event loop, when a computation ends: store it, whoever still waits."""

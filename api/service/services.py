@@ -14,7 +14,6 @@ from api.service.acknowledged import Acknowledgements
 from api.service.cache import AnswerCache
 from api.service.classifier import Classifier
 from api.service.damage import check_store
-from api.service.give_way import GiveWay
 from api.service.knowledge import KnowledgeBase
 from api.service.live_maps import MapRegistry
 from api.service.settings import Settings
@@ -33,13 +32,8 @@ class Services:
     vision: Vision
     write_token: str
     acknowledgements: Acknowledgements
-    #: What work in worker threads runs under, so that the event loop lets it run.
-    give_way: GiveWay = field(default_factory=GiveWay)
     #: Answers of read requests, kept until the map or the ontology changes.
-    cache: AnswerCache = field(init=False)
-
-    def __post_init__(self) -> None:
-        self.cache = AnswerCache(give_way=self.give_way)
+    cache: AnswerCache = field(default_factory=AnswerCache)
 
     @classmethod
     def open(cls, settings: Settings) -> Services:

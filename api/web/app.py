@@ -44,7 +44,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        services.give_way.attach(asyncio.get_running_loop())
         watcher = asyncio.create_task(
             services.knowledge.watch(services.settings.watch_interval)
         )
@@ -55,7 +54,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             watcher.cancel()
-            services.give_way.attach(None)
             if not warm_up.done():
                 await asyncio.wait([warm_up], timeout=5.0)
             services.close()

@@ -127,8 +127,7 @@ async def add_observation(map_id: MapId, body: ObservationIn, services: Services
     (A coroutine that applies the stop in a worker thread: the answer is then checked
     on the event loop, not in a second trip through the thread pool.)"""
     def observe() -> ObservationOut:
-        with services.give_way.working():
-            accepted = services.maps.observe(map_id, payload_of(body), image=None)
+        accepted = services.maps.observe(map_id, payload_of(body), image=None)
         return ObservationOut(map=map_id, pose=accepted.pose,
                               observations=accepted.observations, region=accepted.region)
 
@@ -156,9 +155,8 @@ def add_image_observation(
     detections = [Detection(label=d.label, likelihood=d.likelihood) for d in detected]
     body = ObservationIn(odometry=Pose2D(x=x, y=y, theta=theta), detections=detections,
                          label_text=label_text)
-    with services.give_way.working():
-        accepted = services.maps.observe(map_id, payload_of(body), image=data,
-                                         objects_named="the objects detected in this image")
+    accepted = services.maps.observe(map_id, payload_of(body), image=data,
+                                     objects_named="the objects detected in this image")
     return ObservationOut(map=map_id, pose=accepted.pose, observations=accepted.observations,
                           region=accepted.region)
 

@@ -413,8 +413,10 @@ def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, 
     copy = tmp / "big-copy"
     shutil.copytree(server.data_dir, copy)
     server.start()
-    # Both sides start from the restored map: the server's restore is not an observation's.
-    server.client.get(f"/maps/{BIG_MAP}").raise_for_status()
+    # Both sides start from the restored map: the server's restore is not an observation's,
+    # nor is the replay of the sample map that the start-up warms beside it.
+    for map_id in (BIG_MAP, "sample"):
+        server.client.get(f"/maps/{map_id}").raise_for_status()
     services, local = local_map(copy, BIG_MAP)
     try:
         more = [lap_stop(j) for j in range(BIG_NODES, BIG_NODES + INGEST_TIMED)]

@@ -119,3 +119,72 @@ def test_the_checkpoint_is_recorded_with_its_snapshot(tmp_path: Path) -> None:
         assert opened.store.checkpoint("m") == (7, digest)  # after observation 7, the 8th
     finally:
         opened.close()
+
+
+def test_an_orderly_shutdown_snapshots_the_maps_behind_their_log(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    """The next start restores such a map with no tail to replay, to the same digest; a
+    map with something said after its last observation is left to the log."""
+    opened = services(tmp_path)
+    for map_id in ("m", "said"):
+        opened.maps.create(map_id, private=False, seed=0)
+        for j in range(40):
+            opened.maps.observe(map_id, payload_of(ObservationIn.model_validate(lap_stop(j))),
+                                None)
+    opened.maps.describe("said", "the kitchen is down the hall")
+    before = map_digest(opened.maps.get("m").ready())
+    assert opened.store.snapshot_points("m") == []  # 40 < checkpoint_every
+    opened.maps.snapshot_behind()
+    assert opened.store.snapshot_points("m") == [40]
+    assert opened.store.snapshot_points("said") == []
+    opened.maps.snapshot_behind()  # nothing new: nothing written
+    opened.close()
+
+    with caplog.at_level(logging.INFO):
+        reopened = services(tmp_path)
+        try:
+            live = reopened.maps.get("m")
+            assert live.snapshot_at == live.observations == 40  # restored, nothing replayed
+            assert map_digest(live.ready()) == before
+        finally:
+            reopened.close()
+    assert "rejected" not in caplog.text
+
+
+@pytest.mark.slow
+def test_restored_and_fed_the_same_observations_the_map_is_the_full_replays(
+        tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    """The sample tour walked again and again (loop closures on every lap): restored from
+    its snapshot after a crash (the log's tail after it replayed), then fed more stops,
+    the map is bit for bit the one a store without snapshots builds from all of them."""
+    def opened_with(data: Path, every: int) -> Services:
+        return Services.open(Settings(data_dir=data, token="t" * 32, load_sample=False,
+                                      checkpoint_every=every))
+
+    def observe(opened: Services, stops: range) -> None:
+        for j in stops:
+            opened.maps.observe("m", payload_of(ObservationIn.model_validate(lap_stop(j))),
+                                None)
+
+    first = opened_with(tmp_path / "snapshots", 40)
+    first.maps.create("m", private=False, seed=0)
+    observe(first, range(100))
+    first.close()  # as a crash leaves it: snapshots at 40 and 80, 20 observations after
+    with caplog.at_level(logging.INFO):
+        restored = opened_with(tmp_path / "snapshots", 40)
+        assert restored.maps.get("m").snapshot_at == 80
+    observe(restored, range(100, STOPS))
+    full = opened_with(tmp_path / "log only", 10**6)
+    full.maps.create("m", private=False, seed=0)
+    observe(full, range(STOPS))
+    try:
+        ours, theirs = restored.maps.get("m").ready(), full.maps.get("m").ready()
+        assert len(theirs.loop_closures()) >= 10
+        assert map_digest(ours) == map_digest(theirs)
+        # Every number of the state the same (floats as their shortest repr); as text the
+        # two differ only where a frame read back from the log lists its objects sorted.
+        assert json.loads(ours.snapshot()) == json.loads(theirs.snapshot())
+    finally:
+        restored.close()
+        full.close()
+    assert "rejected" not in caplog.text

@@ -180,7 +180,7 @@ class Detector:
             np.concatenate([t.features.descriptors for t in templates]), self.params.matching
         )
         self._plain = {
-            t.path: PlainTemplate(t.thumbnail, (t.features.width, t.features.height),
+            t.path: PlainTemplate(t.thumbnail, t.size,
                                   self.params.search)
             for t in templates if t.texture_poor
         }
@@ -254,7 +254,7 @@ class Detector:
         widen the consensus to all matches the homography explains, and retire the
         matches inside an accepted outline so that the next instance is found afresh."""
         params = self.params
-        size = (template.features.width, template.features.height)
+        size = template.size
         clusters = pose_clusters(matches, size, params.min_inliers, params.hough)
         active = np.ones(len(matches), dtype=bool)
         detections: list[Detection] = []
@@ -285,7 +285,7 @@ class Detector:
         # Screen with a 2-point similarity RANSAC (cheap: few samples reach an
         # all-inlier pair), loose enough for the cluster's perspective; clutter clusters
         # end here, before the costlier 4-point homography RANSAC.
-        size = max(template.features.width, template.features.height)
+        size = max(template.size)
         scale = _median(matches.frame_sizes[members] / matches.template_sizes[members])
         loose = max(params.ransac.threshold, params.similarity_tolerance * scale * size)
         iterations = iterations_to_find(
@@ -345,7 +345,7 @@ class Detector:
         the ``confirm_singles`` most distinctive (lowest distance ratio) first: a plain
         template's best match is most often right although no second one agrees."""
         params = self.params
-        size = (template.features.width, template.features.height)
+        size = template.size
         outlines = [d.corners for d in instances]
         poses: list[_Pose] = []
         for cluster in pose_clusters(matches, size, params.confirm_votes, params.hough):
@@ -388,7 +388,7 @@ class Detector:
         is implausible, too small to confirm, or overlaps one of ``outlines`` (to which
         an accepted pose's outline is added)."""
         params = self.params
-        size = (template.features.width, template.features.height)
+        size = template.size
         if implausibility(homography, template.corners, params.shape) is not None:
             return None
         outline, _ = project(homography, template.corners)
@@ -454,7 +454,7 @@ class Detector:
                 if aligned is None:
                     continue
                 _, refined, outline = aligned
-                size = (template.features.width, template.features.height)
+                size = template.size
                 explanation = explained_by(template.thumbnail, size, pyramid, refined,
                                            params.search)
                 if not explanation.accepted(params.search):
@@ -485,7 +485,7 @@ class Detector:
         below ``needed``, the outline implausible or smaller than ``confirm_min_side``,
         or it is an object of ``found`` again."""
         params = self.params
-        size = (template.features.width, template.features.height)
+        size = template.size
         result = confirm(template.thumbnail, size, pyramid, homography, params.confirmation)
         if result is None or result[0] < needed:
             return None

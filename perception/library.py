@@ -63,6 +63,11 @@ class Template:
     texture_poor: bool = False
 
     @property
+    def size(self) -> tuple[int, int]:
+        """The image's (width, height) in pixels, the frame of ``corners``."""
+        return self.features.width, self.features.height
+
+    @property
     def corners(self) -> np.ndarray:
         """The image outline, (4, 2): top-left, top-right, bottom-right, bottom-left."""
         return image_corners(self.features.width, self.features.height)

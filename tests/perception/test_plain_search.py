@@ -67,7 +67,7 @@ def test_the_best_pose_of_the_search_is_the_pasted_clock(
     quad = similarity(image, 0.6, angle, (300.0, 220.0))
     frame = paste(cv2.resize(photo("grass"), (640, 480), interpolation=cv2.INTER_AREA),
                   image, quad)
-    size = (clock.features.width, clock.features.height)
+    size = clock.size
     search = PlainTemplate(clock.thumbnail, size, SearchParams())
     (pose,) = search.poses(FramePyramid(frame), [])
     # where and how large, within the reach of the alignment (it may move by its margin,
@@ -99,7 +99,7 @@ def test_a_partly_hidden_clock_is_explained_by_its_visible_pixels(
     clock, image = _clock(library)
     quad = similarity(image, 0.8, 0.0, (320.0, 240.0))
     truth = homography(image, quad)
-    size = (clock.features.width, clock.features.height)
+    size = clock.size
     params = SearchParams()
     whole = explained_by(clock.thumbnail, size, FramePyramid(paste(background(), image, quad)),
                          truth, params)
@@ -122,7 +122,7 @@ def test_a_smooth_patch_is_not_explained_by_a_plain_template(
     refused. (Blurred by 12 pixels, its shapes are kept: a defocused clock, found.)"""
     clock, image = _clock(library)
     quad = similarity(image, 0.8, 0.0, (320.0, 240.0))
-    size = (clock.features.width, clock.features.height)
+    size = clock.size
     params = SearchParams()
 
     def explained(sigma: float):

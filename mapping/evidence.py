@@ -129,6 +129,26 @@ class Contents:
                         _doubt(self, [(n, b) for n, b in other.doubt.items()]
                                + [(n, None) for n in other.seen if n not in other.doubt]))
 
+    def minus(self, evidence: StopEvidence) -> Contents:
+        """The counts and sums without one of the group's stops, for the segmentation's
+        reading only (``Decoder.fit``): ``largest`` and ``doubt`` cannot be taken back
+        and stay as they are but for the concepts no stop saw any more."""
+        if not evidence.sighting:
+            return Contents(self.labels, self.stops - 1, self.informative, self.seen,
+                            self.largest, self.log_likelihood, self.log_point, self.doubt)
+        seen = dict(self.seen)
+        for name in evidence.sighting.counts:
+            seen[name] -= 1
+            if not seen[name]:
+                del seen[name]
+        informative = self.informative - 1
+        return Contents(
+            self.labels, self.stops - 1, informative, seen,
+            {name: n for name, n in self.largest.items() if name in seen},
+            _less(self.log_likelihood, evidence.log_likelihood, informative),
+            _less(self.log_point, evidence.log_point, informative),
+            {name: b for name, b in self.doubt.items() if name in seen})
+
     def state(self) -> list[Any]:
         """The contents as JSON types, its sums as they are (``of_state`` reads it): a sum
         re-added in another order differs in its last bits."""
@@ -198,6 +218,10 @@ def _sum(total: np.ndarray | None, term: np.ndarray | None) -> np.ndarray | None
     if total is None:
         return term
     return total if term is None else total + term
+
+
+def _less(total: np.ndarray | None, term: np.ndarray, count: int) -> np.ndarray | None:
+    return None if total is None or not count else total - term
 
 
 def _pooled(total: np.ndarray | None, count: int, labels: int) -> np.ndarray:

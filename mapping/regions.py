@@ -25,7 +25,8 @@ observation, the regions that lost stops (``RegionChange``).
 from __future__ import annotations
 
 import bisect
-from collections.abc import Collection, Mapping, Sequence
+import math
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -50,6 +51,7 @@ from mapping.segmentation import (
     Step,
     WindowStop,
     place_weight,
+    returned,
 )
 from mapping.sighting import Sighting
 
@@ -123,6 +125,10 @@ class Regions:
         region), which starts at ``_run_start``."""
         self._run_start = 0
         self._stack: tuple[int, ...] = ()
+        self._place: list[int] = []
+        """Per fixed stop: the first stop of its place, the fixed stops joined to it by
+        closures of at least ``merge_mass`` (``_settle``)."""
+        self._place_stops: dict[int, list[int]] = {}
         self._seen: dict[str, int] = {}
         self._language: dict[int, np.ndarray] = {}
         self._distributions: dict[int, np.ndarray] = {}
@@ -271,6 +277,96 @@ class Regions:
                 self._merge(self.region[old], self.region[node], now)
         if self.settings.merge_adjacent and node > 0 and self.region[node - 1] != region:
             self._merge_adjacent(self.region[node - 1], self.region[node], now)
+        place = self._join_place(node)
+        if len(place) > 1:
+            self._settle(place, now)
+
+    def _join_place(self, node: int) -> list[int]:
+        """Add the fixed stop ``node`` to the places of the stops it closed to with mass
+        at least ``merge_mass`` (joining them); its place's stops."""
+        self._place.append(node)
+        self._place_stops[node] = [node]
+        for old, mass in self.closures[node]:
+            a, b = self._place[old], self._place[node]
+            if mass < self.settings.merge_mass or a == b:
+                continue
+            keep, gone = min(a, b), max(a, b)
+            for stop in self._place_stops[gone]:
+                self._place[stop] = keep
+            self._place_stops[keep] = sorted(self._place_stops[keep]
+                                             + self._place_stops.pop(gone))
+        return self._place_stops[self._place[node]]
+
+    def _settle(self, place: Sequence[int], now: int) -> None:
+        """Put the stops of one place into the region, of those the path passes them
+        between, that their evidence fits best (docs/design.md §6.7, "Places"): each
+        visit of a doorway is a boundary stop the window decided alone, and a place
+        fixed on the wrong side of a boundary pulls every later visit with it."""
+        current = {self.region[n] for n in place}
+        beside = [{self.region[m] for m in (n - 1, n + 1) if 0 <= m < self._fixed}
+                  for n in place]
+        free = [x for x in sorted(set().union(*beside) | current)
+                if current != {x} and all(self.region[n] == x or x in near
+                                          for n, near in zip(place, beside, strict=True))
+                and not any(can_be_one_area(self.label_distribution(x),
+                                            self.label_distribution(r))
+                            for r in current - {x})]
+        if not free:
+            return
+        decoder = Decoder(self.prior, self.settings.segmentation, self._content_rates())
+        without = {}
+        for region in current | set(free):
+            contents = self._contents[region]
+            for n in place:
+                if self.region[n] == region:
+                    contents = contents.minus(self.evidence[n])
+            without[region] = contents
+
+        def fit(region_of: Callable[[int], int]) -> float:
+            return sum(decoder.fit(self.evidence[n], without[region_of(n)]) for n in place)
+
+        now_fit = fit(self.region.__getitem__)
+        fits = [fit(lambda _, x=x: x) for x in free]
+        best = int(np.argmax(fits))
+        if fits[best] > now_fit + math.log(CHANGE_ODDS):
+            self._move(place, free[best], now)
+
+    def _move(self, stops: Sequence[int], region: int, now: int) -> None:
+        """Put fixed ``stops`` into ``region``: the regions' members and contents, the
+        path's stack and run after the last fixed stop, the moves logged."""
+        losing: dict[int, list[int]] = {}
+        for n in stops:
+            if self.region[n] != region:
+                losing.setdefault(self.region[n], []).append(n)
+                self.region[n] = region
+        self._members[region] = sorted(self._members[region]
+                                       + [n for moved in losing.values() for n in moved])
+        for r in (region, *losing):
+            members = [n for n in self._members[r] if self.region[n] == r]
+            self._distributions.pop(r, None)
+            if not members:
+                for table in (self._members, self._fixed_contents, self._contents,
+                              self._read):
+                    table.pop(r, None)
+                continue
+            self._members[r] = members
+            contents = Contents(self.labels)
+            for n in members:
+                if n < self._fixed:
+                    contents = contents.plus(self.evidence[n])
+            self._fixed_contents[r] = contents
+            self._rebuild(r, self._fixed)
+        last = self._fixed - 1
+        stack = tuple(g for g in self._stack if g in self._members)
+        self._stack = returned(stack, self.region[last]) if stack else (self.region[last],)
+        self._run_start = last
+        while self._run_start > 0 and self.region[self._run_start - 1] == self.region[last]:
+            self._run_start -= 1
+        self._run = Contents(self.labels)
+        for n in range(self._run_start, self._fixed):
+            self._run = self._run.plus(self.evidence[n])
+        for r in sorted(losing):
+            self._log(RegionChange(now + 1, r, (region,), r not in self._members))
 
     def _merge_adjacent(self, a: int, b: int, now: int) -> None:
         """Two regions the path passes straight between are one area when both are
@@ -448,6 +544,8 @@ class Regions:
                     region, Contents(self.labels)).plus(self.evidence[node])
             self._contents[region] = self._contents.get(
                 region, Contents(self.labels)).plus(self.evidence[node])
+        for node in range(self._fixed):
+            self._join_place(node)
         self._run = None
         for node in range(self._run_start, self._fixed):
             self._run = (self._run or Contents(self.labels)).plus(self.evidence[node])

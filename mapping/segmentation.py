@@ -259,7 +259,7 @@ class Decoder:
         run = path.run if continuing else None
         score = path.score + transition + self._emission(stop, group, contents, run, path,
                                                          window, before)
-        stack = path.stack if continuing else _returned(path.stack, group)
+        stack = path.stack if continuing else returned(path.stack, group)
         steps = (*path.steps, Step(group, stack))
         if last:
             return _Path(path.changed, stack, None, steps, score, path.new_groups, path.priors)
@@ -279,11 +279,7 @@ class Decoder:
             excluded = 1.0 - self._distribution(self._contents(left, path, before),
                                                 path.priors.get(left)) + 1e-3
             excluded /= excluded.sum()
-            score += self.settings.label_weight * math.log(
-                self._labels * float(excluded @ stop.evidence.likelihood))
-            if self.settings.content_weight:
-                score += self.settings.content_weight * self._content(
-                    stop.evidence, Contents(self._labels), excluded)
+            score += self._fit(stop.evidence, excluded, Contents(self._labels))
             priors = {**priors, group: excluded}
         stack = (*path.stack, group)
         steps = (*path.steps, Step(group, stack))
@@ -295,17 +291,26 @@ class Decoder:
         return _Path(changed, stack, alone, steps, score, path.new_groups + 1, priors)
 
     # -- what a stop says ------------------------------------------------------------------
-    def _emission(self, stop: WindowStop, group: int, contents: Contents,
-                  run: Contents | None, path: _Path, window: Sequence[WindowStop],
-                  before: Before) -> float:
+    def fit(self, evidence: StopEvidence, contents: Contents) -> float:
+        """The label and content terms of a stop in an area of ``contents`` (the module
+        docstring's, read with the area's label distribution)."""
+        return self._fit(evidence, self._distribution(contents), contents)
+
+    def _fit(self, evidence: StopEvidence, label: np.ndarray, contents: Contents) -> float:
         s = self.settings
-        evidence = stop.evidence
-        reading = run if run is not None and run.stops else contents
-        label = self._distribution(reading, path.priors.get(group))
         score = s.label_weight * math.log(max(self._labels * float(label @ evidence.likelihood),
                                               1e-300))
         if s.content_weight:
             score += s.content_weight * self._content(evidence, contents, label)
+        return score
+
+    def _emission(self, stop: WindowStop, group: int, contents: Contents,
+                  run: Contents | None, path: _Path, window: Sequence[WindowStop],
+                  before: Before) -> float:
+        s = self.settings
+        reading = run if run is not None and run.stops else contents
+        score = self._fit(stop.evidence, self._distribution(reading, path.priors.get(group)),
+                          contents)
         place = sum(w for node, w in stop.near
                     if self._group_on_path(node, path, window, before) == group)
         mass = sum(m for node, m in stop.closures
@@ -363,7 +368,7 @@ class Decoder:
         return before.group_of(node) if node < first else path.steps[node - first].group
 
 
-def _returned(stack: tuple[int, ...], group: int) -> tuple[int, ...]:
+def returned(stack: tuple[int, ...], group: int) -> tuple[int, ...]:
     """The stack after returning to ``group``: popped down to it, or pushed."""
     if group in stack:
         return stack[:stack.index(group) + 1]

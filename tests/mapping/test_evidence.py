@@ -157,3 +157,22 @@ def test_robust_contents_keep_the_largest_count_and_doubt_the_rare(prior) -> Non
     level = quantised(presence_likelihood(4, 12, SETTINGS.spurious_rate), SETTINGS)
     assert likelihoods["Monitor"] == (None if level is None else (level, level))
     assert math.isfinite(contents.pooled_likelihood().sum())
+
+
+def test_contents_minus_a_stop_counts_and_sums_as_the_other_stops(prior: LabelPrior) -> None:
+    """``minus`` takes one stop's counts and sums back out: the other stops' contents,
+    but for ``largest`` of a concept other stops still saw."""
+    stops = [{"Chair": 2, "Table": 1}, {"Chair": 1}, {}, {"Monitor": 1, "Chair": 1}]
+    evidence = [StopEvidence.read(Sighting.of_counts(s), prior) for s in stops]
+    for k in range(len(stops)):
+        everything, others = Contents(len(LABELS)), Contents(len(LABELS))
+        for j, e in enumerate(evidence):
+            everything = everything.plus(e)
+            others = others if j == k else others.plus(e)
+        less = everything.minus(evidence[k])
+        assert (less.stops, less.informative, less.seen) == (
+            others.stops, others.informative, others.seen)
+        assert set(less.largest) == set(others.largest)
+        for a, b in ((less.log_likelihood, others.log_likelihood),
+                     (less.log_point, others.log_point)):
+            assert np.allclose(a, b)

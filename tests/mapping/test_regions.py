@@ -126,3 +126,29 @@ def test_one_area_tests_by_hand() -> None:
     assert can_be_one_area(np.full(4, 0.25), office)
     assert decided(np.array([0.5, 0.3, 0.1, 0.1])) is None
     assert decided(office) == 0
+
+
+def test_a_doorway_place_goes_to_the_room_its_visits_argue_for() -> None:
+    """An office and a classroom next to each other, no corridor between them: the
+    classroom's first stop sees only a chair and a table (an office's objects too) and
+    is read as the office going on; the way back out, the stop at that place sees the
+    board. The place's stops go together into the classroom, where both visits fit
+    (docs/design.md §6.7, "Places"), instead of the closure pulling the second visit
+    into the office."""
+    office = {"Chair": 1, "Table": 1, "Monitor": 1, "Cabinet": 1}
+    stops = [{"Sign": 1}, {"Door": 1, "Extinguisher": 1},
+             {"Door": 1, "Chair": 1, "Monitor": 1}, office, {"Cabinet": 1, "Table": 1},
+             {"Chair": 1, "Table": 1}, {"Board": 1, "Chair": 2, "Table": 1},
+             {"Board": 1, "Table": 2}, {"Board": 1, "Chair": 1}, {"Board": 1},
+             {"Monitor": 1, "Table": 1}, {"Chair": 1, "Cabinet": 1}, {"Door": 1, "Monitor": 1},
+             {"Door": 1, "Sign": 1}, {"Extinguisher": 1}]
+    positions = [(0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (3.0, 6.0), (3.0, 9.0), (3.0, 12.0),
+                 (3.0, 15.0), (3.0, 18.0), (3.2, 15.1), (3.1, 12.1), (3.1, 9.1), (2.9, 6.1),
+                 (3.0, 3.1), (3.1, 0.1), (6.0, 0.0)]
+    closures = {8: {6: 1.0}, 9: {5: 1.0}, 10: {4: 1.0}, 11: {3: 1.0}, 12: {2: 1.0},
+                13: {1: 1.0}}
+    regions = regions_of(stops, positions, closures)
+    assert regions.region == [0, 0, 1, 1, 1, 2, 2, 2, 2, 2, 1, 1, 1, 0, 0]
+    assert [LABELS[decided(regions.label_distribution(r))] for r in (0, 1, 2)] == [
+        "Hallway", "Office", "Classroom"]
+    assert any(c.region == 1 and c.into == (2,) for c in regions.changes)

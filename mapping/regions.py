@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from collections.abc import Callable, Collection, Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -298,38 +298,50 @@ class Regions:
         return self._place_stops[self._place[node]]
 
     def _settle(self, place: Sequence[int], now: int) -> None:
-        """Put the stops of one place into the region, of those the path passes them
-        between, that their evidence fits best (docs/design.md §6.7, "Places"): each
+        """Put the stops of one place into one region, of those the path passes them
+        between, the one their evidence fits best (docs/design.md §6.7, "Places"): each
         visit of a doorway is a boundary stop the window decided alone, and a place
-        fixed on the wrong side of a boundary pulls every later visit with it."""
+        fixed on the wrong side of a boundary pulls every later visit with it. The
+        place moves when that scores better than where its stops are (``CHANGE_ODDS``
+        times better for a place in one region)."""
         current = {self.region[n] for n in place}
         beside = [{self.region[m] for m in (n - 1, n + 1) if 0 <= m < self._fixed}
                   for n in place]
-        free = [x for x in sorted(set().union(*beside) | current)
-                if current != {x} and all(self.region[n] == x or x in near
-                                          for n, near in zip(place, beside, strict=True))
-                and not any(can_be_one_area(self.label_distribution(x),
-                                            self.label_distribution(r))
-                            for r in current - {x})]
-        if not free:
+        options = [x for x in sorted(set().union(*beside) | current)
+                   if all(self.region[n] == x or x in near
+                          for n, near in zip(place, beside, strict=True))
+                   and not any(can_be_one_area(self.label_distribution(x),
+                                               self.label_distribution(r))
+                               for r in current - {x})]
+        if len(current) == 1:
+            options = [x for x in options if x not in current]
+        if not options:
             return
         decoder = Decoder(self.prior, self.settings.segmentation, self._content_rates())
         without = {}
-        for region in current | set(free):
+        for region in current | set(options):
             contents = self._contents[region]
             for n in place:
                 if self.region[n] == region:
                     contents = contents.minus(self.evidence[n])
             without[region] = contents
+        stops = set(place)
+        strength = self.settings.segmentation.closure_strength
+        joins = [(n, old, math.log1p(strength * mass)) for n in place
+                 for old, mass in self.closures[n] if old in stops]
 
-        def fit(region_of: Callable[[int], int]) -> float:
-            return sum(decoder.fit(self.evidence[n], without[region_of(n)]) for n in place)
+        def score(region_of: Mapping[int, int]) -> float:
+            """The stops' fits and, as the path model's place term has it, the closures
+            that join stops of one region."""
+            return (sum(decoder.fit(self.evidence[n], without[region_of[n]]) for n in place)
+                    + sum(term for n, old, term in joins if region_of[n] == region_of[old]))
 
-        now_fit = fit(self.region.__getitem__)
-        fits = [fit(lambda _, x=x: x) for x in free]
-        best = int(np.argmax(fits))
-        if fits[best] > now_fit + math.log(CHANGE_ODDS):
-            self._move(place, free[best], now)
+        now_score = score({n: self.region[n] for n in place})
+        scores = [score(dict.fromkeys(place, x)) for x in options]
+        best = int(np.argmax(scores))
+        margin = math.log(CHANGE_ODDS) if len(current) == 1 else 0.0
+        if scores[best] > now_score + margin:
+            self._move(place, options[best], now)
 
     def _move(self, stops: Sequence[int], region: int, now: int) -> None:
         """Put fixed ``stops`` into ``region``: the regions' members and contents, the

@@ -13,7 +13,12 @@ it are fixed) and then fixes the stop that leaves the window. A fixed stop's clo
 with a mass of at least ``merge_mass`` merge its region with the region of the stop it
 closed to, when the two can be one area (neither label distribution argues against the
 other, ``can_be_one_area``): a closure at a doorway links a room and a corridor without
-making them one. A merged region keeps the older (smaller) id.
+making them one. A merged region keeps the older (smaller) id. The fixed stops a
+closure of that mass joins are one place, and a place is in one area: when a fixed stop
+joins a place, the place's stops may move together into a region of another kind the
+path passes them between, where their evidence and the closures among them score better
+(``_settle``): the window decides a doorway alone, and a doorway fixed on the wrong side
+of a boundary would pull every later visit of it along.
 
 Region ids are kept: a region keeps its id for as long as it has stops, a revision
 gives a region created in the window the id it had, and a region that loses every stop

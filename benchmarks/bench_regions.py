@@ -27,7 +27,7 @@ from mapping.filter import FilterSettings
 from mapping.label_prior import PriorSource
 from mapping.region_metrics import PairCounts, RegionScore, score_regions
 from mapping.sighting import Objects
-from mapping.simulation import FAMILIES, HELD_OUT_FAMILY, simulate
+from mapping.simulation import FAMILIES, HELD_OUT_FAMILIES, simulate
 from mapping.simulation.diagnosis import FAILURES, failures, stop_rows, write_rows
 from mapping.simulator import Tour, simulate_tour
 from mapping.topological_map import TopologicalMap
@@ -96,7 +96,7 @@ GROUPS = ("tuning seeds", "held-out seeds", "fresh seeds", "held-out family",
 def group_of(family: str, seed: int) -> str:
     if family == SAMPLE:
         return SAMPLE
-    if family == HELD_OUT_FAMILY:
+    if family in HELD_OUT_FAMILIES:
         return "held-out family, fresh" if seed in FRESH_SEEDS else "held-out family"
     if seed in FRESH_SEEDS:
         return "fresh seeds"
@@ -241,9 +241,10 @@ def main(dump: Path | None = None) -> None:
         dump.mkdir(parents=True, exist_ok=True)
     print(f"-- regions: {len(FAMILIES)} families x {len(TUNING_SEEDS)} tuning seeds "
           f"{TUNING_SEEDS} + {len(HELD_OUT_SEEDS)} held-out seeds {HELD_OUT_SEEDS} + "
-          f"{len(FRESH_SEEDS)} fresh held-out seeds {FRESH_SEEDS}; held-out family "
-          f"{HELD_OUT_FAMILY} (fresh seeds apart); {PARTICLES} particles, credal prior of "
-          "the bundled ontology, recorded measurements as validator", flush=True)
+          f"{len(FRESH_SEEDS)} fresh held-out seeds {FRESH_SEEDS}; held-out families "
+          f"{', '.join(HELD_OUT_FAMILIES)} (fresh seeds apart); {PARTICLES} particles, "
+          "credal prior of the bundled ontology, recorded measurements as validator",
+          flush=True)
     runs = run_all(False, True, labels, prior_of, dump)
     print_table(runs)
     print("-- the same buildings and routes with every revisit measured (match rate 1)",

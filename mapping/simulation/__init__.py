@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from mapping.errors import MapInputError
-from mapping.simulation.families import FAMILIES, HELD_OUT_FAMILY, Family
+from mapping.simulation.families import FAMILIES, HELD_OUT_FAMILIES, Family
 from mapping.simulation.floorplan import FloorPlan
 from mapping.simulation.furnishing import (
     DEFAULT_FURNISHING,
@@ -22,7 +22,7 @@ from mapping.simulation.furnishing import (
 from mapping.simulation.sensing import SensingModel, sense
 from mapping.simulator import LABELS, Tour
 
-__all__ = ["DEFAULT_FURNISHING", "FAMILIES", "HELD_OUT_FAMILY", "Family", "Furnishing",
+__all__ = ["DEFAULT_FURNISHING", "FAMILIES", "HELD_OUT_FAMILIES", "Family", "Furnishing",
            "FurnishingTable", "SensingModel", "simulate"]
 
 

@@ -106,6 +106,16 @@ class FloorPlan:
         self._add_door(host)
         return self._attach(host, Room(region, label, tuple(walk)))
 
+    def second_door(self, room: Room, host: int) -> Room:
+        """A second door into ``room`` from ``host``, next to the room's last place: the
+        same region walked the other way from there (its last place sees the door)."""
+        far = room.walk[-1]
+        self.objects[far] = {**self.objects[far], "Door": self.objects[far].get("Door", 0) + 1}
+        self._add_door(host)
+        entrance = Room(room.region, room.label, room.walk[::-1])
+        self.rooms_at.setdefault(host, []).append(entrance)
+        return entrance
+
     def rooms_along(self, corridor: Sequence[int], direction: Point, rate: float,
                     labels: Mapping[str, float]) -> list[Room]:
         """A room at each place of ``corridor`` with probability ``rate``, its label drawn

@@ -15,10 +15,11 @@ from typing import Any
 import numpy as np
 
 from mapping.frame import truths_of
-from mapping.simulation.families import FAMILIES, HELD_OUT_FAMILY
+from mapping.simulation.families import FAMILIES, HELD_OUT_FAMILIES
 from mapping.simulator import LABELS, Tour
 
 COLOURS = {"Office": "tab:blue", "Classroom": "tab:orange", "Hallway": "0.55"}
+PICTURES_PER_ROW = 4
 
 
 def draw_tour(axes: Any, tour: Tour, title: str) -> None:
@@ -46,17 +47,23 @@ def families_png(path: str | Path, seed: int = 0) -> None:
 
     from mapping.simulation import simulate
 
-    figure, grid = plt.subplots(1, len(FAMILIES), figsize=(3.2 * len(FAMILIES), 3.6))
+    columns = min(len(FAMILIES), PICTURES_PER_ROW)
+    rows = -(-len(FAMILIES) // columns)
+    figure, grid = plt.subplots(rows, columns, figsize=(3.2 * columns, 3.6 * rows),
+                                squeeze=False)
     try:
-        for axes, name in zip(np.atleast_1d(grid), FAMILIES, strict=True):
+        cells = list(grid.flat)
+        for axes, name in zip(cells, FAMILIES, strict=False):
             tour = simulate(name, seed)
-            held_out = " (held out)" if name == HELD_OUT_FAMILY else ""
+            held_out = " (held out)" if name in HELD_OUT_FAMILIES else ""
             draw_tour(axes, tour, f"{name}{held_out}, seed {seed}: {len(tour.frames)} stops")
+        for axes in cells[len(FAMILIES):]:
+            axes.set_axis_off()
         for label in LABELS:
-            grid[0].scatter([], [], color=COLOURS[label], label=label)
-        grid[0].plot([], [], color="0.75", label="true path")
-        grid[0].plot([], [], "--", color="tab:red", label="odometry")
-        grid[0].legend(fontsize=6, loc="best")
+            cells[0].scatter([], [], color=COLOURS[label], label=label)
+        cells[0].plot([], [], color="0.75", label="true path")
+        cells[0].plot([], [], "--", color="tab:red", label="odometry")
+        cells[0].legend(fontsize=6, loc="best")
         figure.tight_layout()
         figure.savefig(path, dpi=90)
     finally:

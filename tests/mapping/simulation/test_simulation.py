@@ -14,7 +14,7 @@ from mapping.dataset import iter_frames, read_info, write_folder
 from mapping.simulation import (
     DEFAULT_FURNISHING,
     FAMILIES,
-    HELD_OUT_FAMILY,
+    HELD_OUT_FAMILIES,
     Furnishing,
     SensingModel,
     simulate,
@@ -49,7 +49,7 @@ def test_unknown_family_is_refused() -> None:
 
 
 def test_families_include_a_held_out_one_and_sense_at_least_as_hard_as_asked() -> None:
-    assert len(FAMILIES) >= 5 and HELD_OUT_FAMILY in FAMILIES
+    assert len(FAMILIES) >= 5 and set(HELD_OUT_FAMILIES) < set(FAMILIES)
     for family in FAMILIES.values():
         s = family.sensing
         assert s.detection_rate <= 0.75 and s.spurious_rate >= 0.05 and s.blind_rate > 0
@@ -98,7 +98,7 @@ def test_rooms_are_one_to_three_stops_deep_and_corridor_places_show_one_or_two(t
             if place.region == HALLWAY_REGION:
                 assert 1 <= sum(place.objects.values()) <= 2
         rooms = [n for region, n in depth.items() if region != HALLWAY_REGION]
-        open_plan = 1 if family == "suites_open_plan" else 0
+        open_plan = 1 if family in ("suites_open_plan", "atrium_ring") else 0
         assert sum(n not in DEPTHS for n in rooms) <= open_plan
         assert len(rooms) >= 4
 

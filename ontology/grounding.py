@@ -38,6 +38,7 @@ from ontology.syntax import (
     LabelDeclaration,
     RootDeclaration,
     Span,
+    role_names_in,
 )
 
 __all__ = [
@@ -377,6 +378,15 @@ def _overlapping_region_labels(ontology: Ontology, roles: GroundingRoles,
         Diagnostic(span, (
             f"region labels {first} and {second} may overlap: their definitions do not "
             "exclude each other, and a region's labels should (e.g. `and not some "
-            "contains.X` for an object X the other one contains)"))
+            f"{_example_role(bodies, first, second)}.X` for an object X the other one "
+            "contains)"))
         for first, second in overlapping_pairs(bodies, roles.region_labels)
     ]
+
+
+def _example_role(bodies: dict[str, list[Concept]], first: str, second: str) -> str:
+    """A role the two labels' told bodies use, for the example of a warning about them:
+    the file's own words (``contains`` where they use none)."""
+    used = set().union(*(role_names_in(body) for name in (first, second)
+                         for body in bodies.get(name, [])))
+    return min(used) if used else "contains"

@@ -275,7 +275,16 @@ def test_region_labels_that_may_overlap_are_a_warning() -> None:
                          "Lounge equiv Place and some contains.Sofa") + ROOTS
     (warning,) = parse(text).warnings
     assert warning.message.startswith("region labels Bedroom and Lounge may overlap")
+    assert "`and not some contains.X`" in warning.message
     assert warning.span is None  # the labels are defaulted: nothing to point at
+
+
+def test_the_overlap_warning_speaks_of_the_files_own_role() -> None:
+    text = (HOUSE.replace("Lounge equiv Place and some contains.Sofa and not some contains.Bed",
+                          "Lounge equiv Place and some contains.Sofa")
+            .replace("contains", "holds") + ROOTS)
+    (warning,) = parse(text).warnings
+    assert "`and not some holds.X`" in warning.message
 
 
 def test_exclusion_through_inclusions_and_universal_restrictions() -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ontology.errors import Diagnostic, OntologyError
+from ontology.errors import Diagnostic, OntologyError, OntologyFormatError
 from ontology.model import Ontology
 
 TEXT_EXTENSIONS = (".cralc", ".txt")
@@ -37,15 +37,29 @@ def check_extension(path: str | os.PathLike[str]) -> None:
 
 
 def read_ontology(path: str | os.PathLike[str]) -> Ontology:
-    """Read ``path`` in the format its extension names (OntologyError if it is not valid)."""
+    """Read ``path`` in the format its extension names (OntologyError if it is not valid).
+    An OWL file is read strictly (``ontology.owl.read``); one refused for constructs
+    outside CRALC is refused with the way in for any OWL 2 file added: the lenient
+    import of ``convert``, whose output a user completes by hand (roots, intervals)."""
     check_extension(path)
     if Path(path).suffix.lower() in TEXT_EXTENSIONS:
         from ontology import text
 
         return text.read(path)
     from ontology import owl
+    from ontology.owl_report import UNSUPPORTED
 
-    return owl.read(path)
+    try:
+        return owl.read(path)
+    except OntologyFormatError as error:
+        if not any(UNSUPPORTED in d.message for d in error.diagnostics):
+            raise
+        raise OntologyFormatError([*error.diagnostics, Diagnostic(None, (
+            f"{path}: read as a CRALC ontology in OWL, which it is not; `credalmap convert "
+            f"{path} {Path(path).with_suffix('.cralc').name}` imports the ALC part of any "
+            "OWL 2 file and reports the rest (docs/owl-annotations.md)"))]) from error
+
+
 
 
 def import_ontology(path: str | os.PathLike[str],

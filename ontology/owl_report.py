@@ -15,6 +15,10 @@ from dataclasses import dataclass, field
 
 from ontology.errors import Diagnostic
 
+UNSUPPORTED = ": not supported: "
+"""What a strict import says of a construct CRALC cannot express, after the file's name
+(``errors``), so that ``ontology.formats.read_ontology`` knows such a refusal."""
+
 #: How many examples a line of the report names.
 EXAMPLES = 3
 
@@ -89,7 +93,7 @@ class ImportReport:
     def errors(self) -> list[Diagnostic]:
         """The findings as the errors of a strict import: one per kind, naming the file."""
         return [
-            Diagnostic(None, f"{self.source}: not supported: {g.kind}: {g.count}, "
+            Diagnostic(None, f"{self.source}{UNSUPPORTED}{g.kind}: {g.count}, "
                              f"e.g. {'; '.join(g.examples)}")
             for g in self._ordered()
         ]

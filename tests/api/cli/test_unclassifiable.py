@@ -72,3 +72,24 @@ def test_declared_roots_are_used_with_no_option(house: Path,
     assert list(region_labels(ontology)) == ["Kitchen", "Bathroom"]
     kitchen = classify(ontology, {"Fridge": 1}).intervals
     assert kitchen["Kitchen"][1] > kitchen["Bathroom"][1] and kitchen["Space"] == (1.0, 1.0)
+
+
+def test_an_owl_file_outside_cralc_is_refused_with_the_way_in(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A Protégé-style file (a disjointness CRALC cannot say) is read strictly by
+    classify, which names what it refused and then the lenient import that takes it."""
+    from ontology import owl
+
+    source = tmp_path / "house.ttl"
+    header = "ontology <https://example.org/house#>\n"
+    owl.write(parse(header + HOUSE + ROOTS, "<house>"), source)
+    ns = "https://example.org/house#"
+    with source.open("a", encoding="utf-8") as stream:
+        stream.write(f"<{ns}Fridge> <http://www.w3.org/2002/07/owl#disjointWith> <{ns}Sink> .\n")
+    assert main(["classify", "--ontology", str(source), "--objects", "Fridge=1"]) == 1
+    err = capsys.readouterr().err
+    assert f"{source}: not supported: disjoint classes" in err
+    assert f"`credalmap convert {source} house.cralc` imports the ALC part" in err
+    target = tmp_path / "house.cralc"
+    assert main(["convert", str(source), str(target)]) == 0
+    assert main(["classify", "--ontology", str(target), "--objects", "Fridge=1"]) == 0

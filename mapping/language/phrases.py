@@ -206,6 +206,7 @@ EGO_INTROS = (
     "here is|are", "here we|you have [got]", "here you|we will find|see",
     "here we|you are in|at|inside", "welcome [back] to",
     "we|you are|will_be in|at|inside", "i am|will_be in|at|inside", "we|you have [got]",
+    "we|you are entering|walking_into|coming_into|stepping_into|going_into",
 )
 """Openings that say the robot is in the place that follows ("we are in NP")."""
 NAMING_INTROS = ("this is called|named", "this is known as", "this is what we call",

@@ -27,6 +27,8 @@ EGOCENTRIC = [
     ("this is 204", "204", 9),
     ("we're standing in the lobby right now", "lobby", 19),
     ("we are sitting in the sitting room", "sitting room", 19),
+    ("now we're entering the classroom", "classroom", 20),
+    ("you are walking into the copy room", "copy room", 22),
 ]
 
 

@@ -43,11 +43,13 @@ from perception.matching import (
 from perception.plain_search import PlainTemplate, SearchParams, explained_by
 
 FAST_FRAME_SIFT = SiftParams(
-    max_side=1600, contrast_threshold=0.015, sigma=1.2, detection_scale=0.5, root=True
+    max_side=1600, contrast_threshold=0.01, sigma=1.2, detection_scale=0.5, root=True
 )
 """Frame features of the default detector: keypoints on the half-size frame, SIFT's base
-blur 1.2, so the finest keypoints are 1.5 frame pixels; RootSIFT descriptors like the
-templates' (docs/design.md §4.2)."""
+blur 1.2, so the finest keypoints are 1.5 frame pixels; the templates' contrast
+threshold (0.01), so that the faint corners of a small instance meet those of the
+template's small scales; RootSIFT descriptors like the templates' (docs/design.md
+§4.2)."""
 
 @dataclass(frozen=True)
 class DetectorParams:

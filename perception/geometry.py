@@ -33,19 +33,31 @@ def project(homography: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.
 def signed_area(polygon: np.ndarray) -> float:
     """Shoelace area; positive when the vertices run like the template's corners."""
     x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    # The wrap-around term apart: slicing is cheaper than np.roll, and outlines are
+    # measured thousands of times per frame.
+    return 0.5 * float(x[:-1] @ y[1:] - x[1:] @ y[:-1] + x[-1] * y[0] - x[0] * y[-1])
+
+
+def _edges(quad: np.ndarray) -> np.ndarray:
+    """The sides of a quad as vectors, each from a vertex to the next."""
+    return quad[_NEXT] - quad
+
+
+_NEXT = np.array([1, 2, 3, 0])
+"""Each vertex's successor around a quad."""
 
 
 def _edge_crosses(quad: np.ndarray) -> np.ndarray:
     """z of edge_i x edge_{i+1} at each vertex; all positive iff convex and not mirrored."""
-    edges = np.roll(quad, -1, axis=0) - quad
-    following = np.roll(edges, -1, axis=0)
+    edges = _edges(quad)
+    following = edges[_NEXT]
     return edges[:, 0] * following[:, 1] - edges[:, 1] * following[:, 0]
 
 
 def _side_lengths(quad: np.ndarray) -> np.ndarray:
     """Lengths of the top, right, bottom and left sides."""
-    return np.linalg.norm(np.roll(quad, -1, axis=0) - quad, axis=1)
+    edges = _edges(quad)
+    return np.sqrt(edges[:, 0] ** 2 + edges[:, 1] ** 2)
 
 
 @dataclass(frozen=True)
@@ -99,8 +111,8 @@ def points_in_convex_quad(points: np.ndarray, quad: np.ndarray, margin: float = 
     """Boolean mask of the (N, 2) points inside a convex, positively oriented quad,
     grown by ``margin`` pixels."""
     starts = quad
-    edges = np.roll(quad, -1, axis=0) - quad
-    lengths = np.linalg.norm(edges, axis=1)
+    edges = _edges(quad)
+    lengths = np.sqrt(edges[:, 0] ** 2 + edges[:, 1] ** 2)
     relative = points[:, None, :] - starts[None, :, :]
     crosses = edges[None, :, 0] * relative[:, :, 1] - edges[None, :, 1] * relative[:, :, 0]
     return np.all(crosses >= -margin * lengths[None, :], axis=1)

@@ -39,7 +39,8 @@ detector's inlier test, and are found mostly by pixel confirmation
 (``perception.confirmation``), less often (docs/design.md §4.1)."""
 
 DEFAULT_TEMPLATE_PARAMS = SiftParams(
-    max_side=640, pyramid=(1.0, 0.7, 0.5, 0.35, 0.25), detection_scale=0.6, root=True
+    max_side=640, pyramid=(1.0, 0.7, 0.5, 0.35, 0.25), contrast_threshold=0.01,
+    detection_scale=0.6, root=True,
 )
 """Templates are described like the frames of the default detector, on their own grid
 without SIFT's doubled octave (``SiftParams.detection_scale``), at five scales: a
@@ -48,7 +49,8 @@ coarse octaves of the full-size template do. Measured on 100 generated 640x480 s
 10 templates, default frames: recall 0.80 with three scales (1, 0.6, 0.35) described by
 plain SIFT (8136 descriptors), 0.82 with those three on their own grid, 0.84 with these
 five (4211 descriptors: a faster search too). Keypoints come from the template shrunk
-to 0.6, whose doubled octave is a little finer than its own grid."""
+to 0.6, whose doubled octave is a little finer than its own grid, at the frames' contrast
+threshold, 0.01 (docs/design.md §4.2)."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -42,7 +42,7 @@ class SearchParams:
 
     scales: tuple[float, ...] = (0.3, 0.39, 0.5, 0.65, 0.85, 1.05)
     rotations: int = 8
-    min_side: float = 5.0
+    min_side: float = 7.0
     max_level: int = 3
     peaks: int = 3
     reach: int = 3
@@ -86,6 +86,7 @@ class PlainTemplate:
         self.width, self.height = size
         self.params = params
         self.small = thumbnail.astype(np.float32)
+        self._views: dict[tuple[int, float, float], _View] = {}
         self.views = [
             self._view(_level(min(size) * scale, params), scale, turn)
             for scale in params.scales
@@ -122,8 +123,13 @@ class PlainTemplate:
         return min(self.width, self.height) * scale / 2
 
     def _view(self, level: int, scale: float, turn: float) -> _View:
-        return _View(level, scale, turn, _turned(self.small, (self.width, self.height),
-                                                 scale / 2.0**level, turn))
+        """The view at ``level``, ``scale`` and ``turn``, made once: the refinement
+        asks for the same few views in every frame."""
+        key = (level, scale, turn)
+        if key not in self._views:
+            self._views[key] = _View(level, scale, turn, _turned(
+                self.small, (self.width, self.height), scale / 2.0**level, turn))
+        return self._views[key]
 
     def _refined(self, pyramid: FramePyramid, peak: _Peak) -> _Peak | None:
         """The best view next to ``peak``'s (its own, and half a step of scale or of

@@ -107,7 +107,7 @@ def library(tmp_path_factory) -> TemplateLibrary:
 def _clock_scene(library: TemplateLibrary) -> tuple[np.ndarray, np.ndarray]:
     clock = next(t for t in library.templates if t.concept == "Clock")
     image = cv2.imread(str(clock.path), cv2.IMREAD_GRAYSCALE)
-    quad = _similarity(image, 0.8, 20.0, (330.0, 250.0))
+    quad = _similarity(image, 0.6, 20.0, (330.0, 250.0))
     return _paste(_background(), image, quad), quad
 
 

@@ -44,7 +44,7 @@ def _found(detector: Detector, frame: np.ndarray, concept: str) -> list:
     return [d for d in detector.detect(frame) if d.concept == concept]
 
 
-@pytest.mark.parametrize(("scale", "angle"), [(0.45, 130.0), (0.75, 215.0)])
+@pytest.mark.parametrize(("scale", "angle"), [(0.45, 130.0), (0.55, 215.0)])
 def test_the_search_finds_a_turned_scaled_clock_on_a_photo(
     library: TemplateLibrary, scale: float, angle: float
 ) -> None:

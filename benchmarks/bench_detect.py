@@ -388,6 +388,16 @@ TRADE_OFFS: tuple[tuple[str, DetectorParams, SiftParams], ...] = (
         DEFAULT_TEMPLATE_PARAMS,
     ),
     (
+        "default, contrast 0.015 on frames, 0.02 on templates",
+        replace(DetectorParams(), sift=replace(FAST_FRAME_SIFT, contrast_threshold=0.015)),
+        replace(DEFAULT_TEMPLATE_PARAMS, contrast_threshold=0.02),
+    ),
+    (
+        "default, correlation search from 5-pixel levels",
+        replace(DetectorParams(), search=replace(SearchParams(), min_side=5.0)),
+        DEFAULT_TEMPLATE_PARAMS,
+    ),
+    (
         "default without single-match poses",
         replace(DetectorParams(), confirm_singles=0),
         DEFAULT_TEMPLATE_PARAMS,

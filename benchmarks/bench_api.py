@@ -317,17 +317,23 @@ class Ingestion:
 
 
 def compare_ingestion(server: Server, map_id: str, local: TopologicalMap,
-                      stops: Sequence[dict[str, object]], label: str) -> Ingestion:
+                      stops: Sequence[dict[str, object]], label: str,
+                      batched: bool = False) -> Ingestion:
     """Post ``stops`` to the server's map and step them on ``local`` (the same map in
-    this process), ``INGEST_CHUNK`` at a time, alternating."""
+    this process), ``INGEST_CHUNK`` at a time, alternating; ``batched``: each chunk in
+    one request (``POST /maps/{id}/observations/batch``), else one request a stop."""
     nodes = local.node_count
     payloads = [payload_of(ObservationIn.model_validate(stop)) for stop in stops]
     http = steps = server_cpu = map_cpu = 0.0
     with httpx.Client(base_url=server.url, headers=server.auth(), timeout=120.0) as client:
         for chunk in range(0, len(stops), INGEST_CHUNK):
             start, cpu = time.perf_counter(), process_cpu(server)
-            for stop in stops[chunk: chunk + INGEST_CHUNK]:
-                response = client.post(f"/maps/{map_id}/observations", json=stop)
+            posts = ([(f"/maps/{map_id}/observations/batch",
+                       {"observations": list(stops[chunk: chunk + INGEST_CHUNK])})]
+                     if batched else [(f"/maps/{map_id}/observations", stop)
+                                      for stop in stops[chunk: chunk + INGEST_CHUNK]])
+            for path, body in posts:
+                response = client.post(path, json=body)
                 if response.status_code != 201:
                     raise RuntimeError(f"{label}: {response.status_code} {response.text}")
             http += time.perf_counter() - start
@@ -430,7 +436,8 @@ def wait_until_warm(server: Server, quiet_cpu: float = 0.01, period: float = 0.2
         cpu = now
 
 
-def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, str]:
+def big_map_part(server: Server, tmp: Path
+                 ) -> tuple[tuple[Ingestion, Ingestion], Restart, float, str]:
     """Build the big map over HTTP, restart the server, compare ingestion on it; also
     the seconds the build took and the restart's log lines."""
     built = build_big_map(server)
@@ -446,20 +453,27 @@ def big_map_part(server: Server, tmp: Path) -> tuple[Ingestion, Restart, float, 
     wait_until_warm(server)
     services, local = local_map(copy, BIG_MAP)
     try:
-        more = [lap_stop(j) for j in range(BIG_NODES, BIG_NODES + INGEST_TIMED)]
-        ingestion = compare_ingestion(server, BIG_MAP, local, more, f"{BIG_NODES}-node map")
+        more = [lap_stop(j) for j in range(BIG_NODES, BIG_NODES + 2 * INGEST_TIMED)]
+        ingestions = (
+            compare_ingestion(server, BIG_MAP, local, more[:INGEST_TIMED],
+                              f"{BIG_NODES}-node map"),
+            compare_ingestion(server, BIG_MAP, local, more[INGEST_TIMED:],
+                              f"{BIG_NODES}-node map, batches of {INGEST_CHUNK}", batched=True))
     finally:
         services.close()
-    return ingestion, restarted, built, restart_log
+    return ingestions, restarted, built, restart_log
 
 
-def sample_ingestion(server: Server, tmp: Path) -> Ingestion:
-    """Ingestion on the sample map, before the load phases grow it."""
+def sample_ingestion(server: Server, tmp: Path) -> tuple[Ingestion, Ingestion]:
+    """Ingestion on the sample map, before the load phases grow it: a request a stop,
+    then batches."""
     services, local = local_map(
         tmp / "sample-copy", "sample", lambda s: load_sample_tour(s.maps, "sample"))
     try:
-        stops = [observation(n) for n in range(INGEST_TIMED)]
-        return compare_ingestion(server, "sample", local, stops, "sample map")
+        stops = [observation(n) for n in range(2 * INGEST_TIMED)]
+        return (compare_ingestion(server, "sample", local, stops[:INGEST_TIMED], "sample map"),
+                compare_ingestion(server, "sample", local, stops[INGEST_TIMED:],
+                                  f"sample map, batches of {INGEST_CHUNK}", batched=True))
     finally:
         services.close()
 
@@ -609,14 +623,14 @@ def main(argv: Sequence[str] = ()) -> None:
         tmp = Path(name)
         server = Server(tmp / "data", sample=True).start()
         try:
-            ingestions = [sample_ingestion(server, tmp)]
+            ingestions = [*sample_ingestion(server, tmp)]
             results = load_phases(server, run)
             observations = walked(server) + TOUR_LENGTH
             print_table(results)
             print(f"the sample map had {observations} observations at the end", flush=True)
             print(f"building a {BIG_NODES}-observation map over HTTP ...", flush=True)
-            ingestion, big, built, restart_log = big_map_part(server, tmp)
-            ingestions.append(ingestion)
+            big_ingestions, big, built, restart_log = big_map_part(server, tmp)
+            ingestions += big_ingestions
         finally:
             server.close()
     print(f"built in {built:.0f} s ({BIG_NODES / built:.1f} observations/s on average)")

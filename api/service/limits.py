@@ -28,7 +28,7 @@ __all__ = [
     # the language's, defined with the grammar and the compiler
     "MAX_CONCEPT_DEPTH", "MAX_CONCEPT_SIZE", "MAX_GROUNDING_DEPTH",
     # the contract's
-    "MAX_ANGLE", "MAX_DETECTIONS", "MAX_DISTANCE", "MAX_INDEX_DIGITS", "MAX_LABELS",
+    "MAX_ANGLE", "MAX_BATCH", "MAX_DETECTIONS", "MAX_DISTANCE", "MAX_INDEX_DIGITS", "MAX_LABELS",
     "MAX_LIKELIHOOD", "MAX_OBJECT_COUNT", "MAX_POSE_INDEX", "MAX_QUERY_LENGTH",
     "MAX_QUESTION_ID", "MAX_RELATIVE", "MAX_SEED", "MAX_SIGMA", "MAX_TEMPLATES", "MAX_TEXT",
     "MAX_TIMESTAMP", "MIN_SIGMA",
@@ -48,6 +48,10 @@ MAX_LABELS = 64
 MAX_DETECTIONS = 1000
 #: Relative pose measurements in one observation (loop-closure candidates of one stop).
 MAX_RELATIVE = 16
+#: Observations in one batch (``POST /maps/{id}/observations/batch``): a backlog of
+#: minutes of stops; the map's lock is held for the whole batch, so a writer of another
+#: batch waits at most about a second (100 steps of 5-10 ms).
+MAX_BATCH = 100
 #: Characters of a description, a ``label_text`` and a question id: a sentence, a name.
 MAX_TEXT = 500
 MAX_QUESTION_ID = 64

@@ -19,7 +19,7 @@ import logging
 import sqlite3
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
@@ -129,6 +129,32 @@ class LiveMap:
 
 class RefusedByMap(BadRequest):
     """The map's step refused an observation (its own checks, or the pose solver)."""
+
+
+@contextmanager
+def _naming_in(batch: Sequence[object], k: int) -> Iterator[None]:
+    """A refusal of observation ``k`` of a batch of several names it."""
+    try:
+        yield
+    except BadRequest as error:
+        if len(batch) == 1:
+            raise
+        raise BadRequest(f"observation {k} of the batch: {error.message}; nothing of the "
+                         "batch was applied", details=error.details) from error
+
+
+@contextmanager
+def _stopping_at(batch: Sequence[object], k: int, first: int) -> Iterator[None]:
+    """A refusal by the map's step of observation ``k`` of a batch says what was kept."""
+    try:
+        yield
+    except RefusedByMap as error:
+        if len(batch) == 1:
+            raise
+        kept = (f"observations 0..{k - 1} of it were applied and kept, as poses "
+                f"{first}..{first + k - 1}" if k else "nothing of it was applied")
+        raise RefusedByMap(f"observation {k} of the batch: {error.message}; {kept}",
+                           details=error.details) from error
 
 
 @dataclass(frozen=True)
@@ -281,46 +307,74 @@ class MapRegistry:
                 objects_named: str = "this observation's objects") -> Accepted:
         """Apply and log one observation; nothing is written if it is refused.
         ``objects_named`` names its objects in a refusal over the grounding budget."""
+        (accepted,) = self.observe_batch(map_id, [(payload, image)], objects_named)
+        return accepted
+
+    def observe_batch(self, map_id: str, batch: Sequence[tuple[dict[str, Any], bytes | None]],
+                      objects_named: str = "this observation's objects") -> list[Accepted]:
+        """Apply and log observations in order, each as ``observe`` does, under one hold
+        of the map's lock and one publication at the end: a backlog (a robot back on the
+        network, a recorded tour uploaded) pays the service's per-request costs once.
+        Every check a request can fail runs on every observation before any is applied,
+        so a refused batch writes nothing; a refusal of the map's own step, which no
+        check foresees (an ill-posed pose graph), stops the batch there, the observations
+        before it kept, as posted one by one they would be, and the refusal says so."""
         live = self.get(map_id)
         with live.lock:
             if live.stranded:
                 raise Conflict(f"map {map_id!r} takes no observations: its log is damaged "
                                f"({live.stranded} observations follow a gap); see /health")
-            seq = live.observations
-            for m in payload["relative"]:
-                if not 0 <= m["target"] < seq:
-                    raise BadRequest(f"relative measurement to pose {m['target']}: only poses "
-                                     f"0..{seq - 1} exist before pose {seq}")
+            first = live.observations
+            for k, (payload, _) in enumerate(batch):
+                with _naming_in(batch, k):
+                    self._check_observation(live, payload, first + k, objects_named)
             version = self._knowledge.current.version
-            if payload.get("label_text"):
-                live.said().check(payload["label_text"])
-            # Unknown labels (and objects over the grounding budget) are refused here,
-            # before the log or the map is touched: a check of the names and a bound, not
-            # a classification, which the map makes only for a sighting new to it (after
-            # a restart a classification is compiled anew, 5-10 ms for each object set).
-            objects = map_objects_of(payload)
-            self._classifier.check_budget(
-                {k: v for k, v in objects.items() if v > 0} if isinstance(objects, dict)
-                else objects, objects_named)
-            # Commit and apply at once (``_apply_logged``). If either fails the live map
-            # is dropped, to be rebuilt from the log, which holds exactly the
-            # observations that were answered 201. A refusal from the filter itself (an
-            # ill-posed pose graph) comes after the particles moved, so it drops the
-            # live map too.
-            row = StoredObservation(seq, version, payload_text(payload), image,
-                                    image_digest(image))
-            with self._applying(map_id, live, refusals_changed_nothing=False):
-                self._apply_logged(live, row, payload, image)
-            live.observations = seq + 1
-            live.log_digest.add_row(row)
-            self._acknowledge(live)
+            for k, (payload, image) in enumerate(batch):
+                with _stopping_at(batch, k, first):
+                    self._log_and_apply(live, payload, image, version)
             view = self._publish(live)
-            if snapshot_due(live.observations, live.snapshot_at,
-                            self._settings.checkpoint_every):
-                self._put_snapshot(live, version, map_digest(live.ready()), checkpoint=True)
-                settle_heap()
-        region = next((r.id for r in view.regions if seq in r.nodes), None)
-        return Accepted(seq, seq + 1, region)
+        return [Accepted(seq, seq + 1,
+                         next((r.id for r in view.regions if seq in r.nodes), None))
+                for seq in range(first, first + len(batch))]
+
+    def _check_observation(self, live: LiveMap, payload: dict[str, Any], seq: int,
+                           objects_named: str) -> None:
+        """Refuse observation ``seq`` for what it says alone, before the log or the map
+        is touched."""
+        for m in payload["relative"]:
+            if not 0 <= m["target"] < seq:
+                raise BadRequest(f"relative measurement to pose {m['target']}: only poses "
+                                 f"0..{seq - 1} exist before pose {seq}")
+        if payload.get("label_text"):
+            live.said().check(payload["label_text"])
+        # Unknown labels (and objects over the grounding budget) are refused here: a
+        # check of the names and a bound, not a classification, which the map makes only
+        # for a sighting new to it (after a restart a classification is compiled anew,
+        # 5-10 ms for each object set).
+        objects = map_objects_of(payload)
+        self._classifier.check_budget(
+            {k: v for k, v in objects.items() if v > 0} if isinstance(objects, dict)
+            else objects, objects_named)
+
+    def _log_and_apply(self, live: LiveMap, payload: dict[str, Any], image: bytes | None,
+                       version: int) -> None:
+        """Commit and apply one checked observation at once (``_apply_logged``), then
+        acknowledge it (the caller holds the map's lock and publishes). If either fails
+        the live map is dropped, to be rebuilt from the log, which holds exactly the
+        observations that were acknowledged. A refusal from the filter itself (an
+        ill-posed pose graph) comes after the particles moved, so it drops the live map
+        too."""
+        seq = live.observations
+        row = StoredObservation(seq, version, payload_text(payload), image,
+                                image_digest(image))
+        with self._applying(live.record.id, live, refusals_changed_nothing=False):
+            self._apply_logged(live, row, payload, image)
+        live.observations = seq + 1
+        live.log_digest.add_row(row)
+        self._acknowledge(live)
+        if snapshot_due(live.observations, live.snapshot_at, self._settings.checkpoint_every):
+            self._put_snapshot(live, version, map_digest(live.ready()), checkpoint=True)
+            settle_heap()
 
     def _apply_logged(self, live: LiveMap, row: StoredObservation, payload: dict[str, Any],
                       image: bytes | None) -> None:

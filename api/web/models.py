@@ -24,6 +24,7 @@ from pydantic.fields import FieldInfo
 
 from api.service.limits import (
     MAX_ANGLE,
+    MAX_BATCH,
     MAX_DETECTIONS,
     MAX_DISTANCE,
     MAX_LABELS,
@@ -256,6 +257,18 @@ class ObservationOut(BaseModel):
     pose: int = Field(description="index of the pose this observation added")
     observations: int
     region: int | None
+
+
+class ObservationBatchIn(BaseModel):
+    """Observations in the order the robot made them, applied as if posted one by one."""
+
+    observations: Annotated[list[ObservationIn], Field(min_length=1, max_length=MAX_BATCH)]
+
+
+class ObservationBatchOut(BaseModel):
+    map: str
+    observations: int = Field(description="the map's observations after the batch")
+    accepted: list[ObservationOut] = Field(description="one per observation, in order")
 
 
 class RegionOut(BaseModel):

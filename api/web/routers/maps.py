@@ -33,6 +33,8 @@ from api.web.models import (
     MapCreateIn,
     MapOut,
     MapStateOut,
+    ObservationBatchIn,
+    ObservationBatchOut,
     ObservationIn,
     ObservationOut,
     Pose2D,
@@ -130,6 +132,27 @@ async def add_observation(map_id: MapId, body: ObservationIn, services: Services
         accepted = services.maps.observe(map_id, payload_of(body), image=None)
         return ObservationOut(map=map_id, pose=accepted.pose,
                               observations=accepted.observations, region=accepted.region)
+
+    return await run_in_threadpool(observe)
+
+
+@router.post("/{map_id:map_id}/observations/batch", status_code=201,
+             response_model=ObservationBatchOut, dependencies=[Depends(require_writer)],
+             responses={**errors(404), **WRITE_ERRORS, **JSON_BODY_ERRORS})
+async def add_observations(map_id: MapId, body: ObservationBatchIn, services: ServicesDep
+                           ) -> ObservationBatchOut:
+    """Add several stops in the order the robot made them (a backlog: a robot back on the
+    network, a recorded tour), each committed to the store before this answers, at the
+    cost of one request. A check any stop fails refuses the whole batch before anything is
+    written; a stop the map's own step refuses (an ill-posed pose graph) ends the batch
+    there, the stops before it kept, and the refusal says which."""
+    def observe() -> ObservationBatchOut:
+        accepted = services.maps.observe_batch(
+            map_id, [(payload_of(observation), None) for observation in body.observations])
+        return ObservationBatchOut(
+            map=map_id, observations=accepted[-1].observations,
+            accepted=[ObservationOut(map=map_id, pose=a.pose, observations=a.observations,
+                                     region=a.region) for a in accepted])
 
     return await run_in_threadpool(observe)
 

@@ -5,12 +5,14 @@ nothing, and one by the map's own step keeps what came before it and says so."""
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 from api.service.errors import BadRequest
 from api.service.live_maps import RefusedByMap
+from api.service.services import Services
 from tests.api.service.test_refused_observations import logged, services, stop
 
 STOPS = 12
@@ -39,41 +41,43 @@ def test_a_batch_makes_the_map_posting_one_by_one_makes(tmp_path: Path) -> None:
     assert logged(tmp_path / "batch") == logged(tmp_path / "single") == list(range(STOPS))
 
 
-def test_a_check_any_stop_fails_refuses_the_whole_batch(tmp_path: Path) -> None:
+@pytest.fixture
+def opened(tmp_path: Path) -> Iterator[Services]:
+    """Services whose map ``m`` took one stop."""
     opened = services(tmp_path)
     try:
         opened.maps.create("m", private=False, seed=3)
         opened.maps.observe("m", stop(0), image=None)
-        ahead = stop(3) | {"relative": [{"target": 9, "pose": [0.0, 0.0, 0.0],
-                                          "sigmas": [0.1, 0.1, 0.05]}]}
-        with pytest.raises(BadRequest, match=r"^observation 2 of the batch: relative "
-                           r"measurement to pose 9: only poses 0\.\.2 exist before pose 3; "
-                           r"nothing of the batch was applied$"):
-            opened.maps.observe_batch("m", [(stop(1), None), (stop(2), None), (ahead, None)])
-        assert logged(tmp_path) == [0]
-        assert opened.maps.record("m").observations == 1
-        # a measurement to an earlier stop of the same batch is a measurement like any
-        inside = stop(2) | {"relative": [{"target": 1, "pose": [2.0, 0.0, 0.0],
-                                           "sigmas": [0.1, 0.1, 0.05]}]}
-        opened.maps.observe_batch("m", [(stop(1), None), (inside, None)])
-        assert logged(tmp_path) == [0, 1, 2]
+        yield opened
     finally:
         opened.close()
 
 
-def test_a_refusal_of_the_maps_step_keeps_the_stops_before_it(tmp_path: Path) -> None:
-    opened = services(tmp_path)
-    try:
-        opened.maps.create("m", private=False, seed=3)
-        opened.maps.observe("m", stop(0), image=None)
-        zero_sigmas = stop(3) | {"relative": [{"target": 0, "pose": [6.0, 0.0, 0.0],
-                                                "sigmas": [0.0, 0.0, 0.0]}]}
-        with pytest.raises(RefusedByMap, match=r"^observation 2 of the batch: .*; "
-                           r"observations 0\.\.1 of it were applied and kept, as poses "
-                           r"1\.\.2$"):
-            opened.maps.observe_batch("m", [(stop(1), None), (stop(2), None),
-                                            (zero_sigmas, None), (stop(4), None)])
-        assert logged(tmp_path) == [0, 1, 2]
-        assert opened.maps.get("m").ready().node_count == 3  # rebuilt from the log
-    finally:
-        opened.close()
+def test_a_check_any_stop_fails_refuses_the_whole_batch(opened: Services,
+                                                         tmp_path: Path) -> None:
+    ahead = stop(3) | {"relative": [{"target": 9, "pose": [0.0, 0.0, 0.0],
+                                      "sigmas": [0.1, 0.1, 0.05]}]}
+    with pytest.raises(BadRequest, match=r"^observation 2 of the batch: relative "
+                       r"measurement to pose 9: only poses 0\.\.2 exist before pose 3; "
+                       r"nothing of the batch was applied$"):
+        opened.maps.observe_batch("m", [(stop(1), None), (stop(2), None), (ahead, None)])
+    assert logged(tmp_path) == [0]
+    assert opened.maps.record("m").observations == 1
+    # a measurement to an earlier stop of the same batch is a measurement like any
+    inside = stop(2) | {"relative": [{"target": 1, "pose": [2.0, 0.0, 0.0],
+                                       "sigmas": [0.1, 0.1, 0.05]}]}
+    opened.maps.observe_batch("m", [(stop(1), None), (inside, None)])
+    assert logged(tmp_path) == [0, 1, 2]
+
+
+def test_a_refusal_of_the_maps_step_keeps_the_stops_before_it(opened: Services,
+                                                               tmp_path: Path) -> None:
+    zero_sigmas = stop(3) | {"relative": [{"target": 0, "pose": [6.0, 0.0, 0.0],
+                                            "sigmas": [0.0, 0.0, 0.0]}]}
+    with pytest.raises(RefusedByMap, match=r"^observation 2 of the batch: .*; "
+                       r"observations 0\.\.1 of it were applied and kept, as poses "
+                       r"1\.\.2$"):
+        opened.maps.observe_batch("m", [(stop(1), None), (stop(2), None),
+                                        (zero_sigmas, None), (stop(4), None)])
+    assert logged(tmp_path) == [0, 1, 2]
+    assert opened.maps.get("m").ready().node_count == 3  # rebuilt from the log

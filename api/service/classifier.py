@@ -25,6 +25,7 @@ from credal.classify import (
     classify,
     classify_concepts,
 )
+from credal.grounding import GroundingCost
 from credal.labels import label_intervals
 from credal.objects import ObjectEvidence
 from ontology.errors import OntologyError
@@ -32,6 +33,20 @@ from ontology.model import Ontology
 from ontology.syntax import Concept
 
 Evidence = Mapping[str, int] | Sequence[ObjectEvidence]
+EvidenceKey = tuple[tuple[str, object], ...]
+
+COSTS_KEPT = 4096
+"""Grounding costs of object sets kept for ``Classifier.check_budget``: a robot reports
+the same few object sets again and again, and at 1,000 nodes the bound costs about
+0.3 ms per observation, repeated for nothing."""
+
+
+def evidence_key(objects: Evidence) -> EvidenceKey:
+    """A hashable form of ``objects`` that is equal exactly when the grounding is: counts
+    by label, or the detections as (label, likelihood) in a canonical order."""
+    if isinstance(objects, Mapping):
+        return tuple(sorted((str(k), int(v)) for k, v in objects.items()))
+    return tuple(sorted(((d.label, d.likelihood) for d in objects), key=repr))
 
 
 def counts_of(objects: Evidence) -> dict[str, int]:
@@ -49,6 +64,8 @@ class Classifier:
         self._knowledge = knowledge
         self._limits = limits
         self._lock = threading.Lock()
+        #: (ontology version, ``evidence_key``) -> the grounding cost of classifying it.
+        self._costs: dict[tuple[int, EvidenceKey], GroundingCost] = {}
 
     def _ontology(self, version: int | None) -> Ontology:
         if version is None:
@@ -89,9 +106,20 @@ class Classifier:
     def check_budget(self, objects: Evidence, what: str) -> None:
         """``BadRequest`` if classifying ``objects`` under the current ontology (as a map
         does for a region holding them) is over the grounding budget; ``what`` names them
-        in the message."""
+        in the message. The cost of an object set is kept per ontology version (a check
+        of a set seen before is a look-up); unknown labels are refused every time."""
+        current = self._knowledge.current
+        key = (current.version, evidence_key(objects))
         with self._locked():
-            self._check_budget(self._knowledge.current.ontology, objects, what)
+            cost = self._costs.get(key)
+            if cost is None:
+                cost = classification_cost(current.ontology, objects)
+                if len(self._costs) >= COSTS_KEPT:
+                    self._costs.clear()
+                self._costs[key] = cost
+        refusal = self._limits.grounding_refusal(cost, what)
+        if refusal is not None:
+            raise BadRequest(refusal)
 
     def _check_budget(self, ontology: Ontology, objects: Evidence, what: str,
                       asked: Mapping[str, Concept] | None = None) -> None:

@@ -69,6 +69,8 @@ class MapState:
         self._places: np.ndarray = np.zeros(0, dtype=int)
         self._places_closures = 0
         """How many of ``loop_closures`` ``_places`` reflects (``places``)."""
+        self._topology: tuple[np.ndarray | None, tuple[int, ...]] = (None, ())
+        """``places`` and its tuple, as ``topology`` last made it."""
 
     # -- the solver --------------------------------------------------------------------
     @property
@@ -158,9 +160,15 @@ class MapState:
         """The partition of nodes into distinct places that the loop closures induce.
 
         Canonical, so particles compare by value: entry ``i`` is the smallest node index
-        of the place node ``i`` belongs to.
+        of the place node ``i`` belongs to. Kept per state: particles share
+        states, and every read of the most probable map asks each particle for its
+        topology (at 1,000 nodes a tuple of 1,000 made anew each time); made again
+        whenever ``places`` is.
         """
-        return tuple(self.places().tolist())
+        places = self.places()
+        if self._topology[0] is not places:
+            self._topology = (places, tuple(places.tolist()))
+        return self._topology[1]
 
     def places(self) -> np.ndarray:
         """``topology`` as an array (read-only), kept up to date as it grows: a new node

@@ -48,3 +48,19 @@ def test_topology_ignores_closure_order() -> None:
     a.state.loop_closures = [(4, 5), (0, 4), (2, 3)]
     b.state.loop_closures = [(2, 3), (0, 5), (0, 4)]
     assert a.topology() == b.topology() == (0, 1, 2, 2, 0, 0)
+
+
+def test_a_kept_topology_follows_new_nodes_and_closures() -> None:
+    """The topology is kept per state, and made again whenever the state's places
+    change: new nodes (``extend``), a closure of a child state (``after``), closures
+    set in place."""
+    particle = chain(4)
+    first = particle.topology()
+    assert first == (0, 1, 2, 3) and particle.topology() is first
+    particle.state.extend(PoseUpdate(3, 4, (1.0, 0.0, 0.0), SIGMAS, (4.0, 0.0, 0.0)))
+    assert particle.topology() == (0, 1, 2, 3, 4)
+    child = particle.state.after(PoseUpdate(1, 4, (3.0, 0.0, 0.0), SIGMAS))
+    assert child.topology() == (0, 1, 2, 3, 1)
+    assert particle.topology() == (0, 1, 2, 3, 4)
+    particle.state.loop_closures = [(0, 2)]
+    assert particle.topology() == (0, 1, 0, 3, 4)

@@ -80,6 +80,15 @@ def settle_heap(generation: int = 1) -> None:
     gc.freeze()
 
 
+def _snapshot_failed(map_id: str, observations: int, error: BaseException | None) -> None:
+    """Log a snapshot that was not written (none when ``error`` is None): the log is the
+    state of record, so the map goes on."""
+    if error is None or isinstance(error, sqlite3.IntegrityError):
+        return  # written, or the map was deleted meanwhile: nothing to accelerate
+    log.error("map %r: the snapshot at %d observations was not written", map_id,
+              observations, exc_info=error)
+
+
 def snapshot_due(observations: int, last_snapshot: int, every: int) -> bool:
     """Whether a map of ``observations`` whose newest snapshot holds ``last_snapshot``
     is due for one (``SNAPSHOT_FRACTION``)."""
@@ -317,7 +326,8 @@ class MapRegistry:
             view = self._publish(live)
             if snapshot_due(live.observations, live.snapshot_at,
                             self._settings.checkpoint_every):
-                self._put_snapshot(live, version, map_digest(live.ready()), checkpoint=True)
+                self._put_snapshot(live, version, map_digest(live.ready()), checkpoint=True,
+                                   wait=False)
                 settle_heap()
         region = next((r.id for r in view.regions if seq in r.nodes), None)
         return Accepted(seq, seq + 1, region)
@@ -510,21 +520,28 @@ class MapRegistry:
                               live.observations + 1, source="observation")
 
     def _put_snapshot(self, live: LiveMap, ontology_version: int, digest: str,
-                      checkpoint: bool = False) -> None:
+                      checkpoint: bool = False, wait: bool = True) -> None:
         """Snapshot the map just after an observation was committed (with ``checkpoint``,
         its digest recorded as the replay checkpoint too). Only an accelerator and a check
-        of the next replay: a failure is logged, and the observation stays accepted."""
+        of the next replay: a failure is logged, and the observation stays accepted.
+        Without ``wait`` the snapshot is encoded now (it reads the map) and committed in
+        the store's writer thread, so the observation that made it due is answered
+        without waiting for the snapshot's sync."""
         live.snapshot_at = live.observations  # a failed one is not tried again at once
+        map_id, observations = live.record.id, live.observations
         try:
-            self._store.put_snapshot(live.record.id, MapSnapshot(
-                live.observations, ontology_version, digest, live.ready().snapshot(),
-                live.said().state(), live.observations - 1, live.log_digest.hexdigest()),
-                checkpoint=checkpoint)
-        except sqlite3.IntegrityError:
-            pass  # the map was deleted meanwhile: nothing to accelerate
-        except Exception:
-            log.exception("map %r: the snapshot at %d observations was not written",
-                          live.record.id, live.observations)
+            snapshot = MapSnapshot(
+                observations, ontology_version, digest, live.ready().snapshot(),
+                live.said().state(), observations - 1, live.log_digest.hexdigest())
+            if wait:
+                self._store.put_snapshot(map_id, snapshot, checkpoint=checkpoint)
+                return
+        except Exception as error:  # noqa: BLE001 - logged by ``_snapshot_failed``
+            _snapshot_failed(map_id, observations, error)
+            return
+        written = self._store.put_snapshot_started(map_id, snapshot, checkpoint=checkpoint)
+        written.add_done_callback(lambda done: _snapshot_failed(map_id, observations,
+                                                                done.exception()))
 
     def _replay(self, live: LiveMap) -> None:
         """Rebuild the map: from its newest valid snapshot, else from the empty map, then

@@ -491,6 +491,19 @@ class Store:
                 "LIMIT ?)", (map_id, map_id, SNAPSHOTS_KEPT),
             )
 
+    def put_snapshot_started(self, map_id: str, snapshot: MapSnapshot,
+                             checkpoint: bool = False) -> Future[None]:
+        """``put_snapshot`` in the store's writer thread, started now, after every commit
+        started before it (so after the observations it summarises): a snapshot only
+        accelerates a replay, so an observation is answered without waiting for its
+        sync (its exception is ``put_snapshot``'s)."""
+        return self._writer.submit(self.put_snapshot, map_id, snapshot, checkpoint)
+
+    def wait_for_writes(self) -> None:
+        """Return once every commit started in the writer thread so far is done (it runs
+        them in order): for a reader of the file that must see them."""
+        self._writer.submit(lambda: None).result()
+
     def delete_snapshot(self, map_id: str, observations: int) -> None:
         """Drop a snapshot found wrong, so that it is neither restored nor kept as the
         one to fall back on."""

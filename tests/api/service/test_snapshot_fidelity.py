@@ -114,6 +114,7 @@ def test_the_checkpoint_is_recorded_with_its_snapshot(tmp_path: Path) -> None:
                                 None)
             if j == 7:
                 digest = map_digest(opened.maps.get("m").ready())
+        opened.store.wait_for_writes()  # the snapshot is committed in the writer thread
         snapshot = opened.store.snapshot("m", 8)
         assert snapshot is not None and snapshot.digest == digest
         assert opened.store.checkpoint("m") == (7, digest)  # after observation 7, the 8th

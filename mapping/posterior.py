@@ -58,9 +58,23 @@ def best_particle(
     particles: Sequence[Particle], weights: np.ndarray,
     known: Sequence[Topology] | None = None,
 ) -> Particle:
-    """The heaviest particle whose topology is the MAP topology."""
+    """The heaviest particle whose topology is the MAP topology (``map_topology``: the
+    first of the heaviest, in the particles' order). Particles sharing a state share its
+    topology object, so each distinct object is hashed once, not once per particle (at
+    1,000 nodes a tuple of 1,000, for every read of the most probable map)."""
     known = known or topologies(particles)
-    target = map_topology(particles, weights, known)
-    matching = [(w, i) for i, (key, w) in enumerate(zip(known, weights, strict=True))
-                if key == target]
+    distinct: dict[Topology, int] = {}
+    by_object: dict[int, int] = {}
+    indices = []
+    for key in known:
+        index = by_object.get(id(key))
+        if index is None:
+            index = by_object[id(key)] = distinct.setdefault(key, len(distinct))
+        indices.append(index)
+    mass = [0.0] * len(distinct)
+    for index, weight in zip(indices, weights, strict=True):
+        mass[index] += float(weight)
+    target = min(range(len(mass)), key=lambda index: (-mass[index], index))
+    matching = [(w, i) for i, (index, w) in enumerate(zip(indices, weights, strict=True))
+                if index == target]
     return particles[max(matching)[1]]

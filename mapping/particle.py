@@ -160,10 +160,9 @@ class MapState:
         """The partition of nodes into distinct places that the loop closures induce.
 
         Canonical, so particles compare by value: entry ``i`` is the smallest node index
-        of the place node ``i`` belongs to. Kept per state: particles share
-        states, and every read of the most probable map asks each particle for its
-        topology (at 1,000 nodes a tuple of 1,000 made anew each time); made again
-        whenever ``places`` is.
+        of the place node ``i`` belongs to. Kept per state, made again whenever
+        ``places`` is: particles share states, and every read of the most probable map
+        asks each particle for its topology (at 1,000 nodes a tuple of 1,000).
         """
         places = self.places()
         if self._topology[0] is not places:

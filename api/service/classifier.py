@@ -37,8 +37,8 @@ EvidenceKey = tuple[tuple[str, object], ...]
 
 COSTS_KEPT = 4096
 """Grounding costs of object sets kept for ``Classifier.check_budget``: a robot reports
-the same few object sets again and again, and at 1,000 nodes the bound costs about
-0.3 ms per observation, repeated for nothing."""
+the same object sets again and again (the sample tour 29 sets in 67 stops), and the
+bound of a set costs 0.1-0.3 ms of CPU each time it is computed."""
 
 
 def evidence_key(objects: Evidence) -> EvidenceKey:

@@ -152,18 +152,12 @@ def _naming_in(batch: Sequence[object], k: int) -> Iterator[None]:
                          "batch was applied", details=error.details) from error
 
 
-@contextmanager
-def _stopping_at(batch: Sequence[object], k: int, first: int) -> Iterator[None]:
-    """A refusal by the map's step of observation ``k`` of a batch says what was kept."""
-    try:
-        yield
-    except RefusedByMap as error:
-        if len(batch) == 1:
-            raise
-        kept = (f"observations 0..{k - 1} of it were applied and kept, as poses "
-                f"{first}..{first + k - 1}" if k else "nothing of it was applied")
-        raise RefusedByMap(f"observation {k} of the batch: {error.message}; {kept}",
-                           details=error.details) from error
+def _kept_before(error: RefusedByMap, k: int, first: int) -> RefusedByMap:
+    """The refusal by the map's step of stop ``k`` of a batch, saying what was kept."""
+    kept = (f"observations 0..{k - 1} of it were applied and kept, as poses "
+            f"{first}..{first + k - 1}" if k else "nothing of it was applied")
+    return RefusedByMap(f"observation {k} of the batch: {error.message}; {kept}",
+                        details=error.details)
 
 
 @dataclass(frozen=True)
@@ -321,13 +315,14 @@ class MapRegistry:
 
     def observe_batch(self, map_id: str, batch: Sequence[tuple[dict[str, Any], bytes | None]],
                       objects_named: str = "this observation's objects") -> list[Accepted]:
-        """Apply and log observations in order, each as ``observe`` does, under one hold
-        of the map's lock and one publication at the end: a backlog (a robot back on the
-        network, a recorded tour uploaded) pays the service's per-request costs once.
-        Every check a request can fail runs on every observation before any is applied,
-        so a refused batch writes nothing; a refusal of the map's own step, which no
-        check foresees (an ill-posed pose graph), stops the batch there, the observations
-        before it kept, as posted one by one they would be, and the refusal says so."""
+        """Apply and log observations in order, under one hold of the map's lock, one
+        commit (``_apply_and_log``) and one publication: a backlog (a robot back on the
+        network, a recorded tour uploaded) pays the service's per-request costs once, and
+        the map is the one posting them one by one makes. Every check a request can fail
+        runs on every observation before any is applied, so a refused batch writes
+        nothing; a refusal of the map's own step, which no check foresees (an ill-posed
+        pose graph), stops the batch there, the observations before it kept, and the
+        refusal says so. Why: docs/design.md §8.3."""
         live = self.get(map_id)
         with live.lock:
             if live.stranded:
@@ -338,9 +333,11 @@ class MapRegistry:
                 with _naming_in(batch, k):
                     self._check_observation(live, payload, first + k, objects_named)
             version = self._knowledge.current.version
-            for k, (payload, image) in enumerate(batch):
-                with _stopping_at(batch, k, first):
-                    self._log_and_apply(live, payload, image, version)
+            if len(batch) == 1:
+                self._log_and_apply(live, *batch[0], version)
+            else:
+                self._apply_and_log(live, batch, version)
+            self._settle_committed(live, version)
             view = self._publish(live)
         return [Accepted(seq, seq + 1,
                          next((r.id for r in view.regions if seq in r.nodes), None))
@@ -367,12 +364,11 @@ class MapRegistry:
 
     def _log_and_apply(self, live: LiveMap, payload: dict[str, Any], image: bytes | None,
                        version: int) -> None:
-        """Commit and apply one checked observation at once (``_apply_logged``), then
-        acknowledge it (the caller holds the map's lock and publishes). If either fails
-        the live map is dropped, to be rebuilt from the log, which holds exactly the
-        observations that were acknowledged. A refusal from the filter itself (an
-        ill-posed pose graph) comes after the particles moved, so it drops the live map
-        too."""
+        """Commit and apply one checked observation at once (``_apply_logged``; the caller
+        holds the map's lock, then acknowledges and publishes). If either fails the live
+        map is dropped, to be rebuilt from the log, which holds exactly the observations
+        that were acknowledged. A refusal from the filter itself (an ill-posed pose graph)
+        comes after the particles moved, so it drops the live map too."""
         seq = live.observations
         row = StoredObservation(seq, version, payload_text(payload), image,
                                 image_digest(image))
@@ -380,6 +376,40 @@ class MapRegistry:
             self._apply_logged(live, row, payload, image)
         live.observations = seq + 1
         live.log_digest.add_row(row)
+
+    def _apply_and_log(self, live: LiveMap, batch: Sequence[tuple[dict[str, Any], bytes | None]],
+                       version: int) -> None:
+        """A batch's checked stops applied one after the other, then committed together
+        in one transaction: one sync for the batch, where posting them one by one pays
+        one each (a single stop's commit overlaps its step instead, ``_apply_logged``).
+        Nothing of the batch is committed, acknowledged or answered before that commit,
+        so a crash before it leaves the log as it was. A refusal of the map's step at
+        stop k commits and acknowledges the stops before it, then is raised saying so;
+        the live map, whose particles the refused step moved, is dropped and rebuilt
+        from the log, as for a single stop."""
+        first = live.observations
+        rows: list[StoredObservation] = []
+        refusal: RefusedByMap | None = None
+        with self._applying(live.record.id, live, refusals_changed_nothing=False):
+            for k, (payload, image) in enumerate(batch):
+                try:
+                    self._apply(live, payload, image, version)
+                except RefusedByMap as error:
+                    refusal = _kept_before(error, k, first)
+                    break
+                rows.append(StoredObservation(first + k, version, payload_text(payload),
+                                              image, image_digest(image)))
+                live.observations = first + k + 1  # what the next stop's language counts
+            self._store.append_observations(live.record.id, rows)
+            for row in rows:
+                live.log_digest.add_row(row)
+            if refusal is not None:
+                self._acknowledge(live)
+                raise refusal
+
+    def _settle_committed(self, live: LiveMap, version: int) -> None:
+        """After a commit: record it as acknowledged, before the answer, and snapshot
+        the map if that is due."""
         self._acknowledge(live)
         if snapshot_due(live.observations, live.snapshot_at, self._settings.checkpoint_every):
             self._put_snapshot(live, version, map_digest(live.ready()), checkpoint=True,

@@ -18,7 +18,7 @@ import hashlib
 import json
 import sqlite3
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -376,12 +376,18 @@ class Store:
     def append_observation(self, map_id: str, observation: StoredObservation) -> None:
         """Commit an observation of a map; the primary key refuses a duplicate seq and
         the foreign key a deleted map (both ``sqlite3.IntegrityError``)."""
+        self.append_observations(map_id, [observation])
+
+    def append_observations(self, map_id: str, observations: Sequence[StoredObservation]
+                            ) -> None:
+        """Commit observations of a map in one transaction (one sync): all or none."""
+        created = now()
         with self.transaction() as db:
-            db.execute(
+            db.executemany(
                 "INSERT INTO observations (map_id, seq, ontology_version, payload, image, "
                 "image_digest, created) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                (map_id, observation.seq, observation.ontology_version, observation.text,
-                 observation.image, observation.image_digest, now()),
+                [(map_id, o.seq, o.ontology_version, o.text, o.image, o.image_digest,
+                  created) for o in observations],
             )
 
     def append_observation_started(self, map_id: str, observation: StoredObservation

@@ -142,8 +142,8 @@ async def add_observation(map_id: MapId, body: ObservationIn, services: Services
 async def add_observations(map_id: MapId, body: ObservationBatchIn, services: ServicesDep
                            ) -> ObservationBatchOut:
     """Add several stops in the order the robot made them (a backlog: a robot back on the
-    network, a recorded tour), each committed to the store before this answers, at the
-    cost of one request. A check any stop fails refuses the whole batch before anything is
+    network, a recorded tour), committed to the store together before this answers, at
+    the cost of one request. A check any stop fails refuses the whole batch before anything is
     written; a stop the map's own step refuses (an ill-posed pose graph) ends the batch
     there, the stops before it kept, and the refusal says which."""
     def observe() -> ObservationBatchOut:

@@ -5,6 +5,7 @@ nothing, and one by the map's own step keeps what came before it and says so."""
 from __future__ import annotations
 
 import json
+import sqlite3
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import pytest
 from api.service.errors import BadRequest
 from api.service.live_maps import RefusedByMap
 from api.service.services import Services
+from api.service.store import StoredObservation
 from tests.api.service.test_refused_observations import logged, services, stop
 
 STOPS = 12
@@ -81,3 +83,30 @@ def test_a_refusal_of_the_maps_step_keeps_the_stops_before_it(opened: Services,
                                         (zero_sigmas, None), (stop(4), None)])
     assert logged(tmp_path) == [0, 1, 2]
     assert opened.maps.get("m").ready().node_count == 3  # rebuilt from the log
+
+
+def test_a_batch_is_committed_whole_or_not_at_all(opened: Services, tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """The batch's stops are committed in one transaction after they were applied: a
+    failed commit leaves the log as it was, and the map is rebuilt from it."""
+    store = opened.store
+    with pytest.raises(sqlite3.IntegrityError):  # a duplicate seq in the middle
+        store.append_observations("m", [_row(1), _row(0), _row(2)])
+    assert logged(tmp_path) == [0]
+
+    def disk_full(map_id: str, rows: object) -> None:
+        raise sqlite3.OperationalError("database or disk is full")
+
+    monkeypatch.setattr(store, "append_observations", disk_full)
+    with pytest.raises(sqlite3.OperationalError):
+        opened.maps.observe_batch("m", [(stop(1), None), (stop(2), None)])
+    monkeypatch.undo()
+    assert logged(tmp_path) == [0]
+    assert opened.maps.record("m").observations == 1
+    assert opened.maps.get("m").ready().node_count == 1  # rebuilt from the log
+    opened.maps.observe_batch("m", [(stop(1), None), (stop(2), None)])
+    assert logged(tmp_path) == [0, 1, 2]
+
+
+def _row(seq: int) -> StoredObservation:
+    return StoredObservation(seq, 1, json.dumps({"odometry": [0.0, 0.0, 0.0]}), None, None)

@@ -58,8 +58,16 @@ def reference(rendered, tmp_path_factory) -> Path:
 
 
 def cli(*args: str) -> subprocess.Popen:
+    """The command in a process of its own, with Ctrl-C's signal handled as a terminal's
+    user has it: a suite started in the background (``make test &``) inherits SIGINT
+    ignored, and Python then leaves it ignored in every child."""
     return subprocess.Popen([sys.executable, "-c", CLI, *args], cwd=ROOT, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=_default_sigint)
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def journal_lines(out: Path) -> int:

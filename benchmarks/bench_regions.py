@@ -33,8 +33,10 @@ from mapping.simulator import Tour, simulate_tour
 from mapping.topological_map import TopologicalMap
 
 TUNING_SEEDS = (0, 1, 2, 3, 4, 5)
-HELD_OUT_SEEDS = (1000, 1001, 1002)
-FRESH_SEEDS = (2000, 2001, 2002)
+HELD_OUT_SEEDS = (1000, 1001, 1002, 2000, 2001, 2002)
+"""Seeds no setting was chosen on; 2000-2002 were the fresh seeds until the places'
+settling (docs/design.md §6.7) was chosen with their figures seen."""
+FRESH_SEEDS = (3000, 3001, 3002)
 """Held out like ``HELD_OUT_SEEDS`` and, unlike them, never looked at while the map was
 changed: the first run that printed them is the one docs/benchmarks.md reports."""
 PARTICLES = 20

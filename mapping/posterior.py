@@ -38,12 +38,12 @@ def topology_mass(
     particles: Sequence[Particle], weights: np.ndarray,
     known: Sequence[Topology] | None = None,
 ) -> dict[Topology, float]:
-    """Probability of each distinct topology (partition of nodes into places);
-    ``known``: the particles' topologies, when already computed."""
-    mass: dict[Topology, float] = {}
-    for key, weight in zip(known or topologies(particles), weights, strict=True):
-        mass[key] = mass.get(key, 0.0) + float(weight)
-    return dict(sorted(mass.items(), key=lambda item: -item[1]))
+    """Probability of each distinct topology (partition of nodes into places), the most
+    probable first (ties in the particles' order); ``known``: the particles' topologies,
+    when already computed."""
+    keys, indices = _distinct(known or topologies(particles))
+    mass = _masses(indices, weights, len(keys))
+    return {keys[k]: mass[k] for k in sorted(range(len(keys)), key=lambda k: -mass[k])}
 
 
 def map_topology(
@@ -59,10 +59,20 @@ def best_particle(
     known: Sequence[Topology] | None = None,
 ) -> Particle:
     """The heaviest particle whose topology is the MAP topology (``map_topology``: the
-    first of the heaviest, in the particles' order). Particles sharing a state share its
-    topology object, so each distinct object is hashed once, not once per particle (at
-    1,000 nodes a tuple of 1,000, for every read of the most probable map)."""
-    known = known or topologies(particles)
+    first of the heaviest, in the particles' order)."""
+    keys, indices = _distinct(known or topologies(particles))
+    mass = _masses(indices, weights, len(keys))
+    target = min(range(len(keys)), key=lambda k: (-mass[k], k))
+    matching = [(w, i) for i, (k, w) in enumerate(zip(indices, weights, strict=True))
+                if k == target]
+    return particles[max(matching)[1]]
+
+
+def _distinct(known: Sequence[Topology]) -> tuple[list[Topology], list[int]]:
+    """The distinct topologies in order of first appearance, and each particle's index
+    among them. Particles sharing a state share its topology object, so each distinct
+    object is hashed once, not once per particle (at 1,000 nodes a tuple of 1,000, for
+    every read of the most probable map)."""
     distinct: dict[Topology, int] = {}
     by_object: dict[int, int] = {}
     indices = []
@@ -71,10 +81,11 @@ def best_particle(
         if index is None:
             index = by_object[id(key)] = distinct.setdefault(key, len(distinct))
         indices.append(index)
-    mass = [0.0] * len(distinct)
+    return list(distinct), indices
+
+
+def _masses(indices: Sequence[int], weights: np.ndarray, count: int) -> list[float]:
+    mass = [0.0] * count
     for index, weight in zip(indices, weights, strict=True):
         mass[index] += float(weight)
-    target = min(range(len(mass)), key=lambda index: (-mass[index], index))
-    matching = [(w, i) for i, (index, w) in enumerate(zip(indices, weights, strict=True))
-                if index == target]
-    return particles[max(matching)[1]]
+    return mass

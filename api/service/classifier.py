@@ -117,14 +117,14 @@ class Classifier:
                 if len(self._costs) >= COSTS_KEPT:
                     self._costs.clear()
                 self._costs[key] = cost
-        refusal = self._limits.grounding_refusal(cost, what)
-        if refusal is not None:
-            raise BadRequest(refusal)
+        self._refuse_over_budget(cost, what)
 
     def _check_budget(self, ontology: Ontology, objects: Evidence, what: str,
                       asked: Mapping[str, Concept] | None = None) -> None:
-        refusal = self._limits.grounding_refusal(
-            classification_cost(ontology, objects, asked), what)
+        self._refuse_over_budget(classification_cost(ontology, objects, asked), what)
+
+    def _refuse_over_budget(self, cost: GroundingCost, what: str) -> None:
+        refusal = self._limits.grounding_refusal(cost, what)
         if refusal is not None:
             raise BadRequest(refusal)
 

@@ -160,6 +160,12 @@ def _kept_before(error: RefusedByMap, k: int, first: int) -> RefusedByMap:
                         details=error.details)
 
 
+def _row(seq: int, version: int, payload: dict[str, Any], image: bytes | None
+         ) -> StoredObservation:
+    """Observation ``seq`` as the log stores it."""
+    return StoredObservation(seq, version, payload_text(payload), image, image_digest(image))
+
+
 @dataclass(frozen=True)
 class Accepted:
     pose: int
@@ -370,8 +376,7 @@ class MapRegistry:
         that were acknowledged. A refusal from the filter itself (an ill-posed pose graph)
         comes after the particles moved, so it drops the live map too."""
         seq = live.observations
-        row = StoredObservation(seq, version, payload_text(payload), image,
-                                image_digest(image))
+        row = _row(seq, version, payload, image)
         with self._applying(live.record.id, live, refusals_changed_nothing=False):
             self._apply_logged(live, row, payload, image)
         live.observations = seq + 1
@@ -397,8 +402,7 @@ class MapRegistry:
                 except RefusedByMap as error:
                     refusal = _kept_before(error, k, first)
                     break
-                rows.append(StoredObservation(first + k, version, payload_text(payload),
-                                              image, image_digest(image)))
+                rows.append(_row(first + k, version, payload, image))
                 live.observations = first + k + 1  # what the next stop's language counts
             self._store.append_observations(live.record.id, rows)
             for row in rows:
